@@ -1,0 +1,61 @@
+// pixel_env.cpp — action repeat and frame stacking over Environment. Stops repeating early at an episode's last
+// physics step, as dmc2gym does. Must keep the stack layout identical to what replay sampling rebuilds.
+#include "actor/pixel_env.h"
+
+#include <cstring>
+#include <stdexcept>
+
+namespace rcac {
+
+PixelEnv::PixelEnv(std::string_view task, uint32_t seed, const PixelEnvOptions& options)
+    : env_(task, seed), options_(options) {
+  if (options.action_repeat < 1) throw std::invalid_argument("action_repeat must be >= 1");
+  if (options.frame_stack < 1) throw std::invalid_argument("frame_stack must be >= 1");
+  if (options.pixels) {
+    renderer_ = std::make_unique<Renderer>(env_.model(), options.size, options.size, options.quality,
+                                           options.camera_id);
+    stacked_.assign(static_cast<size_t>(options.frame_stack) * frame_bytes(), 0);
+  }
+}
+
+int PixelEnv::agent_steps_per_episode() const {
+  return (env_.episode_steps() + options_.action_repeat - 1) / options_.action_repeat;
+}
+
+std::span<const uint8_t> PixelEnv::frame() const {
+  if (stacked_.empty()) return {};
+  return std::span<const uint8_t>(stacked_).last(frame_bytes());
+}
+
+void PixelEnv::render_into_stack(bool fill_all) {
+  if (!renderer_) return;
+  const size_t fb = frame_bytes();
+  uint8_t* newest = stacked_.data() + (options_.frame_stack - 1) * fb;
+  if (!fill_all)  // drop the oldest frame: shift the others one slot towards the front
+    std::memmove(stacked_.data(), stacked_.data() + fb, (options_.frame_stack - 1) * fb);
+  renderer_->render(env_.model(), env_.data(), newest);
+  if (fill_all)
+    for (int k = 0; k < options_.frame_stack - 1; ++k) std::memcpy(stacked_.data() + k * fb, newest, fb);
+}
+
+AgentStep PixelEnv::reset() {
+  env_.reset();
+  render_into_stack(/*fill_all=*/true);
+  return AgentStep{0.0, true, false};
+}
+
+AgentStep PixelEnv::step(std::span<const double> action) {
+  AgentStep out;
+  for (int r = 0; r < options_.action_repeat; ++r) {
+    const TimeStep ts = env_.step(action);
+    out.reward += ts.reward;
+    if (ts.last) {
+      out.last = true;
+      break;
+    }
+  }
+  render_into_stack(/*fill_all=*/false);
+  return out;
+}
+
+}  // namespace rcac

@@ -1,0 +1,22 @@
+// rcac-bench — throughput benchmarks, one subcommand per stage (env; later nn, ipc, system).
+// Benchmarks print tables and JSON; they never pass or fail on a timing.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "tools/bench_env.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rcac-bench: measure rcac's stages on this machine"};
+  app.require_subcommand(1);
+  rcac::bench::add_env_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rcac-bench: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
