@@ -36,6 +36,7 @@ class Environment {
 
   std::span<const double> observation() const { return obs_; }
   const TaskInfo& info() const { return task_->info(); }
+  const Task& task() const { return *task_; }
   int action_size() const { return model_->nu; }
   int observation_size() const { return static_cast<int>(obs_.size()); }
   int n_sub_steps() const { return n_sub_steps_; }

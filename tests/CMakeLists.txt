@@ -1,1 +1,28 @@
+# tests: GoogleTest suites mirroring the source folders, run through ctest. Each test binary gets the
+# MuJoCo-warning guard of test_main.cpp. Labels: "unit" (fast), "render" (needs OSMesa), "cli" (runs tools).
+include(GoogleTest)
 
+add_library(rcac_test_main STATIC test_main.cpp)
+target_link_libraries(rcac_test_main PUBLIC rcac_actor GTest::gtest)
+
+function(rcac_test name)
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE rcac_test_main ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE RCAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABEL}")
+endfunction()
+
+rcac_test(common_numpy_random_test SOURCES common/numpy_random_test.cpp LABEL unit)
+rcac_test(common_png_image_test SOURCES common/png_image_test.cpp LABEL unit)
+rcac_test(actor_tolerance_test SOURCES actor/tasks/tolerance_test.cpp LABEL unit)
+rcac_test(actor_rewards_test SOURCES actor/tasks/rewards_test.cpp LABEL unit)
+rcac_test(actor_initial_state_test SOURCES actor/tasks/initial_state_test.cpp LABEL unit)
+rcac_test(actor_environment_test SOURCES actor/environment_test.cpp LABEL unit)
+rcac_test(actor_reference_models_test SOURCES actor/reference_models_test.cpp LABEL unit)
+rcac_test(actor_task_defaults_test SOURCES actor/task_defaults_test.cpp LABEL unit)
+rcac_test(actor_renderer_test SOURCES actor/renderer_test.cpp LABEL render)
+rcac_test(actor_pixel_env_test SOURCES actor/pixel_env_test.cpp LABEL render)
+rcac_test(tools_rollout_test SOURCES tools/rollout_test.cpp LABEL cli)
+target_compile_definitions(tools_rollout_test PRIVATE RCAC_ROLLOUT_BIN="$<TARGET_FILE:rcac-rollout>")
+add_dependencies(tools_rollout_test rcac-rollout)

@@ -1,0 +1,97 @@
+// pixel_env_test.cpp — the action-repeat and frame-stack wrapper: rewards summed over the repeat, one frame
+// per agent step rendered after the last sub-step, the first frame repeated after a reset, oldest frame first.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <vector>
+
+#include "actor/environment.h"
+#include "actor/pixel_env.h"
+
+namespace rcac {
+namespace {
+
+std::vector<uint8_t> slot(const PixelEnv& env, int k) {
+  const auto s = env.stacked();
+  const int fb = env.frame_bytes();
+  return std::vector<uint8_t>(s.begin() + k * fb, s.begin() + (k + 1) * fb);
+}
+
+TEST(PixelEnv, ResetRepeatsTheFirstFrameAndStepsShiftTheStack) {
+  PixelEnvOptions o;
+  o.action_repeat = 2;
+  o.size = 64;
+  o.quality = RenderQuality::kFast;
+  PixelEnv env("reacher_easy", 3, o);
+  env.reset();
+  ASSERT_EQ(env.stacked().size(), 3u * 3 * 64 * 64);
+  const auto f0 = slot(env, 2);
+  EXPECT_EQ(slot(env, 0), f0);
+  EXPECT_EQ(slot(env, 1), f0);
+  const std::vector<double> a = {1.0, -1.0};
+  env.step(a);
+  const auto f1 = slot(env, 2);
+  EXPECT_NE(f1, f0);
+  EXPECT_EQ(slot(env, 0), f0);
+  EXPECT_EQ(slot(env, 1), f0);
+  env.step(a);
+  EXPECT_EQ(slot(env, 0), f0);
+  EXPECT_EQ(slot(env, 1), f1);
+  EXPECT_NE(slot(env, 2), f1);
+}
+
+TEST(PixelEnv, FrameIsRenderedFromTheStateAfterTheLastSubStep) {
+  PixelEnvOptions o;
+  o.action_repeat = 4;
+  o.quality = RenderQuality::kFast;
+  PixelEnv env("cartpole_swingup", 1, o);
+  env.reset();
+  env.step(std::vector<double>{1.0});
+  Renderer again(env.env().model(), 84, 84, RenderQuality::kFast);
+  std::vector<uint8_t> expected(3 * 84 * 84);
+  again.render(env.env().model(), env.env().data(), expected.data());
+  const auto f = env.frame();
+  EXPECT_EQ(std::vector<uint8_t>(f.begin(), f.end()), expected);
+  EXPECT_EQ(env.env().step_count(), 4);
+}
+
+TEST(PixelEnv, RewardIsTheSumOverTheActionRepeatAndEpisodesEndOnTime) {
+  PixelEnvOptions o;
+  o.action_repeat = 8;
+  o.pixels = false;
+  PixelEnv wrapped("cartpole_swingup", 5, o);
+  Environment plain("cartpole_swingup", 5);
+  wrapped.reset();
+  plain.reset();
+  EXPECT_EQ(wrapped.agent_steps_per_episode(), 125);
+  int steps = 0;
+  bool last = false;
+  while (!last) {
+    const std::vector<double> a = {steps % 3 ? 0.7 : -0.4};
+    const AgentStep s = wrapped.step(a);
+    double sum = 0;
+    for (int r = 0; r < 8; ++r) sum += plain.step(a).reward;
+    ASSERT_EQ(s.reward, sum) << "agent step " << steps;
+    last = s.last;
+    ++steps;
+  }
+  EXPECT_EQ(steps, 125);
+  EXPECT_TRUE(plain.episode_over());
+}
+
+TEST(PixelEnv, StopsRepeatingAtTheEpisodesLastPhysicsStep) {
+  PixelEnvOptions o;
+  o.action_repeat = 3;  // 1000 is not a multiple of 3: the 334th agent step holds one control step
+  o.pixels = false;
+  PixelEnv env("reacher_easy", 0, o);
+  env.reset();
+  EXPECT_EQ(env.agent_steps_per_episode(), 334);
+  const std::vector<double> a = {0.0, 0.0};
+  int n = 0;
+  while (!env.step(a).last) ++n;
+  EXPECT_EQ(n + 1, 334);
+  EXPECT_EQ(env.env().step_count(), 1000);
+}
+
+}  // namespace
+}  // namespace rcac

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# test.sh — installs the Debian packages, builds and runs the whole test suite through ctest.
+#   tools/test.sh            Release build (-O3 -march=native, OpenMP) in build/release
+#   tools/test.sh --asan     Debug + AddressSanitizer + UndefinedBehaviorSanitizer in build/asan
+#   tools/test.sh --tsan     ThreadSanitizer build in build/tsan
+# Extra arguments after the preset go to ctest (e.g. -R Renderer). Never downloads anything but Debian packages.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+preset=release
+case "${1:-}" in
+  --asan) preset=asan; shift ;;
+  --tsan) preset=tsan; shift ;;
+esac
+
+bash tools/setup.sh
+cmake --preset "$preset" -DBUILD_TESTING=ON >/dev/null
+cmake --build --preset "$preset" -j "$(nproc)"
+ctest --preset "$preset" -j "$(nproc)" "$@"
