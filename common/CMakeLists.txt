@@ -6,4 +6,4 @@ add_library(rcac_common
 )
 target_include_directories(rcac_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(rcac_common PRIVATE RCAC_HOME_DEFAULT="${RCAC_HOME_DEFAULT}")
-target_link_libraries(rcac_common PUBLIC PNG::PNG)
+target_link_libraries(rcac_common PUBLIC PNG::PNG OpenMP::OpenMP_CXX)
