@@ -3,7 +3,19 @@ add_library(rcac_common
   numpy_random.cpp
   png_image.cpp
   project_paths.cpp
+  nn/arena.cpp
+  nn/linear.cpp
+  nn/conv2d.cpp
+  nn/layer_norm.cpp
+  nn/tanh_gaussian.cpp
+  nn/init.cpp
+  nn/adam.cpp
+  nn/serialize.cpp
+  nn/modules.cpp
+  nn/networks.cpp
 )
 target_include_directories(rcac_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(rcac_common PRIVATE RCAC_HOME_DEFAULT="${RCAC_HOME_DEFAULT}")
-target_link_libraries(rcac_common PUBLIC PNG::PNG OpenMP::OpenMP_CXX)
+target_link_libraries(rcac_common PUBLIC PNG::PNG OpenMP::OpenMP_CXX Eigen3::Eigen)
+target_compile_definitions(rcac_common PUBLIC EIGEN_DONT_PARALLELIZE)
+target_compile_options(rcac_common PRIVATE -Wno-maybe-uninitialized)  # GCC 12 false positives inside Eigen AVX-512

@@ -26,3 +26,6 @@ rcac_test(actor_pixel_env_test SOURCES actor/pixel_env_test.cpp LABEL render)
 rcac_test(tools_rollout_test SOURCES tools/rollout_test.cpp LABEL cli)
 target_compile_definitions(tools_rollout_test PRIVATE RCAC_ROLLOUT_BIN="$<TARGET_FILE:rcac-rollout>")
 add_dependencies(tools_rollout_test rcac-rollout)
+
+rcac_test(common_nn_layers_test SOURCES common/nn/layers_test.cpp LABEL unit)
+rcac_test(common_nn_networks_test SOURCES common/nn/networks_test.cpp LABEL unit)

@@ -1,0 +1,158 @@
+// conv2d.cpp — Conv2d and ConvTranspose2d kernels. Per-thread partial weight gradients are summed in thread
+// order after the parallel region, so results are deterministic for a given thread count.
+#include "common/nn/conv2d.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "common/nn/conv_transpose2d.h"
+#include "common/nn/gemm.h"
+#include "common/nn/im2col.h"
+#include "common/nn/parallel.h"
+
+namespace rcac::nn {
+
+namespace {
+enum Slot { kCols = 0, kDw = 1, kDb = 2 };
+
+// Adds every thread's partial dW/db (slots kDw/kDb) into dw/db, thread 0 first.
+template <class T>
+void reduce_partials(T* dw, T* db, size_t nw, int nb, Scratch<T>& ws, int nt) {
+  for (int t = 0; t < nt; ++t) {
+    const T* pw = ws.get(t, kDw, nw);
+    const T* pb = ws.get(t, kDb, nb);
+    for (size_t i = 0; i < nw; ++i) dw[i] += pw[i];
+    for (int i = 0; i < nb; ++i) db[i] += pb[i];
+  }
+}
+}  // namespace
+
+template <class T>
+void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dShape& s, Scratch<T>& ws) {
+  const int OH = s.out_h(), OW = s.out_w(), K = s.in_c * 9;
+  const size_t grid = static_cast<size_t>(OH) * OW, in_sz = static_cast<size_t>(s.in_c) * s.in_h * s.in_w;
+  ws.prepare(threads());
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num();
+    const Block r = block_of(s.batch, t, omp_get_num_threads());
+    T* cols = ws.get(t, kCols, K * grid);
+    for (int n = r.begin; n < r.end; ++n) {
+      im2col3x3(cols, in + n * in_sz, s.in_c, s.in_h, s.in_w, OH, OW, s.stride);
+      T* o = out + static_cast<size_t>(n) * s.out_c * grid;
+      gemm(o, w, cols, s.out_c, static_cast<int>(grid), K, false, false, false);
+      for (int c = 0; c < s.out_c; ++c) {
+        T* oc = o + c * grid;
+        const T bc = b[c];
+        for (size_t i = 0; i < grid; ++i) oc[i] += bc;
+      }
+    }
+  }
+}
+
+template <class T>
+void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* w, const Conv2dShape& s,
+                     Scratch<T>& ws) {
+  const int OH = s.out_h(), OW = s.out_w(), K = s.in_c * 9;
+  const size_t grid = static_cast<size_t>(OH) * OW, in_sz = static_cast<size_t>(s.in_c) * s.in_h * s.in_w;
+  const size_t nw = static_cast<size_t>(s.out_c) * K;
+  const int nt_max = threads();
+  ws.prepare(nt_max);
+  int nt_used = 1;
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+    nt_used = nt;
+    const Block r = block_of(s.batch, t, nt);
+    T* cols = ws.get(t, kCols, K * grid);
+    T* pw = ws.get(t, kDw, nw);
+    T* pb = ws.get(t, kDb, s.out_c);
+    std::fill(pw, pw + nw, T(0));
+    std::fill(pb, pb + s.out_c, T(0));
+    for (int n = r.begin; n < r.end; ++n) {
+      const T* g = dout + static_cast<size_t>(n) * s.out_c * grid;
+      im2col3x3(cols, in + n * in_sz, s.in_c, s.in_h, s.in_w, OH, OW, s.stride);
+      gemm(pw, g, cols, s.out_c, K, static_cast<int>(grid), false, true, true);  // dW += dout · colsᵀ
+      for (int c = 0; c < s.out_c; ++c) {
+        T acc = 0;
+        for (size_t i = 0; i < grid; ++i) acc += g[c * grid + i];
+        pb[c] += acc;
+      }
+      if (din) {
+        gemm(cols, w, g, K, static_cast<int>(grid), s.out_c, true, false, false);  // dcols = Wᵀ · dout
+        T* di = din + n * in_sz;
+        std::fill(di, di + in_sz, T(0));
+        col2im3x3_add(di, cols, s.in_c, s.in_h, s.in_w, OH, OW, s.stride);
+      }
+    }
+  }
+  reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+}
+
+template <class T>
+void conv_transpose2d_forward(T* out, const T* in, const T* w, const T* b, const ConvTranspose2dShape& s,
+                              Scratch<T>& ws) {
+  const int OH = s.out_h(), OW = s.out_w(), K = s.out_c * 9;
+  const size_t grid = static_cast<size_t>(s.in_h) * s.in_w, out_plane = static_cast<size_t>(OH) * OW;
+  ws.prepare(threads());
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num();
+    const Block r = block_of(s.batch, t, omp_get_num_threads());
+    T* cols = ws.get(t, kCols, K * grid);
+    for (int n = r.begin; n < r.end; ++n) {
+      gemm(cols, w, in + n * s.in_c * grid, K, static_cast<int>(grid), s.in_c, true, false, false);  // Wᵀ · x
+      T* o = out + static_cast<size_t>(n) * s.out_c * out_plane;
+      for (int c = 0; c < s.out_c; ++c) std::fill(o + c * out_plane, o + (c + 1) * out_plane, b[c]);
+      col2im3x3_add(o, cols, s.out_c, OH, OW, s.in_h, s.in_w, s.stride);
+    }
+  }
+}
+
+template <class T>
+void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* w,
+                               const ConvTranspose2dShape& s, Scratch<T>& ws) {
+  const int OH = s.out_h(), OW = s.out_w(), K = s.out_c * 9;
+  const size_t grid = static_cast<size_t>(s.in_h) * s.in_w, out_plane = static_cast<size_t>(OH) * OW;
+  const size_t nw = static_cast<size_t>(s.in_c) * K;
+  ws.prepare(threads());
+  int nt_used = 1;
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+    nt_used = nt;
+    const Block r = block_of(s.batch, t, nt);
+    T* cols = ws.get(t, kCols, K * grid);
+    T* pw = ws.get(t, kDw, nw);
+    T* pb = ws.get(t, kDb, s.out_c);
+    std::fill(pw, pw + nw, T(0));
+    std::fill(pb, pb + s.out_c, T(0));
+    for (int n = r.begin; n < r.end; ++n) {
+      const T* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
+      const T* x = in + n * s.in_c * grid;
+      im2col3x3(cols, g, s.out_c, OH, OW, s.in_h, s.in_w, s.stride);                  // dcols
+      gemm(pw, x, cols, s.in_c, K, static_cast<int>(grid), false, true, true);          // dW += x · dcolsᵀ
+      if (din) gemm(din + n * s.in_c * grid, w, cols, s.in_c, static_cast<int>(grid), K, false, false, false);
+      for (int c = 0; c < s.out_c; ++c) {
+        T acc = 0;
+        for (size_t i = 0; i < out_plane; ++i) acc += g[c * out_plane + i];
+        pb[c] += acc;
+      }
+    }
+  }
+  reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+}
+
+#define RCAC_CONV_INSTANTIATE(T)                                                                                   \
+  template void conv2d_forward<T>(T*, const T*, const T*, const T*, const Conv2dShape&, Scratch<T>&);             \
+  template void conv2d_backward<T>(T*, T*, T*, const T*, const T*, const T*, const Conv2dShape&, Scratch<T>&);    \
+  template void conv_transpose2d_forward<T>(T*, const T*, const T*, const T*, const ConvTranspose2dShape&,        \
+                                            Scratch<T>&);                                                         \
+  template void conv_transpose2d_backward<T>(T*, T*, T*, const T*, const T*, const T*,                            \
+                                             const ConvTranspose2dShape&, Scratch<T>&);
+RCAC_CONV_INSTANTIATE(float)
+RCAC_CONV_INSTANTIATE(double)
+
+}  // namespace rcac::nn

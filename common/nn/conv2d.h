@@ -1,0 +1,23 @@
+// conv2d.h — 3×3 convolution, stride s, no padding, PyTorch layout: in [B, Cin, H, W], w [Cout, Cin, 3, 3],
+// b [Cout], out [B, Cout, (H−3)/s+1, (W−3)/s+1]. im2col + GEMM per sample, samples split across threads.
+// Backward accumulates into dw/db and overwrites din (din may be null: the first layer needs no input gradient).
+#pragma once
+
+#include "common/nn/scratch.h"
+
+namespace rcac::nn {
+
+struct Conv2dShape {
+  int batch, in_c, in_h, in_w, out_c, stride;
+  int out_h() const { return (in_h - 3) / stride + 1; }
+  int out_w() const { return (in_w - 3) / stride + 1; }
+  double flops_forward() const { return 2.0 * batch * out_c * in_c * 9.0 * out_h() * out_w(); }
+};
+
+template <class T>
+void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dShape& s, Scratch<T>& ws);
+template <class T>
+void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* w, const Conv2dShape& s,
+                     Scratch<T>& ws);
+
+}  // namespace rcac::nn

@@ -1,0 +1,60 @@
+// linear.cpp — Linear forward/backward as three GEMMs, split across OpenMP threads by rows of the output.
+#include "common/nn/linear.h"
+
+#include "common/nn/gemm.h"
+#include "common/nn/parallel.h"
+
+namespace rcac::nn {
+
+template <class T>
+void linear_forward(T* out, const T* in, const T* w, const T* b, const LinearShape& s) {
+#pragma omp parallel
+  {
+    const Block r = block_of(s.batch, omp_get_thread_num(), omp_get_num_threads());
+    if (r.end > r.begin) {
+      const int rows = r.end - r.begin;
+      T* o = out + static_cast<size_t>(r.begin) * s.out;
+      gemm(o, in + static_cast<size_t>(r.begin) * s.in, w, rows, s.out, s.in, false, true, false);
+      if (b)
+        for (int i = 0; i < rows; ++i)
+          for (int j = 0; j < s.out; ++j) o[static_cast<size_t>(i) * s.out + j] += b[j];
+    }
+  }
+}
+
+template <class T>
+void linear_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* w, const LinearShape& s) {
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    // dW[O×I] += doutᵀ[O×B] · in[B×I]: each thread owns a block of W's rows (outputs).
+    const Block o = block_of(s.out, t, nt);
+    if (o.end > o.begin) {
+      // op(A) = (dout[:, o.begin:o.end])ᵀ: stored B×rows with row stride O.
+      gemm(dw + static_cast<size_t>(o.begin) * s.in, s.in, dout + o.begin, s.out, in, s.in, o.end - o.begin, s.in,
+           s.batch, true, false, true);
+    }
+    if (db)
+      for (int j = o.begin; j < o.end; ++j) {
+        T acc = 0;
+        for (int i = 0; i < s.batch; ++i) acc += dout[static_cast<size_t>(i) * s.out + j];
+        db[j] += acc;
+      }
+    // din[B×I] = dout[B×O] · W[O×I]: each thread owns a block of rows (samples).
+    if (din) {
+      const Block r = block_of(s.batch, t, nt);
+      if (r.end > r.begin)
+        gemm(din + static_cast<size_t>(r.begin) * s.in, dout + static_cast<size_t>(r.begin) * s.out, w,
+             r.end - r.begin, s.in, s.out, false, false, false);
+    }
+  }
+}
+
+template void linear_forward<float>(float*, const float*, const float*, const float*, const LinearShape&);
+template void linear_forward<double>(double*, const double*, const double*, const double*, const LinearShape&);
+template void linear_backward<float>(float*, float*, float*, const float*, const float*, const float*,
+                                     const LinearShape&);
+template void linear_backward<double>(double*, double*, double*, const double*, const double*, const double*,
+                                      const LinearShape&);
+
+}  // namespace rcac::nn

@@ -1,0 +1,38 @@
+// scratch.h — per-thread work buffers sized on first use and then reused, so a steady-state update allocates
+// nothing. Each thread touches only its own buffers. Must be prepared (prepare()) outside parallel regions.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "common/nn/parallel.h"
+
+namespace rcac::nn {
+
+template <class T>
+class Scratch {
+ public:
+  static constexpr int kSlots = 4;
+  // Makes room for `threads` threads (call outside a parallel region).
+  void prepare(int threads) {
+    if (static_cast<int>(buf_.size()) < threads) buf_.resize(threads);
+  }
+  // Thread t's buffer `slot` with at least n elements (grows only the first time a size is seen).
+  T* get(int t, int slot, size_t n) {
+    auto& v = buf_[t][slot];
+    if (v.size() < n) v.resize(n);
+    return v.data();
+  }
+  size_t bytes() const {
+    size_t b = 0;
+    for (const auto& t : buf_)
+      for (const auto& v : t) b += v.capacity() * sizeof(T);
+    return b;
+  }
+
+ private:
+  std::vector<std::array<std::vector<T>, kSlots>> buf_;
+};
+
+}  // namespace rcac::nn
