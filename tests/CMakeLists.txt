@@ -29,3 +29,6 @@ add_dependencies(tools_rollout_test rcac-rollout)
 
 rcac_test(common_nn_layers_test SOURCES common/nn/layers_test.cpp LABEL unit)
 rcac_test(common_nn_networks_test SOURCES common/nn/networks_test.cpp LABEL unit)
+rcac_test(common_nn_adam_init_test SOURCES common/nn/adam_init_test.cpp LABEL unit)
+rcac_test(common_nn_serialize_test SOURCES common/nn/serialize_test.cpp LABEL unit)
+rcac_test(common_nn_determinism_test SOURCES common/nn/determinism_test.cpp LABEL unit)
