@@ -5,11 +5,13 @@
 #include <cstdio>
 
 #include "tools/bench_env.h"
+#include "tools/bench_nn.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"rcac-bench: measure rcac's stages on this machine"};
   app.require_subcommand(1);
   rcac::bench::add_env_command(app);
+  rcac::bench::add_nn_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

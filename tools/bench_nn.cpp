@@ -1,0 +1,295 @@
+// bench_nn.cpp — times SAC-AE/RCAC network work on random data. The update schedule is DESIGN.md §1's:
+// RAE, task critic, task actor (every 2nd), curious critic, curious actor (every 2nd), soft updates (every 2nd).
+// Loss gradients are stand-ins of the right shape (the learner computes the real ones); every network pass,
+// backward pass and optimiser step of an update is performed. Prints tables or JSON; never asserts timings.
+#include "tools/bench_nn.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <vector>
+
+#include "common/nn/adam.h"
+#include "common/nn/networks.h"
+#include "common/nn/parallel.h"
+#include "tools/bench_common.h"
+
+namespace rcac::bench {
+namespace {
+
+using namespace rcac::nn;
+
+struct Options {
+  int batch = 128, size = 84, threads = 2, action = 2, cycles = 3;
+  bool json = false;
+};
+
+template <class F>
+double time_ms(int reps, F&& f) {
+  f();  // warm-up (first-touch of buffers)
+  const double t0 = now_s();
+  for (int i = 0; i < reps; ++i) f();
+  return (now_s() - t0) * 1e3 / reps;
+}
+
+struct Models {
+  NetConfig c;
+  Encoder<float> enc, enc_target;
+  Decoder<float> dec;
+  Critic<float> task_q, task_q_target, cure_q, cure_q_target;
+  Actor<float> task_pi, cure_pi;
+  Adam<float> enc_critic_opt, enc_rae_opt, dec_opt, task_q_opt, cure_q_opt, task_pi_opt, cure_pi_opt;
+  std::vector<float> x, x_next, eps, act, dq, dz, dz2, drec, da, dlp;
+  explicit Models(const NetConfig& cfg)
+      : c(cfg), enc(c), enc_target(c), dec(c, enc.trunk.shapes()), task_q(c), task_q_target(c), cure_q(c),
+        cure_q_target(c), task_pi(c, enc.conv_out_size()), cure_pi(c, enc.conv_out_size()),
+        enc_critic_opt(enc.arena.size(), {1e-3}), enc_rae_opt(enc.arena.size(), {1e-3}),
+        dec_opt(dec.arena.size(), {1e-3, 0.9, 0.999, 1e-8, 1e-7}), task_q_opt(task_q.arena.size(), {1e-3}),
+        cure_q_opt(cure_q.arena.size(), {1e-3}), task_pi_opt(task_pi.arena.size(), {1e-3}),
+        cure_pi_opt(cure_pi.arena.size(), {1e-3}) {
+    NumpyRandomState rng(1);
+    enc.init(rng), dec.init(rng), task_q.init(rng), cure_q.init(rng), task_pi.init(rng), cure_pi.init(rng);
+    enc_target.arena.copy_params_from(enc.arena);
+    task_q_target.arena.copy_params_from(task_q.arena);
+    cure_q_target.arena.copy_params_from(cure_q.arena);
+    const int B = c.max_batch, A = c.action_dim;
+    std::vector<uint8_t> obs(c.image().size() * B);
+    for (auto& o : obs) o = static_cast<uint8_t>(rng.random_sample() * 256);
+    x.resize(obs.size()), x_next.resize(obs.size()), drec.resize(obs.size());
+    pixels_to_input(x.data(), obs.data(), obs.size());
+    pixels_to_input(x_next.data(), obs.data(), obs.size());
+    eps.resize(static_cast<size_t>(B) * A), act.resize(eps.size()), da.resize(eps.size());
+    for (auto& e : eps) e = static_cast<float>(rng.randn());
+    for (auto& a : act) a = static_cast<float>(rng.uniform(-1, 1));
+    dq.assign(B, 1.0f / B), dlp.assign(B, 0.1f / B);
+    dz.resize(static_cast<size_t>(B) * c.feature_dim), dz2.resize(dz.size());
+  }
+
+  void rae(int B) {
+    const float* z = enc.forward(x.data(), B);
+    const float* rec = dec.forward(z, B);
+    const float scale = 2.0f / static_cast<float>(drec.size());
+    for (size_t i = 0; i < drec.size(); ++i) drec[i] = scale * (rec[i] - x[i]);
+    dec.backward(drec.data(), dz.data(), B);
+    enc.backward(dz.data(), B);
+    enc_rae_opt.step(enc.arena.params(), enc.arena.grads());
+    dec_opt.step(dec.arena.params(), dec.arena.grads());
+    enc.arena.zero_grad(), dec.arena.zero_grad();
+  }
+  // Target: a′ ~ π(o′) on the current conv features, Q̄ on the target encoder; then Q(g_φ(o), a) and backward.
+  void critic(Critic<float>& q, Critic<float>& q_target, Actor<float>& pi, Adam<float>& q_opt, bool target_fresh,
+              int B) {
+    pi.forward(enc.forward_conv(x_next.data(), B), eps.data(), B);
+    if (target_fresh) enc_target.forward(x_next.data(), B);  // ḡ(o′) is unchanged between the two critics
+    q_target.forward(enc_target.head.forward(enc_target.arena, enc_target.conv_out(), B), pi.action(), B);
+    const float* z = enc.forward(x.data(), B);
+    q.forward(z, act.data(), B);
+    q.backward(dq.data(), dq.data(), dz.data(), nullptr, B);
+    enc.backward(dz.data(), B);
+    enc_critic_opt.step(enc.arena.params(), enc.arena.grads());
+    q_opt.step(q.arena.params(), q.arena.grads());
+    enc.arena.zero_grad(), q.arena.zero_grad();
+  }
+  void actor(Critic<float>& q, Actor<float>& pi, Adam<float>& pi_opt, int B) {
+    const float* z = enc.forward(x.data(), B);  // critic input and conv features, both detached
+    pi.forward(enc.conv_out(), eps.data(), B);
+    q.forward(z, pi.action(), B);
+    q.backward(dq.data(), nullptr, nullptr, da.data(), B);
+    pi.backward(da.data(), dlp.data(), B);
+    pi_opt.step(pi.arena.params(), pi.arena.grads());
+    pi.arena.zero_grad(), q.arena.zero_grad();
+  }
+  void soft_updates() {
+    soft_update<float>(task_q_target.arena.params(), task_q.arena.params(), 0.01);
+    soft_update<float>(cure_q_target.arena.params(), cure_q.arena.params(), 0.01);
+    soft_update<float>(enc_target.arena.params(), enc.arena.params(), 0.05);
+  }
+  void update(bool even, int B) {
+    rae(B);
+    critic(task_q, task_q_target, task_pi, task_q_opt, true, B);
+    if (even) actor(task_q, task_pi, task_pi_opt, B);
+    critic(cure_q, cure_q_target, cure_pi, cure_q_opt, false, B);
+    if (even) actor(cure_q, cure_pi, cure_pi_opt, B);
+    if (even) soft_updates();
+  }
+};
+
+// FLOPs of the schedule above, counted from the shapes (2 per multiply-add; backward = 2× forward, except the
+// first conv, which needs no input gradient).
+struct FlopCount {
+  double conv_fwd = 0, conv_bwd = 0, head = 0, dec_fwd = 0, dec_bwd = 0, q = 0, pi_mlp = 0, pi_head = 0;
+  double odd = 0, even = 0;
+};
+FlopCount count_flops(Models& m, int B) {
+  FlopCount f;
+  const auto& sh = m.enc.trunk.shapes();
+  for (size_t i = 0; i + 1 < sh.size(); ++i) {
+    const double fl = m.enc.trunk.conv_shape(static_cast<int>(i), B).flops_forward();
+    f.conv_fwd += fl;
+    f.conv_bwd += i == 0 ? fl : 2 * fl;
+  }
+  f.head = 2.0 * B * m.enc.conv_out_size() * m.c.feature_dim;
+  f.dec_fwd = 2.0 * B * m.c.feature_dim * m.enc.conv_out_size();
+  for (int j = 0; j < m.dec.stack.layers(); ++j) f.dec_fwd += m.dec.stack.deconv_shape(j, B).flops_forward();
+  f.dec_bwd = 2 * f.dec_fwd;
+  f.q = m.task_q.head1.flops_forward(B) * 2;
+  f.pi_mlp = m.task_pi.mlp.flops_forward(B);
+  f.pi_head = f.head;
+  const double enc_fwd = f.conv_fwd + f.head, enc_bwd = f.conv_bwd + 2 * f.head;
+  const double rae = enc_fwd + f.dec_fwd + f.dec_bwd + enc_bwd;
+  const double crit_target = f.conv_fwd + f.pi_head + f.pi_mlp + f.q;  // a′ and Q̄
+  const double crit = crit_target + enc_fwd + f.q + 2 * f.q + enc_bwd;
+  const double target_enc = enc_fwd;
+  const double actor = enc_fwd + f.pi_head + f.pi_mlp + f.q + 2 * f.q + 2 * (f.pi_mlp + f.pi_head);
+  f.odd = rae + 2 * crit + target_enc;
+  f.even = f.odd + 2 * actor;
+  return f;
+}
+
+void run(const Options& o) {
+  set_threads(o.threads);
+  NetConfig c;
+  c.image_size = o.size;
+  c.action_dim = o.action;
+  c.max_batch = o.batch;
+  Models m(c);
+  const int B = o.batch;
+  nlohmann::json layers = nlohmann::json::array();
+  auto report = [&](const std::string& name, double flops_fwd, double flops_bwd, double fwd_ms, double bwd_ms) {
+    layers.push_back({{"layer", name}, {"forward_ms", fwd_ms}, {"backward_ms", bwd_ms},
+                      {"forward_gflop_per_s", flops_fwd / fwd_ms * 1e-6},
+                      {"backward_gflop_per_s", flops_bwd / bwd_ms * 1e-6}});
+    if (!o.json)
+      std::printf("%-22s %10.2f %10.2f %12.1f %12.1f\n", name.c_str(), fwd_ms, bwd_ms, flops_fwd / fwd_ms * 1e-6,
+                  flops_bwd / bwd_ms * 1e-6);
+  };
+  if (!o.json) {
+    std::printf("rcac-bench nn — %s; batch %d, %dx%d, %d threads, action %d\n", machine_line().c_str(), B, o.size,
+                o.size, threads(), o.action);
+    std::printf("%-22s %10s %10s %12s %12s\n", "layer", "fwd ms", "bwd ms", "fwd GFLOP/s", "bwd GFLOP/s");
+  }
+  // Per-layer timings on the encoder, decoder and an MLP, with the activations the update uses.
+  const int reps = 3;
+  {
+    Scratch<float> ws;
+    const auto& sh = m.enc.trunk.shapes();
+    std::vector<float> in(sh[0].size() * B, 0.5f), out, dout, din;
+    std::vector<float> w, b, dw, db;
+    for (size_t i = 0; i + 1 < sh.size(); ++i) {
+      const Conv2dShape s = m.enc.trunk.conv_shape(static_cast<int>(i), B);
+      std::vector<float> x(sh[i].size() * B, 0.3f);
+      out.resize(sh[i + 1].size() * B), dout.assign(out.size(), 0.01f), din.resize(x.size());
+      w.assign(static_cast<size_t>(s.out_c) * s.in_c * 9, 0.01f), b.assign(s.out_c, 0.f);
+      dw.assign(w.size(), 0.f), db.assign(b.size(), 0.f);
+      const double f = time_ms(reps, [&] { conv2d_forward(out.data(), x.data(), w.data(), b.data(), s, ws); });
+      const double g = time_ms(reps, [&] {
+        conv2d_backward(i == 0 ? nullptr : din.data(), dw.data(), db.data(), dout.data(), x.data(), w.data(), s, ws);
+      });
+      report("conv" + std::to_string(i) + " " + std::to_string(s.in_c) + "->" + std::to_string(s.out_c) + " " +
+                 std::to_string(s.out_h()),
+             s.flops_forward(), (i == 0 ? 1 : 2) * s.flops_forward(), f, g);
+    }
+    for (int j = 0; j < m.dec.stack.layers(); ++j) {
+      const ConvTranspose2dShape s = m.dec.stack.deconv_shape(j, B);
+      std::vector<float> x(static_cast<size_t>(s.in_c) * s.in_h * s.in_w * B, 0.3f);
+      out.resize(static_cast<size_t>(s.out_c) * s.out_h() * s.out_w() * B), dout.assign(out.size(), 0.01f);
+      din.resize(x.size());
+      w.assign(static_cast<size_t>(s.out_c) * s.in_c * 9, 0.01f), b.assign(s.out_c, 0.f);
+      dw.assign(w.size(), 0.f), db.assign(b.size(), 0.f);
+      const double f = time_ms(reps, [&] { conv_transpose2d_forward(out.data(), x.data(), w.data(), b.data(), s, ws); });
+      const double g = time_ms(reps, [&] {
+        conv_transpose2d_backward(din.data(), dw.data(), db.data(), dout.data(), x.data(), w.data(), s, ws);
+      });
+      report("deconv" + std::to_string(j) + " " + std::to_string(s.in_c) + "->" + std::to_string(s.out_c) + " " +
+                 std::to_string(s.out_h()),
+             s.flops_forward(), 2 * s.flops_forward(), f, g);
+    }
+    for (auto [name, I, O] : {std::tuple{"linear 39200->50", static_cast<int>(m.enc.conv_out_size()), 50},
+                              std::tuple{"linear 50->39200", 50, static_cast<int>(m.enc.conv_out_size())},
+                              std::tuple{"linear 1024->1024", 1024, 1024}}) {
+      std::vector<float> x(static_cast<size_t>(I) * B, 0.1f), y(static_cast<size_t>(O) * B), dy(y.size(), 0.01f),
+          dx(x.size()), W(static_cast<size_t>(I) * O, 0.01f), bb(O, 0.f), dW(W.size()), dbb(O);
+      const LinearShape s{B, I, O};
+      const double f = time_ms(reps, [&] { linear_forward(y.data(), x.data(), W.data(), bb.data(), s); });
+      const double g =
+          time_ms(reps, [&] { linear_backward(dx.data(), dW.data(), dbb.data(), dy.data(), x.data(), W.data(), s); });
+      const double fl = 2.0 * B * I * O;
+      report(name, fl, 2 * fl, f, g);
+    }
+  }
+
+  // Whole updates: odd (critics and RAE only) and even (everything), as a 2-update cycle.
+  double odd = 0, even = 0;
+  m.update(false, B);  // warm-up
+  m.update(true, B);
+  for (int k = 0; k < o.cycles; ++k) {
+    double t0 = now_s();
+    m.update(false, B);
+    odd += now_s() - t0;
+    t0 = now_s();
+    m.update(true, B);
+    even += now_s() - t0;
+  }
+  odd = odd * 1e3 / o.cycles;
+  even = even * 1e3 / o.cycles;
+  const FlopCount fl = count_flops(m, B);
+  const double full = 0.5 * (odd + even);
+  const double gflop = 0.5 * (fl.odd + fl.even) * 1e-9;
+
+  // Batch-1 inference in an actor process: conv trunk + actor head, one thread.
+  set_threads(1);
+  NetConfig c1 = c;
+  c1.max_batch = 1;
+  Encoder<float> e1(c1);
+  Actor<float> a1(c1, e1.conv_out_size());
+  NumpyRandomState rng(2);
+  e1.init(rng), a1.init(rng);
+  std::vector<uint8_t> obs(c1.image().size(), 100);
+  std::vector<float> x1(obs.size()), eps1(o.action, 0.5f);
+  const double infer = time_ms(50, [&] {
+    pixels_to_input(x1.data(), obs.data(), obs.size());
+    a1.forward(e1.forward_conv(x1.data(), 1), eps1.data(), 1);
+  });
+  set_threads(o.threads);
+
+  if (o.json) {
+    nlohmann::json j = {{"full_update_ms", full},
+                        {"critic_only_update_ms", odd},
+                        {"even_update_ms", even},
+                        {"infer_b1_ms", infer},
+                        {"infer_threads", 1},
+                        {"gflop_per_update", gflop},
+                        {"gflop_per_s", gflop / full * 1e3},
+                        {"threads", o.threads},
+                        {"batch", B},
+                        {"size", o.size},
+                        {"action_dim", o.action},
+                        {"layers", layers},
+                        {"machine", machine_line()}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("\nfull RCAC update (mean of a 2-update cycle): %.1f ms   [odd: %.1f ms, even: %.1f ms]\n", full, odd,
+                even);
+    std::printf("FLOP per update (mean): %.1f GFLOP (odd %.1f, even %.1f) -> %.1f GFLOP/s achieved\n", gflop,
+                fl.odd * 1e-9, fl.even * 1e-9, gflop / full * 1e3);
+    std::printf("batch-1 inference (conv trunk + actor, 1 thread): %.3f ms\n", infer);
+  }
+}
+
+}  // namespace
+
+void add_nn_command(CLI::App& app) {
+  auto o = std::make_shared<Options>();
+  auto* cmd = app.add_subcommand("nn", "per-layer and whole-update times of the networks, and batch-1 inference");
+  cmd->add_option("--batch", o->batch, "batch size")->check(CLI::Range(1, 4096));
+  cmd->add_option("--size", o->size, "image size")->check(CLI::Range(15, 512));
+  cmd->add_option("--threads", o->threads, "OpenMP threads")->check(CLI::Range(1, 256));
+  cmd->add_option("--action-dim", o->action, "action size")->check(CLI::Range(1, 64));
+  cmd->add_option("--cycles", o->cycles, "2-update cycles to time")->check(CLI::Range(1, 1000));
+  cmd->add_flag("--json", o->json, "print one JSON object");
+  cmd->callback([o] { run(*o); });
+}
+
+}  // namespace rcac::bench
