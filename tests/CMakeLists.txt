@@ -32,3 +32,4 @@ rcac_test(common_nn_networks_test SOURCES common/nn/networks_test.cpp LABEL unit
 rcac_test(common_nn_adam_init_test SOURCES common/nn/adam_init_test.cpp LABEL unit)
 rcac_test(common_nn_serialize_test SOURCES common/nn/serialize_test.cpp LABEL unit)
 rcac_test(common_nn_determinism_test SOURCES common/nn/determinism_test.cpp LABEL unit)
+rcac_test(common_nn_conv_direct_test SOURCES common/nn/conv_direct_test.cpp LABEL unit)

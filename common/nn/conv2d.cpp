@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
 
+#include "common/nn/conv3x3_avx512.h"
 #include "common/nn/conv_transpose2d.h"
 #include "common/nn/gemm.h"
 #include "common/nn/im2col.h"
@@ -13,7 +15,19 @@
 namespace rcac::nn {
 
 namespace {
-enum Slot { kCols = 0, kDw = 1, kDb = 2 };
+enum Slot { kCols = 0, kDw = 1, kDb = 2, kPacked = 3, kPad = 4, kTemp = 5 };
+
+// The AVX-512 direct kernels serve float layers with stride 1 (all but the first conv and the last deconv).
+template <class T>
+constexpr bool kDirect = std::is_same_v<T, float> && avx512::kAvailable;
+
+// Packs weights once per call into thread 0's kPacked slot (read by every thread afterwards).
+inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int A, int B, bool transpose_flip) {
+  const int O = transpose_flip ? B : A, I = transpose_flip ? A : B;
+  float* packed = ws.get(0, kPacked + slot_offset, avx512::packed_size(O, I));
+  avx512::pack_kernel(packed, w, A, B, transpose_flip);
+  return packed;
+}
 
 // Adds every thread's partial dW/db (slots kDw/kDb) into dw/db, thread 0 first.
 template <class T>
@@ -32,6 +46,21 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
   const int OH = s.out_h(), OW = s.out_w(), K = s.in_c * 9;
   const size_t grid = static_cast<size_t>(OH) * OW, in_sz = static_cast<size_t>(s.in_c) * s.in_h * s.in_w;
   ws.prepare(threads());
+  if constexpr (kDirect<T>) {
+    if (s.stride == 1) {
+      const float* packed = pack_once(ws, 0, w, s.out_c, s.in_c, false);
+#pragma omp parallel
+      {
+        const int t = omp_get_thread_num();
+        const Block r = block_of(s.batch, t, omp_get_num_threads());
+        float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.out_c, s.in_h, s.in_w));
+        for (int n = r.begin; n < r.end; ++n)
+          avx512::conv3x3_valid(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, packed, b, s.in_c,
+                                s.in_h, s.in_w, s.out_c, temp);
+      }
+      return;
+    }
+  }
 #pragma omp parallel
   {
     const int t = omp_get_thread_num();
@@ -59,6 +88,41 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
   const int nt_max = threads();
   ws.prepare(nt_max);
   int nt_used = 1;
+  if constexpr (kDirect<T>) {
+    if (s.stride == 1) {
+      // dX = valid correlation of zero-padded dY with the transposed, 180°-rotated kernel.
+      const float* packed = din ? pack_once(ws, 0, w, s.out_c, s.in_c, true) : nullptr;
+#pragma omp parallel
+      {
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+        nt_used = nt;
+        const Block r = block_of(s.batch, t, nt);
+        float* pw = ws.get(t, kDw, nw);
+        float* pb = ws.get(t, kDb, s.out_c);
+        float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW));
+        std::fill(pw, pw + nw, 0.0f);
+        std::fill(pb, pb + s.out_c, 0.0f);
+        for (int n = r.begin; n < r.end; ++n) {
+          const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
+          avx512::corr3x3_wgrad(pw, g, in + n * in_sz, s.out_c, s.in_c, OH, OW, spread);
+          for (int c = 0; c < s.out_c; ++c) {
+            float acc = 0;
+            for (size_t i = 0; i < grid; ++i) acc += g[c * grid + i];
+            pb[c] += acc;
+          }
+          if (din) {
+            float* pad = ws.get(t, kPad, static_cast<size_t>(s.out_c) * (OH + 4) * (OW + 4));
+            float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH + 4, OW + 4));
+            avx512::pad2(pad, g, s.out_c, OH, OW);
+            avx512::conv3x3_valid(din + n * in_sz, pad, packed, nullptr, s.out_c, OH + 4, OW + 4, s.in_c, temp);
+          }
+        }
+      }
+      reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+      return;
+    }
+  }
 #pragma omp parallel
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
@@ -96,6 +160,25 @@ void conv_transpose2d_forward(T* out, const T* in, const T* w, const T* b, const
   const int OH = s.out_h(), OW = s.out_w(), K = s.out_c * 9;
   const size_t grid = static_cast<size_t>(s.in_h) * s.in_w, out_plane = static_cast<size_t>(OH) * OW;
   ws.prepare(threads());
+  if constexpr (kDirect<T>) {
+    if (s.stride == 1 && s.output_padding == 0) {
+      // out = valid correlation of the zero-padded input with the transposed, rotated kernel.
+      const float* packed = pack_once(ws, 0, w, s.in_c, s.out_c, true);
+#pragma omp parallel
+      {
+        const int t = omp_get_thread_num();
+        const Block r = block_of(s.batch, t, omp_get_num_threads());
+        float* pad = ws.get(t, kPad, static_cast<size_t>(s.in_c) * (s.in_h + 4) * (s.in_w + 4));
+        float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.out_c, s.in_h + 4, s.in_w + 4));
+        for (int n = r.begin; n < r.end; ++n) {
+          avx512::pad2(pad, in + n * s.in_c * grid, s.in_c, s.in_h, s.in_w);
+          avx512::conv3x3_valid(out + static_cast<size_t>(n) * s.out_c * out_plane, pad, packed, b, s.in_c,
+                                s.in_h + 4, s.in_w + 4, s.out_c, temp);
+        }
+      }
+      return;
+    }
+  }
 #pragma omp parallel
   {
     const int t = omp_get_thread_num();
@@ -118,6 +201,37 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
   const size_t nw = static_cast<size_t>(s.in_c) * K;
   ws.prepare(threads());
   int nt_used = 1;
+  if constexpr (kDirect<T>) {
+    if (s.stride == 1 && s.output_padding == 0) {
+      const float* packed = din ? pack_once(ws, 0, w, s.in_c, s.out_c, false) : nullptr;  // dX = valid corr(dY, w)
+#pragma omp parallel
+      {
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+        nt_used = nt;
+        const Block r = block_of(s.batch, t, nt);
+        float* pw = ws.get(t, kDw, nw);
+        float* pb = ws.get(t, kDb, s.out_c);
+        float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.in_c, s.in_h, s.in_w));
+        float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH, OW));
+        std::fill(pw, pw + nw, 0.0f);
+        std::fill(pb, pb + s.out_c, 0.0f);
+        for (int n = r.begin; n < r.end; ++n) {
+          const float* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
+          const float* x = in + n * s.in_c * grid;
+          avx512::corr3x3_wgrad(pw, x, g, s.in_c, s.out_c, s.in_h, s.in_w, spread);  // dW[ci][co][tap]
+          if (din) avx512::conv3x3_valid(din + n * s.in_c * grid, g, packed, nullptr, s.out_c, OH, OW, s.in_c, temp);
+          for (int c = 0; c < s.out_c; ++c) {
+            float acc = 0;
+            for (size_t i = 0; i < out_plane; ++i) acc += g[c * out_plane + i];
+            pb[c] += acc;
+          }
+        }
+      }
+      reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+      return;
+    }
+  }
 #pragma omp parallel
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();

@@ -1,0 +1,171 @@
+// conv3x3_avx512.cpp — the kernels of conv3x3_avx512.h. Register blocking: 8 output channels × 48 pixels
+// (24 zmm accumulators) for conv3x3_valid; 2 planes × 9 taps (18 accumulators) for corr3x3_wgrad. Both are
+// bound by FMA throughput, not by loads. Built only where the compiler targets AVX-512.
+#include "common/nn/conv3x3_avx512.h"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+namespace rcac::nn::avx512 {
+
+namespace {
+inline int round_up(int n, int m) { return (n + m - 1) / m * m; }
+}  // namespace
+
+size_t packed_size(int O, int I) { return static_cast<size_t>(round_up(O, kOutBlock)) * I * 9; }
+size_t conv_temp_size(int O, int H, int W) {
+  const int NV = (H - 3) * W + (W - 2);
+  return static_cast<size_t>(round_up(O, kOutBlock)) * round_up(NV, 48);
+}
+size_t wgrad_temp_size(int na, int OH, int OW) {
+  const int NV = (OH - 1) * (OW + 2) + OW;
+  return static_cast<size_t>(na) * round_up(NV, 16);
+}
+
+void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_flip) {
+  const int O = transpose_flip ? B : A, I = transpose_flip ? A : B;
+  const int OB = round_up(O, kOutBlock) / kOutBlock;
+  std::fill(packed, packed + packed_size(O, I), 0.0f);
+  for (int o = 0; o < O; ++o)
+    for (int i = 0; i < I; ++i)
+      for (int t = 0; t < 9; ++t) {
+        const float v = transpose_flip ? w[(static_cast<size_t>(i) * B + o) * 9 + (8 - t)]
+                                       : w[(static_cast<size_t>(o) * B + i) * 9 + t];
+        packed[((static_cast<size_t>(o / kOutBlock) * I + i) * 9 + t) * kOutBlock + o % kOutBlock] = v;
+      }
+  (void)OB;
+}
+
+void pad2(float* dst, const float* src, int C, int H, int W) {
+  const int PW = W + 4, PH = H + 4;
+  std::fill(dst, dst + static_cast<size_t>(C) * PH * PW, 0.0f);
+  for (int c = 0; c < C; ++c)
+    for (int y = 0; y < H; ++y)
+      std::memcpy(dst + (static_cast<size_t>(c) * PH + y + 2) * PW + 2, src + (static_cast<size_t>(c) * H + y) * W,
+                  sizeof(float) * W);
+}
+
+#if defined(__AVX512F__)
+
+namespace {
+inline __mmask16 tail_mask(int remaining) {
+  return remaining >= 16 ? __mmask16(0xFFFF) : remaining <= 0 ? __mmask16(0) : __mmask16((1u << remaining) - 1);
+}
+}  // namespace
+
+void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
+                   float* temp) {
+  const int OH = H - 2, OW = W - 2;
+  const int NV = (OH - 1) * W + OW;  // last valid output sits at (OH−1)·W + OW − 1 on the virtual grid
+  const int NVpad = round_up(NV, 48);
+  const size_t plane = static_cast<size_t>(H) * W;
+  const int OB = round_up(O, kOutBlock) / kOutBlock;
+  int off[9];
+  for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
+
+  for (int ob = 0; ob < OB; ++ob) {
+    const float* kb = packed + static_cast<size_t>(ob) * I * 9 * kOutBlock;
+    for (int p0 = 0; p0 < NV; p0 += 48) {
+      const __mmask16 m0 = tail_mask(NV - p0), m1 = tail_mask(NV - p0 - 16), m2 = tail_mask(NV - p0 - 32);
+      __m512 acc[kOutBlock][3];
+#pragma GCC unroll 8
+      for (int j = 0; j < kOutBlock; ++j) acc[j][0] = acc[j][1] = acc[j][2] = _mm512_setzero_ps();
+      for (int i = 0; i < I; ++i) {
+        const float* base = in + i * plane + p0;
+        const float* ki = kb + static_cast<size_t>(i) * 9 * kOutBlock;
+#pragma GCC unroll 9
+        for (int t = 0; t < 9; ++t) {
+          const float* src = base + off[t];
+          const __m512 x0 = _mm512_maskz_loadu_ps(m0, src);
+          const __m512 x1 = _mm512_maskz_loadu_ps(m1, src + 16);
+          const __m512 x2 = _mm512_maskz_loadu_ps(m2, src + 32);
+          const float* kt = ki + t * kOutBlock;
+#pragma GCC unroll 8
+          for (int j = 0; j < kOutBlock; ++j) {
+            const __m512 wv = _mm512_set1_ps(kt[j]);
+            acc[j][0] = _mm512_fmadd_ps(x0, wv, acc[j][0]);
+            acc[j][1] = _mm512_fmadd_ps(x1, wv, acc[j][1]);
+            acc[j][2] = _mm512_fmadd_ps(x2, wv, acc[j][2]);
+          }
+        }
+      }
+#pragma GCC unroll 8
+      for (int j = 0; j < kOutBlock; ++j) {
+        float* dst = temp + static_cast<size_t>(ob * kOutBlock + j) * NVpad + p0;
+        _mm512_storeu_ps(dst, acc[j][0]);
+        _mm512_storeu_ps(dst + 16, acc[j][1]);
+        _mm512_storeu_ps(dst + 32, acc[j][2]);
+      }
+    }
+  }
+  // Compact the virtual grid (pitch W) into the output planes (pitch OW), adding the bias.
+  for (int o = 0; o < O; ++o) {
+    const float b = bias ? bias[o] : 0.0f;
+    const float* src = temp + static_cast<size_t>(o) * NVpad;
+    float* dst = out + static_cast<size_t>(o) * OH * OW;
+    for (int y = 0; y < OH; ++y)
+      for (int x = 0; x < OW; ++x) dst[y * OW + x] = src[y * W + x] + b;
+  }
+}
+
+void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* spread) {
+  const int W = OW + 2;
+  const int NV = (OH - 1) * W + OW;
+  const int NVpad = round_up(NV, 16);
+  const size_t bplane = static_cast<size_t>(OH + 2) * W;
+  // A on B's row pitch, zero in the two extra columns and the tail, so those lanes add nothing.
+  for (int a = 0; a < na; ++a) {
+    float* dst = spread + static_cast<size_t>(a) * NVpad;
+    std::fill(dst, dst + NVpad, 0.0f);
+    for (int y = 0; y < OH; ++y)
+      std::memcpy(dst + y * W, A + (static_cast<size_t>(a) * OH + y) * OW, sizeof(float) * OW);
+  }
+  int off[9];
+  for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
+  for (int a0 = 0; a0 < na; a0 += 2) {
+    const bool pair = a0 + 1 < na;
+    const float* y0p = spread + static_cast<size_t>(a0) * NVpad;
+    const float* y1p = pair ? y0p + NVpad : y0p;
+    for (int b = 0; b < nb; ++b) {
+      const float* bp = B + b * bplane;
+      __m512 acc0[9], acc1[9];
+#pragma GCC unroll 9
+      for (int t = 0; t < 9; ++t) acc0[t] = acc1[t] = _mm512_setzero_ps();
+      for (int p0 = 0; p0 < NVpad; p0 += 16) {
+        const __mmask16 m = tail_mask(NV - p0);
+        const __m512 y0 = _mm512_loadu_ps(y0p + p0);
+        const __m512 y1 = _mm512_loadu_ps(y1p + p0);
+#pragma GCC unroll 9
+        for (int t = 0; t < 9; ++t) {
+          const __m512 x = _mm512_maskz_loadu_ps(m, bp + p0 + off[t]);
+          acc0[t] = _mm512_fmadd_ps(y0, x, acc0[t]);
+          acc1[t] = _mm512_fmadd_ps(y1, x, acc1[t]);
+        }
+      }
+      float* k0 = dK + (static_cast<size_t>(a0) * nb + b) * 9;
+      for (int t = 0; t < 9; ++t) k0[t] += _mm512_reduce_add_ps(acc0[t]);
+      if (pair) {
+        float* k1 = dK + (static_cast<size_t>(a0 + 1) * nb + b) * 9;
+        for (int t = 0; t < 9; ++t) k1[t] += _mm512_reduce_add_ps(acc1[t]);
+      }
+    }
+  }
+}
+
+#else
+
+void conv3x3_valid(float*, const float*, const float*, const float*, int, int, int, int, float*) {
+  throw std::logic_error("conv3x3_valid: built without AVX-512");
+}
+void corr3x3_wgrad(float*, const float*, const float*, int, int, int, int, float*) {
+  throw std::logic_error("corr3x3_wgrad: built without AVX-512");
+}
+
+#endif
+
+}  // namespace rcac::nn::avx512

@@ -1,0 +1,40 @@
+// conv3x3_avx512.h — AVX-512 direct kernels for the stride-1 3×3 layers (float only), replacing im2col + GEMM:
+//   conv3x3_valid  out[o][y][x] = Σ_i Σ_tap K[o][i][tap]·in[i][y+ky][x+kx] (+ bias), packed weights
+//   corr3x3_wgrad  dK[a][b][tap] += Σ_{y,x} A[a][y][x]·B[b][y+ky][x+kx]
+// Conv forward, conv input-gradient (on zero-padded dY with flipped weights), ConvTranspose forward and its
+// input gradient are all conv3x3_valid; both weight gradients are corr3x3_wgrad. Outputs are computed on the
+// input's row pitch ("virtual grid") so every tap is one contiguous vector load. Never reads outside its inputs:
+// the last vector of a plane is masked. Deterministic: a fixed summation order.
+#pragma once
+
+#include <cstddef>
+
+namespace rcac::nn::avx512 {
+
+#if defined(__AVX512F__)
+inline constexpr bool kAvailable = true;
+#else
+inline constexpr bool kAvailable = false;
+#endif
+
+inline constexpr int kOutBlock = 8;  // output channels per register block
+
+// Packs w, laid out [A][B][3][3], into K as [ceil(O/8)][I][9][8]. Without flip: O = A, I = B, same taps.
+// With transpose_flip: O = B, I = A, taps rotated by 180° (the adjoint of the first form).
+void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_flip);
+size_t packed_size(int O, int I);
+
+// in: I planes of H×W; out: O planes of (H−2)×(W−2); bias may be null. temp: temp_size(O, H, W) floats.
+void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
+                   float* temp);
+size_t conv_temp_size(int O, int H, int W);
+
+// A: na planes of OH×OW; B: nb planes of (OH+2)×(OW+2); dK: [na][nb][9], accumulated.
+// spread: wgrad_temp_size(na, OH, OW) floats.
+void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* spread);
+size_t wgrad_temp_size(int na, int OH, int OW);
+
+// dst: C planes of (H+4)×(W+4) with src (C planes of H×W) in the middle and zeros around it.
+void pad2(float* dst, const float* src, int C, int H, int W);
+
+}  // namespace rcac::nn::avx512

@@ -1,0 +1,85 @@
+// conv_direct_test.cpp — the float layers (which use the AVX-512 direct kernels for stride 1) against the double
+// layers (im2col + GEMM, verified by finite differences in layers_test.cpp): forward, input gradient and weight
+// gradient agree to float precision for conv and transposed conv, on shapes that exercise the kernels' tails
+// (widths that are not multiples of 16, channel counts that are not multiples of 8).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "common/nn/conv2d.h"
+#include "common/nn/conv3x3_avx512.h"
+#include "common/nn/conv_transpose2d.h"
+#include "common/numpy_random.h"
+
+namespace rcac::nn {
+namespace {
+
+struct Pair {
+  std::vector<double> d;
+  std::vector<float> f;
+};
+Pair random_pair(size_t n, NumpyRandomState& rng) {
+  Pair p{std::vector<double>(n), std::vector<float>(n)};
+  for (size_t i = 0; i < n; ++i) p.f[i] = static_cast<float>(rng.randn()), p.d[i] = p.f[i];
+  return p;
+}
+double rel_diff(const std::vector<float>& f, const std::vector<double>& d) {
+  double scale = 1e-6, worst = 0;
+  for (double v : d) scale = std::max(scale, std::abs(v));
+  for (size_t i = 0; i < d.size(); ++i) worst = std::max(worst, std::abs(f[i] - d[i]) / scale);
+  return worst;
+}
+
+struct ConvCase {
+  int batch, in_c, h, w, out_c;
+};
+class DirectConv : public ::testing::TestWithParam<ConvCase> {};
+
+TEST_P(DirectConv, FloatKernelsAgreeWithTheVerifiedDoubleLayers) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512: the float layers use the GEMM path";
+  const auto c = GetParam();
+  const Conv2dShape s{c.batch, c.in_c, c.h, c.w, c.out_c, 1};
+  NumpyRandomState rng(21);
+  const size_t nx = static_cast<size_t>(c.batch) * c.in_c * c.h * c.w;
+  const size_t ny = static_cast<size_t>(c.batch) * c.out_c * s.out_h() * s.out_w();
+  auto x = random_pair(nx, rng), w = random_pair(static_cast<size_t>(c.out_c) * c.in_c * 9, rng),
+       b = random_pair(c.out_c, rng), g = random_pair(ny, rng);
+  Scratch<float> wsf;
+  Scratch<double> wsd;
+  std::vector<float> yf(ny), dxf(nx), dwf(w.f.size(), 0.f), dbf(c.out_c, 0.f);
+  std::vector<double> yd(ny), dxd(nx), dwd(w.d.size(), 0.0), dbd(c.out_c, 0.0);
+  conv2d_forward(yf.data(), x.f.data(), w.f.data(), b.f.data(), s, wsf);
+  conv2d_forward(yd.data(), x.d.data(), w.d.data(), b.d.data(), s, wsd);
+  EXPECT_LT(rel_diff(yf, yd), 1e-5) << "conv forward";
+  conv2d_backward(dxf.data(), dwf.data(), dbf.data(), g.f.data(), x.f.data(), w.f.data(), s, wsf);
+  conv2d_backward(dxd.data(), dwd.data(), dbd.data(), g.d.data(), x.d.data(), w.d.data(), s, wsd);
+  EXPECT_LT(rel_diff(dxf, dxd), 1e-5) << "conv input gradient";
+  EXPECT_LT(rel_diff(dwf, dwd), 1e-5) << "conv weight gradient";
+  EXPECT_LT(rel_diff(dbf, dbd), 1e-5) << "conv bias gradient";
+
+  // The transposed conv mapping the conv's output shape back to its input shape.
+  const ConvTranspose2dShape t{c.batch, c.out_c, s.out_h(), s.out_w(), c.in_c, 1, 0};
+  auto wt = random_pair(static_cast<size_t>(c.out_c) * c.in_c * 9, rng), bt = random_pair(c.in_c, rng);
+  auto gt = random_pair(nx, rng);
+  std::vector<float> of(nx), dinf(ny), dwtf(wt.f.size(), 0.f), dbtf(c.in_c, 0.f);
+  std::vector<double> od(nx), dind(ny), dwtd(wt.d.size(), 0.0), dbtd(c.in_c, 0.0);
+  conv_transpose2d_forward(of.data(), g.f.data(), wt.f.data(), bt.f.data(), t, wsf);
+  conv_transpose2d_forward(od.data(), g.d.data(), wt.d.data(), bt.d.data(), t, wsd);
+  EXPECT_LT(rel_diff(of, od), 1e-5) << "deconv forward";
+  conv_transpose2d_backward(dinf.data(), dwtf.data(), dbtf.data(), gt.f.data(), g.f.data(), wt.f.data(), t, wsf);
+  conv_transpose2d_backward(dind.data(), dwtd.data(), dbtd.data(), gt.d.data(), g.d.data(), wt.d.data(), t, wsd);
+  EXPECT_LT(rel_diff(dinf, dind), 1e-5) << "deconv input gradient";
+  EXPECT_LT(rel_diff(dwtf, dwtd), 1e-5) << "deconv weight gradient";
+  EXPECT_LT(rel_diff(dbtf, dbtd), 1e-5) << "deconv bias gradient";
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, DirectConv,
+                         ::testing::Values(ConvCase{2, 32, 41, 41, 32},  // SAC-AE's conv1 at 84×84
+                                           ConvCase{3, 5, 9, 13, 8},     // tails in every direction
+                                           ConvCase{1, 9, 20, 18, 12},   // out channels not a multiple of 8
+                                           ConvCase{2, 3, 3, 3, 9}));    // the smallest image: 1×1 output
+
+}  // namespace
+}  // namespace rcac::nn
