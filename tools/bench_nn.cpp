@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -22,16 +23,21 @@ namespace {
 using namespace rcac::nn;
 
 struct Options {
-  int batch = 128, size = 84, threads = 2, action = 2, cycles = 3;
+  int batch = 128, size = 84, threads = 2, action = 2, cycles = 5;
   bool json = false;
 };
 
+// Best of `reps` runs after a warm-up: the least disturbed run on a shared machine.
 template <class F>
 double time_ms(int reps, F&& f) {
   f();  // warm-up (first-touch of buffers)
-  const double t0 = now_s();
-  for (int i = 0; i < reps; ++i) f();
-  return (now_s() - t0) * 1e3 / reps;
+  double best = 1e300;
+  for (int i = 0; i < reps; ++i) {
+    const double t0 = now_s();
+    f();
+    best = std::min(best, (now_s() - t0) * 1e3);
+  }
+  return best;
 }
 
 struct Models {
@@ -171,7 +177,7 @@ void run(const Options& o) {
     std::printf("%-22s %10s %10s %12s %12s\n", "layer", "fwd ms", "bwd ms", "fwd GFLOP/s", "bwd GFLOP/s");
   }
   // Per-layer timings on the encoder, decoder and an MLP, with the activations the update uses.
-  const int reps = 3;
+  const int reps = 5;
   {
     Scratch<float> ws;
     const auto& sh = m.enc.trunk.shapes();
@@ -221,21 +227,26 @@ void run(const Options& o) {
   }
 
   // Whole updates: odd (critics and RAE only) and even (everything), as a 2-update cycle.
-  double odd = 0, even = 0;
+  // Each cycle's odd and even update are timed; the median cycle is reported (robust to a disturbed cycle).
+  std::vector<double> odds, evens, cycles;
   m.update(false, B);  // warm-up
   m.update(true, B);
   for (int k = 0; k < o.cycles; ++k) {
     double t0 = now_s();
     m.update(false, B);
-    odd += now_s() - t0;
+    odds.push_back((now_s() - t0) * 1e3);
     t0 = now_s();
     m.update(true, B);
-    even += now_s() - t0;
+    evens.push_back((now_s() - t0) * 1e3);
+    cycles.push_back(0.5 * (odds.back() + evens.back()));
   }
-  odd = odd * 1e3 / o.cycles;
-  even = even * 1e3 / o.cycles;
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  const double odd = median(odds), even = median(evens), full = median(cycles);
+  const double full_min = *std::min_element(cycles.begin(), cycles.end());
   const FlopCount fl = count_flops(m, B);
-  const double full = 0.5 * (odd + even);
   const double gflop = 0.5 * (fl.odd + fl.even) * 1e-9;
 
   // Batch-1 inference in an actor process: conv trunk + actor head, one thread.
@@ -256,6 +267,8 @@ void run(const Options& o) {
 
   if (o.json) {
     nlohmann::json j = {{"full_update_ms", full},
+                        {"full_update_min_ms", full_min},
+                        {"cycles", o.cycles},
                         {"critic_only_update_ms", odd},
                         {"even_update_ms", even},
                         {"infer_b1_ms", infer},
@@ -270,8 +283,8 @@ void run(const Options& o) {
                         {"machine", machine_line()}};
     std::cout << j.dump(2) << "\n";
   } else {
-    std::printf("\nfull RCAC update (mean of a 2-update cycle): %.1f ms   [odd: %.1f ms, even: %.1f ms]\n", full, odd,
-                even);
+    std::printf("\nfull RCAC update (median over %d 2-update cycles): %.1f ms (best cycle %.1f)  [odd: %.1f ms, even: %.1f ms]\n",
+                o.cycles, full, full_min, odd, even);
     std::printf("FLOP per update (mean): %.1f GFLOP (odd %.1f, even %.1f) -> %.1f GFLOP/s achieved\n", gflop,
                 fl.odd * 1e-9, fl.even * 1e-9, gflop / full * 1e3);
     std::printf("batch-1 inference (conv trunk + actor, 1 thread): %.3f ms\n", infer);

@@ -1,5 +1,5 @@
 // conv3x3_avx512.cpp — the kernels of conv3x3_avx512.h. Register blocking: 8 output channels × 48 pixels
-// (24 zmm accumulators) for conv3x3_valid; 2 planes × 9 taps (18 accumulators) for corr3x3_wgrad. Both are
+// (24 zmm accumulators) for conv3x3_valid; 4 planes × 3 taps (12 accumulators) for corr3x3_wgrad. Both are
 // bound by FMA throughput, not by loads. Built only where the compiler targets AVX-512.
 #include "common/nn/conv3x3_avx512.h"
 
@@ -58,8 +58,46 @@ inline __mmask16 tail_mask(int remaining) {
 }
 }  // namespace
 
+namespace {
+// One register block: 8 output channels × PV·16 pixels of the virtual grid, accumulated over all inputs and taps.
+template <int PV>
+inline void valid_block(float* temp, int NVpad, const float* in, size_t plane, const float* kb, int I, int p0, int NV,
+                        const int* off) {
+  __mmask16 m[PV];
+#pragma GCC unroll 4
+  for (int k = 0; k < PV; ++k) m[k] = tail_mask(NV - p0 - 16 * k);
+  __m512 acc[kOutBlock][PV];
+#pragma GCC unroll 8
+  for (int j = 0; j < kOutBlock; ++j)
+#pragma GCC unroll 4
+    for (int k = 0; k < PV; ++k) acc[j][k] = _mm512_setzero_ps();
+  for (int i = 0; i < I; ++i) {
+    const float* base = in + i * plane + p0;
+    const float* ki = kb + static_cast<size_t>(i) * 9 * kOutBlock;
+#pragma GCC unroll 9
+    for (int t = 0; t < 9; ++t) {
+      __m512 x[PV];
+#pragma GCC unroll 4
+      for (int k = 0; k < PV; ++k) x[k] = _mm512_maskz_loadu_ps(m[k], base + off[t] + 16 * k);
+      const float* kt = ki + t * kOutBlock;
+#pragma GCC unroll 8
+      for (int j = 0; j < kOutBlock; ++j) {
+        const __m512 wv = _mm512_set1_ps(kt[j]);
+#pragma GCC unroll 4
+        for (int k = 0; k < PV; ++k) acc[j][k] = _mm512_fmadd_ps(x[k], wv, acc[j][k]);
+      }
+    }
+  }
+#pragma GCC unroll 8
+  for (int j = 0; j < kOutBlock; ++j)
+#pragma GCC unroll 4
+    for (int k = 0; k < PV; ++k) _mm512_storeu_ps(temp + static_cast<size_t>(j) * NVpad + p0 + 16 * k, acc[j][k]);
+}
+}  // namespace
+
 void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
                    float* temp) {
+  constexpr int PV = 3;  // 24 accumulators; 2 and 1 measured no faster (within this machine's noise)
   const int OH = H - 2, OW = W - 2;
   const int NV = (OH - 1) * W + OW;  // last valid output sits at (OH−1)·W + OW − 1 on the virtual grid
   const int NVpad = round_up(NV, 48);
@@ -67,41 +105,10 @@ void conv3x3_valid(float* out, const float* in, const float* packed, const float
   const int OB = round_up(O, kOutBlock) / kOutBlock;
   int off[9];
   for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
-
   for (int ob = 0; ob < OB; ++ob) {
     const float* kb = packed + static_cast<size_t>(ob) * I * 9 * kOutBlock;
-    for (int p0 = 0; p0 < NV; p0 += 48) {
-      const __mmask16 m0 = tail_mask(NV - p0), m1 = tail_mask(NV - p0 - 16), m2 = tail_mask(NV - p0 - 32);
-      __m512 acc[kOutBlock][3];
-#pragma GCC unroll 8
-      for (int j = 0; j < kOutBlock; ++j) acc[j][0] = acc[j][1] = acc[j][2] = _mm512_setzero_ps();
-      for (int i = 0; i < I; ++i) {
-        const float* base = in + i * plane + p0;
-        const float* ki = kb + static_cast<size_t>(i) * 9 * kOutBlock;
-#pragma GCC unroll 9
-        for (int t = 0; t < 9; ++t) {
-          const float* src = base + off[t];
-          const __m512 x0 = _mm512_maskz_loadu_ps(m0, src);
-          const __m512 x1 = _mm512_maskz_loadu_ps(m1, src + 16);
-          const __m512 x2 = _mm512_maskz_loadu_ps(m2, src + 32);
-          const float* kt = ki + t * kOutBlock;
-#pragma GCC unroll 8
-          for (int j = 0; j < kOutBlock; ++j) {
-            const __m512 wv = _mm512_set1_ps(kt[j]);
-            acc[j][0] = _mm512_fmadd_ps(x0, wv, acc[j][0]);
-            acc[j][1] = _mm512_fmadd_ps(x1, wv, acc[j][1]);
-            acc[j][2] = _mm512_fmadd_ps(x2, wv, acc[j][2]);
-          }
-        }
-      }
-#pragma GCC unroll 8
-      for (int j = 0; j < kOutBlock; ++j) {
-        float* dst = temp + static_cast<size_t>(ob * kOutBlock + j) * NVpad + p0;
-        _mm512_storeu_ps(dst, acc[j][0]);
-        _mm512_storeu_ps(dst + 16, acc[j][1]);
-        _mm512_storeu_ps(dst + 32, acc[j][2]);
-      }
-    }
+    float* tb = temp + static_cast<size_t>(ob) * kOutBlock * NVpad;
+    for (int p0 = 0; p0 < NV; p0 += 16 * PV) valid_block<PV>(tb, NVpad, in, plane, kb, I, p0, NV, off);
   }
   // Compact the virtual grid (pitch W) into the output planes (pitch OW), adding the bias.
   for (int o = 0; o < O; ++o) {
@@ -112,6 +119,38 @@ void conv3x3_valid(float* out, const float* in, const float* packed, const float
       for (int x = 0; x < OW; ++x) dst[y * OW + x] = src[y * W + x] + b;
   }
 }
+
+namespace {
+// NA planes of A against one plane of B for the three taps of kernel row ky: 3·NA accumulators. Measured
+// best-of-15 on 32×32 planes of 37×37: 4 planes × 3 taps 91 GFLOP/s, 2 × 9 taps 60, 8 × 3 taps 62 (spills).
+template <int NA>
+inline void wgrad_block(float* dK, const float* spread, int NVpad, int NV, const float* row, int nb, int b, int ky) {
+  __m512 acc[NA][3];
+#pragma GCC unroll 4
+  for (int i = 0; i < NA; ++i) acc[i][0] = acc[i][1] = acc[i][2] = _mm512_setzero_ps();
+  for (int p0 = 0; p0 < NVpad; p0 += 16) {
+    const __mmask16 m = tail_mask(NV - p0);
+    const __m512 x0 = _mm512_maskz_loadu_ps(m, row + p0);
+    const __m512 x1 = _mm512_maskz_loadu_ps(m, row + p0 + 1);
+    const __m512 x2 = _mm512_maskz_loadu_ps(m, row + p0 + 2);
+#pragma GCC unroll 4
+    for (int i = 0; i < NA; ++i) {
+      const __m512 y = _mm512_loadu_ps(spread + static_cast<size_t>(i) * NVpad + p0);
+      acc[i][0] = _mm512_fmadd_ps(y, x0, acc[i][0]);
+      acc[i][1] = _mm512_fmadd_ps(y, x1, acc[i][1]);
+      acc[i][2] = _mm512_fmadd_ps(y, x2, acc[i][2]);
+    }
+  }
+  // Fully unrolled so that acc is never indexed at run time (which would push it out of registers).
+#pragma GCC unroll 4
+  for (int i = 0; i < NA; ++i) {
+    float* k = dK + (static_cast<size_t>(i) * nb + b) * 9 + ky * 3;
+    k[0] += _mm512_reduce_add_ps(acc[i][0]);
+    k[1] += _mm512_reduce_add_ps(acc[i][1]);
+    k[2] += _mm512_reduce_add_ps(acc[i][2]);
+  }
+}
+}  // namespace
 
 void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* spread) {
   const int W = OW + 2;
@@ -125,35 +164,20 @@ void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, in
     for (int y = 0; y < OH; ++y)
       std::memcpy(dst + y * W, A + (static_cast<size_t>(a) * OH + y) * OW, sizeof(float) * OW);
   }
-  int off[9];
-  for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
-  for (int a0 = 0; a0 < na; a0 += 2) {
-    const bool pair = a0 + 1 < na;
-    const float* y0p = spread + static_cast<size_t>(a0) * NVpad;
-    const float* y1p = pair ? y0p + NVpad : y0p;
-    for (int b = 0; b < nb; ++b) {
-      const float* bp = B + b * bplane;
-      __m512 acc0[9], acc1[9];
-#pragma GCC unroll 9
-      for (int t = 0; t < 9; ++t) acc0[t] = acc1[t] = _mm512_setzero_ps();
-      for (int p0 = 0; p0 < NVpad; p0 += 16) {
-        const __mmask16 m = tail_mask(NV - p0);
-        const __m512 y0 = _mm512_loadu_ps(y0p + p0);
-        const __m512 y1 = _mm512_loadu_ps(y1p + p0);
-#pragma GCC unroll 9
-        for (int t = 0; t < 9; ++t) {
-          const __m512 x = _mm512_maskz_loadu_ps(m, bp + p0 + off[t]);
-          acc0[t] = _mm512_fmadd_ps(y0, x, acc0[t]);
-          acc1[t] = _mm512_fmadd_ps(y1, x, acc1[t]);
+  for (int a0 = 0; a0 < na; a0 += 4) {
+    const float* sp = spread + static_cast<size_t>(a0) * NVpad;
+    float* dk = dK + static_cast<size_t>(a0) * nb * 9;
+    for (int b = 0; b < nb; ++b)
+      for (int ky = 0; ky < 3; ++ky) {
+        const float* row = B + b * bplane + ky * W;
+        if (na - a0 >= 4) {
+          wgrad_block<4>(dk, sp, NVpad, NV, row, nb, b, ky);
+        } else {
+          for (int a = a0; a < na; ++a)
+            wgrad_block<1>(dK + static_cast<size_t>(a) * nb * 9, spread + static_cast<size_t>(a) * NVpad, NVpad, NV,
+                           row, nb, b, ky);
         }
       }
-      float* k0 = dK + (static_cast<size_t>(a0) * nb + b) * 9;
-      for (int t = 0; t < 9; ++t) k0[t] += _mm512_reduce_add_ps(acc0[t]);
-      if (pair) {
-        float* k1 = dK + (static_cast<size_t>(a0 + 1) * nb + b) * 9;
-        for (int t = 0; t < 9; ++t) k1[t] += _mm512_reduce_add_ps(acc1[t]);
-      }
-    }
   }
 }
 
