@@ -249,7 +249,7 @@ void run(const Options& o) {
   const FlopCount fl = count_flops(m, B);
   const double gflop = 0.5 * (fl.odd + fl.even) * 1e-9;
 
-  // Batch-1 inference in an actor process: conv trunk + actor head, one thread.
+  // Batch-1 inference in an actor process: conv trunk + actor head, with 1 thread and with --threads.
   set_threads(1);
   NetConfig c1 = c;
   c1.max_batch = 1;
@@ -259,11 +259,13 @@ void run(const Options& o) {
   e1.init(rng), a1.init(rng);
   std::vector<uint8_t> obs(c1.image().size(), 100);
   std::vector<float> x1(obs.size()), eps1(o.action, 0.5f);
-  const double infer = time_ms(50, [&] {
+  auto infer_once = [&] {
     pixels_to_input(x1.data(), obs.data(), obs.size());
     a1.forward(e1.forward_conv(x1.data(), 1), eps1.data(), 1);
-  });
+  };
+  const double infer = time_ms(50, infer_once);
   set_threads(o.threads);
+  const double infer_mt = time_ms(50, infer_once);
 
   if (o.json) {
     nlohmann::json j = {{"full_update_ms", full},
@@ -272,7 +274,8 @@ void run(const Options& o) {
                         {"critic_only_update_ms", odd},
                         {"even_update_ms", even},
                         {"infer_b1_ms", infer},
-                        {"infer_threads", 1},
+                        {"infer_b1_1thread_ms", infer},
+                        {"infer_b1_threads_ms", infer_mt},
                         {"gflop_per_update", gflop},
                         {"gflop_per_s", gflop / full * 1e3},
                         {"threads", o.threads},
@@ -287,7 +290,8 @@ void run(const Options& o) {
                 o.cycles, full, full_min, odd, even);
     std::printf("FLOP per update (mean): %.1f GFLOP (odd %.1f, even %.1f) -> %.1f GFLOP/s achieved\n", gflop,
                 fl.odd * 1e-9, fl.even * 1e-9, gflop / full * 1e3);
-    std::printf("batch-1 inference (conv trunk + actor, 1 thread): %.3f ms\n", infer);
+    std::printf("batch-1 inference (conv trunk + actor): %.3f ms with 1 thread, %.3f ms with %d threads\n", infer,
+                infer_mt, o.threads);
   }
 }
 

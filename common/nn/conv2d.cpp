@@ -49,6 +49,19 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
   if constexpr (kDirect<T>) {
     if (s.stride == 1) {
       const float* packed = pack_once(ws, 0, w, s.out_c, s.in_c, false);
+      const int nt_max = threads();
+      if (s.batch < nt_max) {  // e.g. batch-1 inference: the threads share each image by output-channel blocks
+        float* temp = ws.get(0, kTemp, avx512::conv_temp_size(s.out_c, s.in_h, s.in_w));
+        for (int n = 0; n < s.batch; ++n) {
+#pragma omp parallel
+          {
+            const Block r = block_of(avx512::out_blocks(s.out_c), omp_get_thread_num(), omp_get_num_threads());
+            avx512::conv3x3_valid(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, packed, b, s.in_c,
+                                  s.in_h, s.in_w, s.out_c, temp, r.begin, r.end);
+          }
+        }
+        return;
+      }
 #pragma omp parallel
       {
         const int t = omp_get_thread_num();

@@ -96,7 +96,7 @@ inline void valid_block(float* temp, int NVpad, const float* in, size_t plane, c
 }  // namespace
 
 void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
-                   float* temp) {
+                   float* temp, int block_begin, int block_end) {
   constexpr int PV = 3;  // 24 accumulators; 2 and 1 measured no faster (within this machine's noise)
   const int OH = H - 2, OW = W - 2;
   const int NV = (OH - 1) * W + OW;  // last valid output sits at (OH−1)·W + OW − 1 on the virtual grid
@@ -105,13 +105,14 @@ void conv3x3_valid(float* out, const float* in, const float* packed, const float
   const int OB = round_up(O, kOutBlock) / kOutBlock;
   int off[9];
   for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
-  for (int ob = 0; ob < OB; ++ob) {
+  if (block_end < 0 || block_end > OB) block_end = OB;
+  for (int ob = block_begin; ob < block_end; ++ob) {
     const float* kb = packed + static_cast<size_t>(ob) * I * 9 * kOutBlock;
     float* tb = temp + static_cast<size_t>(ob) * kOutBlock * NVpad;
     for (int p0 = 0; p0 < NV; p0 += 16 * PV) valid_block<PV>(tb, NVpad, in, plane, kb, I, p0, NV, off);
   }
   // Compact the virtual grid (pitch W) into the output planes (pitch OW), adding the bias.
-  for (int o = 0; o < O; ++o) {
+  for (int o = block_begin * kOutBlock; o < std::min(O, block_end * kOutBlock); ++o) {
     const float b = bias ? bias[o] : 0.0f;
     const float* src = temp + static_cast<size_t>(o) * NVpad;
     float* dst = out + static_cast<size_t>(o) * OH * OW;
@@ -183,7 +184,7 @@ void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, in
 
 #else
 
-void conv3x3_valid(float*, const float*, const float*, const float*, int, int, int, int, float*) {
+void conv3x3_valid(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int) {
   throw std::logic_error("conv3x3_valid: built without AVX-512");
 }
 void corr3x3_wgrad(float*, const float*, const float*, int, int, int, int, float*) {

@@ -8,6 +8,20 @@ namespace rcac::nn {
 
 template <class T>
 void linear_forward(T* out, const T* in, const T* w, const T* b, const LinearShape& s) {
+  if (s.batch < threads()) {  // small batches (batch-1 inference): split the output columns instead of the rows
+#pragma omp parallel
+    {
+      const Block o = block_of(s.out, omp_get_thread_num(), omp_get_num_threads());
+      if (o.end > o.begin) {
+        gemm(out + o.begin, s.out, in, s.in, w + static_cast<size_t>(o.begin) * s.in, s.in, s.batch, o.end - o.begin,
+             s.in, false, true, false);
+        if (b)
+          for (int i = 0; i < s.batch; ++i)
+            for (int j = o.begin; j < o.end; ++j) out[static_cast<size_t>(i) * s.out + j] += b[j];
+      }
+    }
+    return;
+  }
 #pragma omp parallel
   {
     const Block r = block_of(s.batch, omp_get_thread_num(), omp_get_num_threads());

@@ -48,6 +48,23 @@ TEST(Linear, BackwardMatchesFiniteDifferences) {
   }
 }
 
+TEST(Linear, BatchSmallerThanTheThreadCountSplitsColumnsAndStaysCorrect) {
+  LinearCase c;  // batch 1: with 2 or more threads the forward pass splits W's rows across threads
+  c.s = {1, 5, 4};
+  c.x.resize(5), c.R.resize(4), c.out.resize(4);
+  std::vector<double> dx, dw, db;
+  c.grads(dx, dw, db);
+  dx.resize(5);
+  for (int o = 0; o < 4; ++o) {
+    double e = c.b[o];
+    for (int i = 0; i < 5; ++i) e += c.x[i] * c.w[o * 5 + i];
+    EXPECT_NEAR(c.out[o], e, 1e-14);
+  }
+  auto f = [&] { return c.loss(); };
+  const auto r = check_gradient(c.w.data(), c.w.size(), dw.data(), f);
+  EXPECT_TRUE(r.ok()) << r.str("dw");
+}
+
 TEST(Linear, ForwardIsXWtPlusB) {
   LinearCase c;
   c.loss();
