@@ -47,6 +47,7 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 set(RCAC_HOME_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_subdirectory(common)
+add_subdirectory(ipc)
 add_subdirectory(actor)
 add_subdirectory(tools)
 

@@ -1,0 +1,128 @@
+// control.h — the control segment: run state and stop request, the replay-ratio counters, one slot per process
+// (pid, role, heartbeat, status, counters), the learner's statistics and the recent evaluation results. Every
+// field is a lock-free atomic written by one owner; evaluation records use a sequence word. rcac-inspect reads
+// only this segment (and lane headers and frames).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ipc/segment.h"
+
+namespace rcac::ipc {
+
+inline constexpr uint32_t kControlLayoutVersion = 1;
+inline constexpr int kMaxProcesses = 64;
+inline constexpr int kEvalHistory = 16;
+inline constexpr int kEvalEpisodes = 10;
+
+enum class RunState : uint32_t { kStarting = 0, kCollecting, kTraining, kStopping, kStopped, kFailed };
+enum class Role : uint32_t { kNone = 0, kLauncher, kLearner, kActor, kEvaluator };
+enum class ProcStatus : uint32_t { kFree = 0, kStarting, kRunning, kWaiting, kStopped, kFailed };
+const char* to_string(RunState s);
+const char* to_string(Role r);
+const char* to_string(ProcStatus s);
+
+struct alignas(64) ProcessSlot {
+  std::atomic<int64_t> pid;  // 0: free
+  std::atomic<uint32_t> role;
+  std::atomic<uint32_t> status;
+  std::atomic<uint64_t> heartbeat_ns;  // CLOCK_MONOTONIC, shared by every process on the machine
+  std::atomic<uint64_t> steps;
+  std::atomic<uint64_t> episodes;
+  std::atomic<uint64_t> weight_version;
+  std::atomic<uint64_t> seed;
+  std::atomic<double> last_return;
+  std::atomic<double> rate;  // frames/s for actors, updates/s for the learner
+  std::atomic<double> curious_share;
+  std::atomic<uint32_t> lane;
+  std::atomic<uint32_t> restarts;
+  char pad[32];
+};
+static_assert(sizeof(ProcessSlot) == 128);
+static_assert(std::atomic<double>::is_always_lock_free && std::atomic<int64_t>::is_always_lock_free);
+
+struct alignas(64) LearnerStats {
+  std::atomic<double> critic_loss, actor_loss, alpha_loss, rae_loss, cure_critic_loss, cure_actor_loss;
+  std::atomic<double> alpha, alpha_cure, rcure_mean, rcure_max, q_mean, update_ms;
+  std::atomic<uint64_t> published_version;
+  char pad[24];
+};
+static_assert(sizeof(LearnerStats) % 64 == 0);
+
+struct EvalResult {
+  uint64_t env_steps = 0;
+  double mean = 0, std = 0, min = 0, max = 0;
+  double returns[kEvalEpisodes] = {};
+};
+
+struct alignas(64) EvalRecord {
+  std::atomic<uint64_t> seq;  // odd while being written
+  uint64_t pad0;
+  EvalResult result;
+};
+
+struct LimiterParams {
+  double ratio = 1.0;        // updates per agent step; 0 = no limit
+  uint64_t init_steps = 1000;  // random steps before learning; the learner then does this many updates at once
+  uint64_t slack = 8;        // how far actors may run ahead of the ratio, in agent steps
+};
+
+struct alignas(64) ControlBlock {
+  std::atomic<uint32_t> run_state;
+  std::atomic<uint32_t> stop_requested;
+  std::atomic<int64_t> launcher_pid;
+  double ratio;  // the limiter's parameters, fixed at creation
+  uint64_t init_steps;
+  uint64_t slack;
+  char pad0[24];
+  alignas(64) std::atomic<uint64_t> agent_steps;  // all actors together
+  alignas(64) std::atomic<uint64_t> updates;      // the learner's
+  alignas(64) std::atomic<uint32_t> progress;     // futex word: bumped on every step or update
+  std::atomic<uint32_t> waiters;
+  alignas(64) LearnerStats learner;
+  alignas(64) std::atomic<uint64_t> evals_written;
+  EvalRecord evals[kEvalHistory];
+  ProcessSlot procs[kMaxProcesses];
+};
+static_assert(offsetof(ControlBlock, agent_steps) % 64 == 0 && offsetof(ControlBlock, updates) % 64 == 0);
+static_assert(offsetof(ControlBlock, updates) - offsetof(ControlBlock, agent_steps) >= 64,
+              "actors' and learner's hot counters on separate cache lines");
+
+struct ControlConfig {
+  std::string run_id;
+  uint64_t config_hash = 0;
+  LimiterParams limiter;
+};
+
+class Control {
+ public:
+  static Control create(const ControlConfig& c);
+  static Control attach(const ControlConfig& c, Access access);
+  // For inspectors that do not know the run's config hash: verifies everything else.
+  static Control attach_any(const std::string& run_id, Access access);
+  static SegmentSpec spec(const ControlConfig& c);
+
+  ControlBlock& block() { return *block_; }
+  const ControlBlock& block() const { return *block_; }
+  // Claims a free process slot for pid (or the slot this pid already holds); -1 if all are taken.
+  int claim_slot(Role role, int64_t pid);
+  void release_slot(int slot, ProcStatus final_status);
+  void heartbeat(int slot);
+  void push_eval(const EvalResult& e);  // one writer (the evaluator)
+  std::vector<EvalResult> evals() const;  // oldest first, only complete records
+  bool stop_requested() const { return block_->stop_requested.load(std::memory_order_acquire) != 0; }
+  void request_stop();
+  Segment& segment() { return seg_; }
+
+ private:
+  explicit Control(Segment seg);
+  Segment seg_;
+  ControlBlock* block_;
+};
+
+uint64_t monotonic_ns();
+
+}  // namespace rcac::ipc

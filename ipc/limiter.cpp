@@ -1,0 +1,71 @@
+// limiter.cpp — the waits re-check their condition after every wake-up and never miss one: the futex word is read
+// before the condition, so progress made in between makes futex_wait return at once.
+#include "ipc/limiter.h"
+
+#include <cmath>
+#include <limits>
+
+#include "ipc/futex.h"
+
+namespace rcac::ipc {
+
+namespace {
+constexpr uint64_t kUnlimited = std::numeric_limits<uint64_t>::max() / 4;
+}
+
+uint64_t ReplayRatioLimiter::allowed_updates(uint64_t steps) const {
+  if (b_.ratio <= 0) return kUnlimited;
+  if (steps < b_.init_steps) return 0;
+  return b_.init_steps + static_cast<uint64_t>(std::floor(b_.ratio * static_cast<double>(steps - b_.init_steps)));
+}
+
+uint64_t ReplayRatioLimiter::allowed_steps(uint64_t updates) const {
+  if (b_.ratio <= 0) return kUnlimited;
+  if (updates < b_.init_steps) return b_.init_steps + b_.slack;
+  return b_.init_steps + static_cast<uint64_t>(std::floor(static_cast<double>(updates - b_.init_steps) / b_.ratio)) +
+         b_.slack;
+}
+
+template <class Pred>
+bool ReplayRatioLimiter::wait(Pred ready, int64_t timeout_us) {
+  const uint64_t deadline = monotonic_ns() + static_cast<uint64_t>(timeout_us) * 1000;
+  for (;;) {
+    const uint32_t seen = b_.progress.load(std::memory_order_acquire);
+    if (b_.stop_requested.load(std::memory_order_acquire)) return false;
+    if (ready()) return true;
+    const uint64_t now = monotonic_ns();
+    if (now >= deadline) return false;
+    b_.waiters.fetch_add(1, std::memory_order_acq_rel);
+    futex_wait(&b_.progress, seen, std::min<int64_t>((deadline - now) / 1000 + 1, 100000));
+    b_.waiters.fetch_sub(1, std::memory_order_acq_rel);
+  }
+}
+
+void ReplayRatioLimiter::notify() {
+  b_.progress.fetch_add(1, std::memory_order_acq_rel);
+  if (b_.waiters.load(std::memory_order_acquire) > 0) futex_wake_all(&b_.progress);
+}
+
+bool ReplayRatioLimiter::wait_for_update(uint64_t next_update, int64_t timeout_us) {
+  return wait([&] { return next_update <= allowed_updates(b_.agent_steps.load(std::memory_order_acquire)); },
+              timeout_us);
+}
+
+void ReplayRatioLimiter::update_done() {
+  b_.updates.fetch_add(1, std::memory_order_acq_rel);
+  notify();
+}
+
+bool ReplayRatioLimiter::wait_for_step(int64_t timeout_us) {
+  return wait([&] {
+    return b_.agent_steps.load(std::memory_order_acquire) <
+           allowed_steps(b_.updates.load(std::memory_order_acquire));
+  }, timeout_us);
+}
+
+void ReplayRatioLimiter::step_done(uint64_t n) {
+  b_.agent_steps.fetch_add(n, std::memory_order_acq_rel);
+  notify();
+}
+
+}  // namespace rcac::ipc

@@ -1,0 +1,37 @@
+// limiter.h — the replay-ratio limiter over the control block's counters: the learner may perform update u only
+// when u ≤ allowed_updates(agent steps); an actor may take a step only while agent steps < allowed_steps(updates)
+// + slack. Waiting sleeps on the control block's futex word, so each side wakes within microseconds of the other
+// side's progress (never a sleep of whole milliseconds while the other side moves). Ratio 0 turns it off.
+#pragma once
+
+#include <cstdint>
+
+#include "ipc/control.h"
+
+namespace rcac::ipc {
+
+class ReplayRatioLimiter {
+ public:
+  explicit ReplayRatioLimiter(ControlBlock& block) : b_(block) {}
+
+  // SAC-AE's schedule: nothing before init_steps agent steps, then a burst of init_steps updates, then
+  // `ratio` updates per further agent step.
+  uint64_t allowed_updates(uint64_t agent_steps) const;
+  // Actors collect freely up to init_steps (+ slack); afterwards they follow the learner.
+  uint64_t allowed_steps(uint64_t updates) const;
+
+  // Learner: blocks until update number `next_update` (1-based) is allowed, the run stops, or timeout_us passes.
+  bool wait_for_update(uint64_t next_update, int64_t timeout_us);
+  void update_done();  // updates + 1, wakes actors
+  // Actor: blocks until one more agent step is allowed, the run stops, or timeout_us passes.
+  bool wait_for_step(int64_t timeout_us);
+  void step_done(uint64_t n = 1);  // agent_steps + n, wakes the learner
+
+ private:
+  template <class Pred>
+  bool wait(Pred ready, int64_t timeout_us);
+  void notify();
+  ControlBlock& b_;
+};
+
+}  // namespace rcac::ipc

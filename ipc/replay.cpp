@@ -1,0 +1,217 @@
+// replay.cpp — lane writing and sampling. Memory orders: the writer's seq stores are relaxed (odd) + release fence
+// before the data and release (even) after it; committed is a release store. The sampler loads committed and seq
+// with acquire, the data relaxed (shm_load), then an acquire fence before re-reading every seq it relied on.
+#include "ipc/replay.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstring>
+
+namespace rcac::ipc {
+
+namespace {
+uint64_t slots_per_lane(const ReplayConfig& c) { return c.capacity / std::max<uint32_t>(c.lanes, 1); }
+uint64_t frame_bytes(const ReplayConfig& c) { return 3ull * c.height * c.width; }
+}  // namespace
+
+SegmentSpec Replay::spec(const ReplayConfig& c) {
+  SegmentSpec s;
+  s.run_id = c.run_id;
+  s.kind = SegmentKind::kReplay;
+  s.layout_version = kReplayLayoutVersion;
+  s.config_hash = c.config_hash;
+  s.record_sizes = {replay_slot_bytes(frame_bytes(c)), frame_bytes(c), sizeof(SlotMeta), sizeof(LaneHeader),
+                    c.lanes, slots_per_lane(c)};
+  s.payload_bytes = replay_payload_bytes(c.lanes, slots_per_lane(c), frame_bytes(c));
+  return s;
+}
+
+uint64_t Replay::bytes_for(const ReplayConfig& c) { return sizeof(SegmentHeader) + spec(c).payload_bytes; }
+
+Replay::Replay(Segment seg) : seg_(std::move(seg)) {
+  char* p = static_cast<char*>(seg_.payload());
+  header_ = reinterpret_cast<ReplayHeader*>(p);
+  lanes_ = reinterpret_cast<LaneHeader*>(p + sizeof(ReplayHeader));
+  slots_ = p + header_->lane_offset;
+}
+
+Replay Replay::create(const ReplayConfig& c) {
+  if (c.lanes < 1 || c.lanes > 256) throw SegmentError(SegmentError::Code::kSize, "replay lanes must be 1..256");
+  if (c.action_dim < 1 || c.action_dim > kMaxActionDim)
+    throw SegmentError(SegmentError::Code::kSize, "action_dim must be 1.." + std::to_string(kMaxActionDim));
+  if (slots_per_lane(c) < c.frame_stack + 2)
+    throw SegmentError(SegmentError::Code::kSize, "replay capacity too small for " + std::to_string(c.lanes) + " lanes");
+  Segment seg = Segment::create(spec(c));
+  auto* h = static_cast<ReplayHeader*>(seg.payload());
+  h->lanes = c.lanes;
+  h->frame_stack = c.frame_stack;
+  h->slots_per_lane = slots_per_lane(c);
+  h->frame_bytes = frame_bytes(c);
+  h->slot_bytes = replay_slot_bytes(h->frame_bytes);
+  h->height = c.height, h->width = c.width, h->action_dim = c.action_dim;
+  h->lane_offset = sizeof(ReplayHeader) + c.lanes * sizeof(LaneHeader);
+  seg.mark_ready();
+  return Replay(std::move(seg));
+}
+
+Replay Replay::attach(const ReplayConfig& c, Access access) { return Replay(Segment::attach(spec(c), access)); }
+
+// ---------------------------------------------------------------- LaneWriter
+LaneWriter::LaneWriter(Replay& replay, uint32_t lane) : replay_(replay), lane_(lane) {
+  LaneHeader& h = replay_.lane(lane_);
+  next_ = h.committed.load(std::memory_order_acquire);
+  const uint64_t seq = replay_.slot(lane_, next_)->seq.load(std::memory_order_acquire);
+  if (seq == 2 * next_ + 1) h.torn_restarts.fetch_add(1, std::memory_order_relaxed);  // a predecessor died mid-slot
+  h.writer_pid.store(::getpid(), std::memory_order_relaxed);
+}
+
+bool LaneWriter::append(const uint8_t* frame, const float* action, float reward, bool first) {
+  if (!started_ && !first) return false;  // a lane's history resumes only at an episode boundary
+  started_ = true;
+  if (first) {
+    ++episode_;
+    step_ = 0;
+  } else {
+    ++step_;
+  }
+  const ReplayHeader& rh = replay_.header();
+  SlotMeta* s = replay_.slot(lane_, next_);
+  // Claim: odd sequence word, then a release fence so no data store is seen before it.
+  s->seq.store(2 * next_ + 1, std::memory_order_relaxed);
+  std::atomic_thread_fence(std::memory_order_release);
+  alignas(8) unsigned char body[kMetaBody] = {};
+  SlotMeta tmp{};
+  tmp.episode = episode_;
+  tmp.step = step_;
+  tmp.flags = first ? kFirstOfEpisode : 0;
+  tmp.reward = first ? 0.0f : reward;
+  if (!first) std::memcpy(tmp.action, action, sizeof(float) * rh.action_dim);
+  std::memcpy(body, reinterpret_cast<const char*>(&tmp) + 8, kMetaBody);
+  shm_store(reinterpret_cast<char*>(s) + 8, body, kMetaBody);
+  const size_t whole = rh.frame_bytes / 8 * 8;
+  shm_store(Replay::frame_of(s), frame, whole);
+  if (rh.frame_bytes % 8) {  // a frame whose size is not a multiple of 8: its tail through a padded word
+    alignas(8) unsigned char tail[8] = {};
+    std::memcpy(tail, frame + whole, rh.frame_bytes - whole);
+    shm_store(Replay::frame_of(s) + whole, tail, 8);
+  }
+  // Commit.
+  s->seq.store(2 * next_ + 2, std::memory_order_release);
+  ++next_;
+  LaneHeader& h = replay_.lane(lane_);
+  h.committed.store(next_, std::memory_order_release);
+  if (first) h.episodes.fetch_add(1, std::memory_order_relaxed);
+  return true;
+}
+
+// ---------------------------------------------------------------- ReplaySampler
+ReplaySampler::ReplaySampler(const Replay& replay, uint64_t seed)
+    : replay_(replay), rng_(seed), committed_(replay.header().lanes), lo_(replay.header().lanes) {}
+
+uint64_t ReplaySampler::candidates() const {
+  const ReplayHeader& h = replay_.header();
+  uint64_t total = 0;
+  for (uint32_t l = 0; l < h.lanes; ++l) {
+    const uint64_t c = replay_.committed(l);
+    const uint64_t lo = c + 1 > h.slots_per_lane ? c + 1 - h.slots_per_lane : 0;
+    if (c > lo + h.frame_stack) total += c - lo - h.frame_stack;
+  }
+  return total;
+}
+
+void ReplaySampler::prepare(SampleBatch& out, int batch) const {
+  const ReplayHeader& h = replay_.header();
+  const size_t stacked = static_cast<size_t>(h.frame_stack) * h.frame_bytes;
+  out.size = batch;
+  out.obs.resize(stacked * batch), out.next_obs.resize(stacked * batch);
+  out.action.resize(static_cast<size_t>(batch) * h.action_dim), out.reward.resize(batch);
+  out.lane.resize(batch), out.index.resize(batch), out.step.resize(batch);
+}
+
+bool ReplaySampler::sample(SampleBatch& out, int batch) {
+  prepare(out, batch);
+  for (int i = 0; i < batch; ++i) {
+    int attempts = 0;
+    while (!sample_one(out, i)) {
+      if (++attempts > 10000) return false;  // nothing valid (empty, or only first-of-episode slots)
+    }
+  }
+  return true;
+}
+
+bool ReplaySampler::sample_one(SampleBatch& out, int i) {
+  const ReplayHeader& h = replay_.header();
+  const uint32_t S = h.frame_stack;
+  uint64_t total = 0;
+  for (uint32_t l = 0; l < h.lanes; ++l) {
+    committed_[l] = replay_.committed(l);
+    lo_[l] = committed_[l] + 1 > h.slots_per_lane ? committed_[l] + 1 - h.slots_per_lane : 0;
+    if (committed_[l] > lo_[l] + S) total += committed_[l] - lo_[l] - S;
+  }
+  if (total == 0) return false;
+  uint64_t r = std::uniform_int_distribution<uint64_t>(0, total - 1)(rng_);
+  uint32_t l = 0;
+  for (;; ++l) {
+    const uint64_t n = committed_[l] > lo_[l] + S ? committed_[l] - lo_[l] - S : 0;
+    if (r < n) break;
+    r -= n;
+  }
+  return read(l, lo_[l] + S + r, out, i);  // o′'s newest frame; o's newest is k − 1
+}
+
+bool ReplaySampler::read(uint32_t l, uint64_t k, SampleBatch& out, int i) {
+  const ReplayHeader& h = replay_.header();
+  const uint32_t S = h.frame_stack;
+  if (k < S || k >= replay_.committed(l)) return false;
+  SlotMeta* sk = replay_.slot(l, k);
+  if (sk->seq.load(std::memory_order_acquire) != 2 * k + 2) {
+    ++retries_;
+    return false;
+  }
+  alignas(8) unsigned char body[kMetaBody];
+  shm_load(body, reinterpret_cast<char*>(sk) + 8, kMetaBody);
+  SlotMeta meta;
+  std::memcpy(reinterpret_cast<char*>(&meta) + 8, body, kMetaBody);
+  const int64_t step = meta.step;
+  if (step <= 0 || step > (1 << 30)) {  // a first-of-episode slot (or a torn read, caught below): draw again
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (sk->seq.load(std::memory_order_relaxed) != 2 * k + 2) ++retries_;
+    return false;
+  }
+  const size_t fb = h.frame_bytes, stacked = static_cast<size_t>(S) * fb;
+  uint8_t* o = out.obs.data() + i * stacked;
+  uint8_t* o2 = out.next_obs.data() + i * stacked;
+  used_.clear();
+  for (uint32_t p = 0; p < S; ++p) {
+    const uint64_t back = S - 1 - p;
+    const uint64_t next_idx = k - std::min<uint64_t>(back, step);        // frames before the episode repeat its first
+    const uint64_t obs_idx = k - 1 - std::min<uint64_t>(back, step - 1);
+    shm_load(o2 + p * fb, Replay::frame_of(replay_.slot(l, next_idx)), fb / 8 * 8);
+    shm_load(o + p * fb, Replay::frame_of(replay_.slot(l, obs_idx)), fb / 8 * 8);
+    if (fb % 8) {
+      alignas(8) unsigned char t1[8], t2[8];
+      shm_load(t1, Replay::frame_of(replay_.slot(l, next_idx)) + fb / 8 * 8, 8);
+      shm_load(t2, Replay::frame_of(replay_.slot(l, obs_idx)) + fb / 8 * 8, 8);
+      std::memcpy(o2 + p * fb + fb / 8 * 8, t1, fb % 8);
+      std::memcpy(o + p * fb + fb / 8 * 8, t2, fb % 8);
+    }
+    used_.push_back(next_idx);
+    used_.push_back(obs_idx);
+  }
+  std::atomic_thread_fence(std::memory_order_acquire);
+  used_.push_back(k);
+  for (uint64_t idx : used_)
+    if (replay_.slot(l, idx)->seq.load(std::memory_order_relaxed) != 2 * idx + 2) {
+      ++retries_;
+      return false;  // overwritten while we copied: resample
+    }
+  std::memcpy(out.action.data() + static_cast<size_t>(i) * h.action_dim, meta.action, sizeof(float) * h.action_dim);
+  out.reward[i] = meta.reward;
+  out.lane[i] = l;
+  out.index[i] = k;
+  out.step[i] = static_cast<int32_t>(step);
+  return true;
+}
+
+}  // namespace rcac::ipc

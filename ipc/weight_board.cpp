@@ -1,0 +1,100 @@
+// weight_board.cpp — seqlock publish/read over the board's buffers (memory orders as in replay.cpp).
+#include "ipc/weight_board.h"
+
+#include <stdexcept>
+
+#include "ipc/shm_copy.h"
+
+namespace rcac::ipc {
+
+SegmentSpec WeightBoard::spec(const BoardConfig& c) {
+  SegmentSpec s;
+  s.run_id = c.run_id;
+  s.kind = SegmentKind::kWeights;
+  s.layout_version = kWeightsLayoutVersion;
+  s.config_hash = c.config_hash;
+  const uint64_t stride = round_up64(sizeof(BufferHeader) + c.floats * sizeof(float));
+  s.record_sizes = {c.floats, c.buffers, stride, sizeof(BoardHeader), sizeof(BufferHeader), 0};
+  s.payload_bytes = sizeof(BoardHeader) + c.buffers * stride;
+  return s;
+}
+
+WeightBoard::WeightBoard(Segment seg) : seg_(std::move(seg)), header_(static_cast<BoardHeader*>(seg_.payload())) {}
+
+WeightBoard WeightBoard::create(const BoardConfig& c) {
+  if (c.buffers < 2 || c.buffers > 255) throw SegmentError(SegmentError::Code::kSize, "weight buffers must be 2..255");
+  if (c.floats == 0) throw SegmentError(SegmentError::Code::kSize, "weight board needs a non-zero size");
+  Segment seg = Segment::create(spec(c));
+  auto* h = static_cast<BoardHeader*>(seg.payload());
+  h->floats = c.floats;
+  h->buffers = c.buffers;
+  h->buffer_stride = spec(c).record_sizes[2];
+  seg.mark_ready();
+  return WeightBoard(std::move(seg));
+}
+
+WeightBoard WeightBoard::attach(const BoardConfig& c, Access access) {
+  return WeightBoard(Segment::attach(spec(c), access));
+}
+
+void WeightBoard::publish(std::span<const float> params, uint64_t version) {
+  if (params.size() != header_->floats) throw std::invalid_argument("WeightBoard::publish: wrong parameter count");
+  const uint64_t latest = header_->latest.load(std::memory_order_relaxed);
+  const uint32_t b = latest == 0 ? 0 : static_cast<uint32_t>(((latest & 0xff) + 1) % header_->buffers);
+  BufferHeader* buf = buffer(b);
+  const uint64_t seq = buf->seq.load(std::memory_order_relaxed);
+  buf->seq.store(seq + 1, std::memory_order_relaxed);  // odd: being written
+  std::atomic_thread_fence(std::memory_order_release);
+  buf->version.store(version, std::memory_order_relaxed);
+  shm_store(buf + 1, params.data(), params.size_bytes() / 8 * 8);
+  if (params.size_bytes() % 8) {
+    alignas(8) float tail[2] = {params.back(), 0.0f};
+    shm_store(reinterpret_cast<char*>(buf + 1) + params.size_bytes() / 8 * 8, tail, 8);
+  }
+  buf->seq.store(seq + 2, std::memory_order_release);  // even: complete
+  header_->latest.store((version << 8) | b, std::memory_order_release);
+}
+
+uint64_t WeightBoard::read(std::span<float> out, uint64_t have, int attempts) const {
+  if (out.size() != header_->floats) throw std::invalid_argument("WeightBoard::read: wrong parameter count");
+  for (int a = 0; a < attempts; ++a) {
+    const uint64_t latest = header_->latest.load(std::memory_order_acquire);
+    const uint64_t version = latest >> 8;
+    if (version == 0 || version <= have) return have;
+    const BufferHeader* buf = buffer(static_cast<uint32_t>(latest & 0xff));
+    const uint64_t s1 = buf->seq.load(std::memory_order_acquire);
+    if (s1 & 1) {
+      torn_.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
+    const uint64_t v = buf->version.load(std::memory_order_relaxed);
+    const size_t bytes = out.size_bytes();
+    shm_load(out.data(), buf + 1, bytes / 8 * 8);
+    if (bytes % 8) {
+      alignas(8) float tail[2];
+      shm_load(tail, reinterpret_cast<const char*>(buf + 1) + bytes / 8 * 8, 8);
+      out.back() = tail[0];
+    }
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (buf->seq.load(std::memory_order_relaxed) == s1 && v == version) return version;
+    torn_.fetch_add(1, std::memory_order_relaxed);
+  }
+  return have;
+}
+
+}  // namespace rcac::ipc
+
+namespace rcac::ipc {
+
+WeightSnapshot::WeightSnapshot(const WeightBoard& board)
+    : board_(board), good_(board.floats(), 0.0f), scratch_(board.floats(), 0.0f) {}
+
+bool WeightSnapshot::refresh() {
+  const uint64_t got = board_.read(scratch_, version_);
+  if (got == version_) return false;
+  good_.swap(scratch_);
+  version_ = got;
+  return true;
+}
+
+}  // namespace rcac::ipc

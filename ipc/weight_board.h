@@ -1,0 +1,87 @@
+// weight_board.h — the weights segment: a few versioned buffers of the actor-side parameters. The learner
+// (one publisher) writes the buffer after the newest under a seqlock and then publishes (version, buffer); it
+// never waits for readers. A reader copies the newest buffer and keeps it only if the buffer's sequence word did
+// not move during the copy; otherwise it retries a few times and then keeps its last good copy.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ipc/segment.h"
+
+namespace rcac::ipc {
+
+inline constexpr uint32_t kWeightsLayoutVersion = 1;
+
+struct alignas(64) BoardHeader {
+  uint64_t floats;
+  uint32_t buffers;
+  uint32_t pad0;
+  uint64_t buffer_stride;  // bytes from one buffer's header to the next
+  char pad1[40];
+  std::atomic<uint64_t> latest;  // (version << 8) | buffer index; 0 = nothing published
+  char pad2[56];
+};
+static_assert(sizeof(BoardHeader) == 128);
+
+struct alignas(64) BufferHeader {
+  std::atomic<uint64_t> seq;  // odd while being written
+  std::atomic<uint64_t> version;
+  char pad[48];
+};
+static_assert(sizeof(BufferHeader) == 64);
+static_assert(std::atomic<uint64_t>::is_always_lock_free);
+
+struct BoardConfig {
+  std::string run_id;
+  uint64_t config_hash = 0;
+  uint64_t floats = 0;
+  uint32_t buffers = 3;
+};
+
+class WeightBoard {
+ public:
+  static WeightBoard create(const BoardConfig& c);
+  static WeightBoard attach(const BoardConfig& c, Access access);
+  static SegmentSpec spec(const BoardConfig& c);
+
+  // Publisher: copies `params` (floats() of them) into the next buffer and publishes `version` (> 0, increasing).
+  void publish(std::span<const float> params, uint64_t version);
+  // Reader: if a version newer than `have` is published, copies it into `out` and returns its version; returns
+  // `have` when nothing newer is there or every attempt was torn, in which case `out` holds garbage: use
+  // WeightSnapshot, which copies into scratch and keeps the last good copy.
+  uint64_t read(std::span<float> out, uint64_t have, int attempts = 4) const;
+  uint64_t latest_version() const { return header_->latest.load(std::memory_order_acquire) >> 8; }
+  uint64_t floats() const { return header_->floats; }
+  uint64_t torn_reads() const { return torn_.load(std::memory_order_relaxed); }
+  Segment& segment() { return seg_; }
+
+ private:
+  explicit WeightBoard(Segment seg);
+  BufferHeader* buffer(uint32_t b) const {
+    return reinterpret_cast<BufferHeader*>(reinterpret_cast<char*>(header_) + sizeof(BoardHeader) +
+                                           b * header_->buffer_stride);
+  }
+  Segment seg_;
+  BoardHeader* header_;
+  mutable std::atomic<uint64_t> torn_{0};
+};
+
+// An actor's local copy: refresh() replaces it only with a complete newer version.
+class WeightSnapshot {
+ public:
+  explicit WeightSnapshot(const WeightBoard& board);
+  bool refresh();  // true if a newer complete version was copied
+  std::span<const float> weights() const { return good_; }
+  uint64_t version() const { return version_; }
+
+ private:
+  const WeightBoard& board_;
+  std::vector<float> good_, scratch_;
+  uint64_t version_ = 0;
+};
+
+}  // namespace rcac::ipc

@@ -1,0 +1,170 @@
+// replay_test.cpp — single-threaded semantics of the replay lanes: stacked observations rebuilt from slots equal
+// the frame-stack wrapper's (real PixelEnv frames), episode boundaries repeat the first frame, wrap-around
+// invalidates exactly the overwritten transitions, a full lane keeps sampling, a restarted writer resumes at an
+// episode boundary, the sampler is uniform over lanes, and 80 000 transitions of 84×84×3 fit in 1.8 GB.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "actor/pixel_env.h"
+#include "ipc/replay.h"
+#include "tests/ipc/pattern.h"
+
+namespace rcac::ipc {
+namespace {
+
+using testing::append_patterned;
+using testing::transition_ok;
+
+class ReplayTest : public ::testing::Test {
+ protected:
+  std::string run = testing::unique_run("replaytest");
+  void TearDown() override { Segment::remove(run, SegmentKind::kReplay); }
+  ReplayConfig config(uint32_t lanes, uint64_t capacity, uint32_t size = 8) {
+    ReplayConfig c;
+    c.run_id = run;
+    c.lanes = lanes;
+    c.capacity = capacity;
+    c.height = c.width = size;
+    c.action_dim = 2;
+    return c;
+  }
+};
+
+TEST_F(ReplayTest, StackedObservationsEqualTheFrameStackWrappers) {
+  PixelEnvOptions o;
+  o.action_repeat = 2;
+  o.size = 24;
+  o.quality = RenderQuality::kFast;
+  PixelEnv env("reacher_easy", 2, o);
+  ReplayConfig c = config(1, 200, 24);
+  Replay replay = Replay::create(c);
+  LaneWriter w(replay, 0);
+  std::vector<std::vector<uint8_t>> stacks;  // the wrapper's stacked observation after each slot
+  std::vector<float> rewards;
+  NumpyRandomState rng(3);
+  for (int episode = 0; episode < 2; ++episode) {
+    env.reset();
+    w.append(env.frame().data(), nullptr, 0.0f, true);
+    stacks.emplace_back(env.stacked().begin(), env.stacked().end());
+    rewards.push_back(0);
+    for (int t = 0; t < 6; ++t) {
+      const std::vector<double> a = {rng.uniform(-1, 1), rng.uniform(-1, 1)};
+      const float af[2] = {static_cast<float>(a[0]), static_cast<float>(a[1])};
+      const AgentStep s = env.step(a);
+      w.append(env.frame().data(), af, static_cast<float>(s.reward), false);
+      stacks.emplace_back(env.stacked().begin(), env.stacked().end());
+      rewards.push_back(static_cast<float>(s.reward));
+    }
+  }
+  ReplaySampler sampler(replay, 1);
+  SampleBatch b;
+  sampler.prepare(b, 1);
+  int checked = 0;
+  for (uint64_t k = 0; k < stacks.size(); ++k) {
+    const bool first = k % 7 == 0;
+    const bool ok = sampler.read(0, k, b, 0);
+    if (first || k < c.frame_stack) {
+      EXPECT_FALSE(ok && first) << "a first-of-episode slot is not a transition (k " << k << ")";
+      continue;
+    }
+    ASSERT_TRUE(ok) << k;
+    EXPECT_EQ(b.next_obs, stacks[k]) << "o' at slot " << k;
+    EXPECT_EQ(b.obs, stacks[k - 1]) << "o at slot " << k;
+    EXPECT_EQ(b.reward[0], rewards[k]);
+    ++checked;
+  }
+  EXPECT_GE(checked, 9);
+}
+
+TEST_F(ReplayTest, EpisodeStartsRepeatTheFirstFrameAndAreNeverSampledAsTransitions) {
+  Replay replay = Replay::create(config(1, 64));
+  LaneWriter w(replay, 0);
+  std::vector<uint8_t> buf;
+  const size_t fb = replay.header().frame_bytes;
+  for (int i = 0; i < 20; ++i) append_patterned(w, fb, i % 5 == 0, buf);  // episodes of 5 slots
+  ReplaySampler sampler(replay, 7);
+  SampleBatch b;
+  ASSERT_TRUE(sampler.sample(b, 500));
+  std::string why;
+  for (int i = 0; i < b.size; ++i) {
+    ASSERT_TRUE(transition_ok(b, i, replay.header(), &why)) << why;
+    EXPECT_NE(b.index[i] % 5, 0u) << "sampled a first-of-episode slot";
+    EXPECT_EQ(b.step[i], static_cast<int32_t>(b.index[i] % 5));
+  }
+  sampler.prepare(b, 1);  // slot 6 is step 1: o = [f5, f5, f5], o' = [f5, f5, f6]
+  ASSERT_TRUE(sampler.read(0, 6, b, 0));
+  ASSERT_TRUE(transition_ok(b, 0, replay.header(), &why)) << why;
+}
+
+TEST_F(ReplayTest, WrapAroundInvalidatesExactlyTheOverwrittenTransitions) {
+  Replay replay = Replay::create(config(1, 10));
+  LaneWriter w(replay, 0);
+  std::vector<uint8_t> buf;
+  const size_t fb = replay.header().frame_bytes;
+  for (int i = 0; i < 35; ++i) append_patterned(w, fb, i == 0, buf);  // one long episode, ring of 10
+  ReplaySampler sampler(replay, 1);
+  SampleBatch b;
+  sampler.prepare(b, 1);
+  std::string why;
+  // committed 35 in a ring of 10: slots hold indices 25..34, and a transition at k needs k − 3 … k, so read()
+  // finds k ≥ 28 intact. The sampler's draw range is one slot more careful (index 25's slot is the writer's next),
+  // so it draws only k ≥ 29.
+  for (uint64_t k = 20; k < 35; ++k) {
+    const bool ok = sampler.read(0, k, b, 0);
+    EXPECT_EQ(ok, k >= 28) << k;
+    if (ok) EXPECT_TRUE(transition_ok(b, 0, replay.header(), &why)) << why;
+  }
+  EXPECT_EQ(sampler.candidates(), 35u - 26 - 3);
+  ASSERT_TRUE(sampler.sample(b, 200));
+  for (int i = 0; i < b.size; ++i) EXPECT_GE(b.index[i], 29u);
+}
+
+TEST_F(ReplayTest, AFullLaneKeepsSamplingAndAResumedWriterStartsAtAnEpisodeBoundary) {
+  Replay replay = Replay::create(config(1, 16));
+  std::vector<uint8_t> buf;
+  const size_t fb = replay.header().frame_bytes;
+  {
+    LaneWriter w(replay, 0);
+    for (int i = 0; i < 100; ++i) append_patterned(w, fb, i % 9 == 0, buf);
+  }
+  LaneWriter resumed(replay, 0);
+  EXPECT_EQ(resumed.next_index(), 100u);
+  float a[kMaxActionDim] = {};
+  EXPECT_FALSE(resumed.append(buf.data(), a, 0.f, false)) << "a resumed writer must start a new episode";
+  for (int i = 0; i < 30; ++i) append_patterned(resumed, fb, i == 0, buf);
+  ReplaySampler sampler(replay, 3);
+  SampleBatch b;
+  ASSERT_TRUE(sampler.sample(b, 300));
+  std::string why;
+  for (int i = 0; i < b.size; ++i) ASSERT_TRUE(transition_ok(b, i, replay.header(), &why)) << why;
+}
+
+TEST_F(ReplayTest, SamplingIsUniformOverEveryValidTransitionOfEveryLane) {
+  Replay replay = Replay::create(config(2, 200));
+  std::vector<uint8_t> buf;
+  const size_t fb = replay.header().frame_bytes;
+  LaneWriter w0(replay, 0), w1(replay, 1);
+  for (int i = 0; i < 14; ++i) append_patterned(w0, fb, i == 0, buf);  // candidates k = 3..13: 11
+  for (int i = 0; i < 44; ++i) append_patterned(w1, fb, i == 0, buf);  // candidates k = 3..43: 41
+  ReplaySampler sampler(replay, 11);
+  std::map<std::pair<uint32_t, uint64_t>, int> counts;
+  SampleBatch b;
+  const int draws = 50000;
+  ASSERT_TRUE(sampler.sample(b, draws));
+  for (int i = 0; i < draws; ++i) counts[{b.lane[i], b.index[i]}]++;
+  EXPECT_EQ(counts.size(), 52u);  // every candidate of both lanes (none is a first-of-episode slot)
+  for (const auto& [key, n] : counts) {  // expected 961.5 each; ±20 % is > 6 standard deviations
+    EXPECT_GT(n, draws / 52.0 * 0.8) << "lane " << key.first << " index " << key.second;
+    EXPECT_LT(n, draws / 52.0 * 1.2) << "lane " << key.first << " index " << key.second;
+  }
+}
+
+TEST_F(ReplayTest, EightyThousandTransitionsOfEightyFourPixelsFitInOnePointEightGigabytes) {
+  ReplayConfig c = config(2, 80000, 84);
+  EXPECT_LE(Replay::bytes_for(c), 1'800'000'000ull) << Replay::bytes_for(c);
+  EXPECT_GE(Replay::bytes_for(c), 80000ull * 84 * 84 * 3);
+}
+
+}  // namespace
+}  // namespace rcac::ipc

@@ -1,0 +1,146 @@
+// segment_test.cpp — segments are created 0600, attach checks every header field with its own error (layout
+// version, run id, record sizes, config hash), a dead creator makes a segment Stale (reported, and removable),
+// a live one makes a second create fail, and read-only attach cannot write.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <boost/interprocess/mapped_region.hpp>
+#include <boost/interprocess/shared_memory_object.hpp>
+#include <cstring>
+
+#include "ipc/segment.h"
+#include "tests/ipc/pattern.h"
+
+namespace rcac::ipc {
+namespace {
+
+SegmentSpec spec_for(const std::string& run) {
+  SegmentSpec s;
+  s.run_id = run;
+  s.kind = SegmentKind::kWeights;
+  s.layout_version = 3;
+  s.config_hash = 0xabcdef;
+  s.record_sizes = {64, 128, 0, 0, 0, 0};
+  s.payload_bytes = 4096;
+  return s;
+}
+
+SegmentError::Code attach_error(const SegmentSpec& s, std::string* msg = nullptr) {
+  try {
+    Segment::attach(s, Access::kReadOnly);
+  } catch (const SegmentError& e) {
+    if (msg) *msg = e.what();
+    return e.code;
+  }
+  return SegmentError::Code::kSystem;
+}
+
+class SegmentTest : public ::testing::Test {
+ protected:
+  std::string run = testing::unique_run("segtest");
+  void TearDown() override { Segment::remove(run, SegmentKind::kWeights); }
+};
+
+TEST_F(SegmentTest, IsCreatedWithMode0600AndAttachesWhenEverythingMatches) {
+  Segment s = Segment::create(spec_for(run));
+  s.mark_ready();
+  struct stat st;
+  ASSERT_EQ(::stat(("/dev/shm/" + Segment::name(run, SegmentKind::kWeights)).c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  Segment a = Segment::attach(spec_for(run), Access::kReadOnly);
+  EXPECT_EQ(a.header().creator_pid, ::getpid());
+  EXPECT_EQ(a.payload_bytes(), 4096u);
+}
+
+TEST_F(SegmentTest, AnotherLayoutVersionIsItsOwnErrorNamingBothVersions) {
+  Segment::create(spec_for(run)).mark_ready();
+  auto want = spec_for(run);
+  want.layout_version = 4;
+  std::string msg;
+  EXPECT_EQ(attach_error(want, &msg), SegmentError::Code::kLayoutVersion);
+  EXPECT_NE(msg.find("layout version is 3, expected 4"), std::string::npos) << msg;
+}
+
+TEST_F(SegmentTest, AHeaderNamingAnotherRunIsAWrongRunIdError) {
+  Segment s = Segment::create(spec_for(run));
+  s.mark_ready();
+  {  // rewrite the header's run id through a second read-write mapping, as a foreign writer would
+    namespace bip = boost::interprocess;
+    bip::shared_memory_object shm(bip::open_only, Segment::name(run, SegmentKind::kWeights).c_str(), bip::read_write);
+    bip::mapped_region region(shm, bip::read_write);
+    auto* h = static_cast<SegmentHeader*>(region.get_address());
+    std::strcpy(h->run_id, "someone-else");
+  }
+  std::string msg;
+  EXPECT_EQ(attach_error(spec_for(run), &msg), SegmentError::Code::kRunId);
+  EXPECT_NE(msg.find("someone-else"), std::string::npos) << msg;
+  EXPECT_EQ(attach_error(spec_for(run + "x")), SegmentError::Code::kNotFound);
+}
+
+TEST_F(SegmentTest, RecordSizesAndConfigHashAreChecked) {
+  Segment::create(spec_for(run)).mark_ready();
+  auto sizes = spec_for(run);
+  sizes.record_sizes[1] = 256;
+  std::string msg;
+  EXPECT_EQ(attach_error(sizes, &msg), SegmentError::Code::kRecordSize);
+  EXPECT_NE(msg.find("record size 1 is 128, expected 256"), std::string::npos) << msg;
+  auto hash = spec_for(run);
+  hash.config_hash = 1;
+  EXPECT_EQ(attach_error(hash), SegmentError::Code::kConfigHash);
+}
+
+TEST_F(SegmentTest, ASegmentWhoseCreatorDiedIsStaleAndCanBeRemoved) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    try {
+      Segment::create(spec_for(run)).mark_ready();
+    } catch (...) {
+      ::_exit(1);
+    }
+    ::_exit(0);  // leaves the segment behind, as a crash would
+  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  std::string msg;
+  EXPECT_EQ(attach_error(spec_for(run), &msg), SegmentError::Code::kStale);
+  EXPECT_NE(msg.find("stale"), std::string::npos) << msg;
+  try {
+    Segment::create(spec_for(run));
+    FAIL() << "created over a stale segment";
+  } catch (const SegmentError& e) {
+    EXPECT_EQ(e.code, SegmentError::Code::kStale);
+  }
+  EXPECT_TRUE(Segment::remove(run, SegmentKind::kWeights));
+  EXPECT_NO_THROW(Segment::create(spec_for(run)));
+}
+
+TEST_F(SegmentTest, ASecondCreateWhileTheCreatorLivesIsRefused) {
+  Segment s = Segment::create(spec_for(run));
+  s.mark_ready();
+  try {
+    Segment::create(spec_for(run));
+    FAIL() << "second create succeeded";
+  } catch (const SegmentError& e) {
+    EXPECT_EQ(e.code, SegmentError::Code::kAlreadyExists);
+    EXPECT_NE(std::string(e.what()).find("is alive"), std::string::npos);
+  }
+}
+
+TEST_F(SegmentTest, AnUninitialisedSegmentIsNotReadyAndBadRunIdsAreRefused) {
+  Segment s = Segment::create(spec_for(run));  // no mark_ready()
+  EXPECT_EQ(attach_error(spec_for(run)), SegmentError::Code::kNotReady);
+  EXPECT_THROW(Segment::name("bad/name", SegmentKind::kControl), SegmentError);
+  EXPECT_THROW(Segment::name("", SegmentKind::kControl), SegmentError);
+}
+
+TEST_F(SegmentTest, ListRunsFindsThisRun) {
+  Segment s = Segment::create(spec_for(run));
+  const auto runs = list_runs();
+  EXPECT_NE(std::find(runs.begin(), runs.end(), run), runs.end());
+}
+
+}  // namespace
+}  // namespace rcac::ipc
