@@ -90,7 +90,7 @@ bool LaneWriter::append(const uint8_t* frame, const float* action, float reward,
   std::memcpy(body, reinterpret_cast<const char*>(&tmp) + 8, kMetaBody);
   shm_store(reinterpret_cast<char*>(s) + 8, body, kMetaBody);
   const size_t whole = rh.frame_bytes / 8 * 8;
-  shm_store(Replay::frame_of(s), frame, whole);
+  shm_stream_store(Replay::frame_of(s), frame, whole);
   if (rh.frame_bytes % 8) {  // a frame whose size is not a multiple of 8: its tail through a padded word
     alignas(8) unsigned char tail[8] = {};
     std::memcpy(tail, frame + whole, rh.frame_bytes - whole);

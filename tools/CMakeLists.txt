@@ -2,5 +2,5 @@
 add_executable(rcac-rollout rollout_main.cpp)
 target_link_libraries(rcac-rollout PRIVATE rcac_actor CLI11::CLI11)
 
-add_executable(rcac-bench bench_main.cpp bench_env.cpp bench_nn.cpp)
-target_link_libraries(rcac-bench PRIVATE rcac_actor CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(rcac-bench bench_main.cpp bench_env.cpp bench_nn.cpp bench_ipc.cpp)
+target_link_libraries(rcac-bench PRIVATE rcac_actor rcac_ipc CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,10 +1,11 @@
-// rcac-bench — throughput benchmarks, one subcommand per stage (env; later nn, ipc, system).
+// rcac-bench — throughput benchmarks, one subcommand per stage (env, nn, ipc; later system).
 // Benchmarks print tables and JSON; they never pass or fail on a timing.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 
 #include "tools/bench_env.h"
+#include "tools/bench_ipc.h"
 #include "tools/bench_nn.h"
 
 int main(int argc, char** argv) {
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   rcac::bench::add_env_command(app);
   rcac::bench::add_nn_command(app);
+  rcac::bench::add_ipc_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -2,7 +2,8 @@
 # test.sh — installs the Debian packages, builds and runs the whole test suite through ctest.
 #   tools/test.sh            Release build (-O3 -march=native, OpenMP) in build/release
 #   tools/test.sh --asan     Debug + AddressSanitizer + UndefinedBehaviorSanitizer in build/asan
-#   tools/test.sh --tsan     ThreadSanitizer build in build/tsan
+#   tools/test.sh --tsan     ThreadSanitizer build in build/tsan, running the tests labelled "tsan" (the lock-free
+#                            code with threads sharing one mapping)
 # Extra arguments after the preset go to ctest (e.g. -R Renderer). Never downloads anything but Debian packages.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,7 +11,7 @@ cd "$(dirname "$0")/.."
 preset=release
 case "${1:-}" in
   --asan) preset=asan; shift ;;
-  --tsan) preset=tsan; shift ;;
+  --tsan) preset=tsan; shift; set -- -L tsan "$@" ;;
 esac
 
 bash tools/setup.sh
