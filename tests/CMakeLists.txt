@@ -1,5 +1,6 @@
 # tests: GoogleTest suites mirroring the source folders, run through ctest. Each test binary gets the
-# MuJoCo-warning guard of test_main.cpp. Labels: "unit" (fast), "render" (needs OSMesa), "cli" (runs tools).
+# MuJoCo-warning guard of test_main.cpp. Labels: "unit", "render" (needs OSMesa), "cli" (runs tools), "tsan"
+# (threads sharing one mapping: also run under ThreadSanitizer by tools/test.sh --tsan).
 include(GoogleTest)
 
 add_library(rcac_test_main STATIC test_main.cpp)
@@ -10,7 +11,7 @@ function(rcac_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE rcac_test_main ${T_LIBS})
   target_compile_definitions(${name} PRIVATE RCAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABEL}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABEL}")  # one label per test
 endfunction()
 
 rcac_test(common_numpy_random_test SOURCES common/numpy_random_test.cpp LABEL unit)
@@ -36,5 +37,5 @@ rcac_test(common_nn_conv_direct_test SOURCES common/nn/conv_direct_test.cpp LABE
 
 rcac_test(ipc_segment_test SOURCES ipc/segment_test.cpp LABEL unit LIBS rcac_ipc)
 rcac_test(ipc_replay_test SOURCES ipc/replay_test.cpp LABEL unit LIBS rcac_ipc)
-rcac_test(ipc_fuzz_threads_test SOURCES ipc/fuzz_threads_test.cpp LABEL "unit;tsan" LIBS rcac_ipc)
+rcac_test(ipc_fuzz_threads_test SOURCES ipc/fuzz_threads_test.cpp LABEL tsan LIBS rcac_ipc)
 rcac_test(ipc_processes_test SOURCES ipc/processes_test.cpp LABEL unit LIBS rcac_ipc)

@@ -17,4 +17,4 @@ esac
 bash tools/setup.sh
 cmake --preset "$preset" -DBUILD_TESTING=ON >/dev/null
 cmake --build --preset "$preset" -j "$(nproc)"
-ctest --preset "$preset" -j "$(nproc)" "$@"
+ctest --preset "$preset" -j "$(nproc)" --no-tests=error "$@"
