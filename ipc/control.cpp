@@ -95,7 +95,7 @@ void Control::request_stop() {
 void Control::push_eval(const EvalResult& e) {
   const uint64_t n = block_->evals_written.load(std::memory_order_relaxed);
   EvalRecord& r = block_->evals[n % kEvalHistory];
-  const uint64_t seq = r.seq.load(std::memory_order_relaxed);
+  const uint64_t seq = (r.seq.load(std::memory_order_relaxed) + 1) & ~uint64_t{1};  // even, even after a crash
   r.seq.store(seq + 1, std::memory_order_relaxed);
   std::atomic_thread_fence(std::memory_order_release);
   shm_store(&r.result, &e, sizeof(EvalResult));

@@ -42,7 +42,8 @@ void WeightBoard::publish(std::span<const float> params, uint64_t version) {
   const uint64_t latest = header_->latest.load(std::memory_order_relaxed);
   const uint32_t b = latest == 0 ? 0 : static_cast<uint32_t>(((latest & 0xff) + 1) % header_->buffers);
   BufferHeader* buf = buffer(b);
-  const uint64_t seq = buf->seq.load(std::memory_order_relaxed);
+  // A publisher killed mid-write leaves this word odd: round up to even first, so odd always means "being written".
+  const uint64_t seq = (buf->seq.load(std::memory_order_relaxed) + 1) & ~uint64_t{1};
   buf->seq.store(seq + 1, std::memory_order_relaxed);  // odd: being written
   std::atomic_thread_fence(std::memory_order_release);
   buf->version.store(version, std::memory_order_relaxed);

@@ -39,3 +39,4 @@ rcac_test(ipc_segment_test SOURCES ipc/segment_test.cpp LABEL unit LIBS rcac_ipc
 rcac_test(ipc_replay_test SOURCES ipc/replay_test.cpp LABEL unit LIBS rcac_ipc)
 rcac_test(ipc_fuzz_threads_test SOURCES ipc/fuzz_threads_test.cpp LABEL tsan LIBS rcac_ipc)
 rcac_test(ipc_processes_test SOURCES ipc/processes_test.cpp LABEL unit LIBS rcac_ipc)
+rcac_test(ipc_weight_board_test SOURCES ipc/weight_board_test.cpp LABEL unit LIBS rcac_ipc)
