@@ -22,10 +22,7 @@ size_t conv_temp_size(int O, int H, int W) {
   const int NV = (H - 3) * W + (W - 2);
   return static_cast<size_t>(round_up(O, kOutBlock)) * round_up(NV, 48);
 }
-size_t wgrad_temp_size(int na, int OH, int OW) {
-  const int NV = (OH - 1) * (OW + 2) + OW;
-  return static_cast<size_t>(na) * round_up(NV, 16);
-}
+size_t wgrad_temp_size(int na, int OH, int OW) { return static_cast<size_t>(OH) * OW * round_up(na, 16); }
 
 void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_flip) {
   const int O = transpose_flip ? B : A, I = transpose_flip ? A : B;
@@ -122,63 +119,70 @@ void conv3x3_valid(float* out, const float* in, const float* packed, const float
 }
 
 namespace {
-// NA planes of A against one plane of B for the three taps of kernel row ky: 3·NA accumulators. Measured
-// best-of-15 on 32×32 planes of 37×37: 4 planes × 3 taps 91 GFLOP/s, 2 × 9 taps 60, 8 × 3 taps 62 (spills).
-template <int NA>
-inline void wgrad_block(float* dK, const float* spread, int NVpad, int NV, const float* row, int nb, int b, int ky) {
-  __m512 acc[NA][3];
-#pragma GCC unroll 4
-  for (int i = 0; i < NA; ++i) acc[i][0] = acc[i][1] = acc[i][2] = _mm512_setzero_ps();
-  for (int p0 = 0; p0 < NVpad; p0 += 16) {
-    const __mmask16 m = tail_mask(NV - p0);
-    const __m512 x0 = _mm512_maskz_loadu_ps(m, row + p0);
-    const __m512 x1 = _mm512_maskz_loadu_ps(m, row + p0 + 1);
-    const __m512 x2 = _mm512_maskz_loadu_ps(m, row + p0 + 2);
-#pragma GCC unroll 4
-    for (int i = 0; i < NA; ++i) {
-      const __m512 y = _mm512_loadu_ps(spread + static_cast<size_t>(i) * NVpad + p0);
-      acc[i][0] = _mm512_fmadd_ps(y, x0, acc[i][0]);
-      acc[i][1] = _mm512_fmadd_ps(y, x1, acc[i][1]);
-      acc[i][2] = _mm512_fmadd_ps(y, x2, acc[i][2]);
+// Outer-product form of the weight gradient: for each output position p, the A values of 16·NAV planes (one
+// vector per 16, from A transposed to [p][plane]) times one broadcast B value per tap. 9·NAV accumulators, no
+// horizontal sums, no misaligned vector loads. Measured against the 4-planes × 3-taps row form (dot products over
+// the virtual grid) in conv2d_backward, best of 8, batch 128, 32→32 at 39×39, 2 threads: dW 15.8 ms against
+// 22.8 ms, dW + dX 31.4 ms against 38.7 ms (three alternating runs).
+template <int NAV>
+void wgrad_outer(float* dK, const float* at, int na_pad, int a0, int na_blk, const float* B, int nb, int OH, int OW) {
+  const int W = OW + 2;
+  const size_t bplane = static_cast<size_t>(OH + 2) * W;
+  int off[9];
+  for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
+  __mmask16 mask[NAV];
+  for (int v = 0; v < NAV; ++v) mask[v] = tail_mask(na_blk - 16 * v);
+  alignas(64) float tmp[9][NAV * 16];
+  for (int b = 0; b < nb; ++b) {
+    const float* bp = B + b * bplane;
+    __m512 acc[9][NAV];
+#pragma GCC unroll 9
+    for (int t = 0; t < 9; ++t)
+#pragma GCC unroll 2
+      for (int v = 0; v < NAV; ++v) acc[t][v] = _mm512_setzero_ps();
+    for (int y = 0; y < OH; ++y) {
+      const float* arow = at + static_cast<size_t>(y) * OW * na_pad + a0;
+      const float* brow = bp + static_cast<size_t>(y) * W;
+      for (int x = 0; x < OW; ++x) {
+        __m512 av[NAV];
+#pragma GCC unroll 2
+        for (int v = 0; v < NAV; ++v) av[v] = _mm512_maskz_loadu_ps(mask[v], arow + static_cast<size_t>(x) * na_pad + 16 * v);
+        const float* bq = brow + x;
+#pragma GCC unroll 9
+        for (int t = 0; t < 9; ++t) {
+          const __m512 bv = _mm512_set1_ps(bq[off[t]]);
+#pragma GCC unroll 2
+          for (int v = 0; v < NAV; ++v) acc[t][v] = _mm512_fmadd_ps(av[v], bv, acc[t][v]);
+        }
+      }
     }
-  }
-  // Fully unrolled so that acc is never indexed at run time (which would push it out of registers).
-#pragma GCC unroll 4
-  for (int i = 0; i < NA; ++i) {
-    float* k = dK + (static_cast<size_t>(i) * nb + b) * 9 + ky * 3;
-    k[0] += _mm512_reduce_add_ps(acc[i][0]);
-    k[1] += _mm512_reduce_add_ps(acc[i][1]);
-    k[2] += _mm512_reduce_add_ps(acc[i][2]);
+#pragma GCC unroll 9
+    for (int t = 0; t < 9; ++t)
+#pragma GCC unroll 2
+      for (int v = 0; v < NAV; ++v) _mm512_store_ps(tmp[t] + 16 * v, acc[t][v]);
+    for (int i = 0; i < na_blk; ++i) {
+      float* k = dK + (static_cast<size_t>(a0 + i) * nb + b) * 9;
+      for (int t = 0; t < 9; ++t) k[t] += tmp[t][i];
+    }
   }
 }
 }  // namespace
 
-void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* spread) {
-  const int W = OW + 2;
-  const int NV = (OH - 1) * W + OW;
-  const int NVpad = round_up(NV, 16);
-  const size_t bplane = static_cast<size_t>(OH + 2) * W;
-  // A on B's row pitch, zero in the two extra columns and the tail, so those lanes add nothing.
-  for (int a = 0; a < na; ++a) {
-    float* dst = spread + static_cast<size_t>(a) * NVpad;
-    std::fill(dst, dst + NVpad, 0.0f);
-    for (int y = 0; y < OH; ++y)
-      std::memcpy(dst + y * W, A + (static_cast<size_t>(a) * OH + y) * OW, sizeof(float) * OW);
+void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* at) {
+  const int na_pad = round_up(na, 16);
+  const size_t P = static_cast<size_t>(OH) * OW;
+  // A transposed to [p][plane], zero-padded to a multiple of 16 planes.
+  for (size_t p = 0; p < P; ++p) {
+    float* row = at + p * na_pad;
+    for (int a = 0; a < na; ++a) row[a] = A[a * P + p];
+    for (int a = na; a < na_pad; ++a) row[a] = 0.0f;
   }
-  for (int a0 = 0; a0 < na; a0 += 4) {
-    const float* sp = spread + static_cast<size_t>(a0) * NVpad;
-    float* dk = dK + static_cast<size_t>(a0) * nb * 9;
-    for (int b = 0; b < nb; ++b)
-      for (int ky = 0; ky < 3; ++ky) {
-        const float* row = B + b * bplane + ky * W;
-        if (na - a0 >= 4) {
-          wgrad_block<4>(dk, sp, NVpad, NV, row, nb, b, ky);
-        } else {
-          for (int a = a0; a < na; ++a)
-            wgrad_block<1>(dK + static_cast<size_t>(a) * nb * 9, spread + static_cast<size_t>(a) * NVpad, NVpad, NV,
-                           row, nb, b, ky);
-        }
-      }
+  for (int a0 = 0; a0 < na; a0 += 32) {
+    const int blk = std::min(32, na - a0);
+    if (blk > 16)
+      wgrad_outer<2>(dK, at, na_pad, a0, blk, B, nb, OH, OW);
+    else
+      wgrad_outer<1>(dK, at, na_pad, a0, blk, B, nb, OH, OW);
   }
 }
 

@@ -4,7 +4,7 @@
 // Conv forward, conv input-gradient (on zero-padded dY with flipped weights), ConvTranspose forward and its
 // input gradient are all conv3x3_valid; both weight gradients are corr3x3_wgrad. Outputs are computed on the
 // input's row pitch ("virtual grid") so every tap is one contiguous vector load. Never reads outside its inputs:
-// the last vector of a plane is masked. Deterministic: a fixed summation order.
+// the last vector of a plane is masked. corr3x3_wgrad works on A transposed to [position][plane] (outer products). Deterministic: a fixed summation order.
 #pragma once
 
 #include <cstddef>
@@ -33,8 +33,8 @@ inline int out_blocks(int O) { return (O + kOutBlock - 1) / kOutBlock; }
 size_t conv_temp_size(int O, int H, int W);
 
 // A: na planes of OH×OW; B: nb planes of (OH+2)×(OW+2); dK: [na][nb][9], accumulated.
-// spread: wgrad_temp_size(na, OH, OW) floats.
-void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* spread);
+// scratch: wgrad_temp_size(na, OH, OW) floats (A transposed).
+void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* scratch);
 size_t wgrad_temp_size(int na, int OH, int OW);
 
 // dst: C planes of (H+4)×(W+4) with src (C planes of H×W) in the middle and zeros around it.
