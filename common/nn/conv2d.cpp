@@ -73,6 +73,25 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
       }
       return;
     }
+    if (s.stride == 2) {  // the first encoder layer: through phase planes
+      const float* packed = pack_once(ws, 0, w, s.out_c, s.in_c, false);
+      const bool share = s.batch < threads();  // small batches: threads split output channels instead
+      float* shared_temp = share ? ws.get(0, kTemp, avx512::conv_s2_temp_size(s.out_c, s.in_h, s.in_w)) : nullptr;
+#pragma omp parallel
+      {
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+        const Block r = share ? Block{0, s.batch} : block_of(s.batch, t, nt);
+        const Block ob = share ? block_of(avx512::out_blocks(s.out_c), t, nt) : Block{0, -1};
+        float* phases = ws.get(t, kPad, avx512::phases_size(s.in_c, s.in_h, s.in_w));
+        float* temp = share ? shared_temp : ws.get(t, kTemp, avx512::conv_s2_temp_size(s.out_c, s.in_h, s.in_w));
+        for (int n = r.begin; n < r.end; ++n) {
+          avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
+          avx512::conv3x3_s2(out + static_cast<size_t>(n) * s.out_c * grid, phases, packed, b, s.in_c, s.in_h,
+                             s.in_w, s.out_c, temp, ob.begin, ob.end);
+        }
+      }
+      return;
+    }
   }
 #pragma omp parallel
   {
@@ -129,6 +148,33 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
             float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH + 4, OW + 4));
             avx512::pad2(pad, g, s.out_c, OH, OW);
             avx512::conv3x3_valid(din + n * in_sz, pad, packed, nullptr, s.out_c, OH + 4, OW + 4, s.in_c, temp);
+          }
+        }
+      }
+      reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+      return;
+    }
+    if (s.stride == 2 && !din) {  // the first encoder layer needs only dW: outer products on phase planes
+#pragma omp parallel
+      {
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+        nt_used = nt;
+        const Block r = block_of(s.batch, t, nt);
+        float* pw = ws.get(t, kDw, nw);
+        float* pb = ws.get(t, kDb, s.out_c);
+        float* phases = ws.get(t, kPad, avx512::phases_size(s.in_c, s.in_h, s.in_w));
+        float* scratch = ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW));
+        std::fill(pw, pw + nw, 0.0f);
+        std::fill(pb, pb + s.out_c, 0.0f);
+        for (int n = r.begin; n < r.end; ++n) {
+          const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
+          avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
+          avx512::corr3x3_s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w, scratch);
+          for (int c = 0; c < s.out_c; ++c) {
+            float acc = 0;
+            for (size_t i = 0; i < grid; ++i) acc += g[c * grid + i];
+            pb[c] += acc;
           }
         }
       }

@@ -23,6 +23,11 @@ size_t conv_temp_size(int O, int H, int W) {
   return static_cast<size_t>(round_up(O, kOutBlock)) * round_up(NV, 48);
 }
 size_t wgrad_temp_size(int na, int OH, int OW) { return static_cast<size_t>(OH) * OW * round_up(na, 16); }
+size_t phases_size(int C, int H, int W) { return static_cast<size_t>(C) * 4 * ((H + 1) / 2) * ((W + 1) / 2); }
+size_t conv_s2_temp_size(int O, int H, int W) {
+  const int OH = (H - 3) / 2 + 1, OW = (W - 3) / 2 + 1, PW = (W + 1) / 2;
+  return static_cast<size_t>(round_up(O, kOutBlock)) * round_up((OH - 1) * PW + OW, 48);
+}
 
 void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_flip) {
   const int O = transpose_flip ? B : A, I = transpose_flip ? A : B;
@@ -59,7 +64,7 @@ namespace {
 // One register block: 8 output channels × PV·16 pixels of the virtual grid, accumulated over all inputs and taps.
 template <int PV>
 inline void valid_block(float* temp, int NVpad, const float* in, size_t plane, const float* kb, int I, int p0, int NV,
-                        const int* off) {
+                        const int* off) {  // plane: the stride between input channels; off: each tap's offset
   __mmask16 m[PV];
 #pragma GCC unroll 4
   for (int k = 0; k < PV; ++k) m[k] = tail_mask(NV - p0 - 16 * k);
@@ -92,30 +97,69 @@ inline void valid_block(float* temp, int NVpad, const float* in, size_t plane, c
 }
 }  // namespace
 
-void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
-                   float* temp, int block_begin, int block_end) {
+namespace {
+// The valid-correlation driver over any tap layout: output (y, x) on a virtual grid of row pitch `pitch`, input
+// channel i at in + i·chan_stride, tap t at offset off[t] from the output position.
+void valid_core(float* out, const float* in, size_t chan_stride, const int* off, int pitch, int OH, int OW,
+                const float* packed, const float* bias, int I, int O, float* temp, int block_begin, int block_end) {
   constexpr int PV = 3;  // 24 accumulators; 2 and 1 measured no faster (within this machine's noise)
-  const int OH = H - 2, OW = W - 2;
-  const int NV = (OH - 1) * W + OW;  // last valid output sits at (OH−1)·W + OW − 1 on the virtual grid
+  const int NV = (OH - 1) * pitch + OW;  // last valid output sits at (OH−1)·pitch + OW − 1 on the virtual grid
   const int NVpad = round_up(NV, 48);
-  const size_t plane = static_cast<size_t>(H) * W;
   const int OB = round_up(O, kOutBlock) / kOutBlock;
-  int off[9];
-  for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
   if (block_end < 0 || block_end > OB) block_end = OB;
   for (int ob = block_begin; ob < block_end; ++ob) {
     const float* kb = packed + static_cast<size_t>(ob) * I * 9 * kOutBlock;
     float* tb = temp + static_cast<size_t>(ob) * kOutBlock * NVpad;
-    for (int p0 = 0; p0 < NV; p0 += 16 * PV) valid_block<PV>(tb, NVpad, in, plane, kb, I, p0, NV, off);
+    for (int p0 = 0; p0 < NV; p0 += 16 * PV) valid_block<PV>(tb, NVpad, in, chan_stride, kb, I, p0, NV, off);
   }
-  // Compact the virtual grid (pitch W) into the output planes (pitch OW), adding the bias.
+  // Compact the virtual grid into the output planes (pitch OW), adding the bias.
   for (int o = block_begin * kOutBlock; o < std::min(O, block_end * kOutBlock); ++o) {
     const float b = bias ? bias[o] : 0.0f;
     const float* src = temp + static_cast<size_t>(o) * NVpad;
     float* dst = out + static_cast<size_t>(o) * OH * OW;
     for (int y = 0; y < OH; ++y)
-      for (int x = 0; x < OW; ++x) dst[y * OW + x] = src[y * W + x] + b;
+      for (int x = 0; x < OW; ++x) dst[y * OW + x] = src[y * pitch + x] + b;
   }
+}
+
+// Stride 2 through phase planes: tap (ky, kx) reads phase (ky & 1, kx & 1) at (y + ky/2, x + kx/2).
+void phase_offsets(int* off, int PH, int PW) {
+  for (int t = 0; t < 9; ++t) {
+    const int ky = t / 3, kx = t % 3;
+    off[t] = ((ky & 1) * 2 + (kx & 1)) * PH * PW + (ky >> 1) * PW + (kx >> 1);
+  }
+}
+}  // namespace
+
+void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
+                   float* temp, int block_begin, int block_end) {
+  int off[9];
+  for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
+  valid_core(out, in, static_cast<size_t>(H) * W, off, W, H - 2, W - 2, packed, bias, I, O, temp, block_begin,
+             block_end);
+}
+
+void to_phases(float* phases, const float* in, int C, int H, int W) {
+  const int PH = (H + 1) / 2, PW = (W + 1) / 2;
+  const size_t plane = static_cast<size_t>(PH) * PW;
+  std::fill(phases, phases + static_cast<size_t>(C) * 4 * plane, 0.0f);
+  for (int c = 0; c < C; ++c)
+    for (int y = 0; y < H; ++y) {
+      const float* row = in + (static_cast<size_t>(c) * H + y) * W;
+      float* even = phases + (static_cast<size_t>(c) * 4 + (y & 1) * 2) * plane + static_cast<size_t>(y >> 1) * PW;
+      float* odd = even + plane;
+      for (int x = 0; x + 1 < W; x += 2) even[x >> 1] = row[x], odd[x >> 1] = row[x + 1];
+      if (W & 1) even[W >> 1] = row[W - 1];
+    }
+}
+
+void conv3x3_s2(float* out, const float* phases, const float* packed, const float* bias, int I, int H, int W, int O,
+                float* temp, int block_begin, int block_end) {
+  const int PH = (H + 1) / 2, PW = (W + 1) / 2;
+  int off[9];
+  phase_offsets(off, PH, PW);
+  valid_core(out, phases, static_cast<size_t>(4) * PH * PW, off, PW, (H - 3) / 2 + 1, (W - 3) / 2 + 1, packed, bias,
+             I, O, temp, block_begin, block_end);
 }
 
 namespace {
@@ -125,11 +169,8 @@ namespace {
 // the virtual grid) in conv2d_backward, best of 8, batch 128, 32→32 at 39×39, 2 threads: dW 15.8 ms against
 // 22.8 ms, dW + dX 31.4 ms against 38.7 ms (three alternating runs).
 template <int NAV>
-void wgrad_outer(float* dK, const float* at, int na_pad, int a0, int na_blk, const float* B, int nb, int OH, int OW) {
-  const int W = OW + 2;
-  const size_t bplane = static_cast<size_t>(OH + 2) * W;
-  int off[9];
-  for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
+void wgrad_outer(float* dK, const float* at, int na_pad, int a0, int na_blk, const float* B, int nb, int OH, int OW,
+                 size_t bplane, int W, const int* off) {  // bplane: B's channel stride; W: B's row pitch
   __mmask16 mask[NAV];
   for (int v = 0; v < NAV; ++v) mask[v] = tail_mask(na_blk - 16 * v);
   alignas(64) float tmp[9][NAV * 16];
@@ -168,7 +209,9 @@ void wgrad_outer(float* dK, const float* at, int na_pad, int a0, int na_blk, con
 }
 }  // namespace
 
-void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* at) {
+namespace {
+void wgrad_core(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, size_t bplane, int W,
+                const int* off, float* at) {
   const int na_pad = round_up(na, 16);
   const size_t P = static_cast<size_t>(OH) * OW;
   // A transposed to [p][plane], zero-padded to a multiple of 16 planes.
@@ -180,10 +223,26 @@ void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, in
   for (int a0 = 0; a0 < na; a0 += 32) {
     const int blk = std::min(32, na - a0);
     if (blk > 16)
-      wgrad_outer<2>(dK, at, na_pad, a0, blk, B, nb, OH, OW);
+      wgrad_outer<2>(dK, at, na_pad, a0, blk, B, nb, OH, OW, bplane, W, off);
     else
-      wgrad_outer<1>(dK, at, na_pad, a0, blk, B, nb, OH, OW);
+      wgrad_outer<1>(dK, at, na_pad, a0, blk, B, nb, OH, OW, bplane, W, off);
   }
+}
+}  // namespace
+
+void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* scratch) {
+  const int W = OW + 2;
+  int off[9];
+  for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
+  wgrad_core(dK, A, B, na, nb, OH, OW, static_cast<size_t>(OH + 2) * W, W, off, scratch);
+}
+
+void corr3x3_s2_wgrad(float* dK, const float* A, const float* phases, int na, int nb, int H, int W, float* scratch) {
+  const int PH = (H + 1) / 2, PW = (W + 1) / 2;
+  int off[9];
+  phase_offsets(off, PH, PW);
+  wgrad_core(dK, A, phases, na, nb, (H - 3) / 2 + 1, (W - 3) / 2 + 1, static_cast<size_t>(4) * PH * PW, PW, off,
+             scratch);
 }
 
 #else
@@ -193,6 +252,13 @@ void conv3x3_valid(float*, const float*, const float*, const float*, int, int, i
 }
 void corr3x3_wgrad(float*, const float*, const float*, int, int, int, int, float*) {
   throw std::logic_error("corr3x3_wgrad: built without AVX-512");
+}
+void to_phases(float*, const float*, int, int, int) { throw std::logic_error("to_phases: built without AVX-512"); }
+void conv3x3_s2(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int) {
+  throw std::logic_error("conv3x3_s2: built without AVX-512");
+}
+void corr3x3_s2_wgrad(float*, const float*, const float*, int, int, int, int, float*) {
+  throw std::logic_error("corr3x3_s2_wgrad: built without AVX-512");
 }
 
 #endif

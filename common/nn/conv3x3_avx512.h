@@ -37,6 +37,16 @@ size_t conv_temp_size(int O, int H, int W);
 void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* scratch);
 size_t wgrad_temp_size(int na, int OH, int OW);
 
+// Stride 2: the input split into 4 phase planes per channel (even/odd rows × even/odd columns, each
+// ceil(H/2)×ceil(W/2)), so that every tap is again one contiguous load. out: O planes of ((H−3)/2+1)².
+void to_phases(float* phases, const float* in, int C, int H, int W);
+size_t phases_size(int C, int H, int W);
+void conv3x3_s2(float* out, const float* phases, const float* packed, const float* bias, int I, int H, int W, int O,
+                float* temp, int block_begin = 0, int block_end = -1);
+size_t conv_s2_temp_size(int O, int H, int W);
+// dK[a][b][tap] += Σ A[a][y][x]·in_b[2y+ky][2x+kx], with in given as phases (H×W the unsplit size).
+void corr3x3_s2_wgrad(float* dK, const float* A, const float* phases, int na, int nb, int H, int W, float* scratch);
+
 // dst: C planes of (H+4)×(W+4) with src (C planes of H×W) in the middle and zeros around it.
 void pad2(float* dst, const float* src, int C, int H, int W);
 

@@ -75,6 +75,39 @@ TEST_P(DirectConv, FloatKernelsAgreeWithTheVerifiedDoubleLayers) {
   EXPECT_LT(rel_diff(dbtf, dbtd), 1e-5) << "deconv bias gradient";
 }
 
+struct Stride2Case {
+  int batch, in_c, h, w, out_c;
+};
+class DirectConvStride2 : public ::testing::TestWithParam<Stride2Case> {};
+
+TEST_P(DirectConvStride2, PhasePlaneKernelsAgreeWithTheVerifiedDoubleLayer) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  const auto c = GetParam();
+  const Conv2dShape s{c.batch, c.in_c, c.h, c.w, c.out_c, 2};
+  NumpyRandomState rng(22);
+  const size_t nx = static_cast<size_t>(c.batch) * c.in_c * c.h * c.w;
+  const size_t ny = static_cast<size_t>(c.batch) * c.out_c * s.out_h() * s.out_w();
+  auto x = random_pair(nx, rng), w = random_pair(static_cast<size_t>(c.out_c) * c.in_c * 9, rng),
+       b = random_pair(c.out_c, rng), g = random_pair(ny, rng);
+  Scratch<float> wsf;
+  Scratch<double> wsd;
+  std::vector<float> yf(ny), dwf(w.f.size(), 0.f), dbf(c.out_c, 0.f);
+  std::vector<double> yd(ny), dwd(w.d.size(), 0.0), dbd(c.out_c, 0.0);
+  conv2d_forward(yf.data(), x.f.data(), w.f.data(), b.f.data(), s, wsf);
+  conv2d_forward(yd.data(), x.d.data(), w.d.data(), b.d.data(), s, wsd);
+  EXPECT_LT(rel_diff(yf, yd), 1e-5) << "stride-2 forward";
+  conv2d_backward(static_cast<float*>(nullptr), dwf.data(), dbf.data(), g.f.data(), x.f.data(), w.f.data(), s, wsf);
+  conv2d_backward(static_cast<double*>(nullptr), dwd.data(), dbd.data(), g.d.data(), x.d.data(), w.d.data(), s, wsd);
+  EXPECT_LT(rel_diff(dwf, dwd), 1e-5) << "stride-2 weight gradient";
+  EXPECT_LT(rel_diff(dbf, dbd), 1e-5) << "stride-2 bias gradient";
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, DirectConvStride2,
+                         ::testing::Values(Stride2Case{2, 9, 84, 84, 32},  // SAC-AE's first layer
+                                           Stride2Case{3, 5, 15, 17, 12},  // odd sizes, channels not multiples of 8
+                                           Stride2Case{1, 9, 64, 64, 32},  // batch 1: threads split channels
+                                           Stride2Case{2, 2, 3, 4, 9}));   // smallest input
+
 INSTANTIATE_TEST_SUITE_P(Shapes, DirectConv,
                          ::testing::Values(ConvCase{2, 32, 41, 41, 32},  // SAC-AE's conv1 at 84×84
                                            ConvCase{3, 5, 9, 13, 8},     // tails in every direction
