@@ -51,11 +51,12 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
       const float* packed = pack_once(ws, 0, w, s.out_c, s.in_c, false);
       const int nt_max = threads();
       if (s.batch < nt_max) {  // e.g. batch-1 inference: the threads share each image by output-channel blocks
-        float* temp = ws.get(0, kTemp, avx512::conv_temp_size(s.out_c, s.in_h, s.in_w));
         for (int n = 0; n < s.batch; ++n) {
 #pragma omp parallel
           {
-            const Block r = block_of(avx512::out_blocks(s.out_c), omp_get_thread_num(), omp_get_num_threads());
+            const int t = omp_get_thread_num();
+            float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.out_c, s.in_h, s.in_w));  // own lane map
+            const Block r = block_of(avx512::out_blocks(s.out_c), t, omp_get_num_threads());
             avx512::conv3x3_valid(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, packed, b, s.in_c,
                                   s.in_h, s.in_w, s.out_c, temp, r.begin, r.end);
           }
@@ -76,14 +77,13 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
     if (s.stride == 2) {  // the first encoder layer: through phase planes
       const float* packed = pack_once(ws, 0, w, s.out_c, s.in_c, false);
       const bool share = s.batch < threads();  // small batches: threads split output channels instead
-      float* shared_temp = share ? ws.get(0, kTemp, avx512::conv_s2_temp_size(s.out_c, s.in_h, s.in_w)) : nullptr;
 #pragma omp parallel
       {
         const int t = omp_get_thread_num(), nt = omp_get_num_threads();
         const Block r = share ? Block{0, s.batch} : block_of(s.batch, t, nt);
         const Block ob = share ? block_of(avx512::out_blocks(s.out_c), t, nt) : Block{0, -1};
         float* phases = ws.get(t, kPad, avx512::phases_size(s.in_c, s.in_h, s.in_w));
-        float* temp = share ? shared_temp : ws.get(t, kTemp, avx512::conv_s2_temp_size(s.out_c, s.in_h, s.in_w));
+        float* temp = ws.get(t, kTemp, avx512::conv_s2_temp_size(s.out_c, s.in_h, s.in_w));
         for (int n = r.begin; n < r.end; ++n) {
           avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
           avx512::conv3x3_s2(out + static_cast<size_t>(n) * s.out_c * grid, phases, packed, b, s.in_c, s.in_h,

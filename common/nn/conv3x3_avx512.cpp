@@ -18,15 +18,16 @@ inline int round_up(int n, int m) { return (n + m - 1) / m * m; }
 }  // namespace
 
 size_t packed_size(int O, int I) { return static_cast<size_t>(round_up(O, kOutBlock)) * I * 9; }
+// The lane map of valid_core: one 8-byte entry per 16 positions of the virtual grid (2 floats each).
 size_t conv_temp_size(int O, int H, int W) {
   const int NV = (H - 3) * W + (W - 2);
-  return static_cast<size_t>(round_up(O, kOutBlock)) * round_up(NV, 48);
+  return static_cast<size_t>(round_up(NV, 48) / 16) * 2;
 }
 size_t wgrad_temp_size(int na, int OH, int OW) { return static_cast<size_t>(OH) * OW * round_up(na, 16); }
 size_t phases_size(int C, int H, int W) { return static_cast<size_t>(C) * 4 * ((H + 1) / 2) * ((W + 1) / 2); }
 size_t conv_s2_temp_size(int O, int H, int W) {
   const int OH = (H - 3) / 2 + 1, OW = (W - 3) / 2 + 1, PW = (W + 1) / 2;
-  return static_cast<size_t>(round_up(O, kOutBlock)) * round_up((OH - 1) * PW + OW, 48);
+  return static_cast<size_t>(round_up((OH - 1) * PW + OW, 48) / 16) * 2;
 }
 
 void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_flip) {
@@ -62,8 +63,17 @@ inline __mmask16 tail_mask(int remaining) {
 
 namespace {
 // One register block: 8 output channels × PV·16 pixels of the virtual grid, accumulated over all inputs and taps.
+// Where one 16-lane vector of the virtual grid lands in the dense output: the lanes that are real outputs (not
+// a row's spare columns, not past the end) and the output index of the first of them.
+struct LaneMap {
+  __mmask16 valid;
+  int first_out;
+};
+static_assert(sizeof(LaneMap) == 2 * sizeof(float), "conv_temp_size counts two floats per entry");
+
 template <int PV>
-inline void valid_block(float* temp, int NVpad, const float* in, size_t plane, const float* kb, int I, int p0, int NV,
+inline void valid_block(float* out, size_t out_plane, const float* bias, int o0, int o_end, const LaneMap* lanes,
+                        const float* in, size_t plane, const float* kb, int I, int p0, int NV,
                         const int* off) {  // plane: the stride between input channels; off: each tap's offset
   __mmask16 m[PV];
 #pragma GCC unroll 4
@@ -90,10 +100,17 @@ inline void valid_block(float* temp, int NVpad, const float* in, size_t plane, c
       }
     }
   }
+  // Straight into the dense output: compress each vector's valid lanes (they are consecutive outputs), + bias.
+  const LaneMap* lm = lanes + p0 / 16;
 #pragma GCC unroll 8
-  for (int j = 0; j < kOutBlock; ++j)
+  for (int j = 0; j < kOutBlock; ++j) {
+    if (o0 + j >= o_end) break;
+    const __m512 bj = _mm512_set1_ps(bias ? bias[o0 + j] : 0.0f);
+    float* oj = out + static_cast<size_t>(o0 + j) * out_plane;
 #pragma GCC unroll 4
-    for (int k = 0; k < PV; ++k) _mm512_storeu_ps(temp + static_cast<size_t>(j) * NVpad + p0 + 16 * k, acc[j][k]);
+    for (int k = 0; k < PV; ++k)
+      if (lm[k].valid) _mm512_mask_compressstoreu_ps(oj + lm[k].first_out, lm[k].valid, _mm512_add_ps(acc[j][k], bj));
+  }
 }
 }  // namespace
 
@@ -104,21 +121,28 @@ void valid_core(float* out, const float* in, size_t chan_stride, const int* off,
                 const float* packed, const float* bias, int I, int O, float* temp, int block_begin, int block_end) {
   constexpr int PV = 3;  // 24 accumulators; 2 and 1 measured no faster (within this machine's noise)
   const int NV = (OH - 1) * pitch + OW;  // last valid output sits at (OH−1)·pitch + OW − 1 on the virtual grid
-  const int NVpad = round_up(NV, 48);
+  const int NVpad = round_up(NV, 16 * PV);
   const int OB = round_up(O, kOutBlock) / kOutBlock;
   if (block_end < 0 || block_end > OB) block_end = OB;
+  // temp holds the lane map: one entry per 16 positions of the virtual grid.
+  auto* lanes = reinterpret_cast<LaneMap*>(temp);
+  for (int v = 0; v < NVpad / 16; ++v) {
+    unsigned mask = 0;
+    int first = -1;
+    for (int l = 0; l < 16; ++l) {
+      const int p = v * 16 + l, x = p % pitch;
+      if (p < NV && x < OW) {
+        mask |= 1u << l;
+        if (first < 0) first = (p / pitch) * OW + x;
+      }
+    }
+    lanes[v] = {static_cast<__mmask16>(mask), first < 0 ? 0 : first};
+  }
+  const size_t out_plane = static_cast<size_t>(OH) * OW;
   for (int ob = block_begin; ob < block_end; ++ob) {
     const float* kb = packed + static_cast<size_t>(ob) * I * 9 * kOutBlock;
-    float* tb = temp + static_cast<size_t>(ob) * kOutBlock * NVpad;
-    for (int p0 = 0; p0 < NV; p0 += 16 * PV) valid_block<PV>(tb, NVpad, in, chan_stride, kb, I, p0, NV, off);
-  }
-  // Compact the virtual grid into the output planes (pitch OW), adding the bias.
-  for (int o = block_begin * kOutBlock; o < std::min(O, block_end * kOutBlock); ++o) {
-    const float b = bias ? bias[o] : 0.0f;
-    const float* src = temp + static_cast<size_t>(o) * NVpad;
-    float* dst = out + static_cast<size_t>(o) * OH * OW;
-    for (int y = 0; y < OH; ++y)
-      for (int x = 0; x < OW; ++x) dst[y * OW + x] = src[y * pitch + x] + b;
+    for (int p0 = 0; p0 < NV; p0 += 16 * PV)
+      valid_block<PV>(out, out_plane, bias, ob * kOutBlock, O, lanes, in, chan_stride, kb, I, p0, NV, off);
   }
 }
 

@@ -24,9 +24,9 @@ inline constexpr int kOutBlock = 8;  // output channels per register block
 void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_flip);
 size_t packed_size(int O, int I);
 
-// in: I planes of H×W; out: O planes of (H−2)×(W−2); bias may be null. temp: conv_temp_size(O, H, W) floats.
-// Only output-channel blocks [block_begin, block_end) (of 8 channels; block_end < 0: all) are computed, so that
-// threads can share one image; they may share temp too, as each block writes only its own part.
+// in: I planes of H×W; out: O planes of (H−2)×(W−2); bias may be null. temp: conv_temp_size(O, H, W) floats of
+// the calling thread's own (it holds the map from the virtual grid to the output). Only output-channel blocks
+// [block_begin, block_end) (of 8 channels; block_end < 0: all) are computed, so threads can share one image.
 void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
                    float* temp, int block_begin = 0, int block_end = -1);
 inline int out_blocks(int O) { return (O + kOutBlock - 1) / kOutBlock; }
