@@ -48,6 +48,7 @@ struct Models {
   Actor<float> task_pi, cure_pi;
   Adam<float> enc_critic_opt, enc_rae_opt, dec_opt, task_q_opt, cure_q_opt, task_pi_opt, cure_pi_opt;
   std::vector<float> x, x_next, eps, act, dq, dz, dz2, drec, da, dlp;
+  const float* z_target = nullptr;
   explicit Models(const NetConfig& cfg)
       : c(cfg), enc(c), enc_target(c), dec(c, enc.trunk.shapes()), task_q(c), task_q_target(c), cure_q(c),
         cure_q_target(c), task_pi(c, enc.conv_out_size()), cure_pi(c, enc.conv_out_size()),
@@ -85,12 +86,14 @@ struct Models {
     enc.arena.zero_grad(), dec.arena.zero_grad();
   }
   // Target: a′ ~ π(o′) on the current conv features, Q̄ on the target encoder; then Q(g_φ(o), a) and backward.
+  // encoder_current: the encoder's kept forward state is already g_φ(o) with the current φ (the actor update
+  // just ran it and changes no encoder weight), so the critic reuses it instead of running it again.
   void critic(Critic<float>& q, Critic<float>& q_target, Actor<float>& pi, Adam<float>& q_opt, bool target_fresh,
-              int B) {
-    pi.forward(enc.forward_conv(x_next.data(), B), eps.data(), B);
-    if (target_fresh) enc_target.forward(x_next.data(), B);  // ḡ(o′) is unchanged between the two critics
-    q_target.forward(enc_target.head.forward(enc_target.arena, enc_target.conv_out(), B), pi.action(), B);
-    const float* z = enc.forward(x.data(), B);
+              bool encoder_current, int B) {
+    pi.forward(enc.forward_conv_detached(x_next.data(), B), eps.data(), B);
+    if (target_fresh) z_target = enc_target.forward(x_next.data(), B);  // ḡ(o′) is unchanged between the critics
+    q_target.forward(z_target, pi.action(), B);
+    const float* z = encoder_current ? enc.head_out() : enc.forward(x.data(), B);
     q.forward(z, act.data(), B);
     q.backward(dq.data(), dq.data(), dz.data(), nullptr, B);
     enc.backward(dz.data(), B);
@@ -114,9 +117,9 @@ struct Models {
   }
   void update(bool even, int B) {
     rae(B);
-    critic(task_q, task_q_target, task_pi, task_q_opt, true, B);
+    critic(task_q, task_q_target, task_pi, task_q_opt, true, false, B);
     if (even) actor(task_q, task_pi, task_pi_opt, B);
-    critic(cure_q, cure_q_target, cure_pi, cure_q_opt, false, B);
+    critic(cure_q, cure_q_target, cure_pi, cure_q_opt, false, even, B);
     if (even) actor(cure_q, cure_pi, cure_pi_opt, B);
     if (even) soft_updates();
   }
@@ -150,7 +153,7 @@ FlopCount count_flops(Models& m, int B) {
   const double target_enc = enc_fwd;
   const double actor = enc_fwd + f.pi_head + f.pi_mlp + f.q + 2 * f.q + 2 * (f.pi_mlp + f.pi_head);
   f.odd = rae + 2 * crit + target_enc;
-  f.even = f.odd + 2 * actor;
+  f.even = f.odd + 2 * actor - enc_fwd;  // the curious critic reuses the task actor's g_φ(o) (same φ, same o)
   return f;
 }
 

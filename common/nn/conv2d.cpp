@@ -29,6 +29,20 @@ inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int
   return packed;
 }
 
+// Σ of one plane in a fixed order: 16 interleaved partial sums (vectorisable, deterministic), then added up.
+template <class T>
+inline T plane_sum(const T* g, size_t n) {
+  T part[16] = {};
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16)
+#pragma GCC unroll 16
+    for (int l = 0; l < 16; ++l) part[l] += g[i + l];
+  T acc = 0;
+  for (; i < n; ++i) acc += g[i];
+  for (int l = 0; l < 16; ++l) acc += part[l];
+  return acc;
+}
+
 // Adds every thread's partial dW/db (slots kDw/kDb) into dw/db, thread 0 first.
 template <class T>
 void reduce_partials(T* dw, T* db, size_t nw, int nb, Scratch<T>& ws, int nt) {
@@ -139,9 +153,7 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
           const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
           avx512::corr3x3_wgrad(pw, g, in + n * in_sz, s.out_c, s.in_c, OH, OW, spread);
           for (int c = 0; c < s.out_c; ++c) {
-            float acc = 0;
-            for (size_t i = 0; i < grid; ++i) acc += g[c * grid + i];
-            pb[c] += acc;
+            pb[c] += plane_sum(g + c * grid, grid);
           }
           if (din) {
             float* pad = ws.get(t, kPad, static_cast<size_t>(s.out_c) * (OH + 4) * (OW + 4));
@@ -172,9 +184,7 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
           avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
           avx512::corr3x3_s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w, scratch);
           for (int c = 0; c < s.out_c; ++c) {
-            float acc = 0;
-            for (size_t i = 0; i < grid; ++i) acc += g[c * grid + i];
-            pb[c] += acc;
+            pb[c] += plane_sum(g + c * grid, grid);
           }
         }
       }
@@ -198,9 +208,7 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
       im2col3x3(cols, in + n * in_sz, s.in_c, s.in_h, s.in_w, OH, OW, s.stride);
       gemm(pw, g, cols, s.out_c, K, static_cast<int>(grid), false, true, true);  // dW += dout · colsᵀ
       for (int c = 0; c < s.out_c; ++c) {
-        T acc = 0;
-        for (size_t i = 0; i < grid; ++i) acc += g[c * grid + i];
-        pb[c] += acc;
+        pb[c] += plane_sum(g + c * grid, grid);
       }
       if (din) {
         gemm(cols, w, g, K, static_cast<int>(grid), s.out_c, true, false, false);  // dcols = Wᵀ · dout
@@ -281,9 +289,7 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
           avx512::corr3x3_wgrad(pw, x, g, s.in_c, s.out_c, s.in_h, s.in_w, spread);  // dW[ci][co][tap]
           if (din) avx512::conv3x3_valid(din + n * s.in_c * grid, g, packed, nullptr, s.out_c, OH, OW, s.in_c, temp);
           for (int c = 0; c < s.out_c; ++c) {
-            float acc = 0;
-            for (size_t i = 0; i < out_plane; ++i) acc += g[c * out_plane + i];
-            pb[c] += acc;
+            pb[c] += plane_sum(g + c * out_plane, out_plane);
           }
         }
       }
@@ -309,9 +315,7 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
       gemm(pw, x, cols, s.in_c, K, static_cast<int>(grid), false, true, true);          // dW += x · dcolsᵀ
       if (din) gemm(din + n * s.in_c * grid, w, cols, s.in_c, static_cast<int>(grid), K, false, false, false);
       for (int c = 0; c < s.out_c; ++c) {
-        T acc = 0;
-        for (size_t i = 0; i < out_plane; ++i) acc += g[c * out_plane + i];
-        pb[c] += acc;
+        pb[c] += plane_sum(g + c * out_plane, out_plane);
       }
     }
   }

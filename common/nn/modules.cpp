@@ -46,6 +46,21 @@ ConvTrunk<T>::ConvTrunk(Arena<T>& arena, const std::string& prefix, ImageShape i
     biggest = std::max(biggest, o.size());
   }
   grad_.resize(2 * biggest * max_batch);
+  detached_.resize(2 * biggest * max_batch);
+}
+
+template <class T>
+const T* ConvTrunk<T>::forward_detached(Arena<T>& a, const T* x, int batch) {
+  check_batch(batch, max_batch_, "ConvTrunk");
+  T* bufs[2] = {detached_.data(), detached_.data() + detached_.size() / 2};
+  const T* in = x;
+  for (size_t i = 0; i < w_.size(); ++i) {
+    T* out = bufs[i % 2];
+    conv2d_forward(out, in, a.param(w_[i]), a.param(b_[i]), conv_shape(static_cast<int>(i), batch), scratch_);
+    relu_forward(out, out, shapes_[i + 1].size() * batch);
+    in = out;
+  }
+  return in;
 }
 
 template <class T>

@@ -30,6 +30,9 @@ class ConvTrunk {
   ConvTrunk(Arena<T>& arena, const std::string& prefix, ImageShape in, int filters, int layers, int max_batch);
   void init(Arena<T>& arena, NumpyRandomState& rng);
   const T* forward(Arena<T>& arena, const T* x, int batch);       // returns [B, filters, h, w] (post-ReLU)
+  // The same output without touching the activations kept for backward (own ping-pong buffers): for passes that
+  // need no gradient, such as a′ ~ π(o′) between a forward and its backward.
+  const T* forward_detached(Arena<T>& arena, const T* x, int batch);
   void backward(Arena<T>& arena, const T* dout, T* dx, int batch);  // dout is modified (ReLU backward in place)
   ImageShape out_shape() const { return shapes_.back(); }
   size_t out_size() const { return out_shape().size(); }
@@ -44,6 +47,7 @@ class ConvTrunk {
   std::vector<int> w_, b_;
   std::vector<std::vector<T>> act_;  // post-ReLU output of each layer
   std::vector<T> grad_;              // gradient w.r.t. an intermediate layer's output
+  std::vector<T> detached_;          // two buffers of the largest layer output, for forward_detached
   const T* x_ = nullptr;
   int max_batch_;
   Scratch<T> scratch_;
@@ -58,6 +62,7 @@ class FeatureHead {
   void backward(Arena<T>& arena, const T* dout, T* dx, int batch);
   int features() const { return features_; }
   const T* pre_tanh() const { return ln_.data(); }
+  const T* out() const { return out_.data(); }
 
  private:
   int in_, features_, max_batch_;

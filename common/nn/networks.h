@@ -38,6 +38,8 @@ class Encoder {
   explicit Encoder(const NetConfig& c);
   void init(NumpyRandomState& rng);
   const T* forward_conv(const T* x, int batch) { return trunk.forward(arena, x, batch); }
+  // Conv features without disturbing the state a later backward() needs (no gradient flows from these).
+  const T* forward_conv_detached(const T* x, int batch) { return trunk.forward_detached(arena, x, batch); }
   const T* forward_head(int batch) { return head.forward(arena, conv_out_, batch); }
   const T* forward(const T* x, int batch) {
     conv_out_ = forward_conv(x, batch);
@@ -46,6 +48,7 @@ class Encoder {
   void backward(const T* dz, int batch);  // through head and convs (no input gradient)
   std::span<T> conv_params();             // the conv tensors: a prefix of the arena
   const T* conv_out() const { return conv_out_; }
+  const T* head_out() const { return head.out(); }  // z of the last forward()
   size_t conv_out_size() const { return trunk.out_size(); }
 
   Arena<T> arena;

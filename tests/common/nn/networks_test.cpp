@@ -219,6 +219,25 @@ TEST_P(FullSize, Float32ForwardMatchesDoubleAndShapesFollowTheConvArithmetic) {
 }
 INSTANTIATE_TEST_SUITE_P(ImageSizes, FullSize, ::testing::Values(84, 64));
 
+TEST(Networks, ADetachedConvPassMatchesForwardAndLeavesTheBackwardStateAlone) {
+  TinyNets n;
+  std::vector<double> x2(n.x.size());
+  for (auto& v : x2) v = n.rng.random_sample();
+  auto r = randn_vector(static_cast<size_t>(n.B) * n.c.feature_dim, n.rng);
+  auto grads_of = [&](bool detached_pass_between) {
+    n.zero();
+    n.enc.forward(n.x.data(), n.B);
+    if (detached_pass_between) n.enc.forward_conv_detached(x2.data(), n.B);
+    n.enc.backward(r.data(), n.B);
+    return std::vector<double>(n.enc.arena.grads().begin(), n.enc.arena.grads().end());
+  };
+  EXPECT_EQ(grads_of(false), grads_of(true));
+  const double* det = n.enc.forward_conv_detached(x2.data(), n.B);
+  std::vector<double> a(det, det + n.enc.conv_out_size() * n.B);
+  const double* kept = n.enc.forward_conv(x2.data(), n.B);
+  EXPECT_EQ(a, std::vector<double>(kept, kept + a.size()));
+}
+
 TEST(Networks, ConvWeightsAreOneContiguousPrefixOfTheEncoderArena) {
   NetConfig c;
   c.max_batch = 1;
