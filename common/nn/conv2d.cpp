@@ -72,7 +72,7 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
             float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.out_c, s.in_h, s.in_w));  // own lane map
             const Block r = block_of(avx512::out_blocks(s.out_c), t, omp_get_num_threads());
             avx512::conv3x3_valid(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, packed, b, s.in_c,
-                                  s.in_h, s.in_w, s.out_c, temp, r.begin, r.end);
+                                  s.in_h, s.in_w, s.out_c, temp, r.begin, r.end, s.relu);
           }
         }
         return;
@@ -84,7 +84,7 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
         float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.out_c, s.in_h, s.in_w));
         for (int n = r.begin; n < r.end; ++n)
           avx512::conv3x3_valid(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, packed, b, s.in_c,
-                                s.in_h, s.in_w, s.out_c, temp);
+                                s.in_h, s.in_w, s.out_c, temp, 0, -1, s.relu);
       }
       return;
     }
@@ -101,7 +101,7 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
         for (int n = r.begin; n < r.end; ++n) {
           avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
           avx512::conv3x3_s2(out + static_cast<size_t>(n) * s.out_c * grid, phases, packed, b, s.in_c, s.in_h,
-                             s.in_w, s.out_c, temp, ob.begin, ob.end);
+                             s.in_w, s.out_c, temp, ob.begin, ob.end, s.relu);
         }
       }
       return;
@@ -120,6 +120,8 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
         T* oc = o + c * grid;
         const T bc = b[c];
         for (size_t i = 0; i < grid; ++i) oc[i] += bc;
+        if (s.relu)
+          for (size_t i = 0; i < grid; ++i) oc[i] = oc[i] > T(0) ? oc[i] : T(0);
       }
     }
   }
@@ -240,7 +242,7 @@ void conv_transpose2d_forward(T* out, const T* in, const T* w, const T* b, const
         for (int n = r.begin; n < r.end; ++n) {
           avx512::pad2(pad, in + n * s.in_c * grid, s.in_c, s.in_h, s.in_w);
           avx512::conv3x3_valid(out + static_cast<size_t>(n) * s.out_c * out_plane, pad, packed, b, s.in_c,
-                                s.in_h + 4, s.in_w + 4, s.out_c, temp);
+                                s.in_h + 4, s.in_w + 4, s.out_c, temp, 0, -1, s.relu);
         }
       }
       return;
@@ -256,6 +258,8 @@ void conv_transpose2d_forward(T* out, const T* in, const T* w, const T* b, const
       T* o = out + static_cast<size_t>(n) * s.out_c * out_plane;
       for (int c = 0; c < s.out_c; ++c) std::fill(o + c * out_plane, o + (c + 1) * out_plane, b[c]);
       col2im3x3_add(o, cols, s.out_c, OH, OW, s.in_h, s.in_w, s.stride);
+      if (s.relu)
+        for (size_t i = 0; i < s.out_c * out_plane; ++i) o[i] = o[i] > T(0) ? o[i] : T(0);
     }
   }
 }

@@ -27,8 +27,9 @@ size_t packed_size(int O, int I);
 // in: I planes of H×W; out: O planes of (H−2)×(W−2); bias may be null. temp: conv_temp_size(O, H, W) floats of
 // the calling thread's own (it holds the map from the virtual grid to the output). Only output-channel blocks
 // [block_begin, block_end) (of 8 channels; block_end < 0: all) are computed, so threads can share one image.
+// relu: max(0, ·) applied to the output as it is stored.
 void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
-                   float* temp, int block_begin = 0, int block_end = -1);
+                   float* temp, int block_begin = 0, int block_end = -1, bool relu = false);
 inline int out_blocks(int O) { return (O + kOutBlock - 1) / kOutBlock; }
 size_t conv_temp_size(int O, int H, int W);
 
@@ -42,7 +43,7 @@ size_t wgrad_temp_size(int na, int OH, int OW);
 void to_phases(float* phases, const float* in, int C, int H, int W);
 size_t phases_size(int C, int H, int W);
 void conv3x3_s2(float* out, const float* phases, const float* packed, const float* bias, int I, int H, int W, int O,
-                float* temp, int block_begin = 0, int block_end = -1);
+                float* temp, int block_begin = 0, int block_end = -1, bool relu = false);
 size_t conv_s2_temp_size(int O, int H, int W);
 // dK[a][b][tap] += Σ A[a][y][x]·in_b[2y+ky][2x+kx], with in given as phases (H×W the unsplit size).
 void corr3x3_s2_wgrad(float* dK, const float* A, const float* phases, int na, int nb, int H, int W, float* scratch);

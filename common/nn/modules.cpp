@@ -57,7 +57,6 @@ const T* ConvTrunk<T>::forward_detached(Arena<T>& a, const T* x, int batch) {
   for (size_t i = 0; i < w_.size(); ++i) {
     T* out = bufs[i % 2];
     conv2d_forward(out, in, a.param(w_[i]), a.param(b_[i]), conv_shape(static_cast<int>(i), batch), scratch_);
-    relu_forward(out, out, shapes_[i + 1].size() * batch);
     in = out;
   }
   return in;
@@ -65,7 +64,8 @@ const T* ConvTrunk<T>::forward_detached(Arena<T>& a, const T* x, int batch) {
 
 template <class T>
 const Conv2dShape ConvTrunk<T>::conv_shape(int i, int batch) const {
-  return {batch, shapes_[i].channels, shapes_[i].height, shapes_[i].width, shapes_[i + 1].channels, i == 0 ? 2 : 1};
+  return {batch, shapes_[i].channels, shapes_[i].height, shapes_[i].width, shapes_[i + 1].channels, i == 0 ? 2 : 1,
+          /*relu=*/true};  // every trunk conv is followed by a ReLU, applied as the output is stored
 }
 
 template <class T>
@@ -84,7 +84,6 @@ const T* ConvTrunk<T>::forward(Arena<T>& a, const T* x, int batch) {
   for (size_t i = 0; i < w_.size(); ++i) {
     conv2d_forward(act_[i].data(), in, a.param(w_[i]), a.param(b_[i]), conv_shape(static_cast<int>(i), batch),
                    scratch_);
-    relu_forward(act_[i].data(), act_[i].data(), shapes_[i + 1].size() * batch);
     in = act_[i].data();
   }
   return in;
@@ -259,9 +258,9 @@ const T* DeconvStack<T>::forward(Arena<T>& a, const T* z, int batch) {
   relu_forward(act_[0].data(), act_[0].data(), static_cast<size_t>(n0) * batch);
   const int L = layers();
   for (int j = 0; j < L; ++j) {
-    conv_transpose2d_forward(act_[j + 1].data(), act_[j].data(), a.param(w_[j]), a.param(b_[j]),
-                             deconv_shape(j, batch), scratch_);
-    if (j + 1 < L) relu_forward(act_[j + 1].data(), act_[j + 1].data(), shapes_[j + 1].size() * batch);
+    ConvTranspose2dShape s = deconv_shape(j, batch);
+    s.relu = j + 1 < L;  // ReLU after every deconv but the last, fused into the store
+    conv_transpose2d_forward(act_[j + 1].data(), act_[j].data(), a.param(w_[j]), a.param(b_[j]), s, scratch_);
   }
   return act_[L].data();
 }
