@@ -161,7 +161,8 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
             float* pad = ws.get(t, kPad, static_cast<size_t>(s.out_c) * (OH + 4) * (OW + 4));
             float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH + 4, OW + 4));
             avx512::pad2(pad, g, s.out_c, OH, OW);
-            avx512::conv3x3_valid(din + n * in_sz, pad, packed, nullptr, s.out_c, OH + 4, OW + 4, s.in_c, temp);
+            avx512::conv3x3_valid(din + n * in_sz, pad, packed, nullptr, s.out_c, OH + 4, OW + 4, s.in_c, temp, 0, -1,
+                                  false, s.input_relu ? in + n * in_sz : nullptr);
           }
         }
       }
@@ -217,6 +218,10 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
         T* di = din + n * in_sz;
         std::fill(di, di + in_sz, T(0));
         col2im3x3_add(di, cols, s.in_c, s.in_h, s.in_w, OH, OW, s.stride);
+        if (s.input_relu) {
+          const T* x = in + n * in_sz;
+          for (size_t i = 0; i < in_sz; ++i) di[i] = x[i] > T(0) ? di[i] : T(0);
+        }
       }
     }
   }
@@ -291,7 +296,9 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
           const float* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
           const float* x = in + n * s.in_c * grid;
           avx512::corr3x3_wgrad(pw, x, g, s.in_c, s.out_c, s.in_h, s.in_w, spread);  // dW[ci][co][tap]
-          if (din) avx512::conv3x3_valid(din + n * s.in_c * grid, g, packed, nullptr, s.out_c, OH, OW, s.in_c, temp);
+          if (din)
+            avx512::conv3x3_valid(din + n * s.in_c * grid, g, packed, nullptr, s.out_c, OH, OW, s.in_c, temp, 0, -1,
+                                  false, s.input_relu ? x : nullptr);
           for (int c = 0; c < s.out_c; ++c) {
             pb[c] += plane_sum(g + c * out_plane, out_plane);
           }
@@ -317,7 +324,12 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
       const T* x = in + n * s.in_c * grid;
       im2col3x3(cols, g, s.out_c, OH, OW, s.in_h, s.in_w, s.stride);                  // dcols
       gemm(pw, x, cols, s.in_c, K, static_cast<int>(grid), false, true, true);          // dW += x · dcolsᵀ
-      if (din) gemm(din + n * s.in_c * grid, w, cols, s.in_c, static_cast<int>(grid), K, false, false, false);
+      if (din) {
+        T* di = din + n * s.in_c * grid;
+        gemm(di, w, cols, s.in_c, static_cast<int>(grid), K, false, false, false);
+        if (s.input_relu)
+          for (size_t i = 0; i < s.in_c * grid; ++i) di[i] = x[i] > T(0) ? di[i] : T(0);
+      }
       for (int c = 0; c < s.out_c; ++c) {
         pb[c] += plane_sum(g + c * out_plane, out_plane);
       }

@@ -72,7 +72,7 @@ struct LaneMap {
 static_assert(sizeof(LaneMap) == 2 * sizeof(float), "conv_temp_size counts two floats per entry");
 
 template <int PV>
-inline void valid_block(float* out, size_t out_plane, const float* bias, bool relu, int o0, int o_end,
+inline void valid_block(float* out, size_t out_plane, const float* bias, bool relu, const float* gate, int o0, int o_end,
                         const LaneMap* lanes, const float* in, size_t plane, const float* kb, int I, int p0, int NV,
                         const int* off) {  // plane: the stride between input channels; off: each tap's offset
   __mmask16 m[PV];
@@ -112,6 +112,11 @@ inline void valid_block(float* out, size_t out_plane, const float* bias, bool re
       if (!lm[k].valid) continue;
       __m512 v = _mm512_add_ps(acc[j][k], bj);
       if (relu) v = _mm512_max_ps(v, _mm512_setzero_ps());
+      if (gate) {  // keep only where the dense gate plane is positive (a ReLU's backward), read the same way
+        const __m512 gv = _mm512_maskz_expandloadu_ps(lm[k].valid, gate + static_cast<size_t>(o0 + j) * out_plane +
+                                                                         lm[k].first_out);
+        v = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(gv, _mm512_setzero_ps(), _CMP_GT_OQ), v);
+      }
       _mm512_mask_compressstoreu_ps(oj + lm[k].first_out, lm[k].valid, v);
     }
   }
@@ -123,7 +128,7 @@ namespace {
 // channel i at in + i·chan_stride, tap t at offset off[t] from the output position.
 void valid_core(float* out, const float* in, size_t chan_stride, const int* off, int pitch, int OH, int OW,
                 const float* packed, const float* bias, int I, int O, float* temp, int block_begin, int block_end,
-                bool relu) {
+                bool relu, const float* gate) {
   constexpr int PV = 3;  // 24 accumulators; 2 and 1 measured no faster (within this machine's noise)
   const int NV = (OH - 1) * pitch + OW;  // last valid output sits at (OH−1)·pitch + OW − 1 on the virtual grid
   const int NVpad = round_up(NV, 16 * PV);
@@ -147,7 +152,7 @@ void valid_core(float* out, const float* in, size_t chan_stride, const int* off,
   for (int ob = block_begin; ob < block_end; ++ob) {
     const float* kb = packed + static_cast<size_t>(ob) * I * 9 * kOutBlock;
     for (int p0 = 0; p0 < NV; p0 += 16 * PV)
-      valid_block<PV>(out, out_plane, bias, relu, ob * kOutBlock, O, lanes, in, chan_stride, kb, I, p0, NV, off);
+      valid_block<PV>(out, out_plane, bias, relu, gate, ob * kOutBlock, O, lanes, in, chan_stride, kb, I, p0, NV, off);
   }
 }
 
@@ -161,11 +166,11 @@ void phase_offsets(int* off, int PH, int PW) {
 }  // namespace
 
 void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
-                   float* temp, int block_begin, int block_end, bool relu) {
+                   float* temp, int block_begin, int block_end, bool relu, const float* gate) {
   int off[9];
   for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
   valid_core(out, in, static_cast<size_t>(H) * W, off, W, H - 2, W - 2, packed, bias, I, O, temp, block_begin,
-             block_end, relu);
+             block_end, relu, gate);
 }
 
 void to_phases(float* phases, const float* in, int C, int H, int W) {
@@ -188,7 +193,7 @@ void conv3x3_s2(float* out, const float* phases, const float* packed, const floa
   int off[9];
   phase_offsets(off, PH, PW);
   valid_core(out, phases, static_cast<size_t>(4) * PH * PW, off, PW, (H - 3) / 2 + 1, (W - 3) / 2 + 1, packed, bias,
-             I, O, temp, block_begin, block_end, relu);
+             I, O, temp, block_begin, block_end, relu, nullptr);
 }
 
 namespace {
@@ -276,7 +281,8 @@ void corr3x3_s2_wgrad(float* dK, const float* A, const float* phases, int na, in
 
 #else
 
-void conv3x3_valid(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int, bool) {
+void conv3x3_valid(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int, bool,
+                   const float*) {
   throw std::logic_error("conv3x3_valid: built without AVX-512");
 }
 void corr3x3_wgrad(float*, const float*, const float*, int, int, int, int, float*) {

@@ -27,9 +27,11 @@ size_t packed_size(int O, int I);
 // in: I planes of H×W; out: O planes of (H−2)×(W−2); bias may be null. temp: conv_temp_size(O, H, W) floats of
 // the calling thread's own (it holds the map from the virtual grid to the output). Only output-channel blocks
 // [block_begin, block_end) (of 8 channels; block_end < 0: all) are computed, so threads can share one image.
-// relu: max(0, ·) applied to the output as it is stored.
+// relu: max(0, ·) applied to the output as it is stored. gate (O planes like out, or null): outputs where the
+// gate is not positive are stored as 0 (the backward of a ReLU whose output was the gate).
 void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
-                   float* temp, int block_begin = 0, int block_end = -1, bool relu = false);
+                   float* temp, int block_begin = 0, int block_end = -1, bool relu = false,
+                   const float* gate = nullptr);
 inline int out_blocks(int O) { return (O + kOutBlock - 1) / kOutBlock; }
 size_t conv_temp_size(int O, int H, int W);
 

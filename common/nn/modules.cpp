@@ -98,11 +98,10 @@ void ConvTrunk<T>::backward(Arena<T>& a, const T* dout, T* dx, int batch) {
   for (int i = L - 1; i >= 0; --i) {
     const T* in = i == 0 ? x_ : act_[i - 1].data();
     T* din = i == 0 ? dx : h;
-    conv2d_backward(din, a.grad(w_[i]), a.grad(b_[i]), g, in, a.param(w_[i]), conv_shape(i, batch), scratch_);
-    if (i > 0) {
-      relu_backward(h, h, act_[i - 1].data(), shapes_[i].size() * batch);
-      std::swap(g, h);
-    }
+    Conv2dShape s = conv_shape(i, batch);
+    s.input_relu = i > 0;  // the previous layer's ReLU backward, fused into this layer's input gradient
+    conv2d_backward(din, a.grad(w_[i]), a.grad(b_[i]), g, in, a.param(w_[i]), s, scratch_);
+    if (i > 0) std::swap(g, h);
   }
 }
 
@@ -273,9 +272,9 @@ void DeconvStack<T>::backward(Arena<T>& a, const T* dout, T* dz, int batch) {
   int next = 0;
   for (int j = L - 1; j >= 0; --j) {
     T* din = bufs[next];
-    conv_transpose2d_backward(din, a.grad(w_[j]), a.grad(b_[j]), g, act_[j].data(), a.param(w_[j]),
-                              deconv_shape(j, batch), scratch_);
-    relu_backward(din, din, act_[j].data(), shapes_[j].size() * batch);
+    ConvTranspose2dShape s = deconv_shape(j, batch);
+    s.input_relu = true;  // every deconv's input came out of a ReLU: its backward is fused into din
+    conv_transpose2d_backward(din, a.grad(w_[j]), a.grad(b_[j]), g, act_[j].data(), a.param(w_[j]), s, scratch_);
     g = din;
     next ^= 1;
   }

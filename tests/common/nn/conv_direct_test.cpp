@@ -73,6 +73,28 @@ TEST_P(DirectConv, FloatKernelsAgreeWithTheVerifiedDoubleLayers) {
   EXPECT_LT(rel_diff(dinf, dind), 1e-5) << "deconv input gradient";
   EXPECT_LT(rel_diff(dwtf, dwtd), 1e-5) << "deconv weight gradient";
   EXPECT_LT(rel_diff(dbtf, dbtd), 1e-5) << "deconv bias gradient";
+
+  // With the input's ReLU backward fused in (half of the random inputs are negative, so the gate matters).
+  Conv2dShape sr = s;
+  sr.input_relu = true;
+  conv2d_backward(dxf.data(), dwf.data(), dbf.data(), g.f.data(), x.f.data(), w.f.data(), sr, wsf);
+  conv2d_backward(dxd.data(), dwd.data(), dbd.data(), g.d.data(), x.d.data(), w.d.data(), sr, wsd);
+  EXPECT_LT(rel_diff(dxf, dxd), 1e-5) << "conv input gradient through the input's ReLU";
+  size_t zeroed = 0;
+  for (size_t i = 0; i < nx; ++i) zeroed += (x.d[i] <= 0 && dxd[i] == 0.0);
+  EXPECT_GT(zeroed, nx / 4) << "the gate zeroed too little";
+  ConvTranspose2dShape tr = t;
+  tr.input_relu = true;
+  conv_transpose2d_backward(dinf.data(), dwtf.data(), dbtf.data(), gt.f.data(), g.f.data(), wt.f.data(), tr, wsf);
+  conv_transpose2d_backward(dind.data(), dwtd.data(), dbtd.data(), gt.d.data(), g.d.data(), wt.d.data(), tr, wsd);
+  EXPECT_LT(rel_diff(dinf, dind), 1e-5) << "deconv input gradient through the input's ReLU";
+  // Forward with the output ReLU fused in.
+  Conv2dShape sf = s;
+  sf.relu = true;
+  conv2d_forward(yf.data(), x.f.data(), w.f.data(), b.f.data(), sf, wsf);
+  conv2d_forward(yd.data(), x.d.data(), w.d.data(), b.d.data(), sf, wsd);
+  EXPECT_LT(rel_diff(yf, yd), 1e-5) << "conv forward with ReLU";
+  EXPECT_GE(*std::min_element(yf.begin(), yf.end()), 0.0f);
 }
 
 struct Stride2Case {
