@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 #include <type_traits>
+#include <utility>
 
 #include "common/nn/conv3x3_avx512.h"
 #include "common/nn/conv_transpose2d.h"
@@ -41,6 +42,22 @@ inline T plane_sum(const T* g, size_t n) {
   for (; i < n; ++i) acc += g[i];
   for (int l = 0; l < 16; ++l) acc += part[l];
   return acc;
+}
+
+// Thread t's partial dW/db buffers, zeroed (slots kDw/kDb; reduced by reduce_partials).
+template <class T>
+inline std::pair<T*, T*> zeroed_partials(Scratch<T>& ws, int t, size_t nw, int nb) {
+  T* pw = ws.get(t, kDw, nw);
+  T* pb = ws.get(t, kDb, nb);
+  std::fill(pw, pw + nw, T(0));
+  std::fill(pb, pb + nb, T(0));
+  return {pw, pb};
+}
+
+// The bias gradient of one sample: pb[c] += Σ of plane c of g.
+template <class T>
+inline void add_plane_sums(T* pb, const T* g, int channels, size_t plane) {
+  for (int c = 0; c < channels; ++c) pb[c] += plane_sum(g + c * plane, plane);
 }
 
 // Adds every thread's partial dW/db (slots kDw/kDb) into dw/db, thread 0 first.
@@ -146,17 +163,12 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
 #pragma omp single
         nt_used = nt;
         const Block r = block_of(s.batch, t, nt);
-        float* pw = ws.get(t, kDw, nw);
-        float* pb = ws.get(t, kDb, s.out_c);
+        auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
         float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW));
-        std::fill(pw, pw + nw, 0.0f);
-        std::fill(pb, pb + s.out_c, 0.0f);
         for (int n = r.begin; n < r.end; ++n) {
           const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
           avx512::corr3x3_wgrad(pw, g, in + n * in_sz, s.out_c, s.in_c, OH, OW, spread);
-          for (int c = 0; c < s.out_c; ++c) {
-            pb[c] += plane_sum(g + c * grid, grid);
-          }
+          add_plane_sums(pb, g, s.out_c, grid);
           if (din) {
             float* pad = ws.get(t, kPad, static_cast<size_t>(s.out_c) * (OH + 4) * (OW + 4));
             float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH + 4, OW + 4));
@@ -176,19 +188,14 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
 #pragma omp single
         nt_used = nt;
         const Block r = block_of(s.batch, t, nt);
-        float* pw = ws.get(t, kDw, nw);
-        float* pb = ws.get(t, kDb, s.out_c);
+        auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
         float* phases = ws.get(t, kPad, avx512::phases_size(s.in_c, s.in_h, s.in_w));
         float* scratch = ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW));
-        std::fill(pw, pw + nw, 0.0f);
-        std::fill(pb, pb + s.out_c, 0.0f);
         for (int n = r.begin; n < r.end; ++n) {
           const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
           avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
           avx512::corr3x3_s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w, scratch);
-          for (int c = 0; c < s.out_c; ++c) {
-            pb[c] += plane_sum(g + c * grid, grid);
-          }
+          add_plane_sums(pb, g, s.out_c, grid);
         }
       }
       reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
@@ -202,17 +209,12 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
     nt_used = nt;
     const Block r = block_of(s.batch, t, nt);
     T* cols = ws.get(t, kCols, K * grid);
-    T* pw = ws.get(t, kDw, nw);
-    T* pb = ws.get(t, kDb, s.out_c);
-    std::fill(pw, pw + nw, T(0));
-    std::fill(pb, pb + s.out_c, T(0));
+    auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
     for (int n = r.begin; n < r.end; ++n) {
       const T* g = dout + static_cast<size_t>(n) * s.out_c * grid;
       im2col3x3(cols, in + n * in_sz, s.in_c, s.in_h, s.in_w, OH, OW, s.stride);
       gemm(pw, g, cols, s.out_c, K, static_cast<int>(grid), false, true, true);  // dW += dout · colsᵀ
-      for (int c = 0; c < s.out_c; ++c) {
-        pb[c] += plane_sum(g + c * grid, grid);
-      }
+      add_plane_sums(pb, g, s.out_c, grid);
       if (din) {
         gemm(cols, w, g, K, static_cast<int>(grid), s.out_c, true, false, false);  // dcols = Wᵀ · dout
         T* di = din + n * in_sz;
@@ -286,12 +288,9 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
 #pragma omp single
         nt_used = nt;
         const Block r = block_of(s.batch, t, nt);
-        float* pw = ws.get(t, kDw, nw);
-        float* pb = ws.get(t, kDb, s.out_c);
+        auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
         float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.in_c, s.in_h, s.in_w));
         float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH, OW));
-        std::fill(pw, pw + nw, 0.0f);
-        std::fill(pb, pb + s.out_c, 0.0f);
         for (int n = r.begin; n < r.end; ++n) {
           const float* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
           const float* x = in + n * s.in_c * grid;
@@ -299,9 +298,7 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
           if (din)
             avx512::conv3x3_valid(din + n * s.in_c * grid, g, packed, nullptr, s.out_c, OH, OW, s.in_c, temp, 0, -1,
                                   false, s.input_relu ? x : nullptr);
-          for (int c = 0; c < s.out_c; ++c) {
-            pb[c] += plane_sum(g + c * out_plane, out_plane);
-          }
+          add_plane_sums(pb, g, s.out_c, out_plane);
         }
       }
       reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
@@ -315,10 +312,7 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
     nt_used = nt;
     const Block r = block_of(s.batch, t, nt);
     T* cols = ws.get(t, kCols, K * grid);
-    T* pw = ws.get(t, kDw, nw);
-    T* pb = ws.get(t, kDb, s.out_c);
-    std::fill(pw, pw + nw, T(0));
-    std::fill(pb, pb + s.out_c, T(0));
+    auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
     for (int n = r.begin; n < r.end; ++n) {
       const T* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
       const T* x = in + n * s.in_c * grid;
@@ -330,9 +324,7 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
         if (s.input_relu)
           for (size_t i = 0; i < s.in_c * grid; ++i) di[i] = x[i] > T(0) ? di[i] : T(0);
       }
-      for (int c = 0; c < s.out_c; ++c) {
-        pb[c] += plane_sum(g + c * out_plane, out_plane);
-      }
+      add_plane_sums(pb, g, s.out_c, out_plane);
     }
   }
   reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
