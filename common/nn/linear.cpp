@@ -6,6 +6,7 @@
 
 namespace rcac::nn {
 
+
 template <class T>
 void linear_forward(T* out, const T* in, const T* w, const T* b, const LinearShape& s) {
   if (s.batch < threads()) {  // small batches (batch-1 inference): split the output columns instead of the rows
