@@ -18,8 +18,7 @@ add_library(rcac_common
 target_include_directories(rcac_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(rcac_common PRIVATE RCAC_HOME_DEFAULT="${RCAC_HOME_DEFAULT}")
 target_link_libraries(rcac_common PUBLIC PNG::PNG OpenMP::OpenMP_CXX Eigen3::Eigen)
-# EIGEN_STACK_ALLOCATION_LIMIT: Eigen packs GEMM panels on the stack below this size and on the heap above it.
-# 1 MB (well inside the 8 MB thread stacks) keeps the conv-sized products off the heap (no_alloc_test); at full
-# SAC-AE size the 39 200-wide Linear products still take a 2.1 MB panel from the heap (see docs/nn.md).
+# EIGEN_STACK_ALLOCATION_LIMIT: Eigen's temporaries up to 1 MB go on the stack (well inside 8 MB thread stacks);
+# GEMM panels of any size live in gemm.h's per-thread buffers (tests/common/nn/no_alloc_test).
 target_compile_definitions(rcac_common PUBLIC EIGEN_DONT_PARALLELIZE EIGEN_STACK_ALLOCATION_LIMIT=1048576)
 target_compile_options(rcac_common PRIVATE -Wno-maybe-uninitialized)  # GCC 12 false positives inside Eigen AVX-512

@@ -1,8 +1,8 @@
 // no_alloc_test.cpp — a steady-state training step (every network forward and backward, Adam, soft update)
 // performs no heap allocation: this binary interposes malloc/calloc/realloc and counts the calls made while a
-// second step runs. The first step may allocate (workspaces are sized on first use). Shapes are reduced (64×64,
-// hidden 256, batch 8): at full SAC-AE size Eigen still takes a 2.1 MB GEMM panel from the heap for the
-// 39 200-wide Linear products (docs/nn.md), which this test would report.
+// second step runs. The first step may allocate (workspaces are sized on first use). Full SAC-AE sizes (84×84,
+// batch 128, hidden 1024): Eigen's own product expressions would take 2.1 MB packing panels from the heap for the
+// 39 200-wide Linear products (this test found 13 of them before gemm.h kept the panels per thread).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -58,11 +58,11 @@ TEST(NoAllocation, ASteadyStateUpdateAllocatesNothing) {
   GTEST_SKIP() << "sanitizers own malloc in this build";
 #else
   NetConfig c;
-  c.image_size = 64;
-  c.hidden = 256;
+  c.image_size = 84;
+  c.hidden = 1024;
   c.action_dim = 2;
-  c.max_batch = 8;
-  const int B = 8;
+  c.max_batch = 128;
+  const int B = 128;
   Encoder<float> enc(c), target(c);
   Decoder<float> dec(c, enc.trunk.shapes());
   Critic<float> q(c);
