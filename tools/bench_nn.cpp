@@ -260,6 +260,7 @@ void run(const Options& o) {
   Actor<float> a1(c1, e1.conv_out_size());
   NumpyRandomState rng(2);
   e1.init(rng), a1.init(rng);
+  e1.trunk.freeze_weights();  // an actor repacks its conv kernels only when it refreshes its weights
   std::vector<uint8_t> obs(c1.image().size(), 100);
   std::vector<float> x1(obs.size()), eps1(o.action, 0.5f);
   auto infer_once = [&] {

@@ -23,8 +23,15 @@ template <class T>
 constexpr bool kDirect = std::is_same_v<T, float> && avx512::kAvailable;
 
 // Packs weights once per call into thread 0's kPacked slot (read by every thread afterwards).
+// With frozen weights (inference), a layer's packed kernel is packed once and then reused from the cache.
 inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int A, int B, bool transpose_flip) {
   const int O = transpose_flip ? B : A, I = transpose_flip ? A : B;
+  if (ws.frozen()) {
+    if (float* hit = ws.cached(w, transpose_flip)) return hit;
+    float* packed = ws.cache(w, transpose_flip, avx512::packed_size(O, I));
+    avx512::pack_kernel(packed, w, A, B, transpose_flip);
+    return packed;
+  }
   float* packed = ws.get(0, kPacked + slot_offset, avx512::packed_size(O, I));
   avx512::pack_kernel(packed, w, A, B, transpose_flip);
   return packed;

@@ -41,6 +41,10 @@ class ConvTrunk {
   int first_tensor() const { return w_.front(); }
   int last_tensor() const { return b_.back(); }
   Scratch<T>& scratch() { return scratch_; }
+  // Inference between weight refreshes: packed kernels are reused until the next freeze_weights() (call it again
+  // after every weight change) or thaw_weights(). Never leave it on while training.
+  void freeze_weights() { scratch_.freeze(); }
+  void thaw_weights() { scratch_.thaw(); }
 
  private:
   std::vector<ImageShape> shapes_;

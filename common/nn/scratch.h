@@ -24,6 +24,22 @@ class Scratch {
     if (v.size() < n) v.resize(n);
     return v.data();
   }
+  // Frozen weights (inference between weight refreshes): packed kernels are kept per (weights, layout) until
+  // freeze() is called again or thaw(). Training leaves this off: its weights change after every step.
+  void freeze() { frozen_ = true, packed_.clear(); }
+  void thaw() { frozen_ = false, packed_.clear(); }
+  bool frozen() const { return frozen_; }
+  // The cached packed copy of w (null when not frozen, or not packed yet).
+  T* cached(const void* w, bool transposed) {
+    for (auto& e : packed_)
+      if (e.key == w && e.transposed == transposed) return e.data.data();
+    return nullptr;
+  }
+  T* cache(const void* w, bool transposed, size_t n) {
+    packed_.push_back({w, transposed, std::vector<T>(n)});
+    return packed_.back().data.data();
+  }
+
   size_t bytes() const {
     size_t b = 0;
     for (const auto& t : buf_)
@@ -33,6 +49,13 @@ class Scratch {
 
  private:
   std::vector<std::array<std::vector<T>, kSlots>> buf_;
+  struct Packed {
+    const void* key;
+    bool transposed;
+    std::vector<T> data;
+  };
+  std::vector<Packed> packed_;
+  bool frozen_ = false;
 };
 
 }  // namespace rcac::nn

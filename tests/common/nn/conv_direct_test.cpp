@@ -124,6 +124,27 @@ TEST_P(DirectConvStride2, PhasePlaneKernelsAgreeWithTheVerifiedDoubleLayer) {
   EXPECT_LT(rel_diff(dbf, dbd), 1e-5) << "stride-2 bias gradient";
 }
 
+TEST(DirectConvFrozen, FrozenWeightsReuseTheirPackingUntilFrozenAgain) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  const Conv2dShape s{1, 4, 9, 9, 8, 1};
+  NumpyRandomState rng(5);
+  auto x = random_pair(4 * 81, rng), w = random_pair(8 * 4 * 9, rng), b = random_pair(8, rng);
+  Scratch<float> ws;
+  std::vector<float> y1(8 * 49), y2(8 * 49), y3(8 * 49);
+  std::vector<double> yd(8 * 49);
+  Scratch<double> wsd;
+  ws.freeze();
+  conv2d_forward(y1.data(), x.f.data(), w.f.data(), b.f.data(), s, ws);
+  for (auto& v : w.f) v *= 2.0f;  // weights change without a freeze(): the stale packing is still used
+  conv2d_forward(y2.data(), x.f.data(), w.f.data(), b.f.data(), s, ws);
+  EXPECT_EQ(y1, y2) << "a frozen layer must not repack by itself";
+  ws.freeze();  // the refresh: repack
+  conv2d_forward(y3.data(), x.f.data(), w.f.data(), b.f.data(), s, ws);
+  for (auto& v : w.d) v *= 2.0;
+  conv2d_forward(yd.data(), x.d.data(), w.d.data(), b.d.data(), s, wsd);
+  EXPECT_LT(rel_diff(y3, yd), 1e-5);
+}
+
 INSTANTIATE_TEST_SUITE_P(Shapes, DirectConvStride2,
                          ::testing::Values(Stride2Case{2, 9, 84, 84, 32},  // SAC-AE's first layer
                                            Stride2Case{3, 5, 15, 17, 12},  // odd sizes, channels not multiples of 8
