@@ -1,5 +1,5 @@
 # rcac — top-level build: finds the Debian packages, sets the flags, adds one library per folder.
-# Must never download anything (no FetchContent / ExternalProject): every dependency is a Debian package.
+# Must never download anything at build time: every dependency is a Debian package found by find_package.
 cmake_minimum_required(VERSION 3.25)
 project(rcac VERSION 0.1.0 LANGUAGES C CXX)
 
