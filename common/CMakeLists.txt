@@ -6,6 +6,7 @@ add_library(rcac_common
   nn/arena.cpp
   nn/linear.cpp
   nn/conv2d.cpp
+  nn/conv_transpose2d.cpp
   nn/conv3x3_avx512.cpp
   nn/layer_norm.cpp
   nn/tanh_gaussian.cpp

@@ -1,0 +1,78 @@
+// conv_common.h — what the Conv2d and ConvTranspose2d implementations share (internal to common/nn): the scratch
+// slots, when the AVX-512 kernels apply, weight packing (cached when frozen), deterministic plane sums and the
+// thread-order reduction of per-thread partial gradients. Never included outside conv2d.cpp/conv_transpose2d.cpp.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <type_traits>
+#include <utility>
+
+#include "common/nn/conv3x3_avx512.h"
+#include "common/nn/scratch.h"
+
+namespace rcac::nn::conv_detail {
+
+enum Slot { kCols = 0, kDw = 1, kDb = 2, kPacked = 3, kPad = 4, kTemp = 5 };
+
+// The AVX-512 direct kernels serve float layers with stride 1 (all but the first conv and the last deconv).
+template <class T>
+constexpr bool kDirect = std::is_same_v<T, float> && avx512::kAvailable;
+
+// Packs weights once per call into thread 0's kPacked slot (read by every thread afterwards).
+// With frozen weights (inference), a layer's packed kernel is packed once and then reused from the cache.
+inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int A, int B, bool transpose_flip) {
+  const int O = transpose_flip ? B : A, I = transpose_flip ? A : B;
+  if (ws.frozen()) {
+    if (float* hit = ws.cached(w, transpose_flip)) return hit;
+    float* packed = ws.cache(w, transpose_flip, avx512::packed_size(O, I));
+    avx512::pack_kernel(packed, w, A, B, transpose_flip);
+    return packed;
+  }
+  float* packed = ws.get(0, kPacked + slot_offset, avx512::packed_size(O, I));
+  avx512::pack_kernel(packed, w, A, B, transpose_flip);
+  return packed;
+}
+
+// Σ of one plane in a fixed order: 16 interleaved partial sums (vectorisable, deterministic), then added up.
+template <class T>
+inline T plane_sum(const T* g, size_t n) {
+  T part[16] = {};
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16)
+#pragma GCC unroll 16
+    for (int l = 0; l < 16; ++l) part[l] += g[i + l];
+  T acc = 0;
+  for (; i < n; ++i) acc += g[i];
+  for (int l = 0; l < 16; ++l) acc += part[l];
+  return acc;
+}
+
+// Thread t's partial dW/db buffers, zeroed (slots kDw/kDb; reduced by reduce_partials).
+template <class T>
+inline std::pair<T*, T*> zeroed_partials(Scratch<T>& ws, int t, size_t nw, int nb) {
+  T* pw = ws.get(t, kDw, nw);
+  T* pb = ws.get(t, kDb, nb);
+  std::fill(pw, pw + nw, T(0));
+  std::fill(pb, pb + nb, T(0));
+  return {pw, pb};
+}
+
+// The bias gradient of one sample: pb[c] += Σ of plane c of g.
+template <class T>
+inline void add_plane_sums(T* pb, const T* g, int channels, size_t plane) {
+  for (int c = 0; c < channels; ++c) pb[c] += plane_sum(g + c * plane, plane);
+}
+
+// Adds every thread's partial dW/db (slots kDw/kDb) into dw/db, thread 0 first.
+template <class T>
+void reduce_partials(T* dw, T* db, size_t nw, int nb, Scratch<T>& ws, int nt) {
+  for (int t = 0; t < nt; ++t) {
+    const T* pw = ws.get(t, kDw, nw);
+    const T* pb = ws.get(t, kDb, nb);
+    for (size_t i = 0; i < nw; ++i) dw[i] += pw[i];
+    for (int i = 0; i < nb; ++i) db[i] += pb[i];
+  }
+}
+
+}  // namespace rcac::nn::conv_detail

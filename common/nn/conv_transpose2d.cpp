@@ -1,0 +1,132 @@
+// conv_transpose2d.cpp — ConvTranspose2d forward and backward: for float with stride 1, the AVX-512 valid
+// correlation on the zero-padded input (forward) and on dY (input gradient) plus the outer-product weight
+// gradient; col2im + GEMM otherwise. Deterministic for a given thread count, like conv2d.cpp.
+#include "common/nn/conv_transpose2d.h"
+
+#include "common/nn/conv2d.h"
+
+#include <algorithm>
+#include <cstring>
+#include <type_traits>
+#include <utility>
+
+#include "common/nn/conv3x3_avx512.h"
+#include "common/nn/conv_common.h"
+#include "common/nn/gemm.h"
+#include "common/nn/im2col.h"
+#include "common/nn/parallel.h"
+
+namespace rcac::nn {
+
+using namespace conv_detail;
+
+template <class T>
+void conv_transpose2d_forward(T* out, const T* in, const T* w, const T* b, const ConvTranspose2dShape& s,
+                              Scratch<T>& ws) {
+  const int OH = s.out_h(), OW = s.out_w(), K = s.out_c * 9;
+  const size_t grid = static_cast<size_t>(s.in_h) * s.in_w, out_plane = static_cast<size_t>(OH) * OW;
+  ws.prepare(threads());
+  if constexpr (kDirect<T>) {
+    if (s.stride == 1 && s.output_padding == 0) {
+      // out = valid correlation of the zero-padded input with the transposed, rotated kernel.
+      const float* packed = pack_once(ws, 0, w, s.in_c, s.out_c, true);
+#pragma omp parallel
+      {
+        const int t = omp_get_thread_num();
+        const Block r = block_of(s.batch, t, omp_get_num_threads());
+        float* pad = ws.get(t, kPad, static_cast<size_t>(s.in_c) * (s.in_h + 4) * (s.in_w + 4));
+        float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.out_c, s.in_h + 4, s.in_w + 4));
+        for (int n = r.begin; n < r.end; ++n) {
+          avx512::pad2(pad, in + n * s.in_c * grid, s.in_c, s.in_h, s.in_w);
+          avx512::conv3x3_valid(out + static_cast<size_t>(n) * s.out_c * out_plane, pad, packed, b, s.in_c,
+                                s.in_h + 4, s.in_w + 4, s.out_c, temp, 0, -1, s.relu);
+        }
+      }
+      return;
+    }
+  }
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num();
+    const Block r = block_of(s.batch, t, omp_get_num_threads());
+    T* cols = ws.get(t, kCols, K * grid);
+    for (int n = r.begin; n < r.end; ++n) {
+      gemm(cols, w, in + n * s.in_c * grid, K, static_cast<int>(grid), s.in_c, true, false, false);  // Wᵀ · x
+      T* o = out + static_cast<size_t>(n) * s.out_c * out_plane;
+      for (int c = 0; c < s.out_c; ++c) std::fill(o + c * out_plane, o + (c + 1) * out_plane, b[c]);
+      col2im3x3_add(o, cols, s.out_c, OH, OW, s.in_h, s.in_w, s.stride);
+      if (s.relu)
+        for (size_t i = 0; i < s.out_c * out_plane; ++i) o[i] = o[i] > T(0) ? o[i] : T(0);
+    }
+  }
+}
+
+template <class T>
+void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* w,
+                               const ConvTranspose2dShape& s, Scratch<T>& ws) {
+  const int OH = s.out_h(), OW = s.out_w(), K = s.out_c * 9;
+  const size_t grid = static_cast<size_t>(s.in_h) * s.in_w, out_plane = static_cast<size_t>(OH) * OW;
+  const size_t nw = static_cast<size_t>(s.in_c) * K;
+  ws.prepare(threads());
+  int nt_used = 1;
+  if constexpr (kDirect<T>) {
+    if (s.stride == 1 && s.output_padding == 0) {
+      const float* packed = din ? pack_once(ws, 0, w, s.in_c, s.out_c, false) : nullptr;  // dX = valid corr(dY, w)
+#pragma omp parallel
+      {
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+        nt_used = nt;
+        const Block r = block_of(s.batch, t, nt);
+        auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
+        float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.in_c, s.in_h, s.in_w));
+        float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH, OW));
+        for (int n = r.begin; n < r.end; ++n) {
+          const float* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
+          const float* x = in + n * s.in_c * grid;
+          avx512::corr3x3_wgrad(pw, x, g, s.in_c, s.out_c, s.in_h, s.in_w, spread);  // dW[ci][co][tap]
+          if (din)
+            avx512::conv3x3_valid(din + n * s.in_c * grid, g, packed, nullptr, s.out_c, OH, OW, s.in_c, temp, 0, -1,
+                                  false, s.input_relu ? x : nullptr);
+          add_plane_sums(pb, g, s.out_c, out_plane);
+        }
+      }
+      reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+      return;
+    }
+  }
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+    nt_used = nt;
+    const Block r = block_of(s.batch, t, nt);
+    T* cols = ws.get(t, kCols, K * grid);
+    auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
+    for (int n = r.begin; n < r.end; ++n) {
+      const T* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
+      const T* x = in + n * s.in_c * grid;
+      im2col3x3(cols, g, s.out_c, OH, OW, s.in_h, s.in_w, s.stride);                  // dcols
+      gemm(pw, x, cols, s.in_c, K, static_cast<int>(grid), false, true, true);          // dW += x · dcolsᵀ
+      if (din) {
+        T* di = din + n * s.in_c * grid;
+        gemm(di, w, cols, s.in_c, static_cast<int>(grid), K, false, false, false);
+        if (s.input_relu)
+          for (size_t i = 0; i < s.in_c * grid; ++i) di[i] = x[i] > T(0) ? di[i] : T(0);
+      }
+      add_plane_sums(pb, g, s.out_c, out_plane);
+    }
+  }
+  reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+}
+
+template void conv_transpose2d_forward<float>(float*, const float*, const float*, const float*,
+                                              const ConvTranspose2dShape&, Scratch<float>&);
+template void conv_transpose2d_forward<double>(double*, const double*, const double*, const double*,
+                                               const ConvTranspose2dShape&, Scratch<double>&);
+template void conv_transpose2d_backward<float>(float*, float*, float*, const float*, const float*, const float*,
+                                               const ConvTranspose2dShape&, Scratch<float>&);
+template void conv_transpose2d_backward<double>(double*, double*, double*, const double*, const double*,
+                                                const double*, const ConvTranspose2dShape&, Scratch<double>&);
+
+}  // namespace rcac::nn
