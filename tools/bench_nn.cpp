@@ -260,14 +260,22 @@ void run(const Options& o) {
   Actor<float> a1(c1, e1.conv_out_size());
   NumpyRandomState rng(2);
   e1.init(rng), a1.init(rng);
-  e1.trunk.freeze_weights();  // an actor repacks its conv kernels only when it refreshes its weights
-  std::vector<uint8_t> obs(c1.image().size(), 100);
+  e1.trunk.freeze_weights();  // an actor repacks / transposes its weights only when it refreshes them
+  a1.freeze_weights();
+  std::vector<uint8_t> obs(c1.image().size());
+  for (auto& v : obs) v = static_cast<uint8_t>(rng.random_sample() * 256);  // frozen inference skips ReLU zeros:
+                                                                           // its time depends on their share
   std::vector<float> x1(obs.size()), eps1(o.action, 0.5f);
+  const float* features = nullptr;
   auto infer_once = [&] {
     pixels_to_input(x1.data(), obs.data(), obs.size());
-    a1.forward(e1.forward_conv(x1.data(), 1), eps1.data(), 1);
+    features = e1.forward_conv(x1.data(), 1);
+    a1.forward(features, eps1.data(), 1);
   };
   const double infer = time_ms(50, infer_once);
+  size_t zeros = 0;
+  for (size_t i = 0; i < e1.conv_out_size(); ++i) zeros += features[i] == 0.0f;
+  const double conv_zero_share = static_cast<double>(zeros) / e1.conv_out_size();
   set_threads(o.threads);
   const double infer_mt = time_ms(50, infer_once);
 
@@ -280,6 +288,7 @@ void run(const Options& o) {
                         {"infer_b1_ms", infer},
                         {"infer_b1_1thread_ms", infer},
                         {"infer_b1_threads_ms", infer_mt},
+                        {"infer_conv_zero_share", conv_zero_share},
                         {"gflop_per_update", gflop},
                         {"gflop_per_s", gflop / full * 1e3},
                         {"threads", o.threads},
@@ -294,8 +303,9 @@ void run(const Options& o) {
                 o.cycles, full, full_min, odd, even);
     std::printf("FLOP per update (mean): %.1f GFLOP (odd %.1f, even %.1f) -> %.1f GFLOP/s achieved\n", gflop,
                 fl.odd * 1e-9, fl.even * 1e-9, gflop / full * 1e3);
-    std::printf("batch-1 inference (conv trunk + actor): %.3f ms with 1 thread, %.3f ms with %d threads\n", infer,
-                infer_mt, o.threads);
+    std::printf("batch-1 inference (conv trunk + actor, frozen weights): %.3f ms with 1 thread, %.3f ms with %d "
+                "threads (%.0f %% of the conv features are ReLU zeros)\n",
+                infer, infer_mt, o.threads, 100 * conv_zero_share);
   }
 }
 

@@ -1,6 +1,8 @@
 // linear.cpp — Linear forward/backward as three GEMMs, split across OpenMP threads by rows of the output.
 #include "common/nn/linear.h"
 
+#include <algorithm>
+
 #include "common/nn/gemm.h"
 #include "common/nn/parallel.h"
 
@@ -65,6 +67,33 @@ void linear_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
   }
 }
 
+template <class T>
+void linear_forward_sparse_t(T* out, const T* in, const T* wt, const T* b, int I, int O, T* scratch) {
+  int nt_used = 1;
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+    nt_used = nt;
+    T* acc = scratch + static_cast<size_t>(t) * sparse_stride(O);
+    std::fill(acc, acc + O, T(0));
+    const Block r = block_of(I, t, nt);
+    for (int i = r.begin; i < r.end; ++i) {
+      const T xi = in[i];
+      if (xi == T(0)) continue;
+      const T* w = wt + static_cast<size_t>(i) * O;
+#pragma omp simd
+      for (int j = 0; j < O; ++j) acc[j] += xi * w[j];
+    }
+  }
+  for (int j = 0; j < O; ++j) out[j] = b ? b[j] : T(0);
+  for (int t = 0; t < nt_used; ++t)
+    for (int j = 0; j < O; ++j) out[j] += scratch[static_cast<size_t>(t) * sparse_stride(O) + j];
+}
+
+template void linear_forward_sparse_t<float>(float*, const float*, const float*, const float*, int, int, float*);
+template void linear_forward_sparse_t<double>(double*, const double*, const double*, const double*, int, int,
+                                              double*);
 template void linear_forward<float>(float*, const float*, const float*, const float*, const LinearShape&);
 template void linear_forward<double>(double*, const double*, const double*, const double*, const LinearShape&);
 template void linear_backward<float>(float*, float*, float*, const float*, const float*, const float*,

@@ -8,6 +8,7 @@
 #include "common/nn/activations.h"
 #include "common/nn/init.h"
 #include "common/nn/layer_norm.h"
+#include "common/nn/parallel.h"
 
 namespace rcac::nn {
 
@@ -125,11 +126,31 @@ void FeatureHead<T>::init(Arena<T>& a, NumpyRandomState& rng) {
   std::fill(a.param(beta_), a.param(beta_) + features_, T(0));
 }
 
+namespace {
+// wt [I×O] ← w [O×I]
+template <class T>
+void transpose_into(std::vector<T>& wt, const T* w, int O, int I) {
+  wt.resize(static_cast<size_t>(O) * I);
+  for (int o = 0; o < O; ++o)
+    for (int i = 0; i < I; ++i) wt[static_cast<size_t>(i) * O + o] = w[static_cast<size_t>(o) * I + i];
+}
+}  // namespace
+
+template <class T>
+void FeatureHead<T>::freeze_weights(const Arena<T>& a) {
+  transpose_into(wt_, a.param(w_), features_, in_);
+  partial_.assign(static_cast<size_t>(threads()) * sparse_stride(features_), T(0));
+  frozen_ = true;
+}
+
 template <class T>
 const T* FeatureHead<T>::forward(Arena<T>& a, const T* x, int batch) {
   check_batch(batch, max_batch_, "FeatureHead");
   x_ = x;
-  linear_forward(fc_.data(), x, a.param(w_), a.param(b_), {batch, in_, features_});
+  if (frozen_ && batch == 1 && static_cast<size_t>(threads()) * sparse_stride(features_) <= partial_.size())
+    linear_forward_sparse_t(fc_.data(), x, wt_.data(), a.param(b_), in_, features_, partial_.data());
+  else
+    linear_forward(fc_.data(), x, a.param(w_), a.param(b_), {batch, in_, features_});
   layer_norm_forward(ln_.data(), mean_.data(), rstd_.data(), fc_.data(), a.param(g_), a.param(beta_), batch,
                      features_);
   tanh_forward(out_.data(), ln_.data(), static_cast<size_t>(batch) * features_);
@@ -172,12 +193,32 @@ double Mlp<T>::flops_forward(int batch) const {
 }
 
 template <class T>
+void Mlp<T>::freeze_weights(const Arena<T>& a) {
+  wt_.resize(w_.size());
+  int widest = 0;
+  for (size_t i = 0; i < w_.size(); ++i) {
+    transpose_into(wt_[i], a.param(w_[i]), sizes_[i + 1], sizes_[i]);
+    widest = std::max(widest, sizes_[i + 1]);
+  }
+  partial_.assign(static_cast<size_t>(threads()) * sparse_stride(widest), T(0));
+  frozen_ = true;
+}
+
+template <class T>
 const T* Mlp<T>::forward(Arena<T>& a, const T* x, int batch) {
   x_ = x;
   const T* in = x;
   const size_t L = w_.size();
+  const bool sparse = frozen_ && batch == 1 &&
+                      static_cast<size_t>(threads()) *
+                              sparse_stride(*std::max_element(sizes_.begin() + 1, sizes_.end())) <=
+                          partial_.size();
   for (size_t i = 0; i < L; ++i) {
-    linear_forward(act_[i].data(), in, a.param(w_[i]), a.param(b_[i]), {batch, sizes_[i], sizes_[i + 1]});
+    if (sparse)
+      linear_forward_sparse_t(act_[i].data(), in, wt_[i].data(), a.param(b_[i]), sizes_[i], sizes_[i + 1],
+                              partial_.data());
+    else
+      linear_forward(act_[i].data(), in, a.param(w_[i]), a.param(b_[i]), {batch, sizes_[i], sizes_[i + 1]});
     if (i + 1 < L) relu_forward(act_[i].data(), act_[i].data(), static_cast<size_t>(batch) * sizes_[i + 1]);
     in = act_[i].data();
   }

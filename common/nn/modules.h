@@ -64,6 +64,11 @@ class FeatureHead {
   void init(Arena<T>& arena, NumpyRandomState& rng);
   const T* forward(Arena<T>& arena, const T* x, int batch);  // [B, F] after tanh
   void backward(Arena<T>& arena, const T* dout, T* dx, int batch);
+  // Inference between weight refreshes: batch-1 forward passes use a transposed copy of the weight matrix made
+  // here and skip zero inputs (biases and LayerNorm are read live). Call again after every weight change — a
+  // stale copy would mix old and new weights; thaw_weights() returns to the training path.
+  void freeze_weights(const Arena<T>& arena);
+  void thaw_weights() { frozen_ = false; }
   int features() const { return features_; }
   const T* pre_tanh() const { return ln_.data(); }
   const T* out() const { return out_.data(); }
@@ -72,6 +77,8 @@ class FeatureHead {
   int in_, features_, max_batch_;
   int w_, b_, g_, beta_;
   std::vector<T> fc_, ln_, out_, mean_, rstd_, d1_, d2_;
+  std::vector<T> wt_, partial_;  // frozen: transposed weights, per-thread partial sums
+  bool frozen_ = false;
   const T* x_ = nullptr;
 };
 
@@ -86,11 +93,17 @@ class Mlp {
   int in() const { return sizes_.front(); }
   int out() const { return sizes_.back(); }
   double flops_forward(int batch) const;
+  // As FeatureHead::freeze_weights: batch-1 inference over transposed weights, skipping the zeros ReLU made.
+  void freeze_weights(const Arena<T>& arena);
+  void thaw_weights() { frozen_ = false; }
 
  private:
   std::vector<int> sizes_, w_, b_;
   std::vector<std::vector<T>> act_;
   std::vector<T> ga_, gb_;
+  std::vector<std::vector<T>> wt_;
+  std::vector<T> partial_;
+  bool frozen_ = false;
   const T* x_ = nullptr;
 };
 

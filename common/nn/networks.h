@@ -37,17 +37,17 @@ class Encoder {
  public:
   explicit Encoder(const NetConfig& c);
   void init(NumpyRandomState& rng);
-  const T* forward_conv(const T* x, int batch) { return trunk.forward(arena, x, batch); }
+  const T* forward_conv(const T* x, int batch) { return conv_out_ = trunk.forward(arena, x, batch); }
   // Conv features without disturbing the state a later backward() needs (no gradient flows from these).
   const T* forward_conv_detached(const T* x, int batch) { return trunk.forward_detached(arena, x, batch); }
   const T* forward_head(int batch) { return head.forward(arena, conv_out_, batch); }
   const T* forward(const T* x, int batch) {
-    conv_out_ = forward_conv(x, batch);
+    forward_conv(x, batch);
     return forward_head(batch);
   }
   void backward(const T* dz, int batch);  // through head and convs (no input gradient)
   std::span<T> conv_params();             // the conv tensors: a prefix of the arena
-  const T* conv_out() const { return conv_out_; }
+  const T* conv_out() const { return conv_out_; }  // of the last forward_conv() / forward(); null before
   const T* head_out() const { return head.out(); }  // z of the last forward()
   size_t conv_out_size() const { return trunk.out_size(); }
 
@@ -69,6 +69,10 @@ class Actor {
   void forward(const T* conv_out, const T* eps, int batch);
   // Parameter gradients only: the conv features are detached.
   void backward(const T* d_action, const T* d_log_pi, int batch);
+  // An actor process between weight refreshes (batch-1 inference): see FeatureHead::freeze_weights. Call again
+  // after every weight change; never while training.
+  void freeze_weights() { head.freeze_weights(arena), mlp.freeze_weights(arena); }
+  void thaw_weights() { head.thaw_weights(), mlp.thaw_weights(); }
   const T* action() const { return action_.data(); }
   const T* log_pi() const { return log_pi_.data(); }
   const T* mlp_out() const { return out_; }

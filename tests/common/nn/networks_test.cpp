@@ -238,6 +238,39 @@ TEST(Networks, ADetachedConvPassMatchesForwardAndLeavesTheBackwardStateAlone) {
   EXPECT_EQ(a, std::vector<double>(kept, kept + a.size()));
 }
 
+TEST(Networks, AFrozenActorMatchesTheTrainingPathBeforeAndAfterAWeightRefresh) {
+  NetConfig c;
+  c.image_size = 64;
+  c.action_dim = 3;
+  c.max_batch = 1;
+  Encoder<float> enc(c);
+  Actor<float> actor(c, enc.conv_out_size());
+  NumpyRandomState rng(13);
+  enc.init(rng), actor.init(rng);
+  std::vector<float> x(c.image().size());
+  for (auto& v : x) v = static_cast<float>(rng.random_sample());
+  const float* conv = enc.forward_conv(x.data(), 1);
+  auto out = [&] { return std::vector<float>(actor.mlp_out(), actor.mlp_out() + 6); };
+  auto expect_close = [](const std::vector<float>& a, const std::vector<float>& b) {
+    for (size_t j = 0; j < a.size(); ++j) EXPECT_NEAR(a[j], b[j], 1e-5 * (1 + std::abs(b[j]))) << j;
+  };
+  actor.forward(conv, nullptr, 1);
+  const auto dense = out();
+  actor.freeze_weights();
+  actor.forward(conv, nullptr, 1);
+  expect_close(out(), dense);  // the sparse transposed path computes the same outputs
+  for (auto& p : actor.arena.params()) p *= 0.5f;  // a weight refresh...
+  actor.freeze_weights();                          // ...followed by the freeze the contract asks for
+  actor.forward(conv, nullptr, 1);
+  const auto refrozen = out();
+  actor.thaw_weights();
+  actor.forward(conv, nullptr, 1);
+  expect_close(refrozen, out());
+  bool changed = false;
+  for (size_t j = 0; j < 6; ++j) changed |= std::abs(refrozen[j] - dense[j]) > 1e-4f;
+  EXPECT_TRUE(changed) << "the refresh did not reach the outputs";
+}
+
 TEST(Networks, ConvWeightsAreOneContiguousPrefixOfTheEncoderArena) {
   NetConfig c;
   c.max_batch = 1;
