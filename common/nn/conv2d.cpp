@@ -97,84 +97,55 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
   const int OH = s.out_h(), OW = s.out_w(), K = s.in_c * 9;
   const size_t grid = static_cast<size_t>(OH) * OW, in_sz = static_cast<size_t>(s.in_c) * s.in_h * s.in_w;
   const size_t nw = static_cast<size_t>(s.out_c) * K;
-  const int nt_max = threads();
-  ws.prepare(nt_max);
-  int nt_used = 1;
+  ws.prepare(threads());
   if constexpr (kDirect<T>) {
     if (s.stride == 1) {
       // dX = valid correlation of zero-padded dY with the transposed, 180°-rotated kernel.
       const float* packed = din ? pack_once(ws, 0, w, s.out_c, s.in_c, true) : nullptr;
-#pragma omp parallel
-      {
-        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#pragma omp single
-        nt_used = nt;
-        const Block r = block_of(s.batch, t, nt);
-        auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
+      backward_over_samples(dw, db, nw, s.out_c, s.batch, ws, [&](int t, int n, float* pw, float* pb) {
+        const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
         float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW));
-        for (int n = r.begin; n < r.end; ++n) {
-          const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
-          avx512::corr3x3_wgrad(pw, g, in + n * in_sz, s.out_c, s.in_c, OH, OW, spread);
-          add_plane_sums(pb, g, s.out_c, grid);
-          if (din) {
-            float* pad = ws.get(t, kPad, static_cast<size_t>(s.out_c) * (OH + 4) * (OW + 4));
-            float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH + 4, OW + 4));
-            avx512::pad2(pad, g, s.out_c, OH, OW);
-            avx512::conv3x3_valid(din + n * in_sz, pad, packed, nullptr, s.out_c, OH + 4, OW + 4, s.in_c, temp, 0, -1,
-                                  false, s.input_relu ? in + n * in_sz : nullptr);
-          }
+        avx512::corr3x3_wgrad(pw, g, in + n * in_sz, s.out_c, s.in_c, OH, OW, spread);
+        add_plane_sums(pb, g, s.out_c, grid);
+        if (din) {
+          float* pad = ws.get(t, kPad, static_cast<size_t>(s.out_c) * (OH + 4) * (OW + 4));
+          float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH + 4, OW + 4));
+          avx512::pad2(pad, g, s.out_c, OH, OW);
+          avx512::conv3x3_valid(din + n * in_sz, pad, packed, nullptr, s.out_c, OH + 4, OW + 4, s.in_c, temp, 0, -1,
+                                false, s.input_relu ? in + n * in_sz : nullptr);
         }
-      }
-      reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+      });
       return;
     }
     if (s.stride == 2 && !din) {  // the first encoder layer needs only dW: outer products on phase planes
-#pragma omp parallel
-      {
-        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#pragma omp single
-        nt_used = nt;
-        const Block r = block_of(s.batch, t, nt);
-        auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
+      backward_over_samples(dw, db, nw, s.out_c, s.batch, ws, [&](int t, int n, float* pw, float* pb) {
+        const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
         float* phases = ws.get(t, kPad, avx512::phases_size(s.in_c, s.in_h, s.in_w));
         float* scratch = ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW));
-        for (int n = r.begin; n < r.end; ++n) {
-          const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
-          avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
-          avx512::corr3x3_s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w, scratch);
-          add_plane_sums(pb, g, s.out_c, grid);
-        }
-      }
-      reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+        avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
+        avx512::corr3x3_s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w, scratch);
+        add_plane_sums(pb, g, s.out_c, grid);
+      });
       return;
     }
   }
-#pragma omp parallel
-  {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#pragma omp single
-    nt_used = nt;
-    const Block r = block_of(s.batch, t, nt);
+  backward_over_samples(dw, db, nw, s.out_c, s.batch, ws, [&](int t, int n, T* pw, T* pb) {
+    const T* g = dout + static_cast<size_t>(n) * s.out_c * grid;
     T* cols = ws.get(t, kCols, K * grid);
-    auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
-    for (int n = r.begin; n < r.end; ++n) {
-      const T* g = dout + static_cast<size_t>(n) * s.out_c * grid;
-      im2col3x3(cols, in + n * in_sz, s.in_c, s.in_h, s.in_w, OH, OW, s.stride);
-      gemm(pw, g, cols, s.out_c, K, static_cast<int>(grid), false, true, true);  // dW += dout · colsᵀ
-      add_plane_sums(pb, g, s.out_c, grid);
-      if (din) {
-        gemm(cols, w, g, K, static_cast<int>(grid), s.out_c, true, false, false);  // dcols = Wᵀ · dout
-        T* di = din + n * in_sz;
-        std::fill(di, di + in_sz, T(0));
-        col2im3x3_add(di, cols, s.in_c, s.in_h, s.in_w, OH, OW, s.stride);
-        if (s.input_relu) {
-          const T* x = in + n * in_sz;
-          for (size_t i = 0; i < in_sz; ++i) di[i] = x[i] > T(0) ? di[i] : T(0);
-        }
+    im2col3x3(cols, in + n * in_sz, s.in_c, s.in_h, s.in_w, OH, OW, s.stride);
+    gemm(pw, g, cols, s.out_c, K, static_cast<int>(grid), false, true, true);  // dW += dout · colsᵀ
+    add_plane_sums(pb, g, s.out_c, grid);
+    if (din) {
+      gemm(cols, w, g, K, static_cast<int>(grid), s.out_c, true, false, false);  // dcols = Wᵀ · dout
+      T* di = din + n * in_sz;
+      std::fill(di, di + in_sz, T(0));
+      col2im3x3_add(di, cols, s.in_c, s.in_h, s.in_w, OH, OW, s.stride);
+      if (s.input_relu) {
+        const T* x = in + n * in_sz;
+        for (size_t i = 0; i < in_sz; ++i) di[i] = x[i] > T(0) ? di[i] : T(0);
       }
     }
-  }
-  reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+  });
 }
 
 template void conv2d_forward<float>(float*, const float*, const float*, const float*, const Conv2dShape&,

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "common/nn/conv3x3_avx512.h"
+#include "common/nn/parallel.h"
 #include "common/nn/scratch.h"
 
 namespace rcac::nn::conv_detail {
@@ -73,6 +74,24 @@ void reduce_partials(T* dw, T* db, size_t nw, int nb, Scratch<T>& ws, int nt) {
     for (size_t i = 0; i < nw; ++i) dw[i] += pw[i];
     for (int i = 0; i < nb; ++i) db[i] += pb[i];
   }
+}
+
+// The shape of every backward pass here: each thread takes a static block of samples, accumulates dW/db into its
+// own zeroed partials through body(thread, sample, pw, pb), and the partials are added in thread order.
+template <class T, class Body>
+void backward_over_samples(T* dw, T* db, size_t nw, int nb, int batch, Scratch<T>& ws, Body&& body) {
+  ws.prepare(threads());
+  int nt_used = 1;
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#pragma omp single
+    nt_used = nt;
+    const Block r = block_of(batch, t, nt);
+    auto [pw, pb] = zeroed_partials(ws, t, nw, nb);
+    for (int n = r.begin; n < r.end; ++n) body(t, n, pw, pb);
+  }
+  reduce_partials(dw, db, nw, nb, ws, nt_used);
 }
 
 }  // namespace rcac::nn::conv_detail

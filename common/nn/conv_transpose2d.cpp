@@ -68,56 +68,38 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
   const size_t grid = static_cast<size_t>(s.in_h) * s.in_w, out_plane = static_cast<size_t>(OH) * OW;
   const size_t nw = static_cast<size_t>(s.in_c) * K;
   ws.prepare(threads());
-  int nt_used = 1;
   if constexpr (kDirect<T>) {
     if (s.stride == 1 && s.output_padding == 0) {
       const float* packed = din ? pack_once(ws, 0, w, s.in_c, s.out_c, false) : nullptr;  // dX = valid corr(dY, w)
-#pragma omp parallel
-      {
-        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#pragma omp single
-        nt_used = nt;
-        const Block r = block_of(s.batch, t, nt);
-        auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
+      backward_over_samples(dw, db, nw, s.out_c, s.batch, ws, [&](int t, int n, float* pw, float* pb) {
+        const float* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
+        const float* x = in + n * s.in_c * grid;
         float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.in_c, s.in_h, s.in_w));
-        float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH, OW));
-        for (int n = r.begin; n < r.end; ++n) {
-          const float* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
-          const float* x = in + n * s.in_c * grid;
-          avx512::corr3x3_wgrad(pw, x, g, s.in_c, s.out_c, s.in_h, s.in_w, spread);  // dW[ci][co][tap]
-          if (din)
-            avx512::conv3x3_valid(din + n * s.in_c * grid, g, packed, nullptr, s.out_c, OH, OW, s.in_c, temp, 0, -1,
-                                  false, s.input_relu ? x : nullptr);
-          add_plane_sums(pb, g, s.out_c, out_plane);
+        avx512::corr3x3_wgrad(pw, x, g, s.in_c, s.out_c, s.in_h, s.in_w, spread);  // dW[ci][co][tap]
+        if (din) {
+          float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH, OW));
+          avx512::conv3x3_valid(din + n * s.in_c * grid, g, packed, nullptr, s.out_c, OH, OW, s.in_c, temp, 0, -1,
+                                false, s.input_relu ? x : nullptr);
         }
-      }
-      reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+        add_plane_sums(pb, g, s.out_c, out_plane);
+      });
       return;
     }
   }
-#pragma omp parallel
-  {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#pragma omp single
-    nt_used = nt;
-    const Block r = block_of(s.batch, t, nt);
+  backward_over_samples(dw, db, nw, s.out_c, s.batch, ws, [&](int t, int n, T* pw, T* pb) {
+    const T* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
+    const T* x = in + n * s.in_c * grid;
     T* cols = ws.get(t, kCols, K * grid);
-    auto [pw, pb] = zeroed_partials(ws, t, nw, s.out_c);
-    for (int n = r.begin; n < r.end; ++n) {
-      const T* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
-      const T* x = in + n * s.in_c * grid;
-      im2col3x3(cols, g, s.out_c, OH, OW, s.in_h, s.in_w, s.stride);                  // dcols
-      gemm(pw, x, cols, s.in_c, K, static_cast<int>(grid), false, true, true);          // dW += x · dcolsᵀ
-      if (din) {
-        T* di = din + n * s.in_c * grid;
-        gemm(di, w, cols, s.in_c, static_cast<int>(grid), K, false, false, false);
-        if (s.input_relu)
-          for (size_t i = 0; i < s.in_c * grid; ++i) di[i] = x[i] > T(0) ? di[i] : T(0);
-      }
-      add_plane_sums(pb, g, s.out_c, out_plane);
+    im2col3x3(cols, g, s.out_c, OH, OW, s.in_h, s.in_w, s.stride);                  // dcols
+    gemm(pw, x, cols, s.in_c, K, static_cast<int>(grid), false, true, true);          // dW += x · dcolsᵀ
+    if (din) {
+      T* di = din + n * s.in_c * grid;
+      gemm(di, w, cols, s.in_c, static_cast<int>(grid), K, false, false, false);
+      if (s.input_relu)
+        for (size_t i = 0; i < s.in_c * grid; ++i) di[i] = x[i] > T(0) ? di[i] : T(0);
     }
-  }
-  reduce_partials(dw, db, nw, s.out_c, ws, nt_used);
+    add_plane_sums(pb, g, s.out_c, out_plane);
+  });
 }
 
 template void conv_transpose2d_forward<float>(float*, const float*, const float*, const float*,
