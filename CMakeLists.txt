@@ -49,6 +49,7 @@ set(RCAC_HOME_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}")
 add_subdirectory(common)
 add_subdirectory(ipc)
 add_subdirectory(actor)
+add_subdirectory(learner)
 add_subdirectory(tools)
 
 include(CTest)

@@ -6,6 +6,7 @@ add_library(rcac_actor
   renderer.cpp
   pixel_env.cpp
   task_defaults.cpp
+  evaluate.cpp
   tasks/tolerance.cpp
   tasks/randomizers.cpp
   tasks/registry.cpp

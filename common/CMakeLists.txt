@@ -1,6 +1,9 @@
 # rcac_common: code shared by every process that depends on nothing else of ours.
 add_library(rcac_common
+  config.cpp
+  logging.cpp
   numpy_random.cpp
+  policy.cpp
   png_image.cpp
   project_paths.cpp
   nn/arena.cpp
@@ -18,7 +21,7 @@ add_library(rcac_common
 )
 target_include_directories(rcac_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(rcac_common PRIVATE RCAC_HOME_DEFAULT="${RCAC_HOME_DEFAULT}")
-target_link_libraries(rcac_common PUBLIC PNG::PNG OpenMP::OpenMP_CXX Eigen3::Eigen)
+target_link_libraries(rcac_common PUBLIC PNG::PNG OpenMP::OpenMP_CXX Eigen3::Eigen yaml-cpp spdlog::spdlog)
 # EIGEN_STACK_ALLOCATION_LIMIT: Eigen's temporaries up to 1 MB go on the stack (well inside 8 MB thread stacks);
 # GEMM panels of any size live in gemm.h's per-thread buffers (tests/common/nn/no_alloc_test).
 target_compile_definitions(rcac_common PUBLIC EIGEN_DONT_PARALLELIZE EIGEN_STACK_ALLOCATION_LIMIT=1048576)

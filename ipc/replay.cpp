@@ -6,13 +6,18 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
+#include <sstream>
+#include <stdexcept>
 
 namespace rcac::ipc {
 
 namespace {
 uint64_t slots_per_lane(const ReplayConfig& c) { return c.capacity / std::max<uint32_t>(c.lanes, 1); }
-uint64_t frame_bytes(const ReplayConfig& c) { return 3ull * c.height * c.width; }
+uint64_t frame_bytes(const ReplayConfig& c) {
+  return c.state_dim ? 4ull * c.state_dim : 3ull * c.height * c.width;
+}
 }  // namespace
 
 SegmentSpec Replay::spec(const ReplayConfig& c) {
@@ -49,7 +54,7 @@ Replay Replay::create(const ReplayConfig& c) {
   h->slots_per_lane = slots_per_lane(c);
   h->frame_bytes = frame_bytes(c);
   h->slot_bytes = replay_slot_bytes(h->frame_bytes);
-  h->height = c.height, h->width = c.width, h->action_dim = c.action_dim;
+  h->height = c.height, h->width = c.width, h->action_dim = c.action_dim, h->state_dim = c.state_dim;
   h->lane_offset = sizeof(ReplayHeader) + c.lanes * sizeof(LaneHeader);
   seg.mark_ready();
   return Replay(std::move(seg));
@@ -57,12 +62,44 @@ Replay Replay::create(const ReplayConfig& c) {
 
 Replay Replay::attach(const ReplayConfig& c, Access access) { return Replay(Segment::attach(spec(c), access)); }
 
+size_t Replay::content_bytes() const {
+  return replay_payload_bytes(header_->lanes, header_->slots_per_lane, header_->frame_bytes);
+}
+
+void Replay::copy_out(std::string& out) const {
+  out.resize(content_bytes());
+  shm_load(out.data(), seg_.payload(), out.size() / 8 * 8);
+  for (uint32_t l = 0; l < header_->lanes; ++l) {  // a process id is not content: the copy is the same every run
+    const size_t at = sizeof(ReplayHeader) + l * sizeof(LaneHeader) + offsetof(LaneHeader, writer_pid);
+    std::memset(out.data() + at, 0, sizeof(int64_t));
+  }
+}
+
+void Replay::copy_in(const std::string& in) {
+  ReplayHeader theirs;
+  if (in.size() != content_bytes() || in.size() < sizeof theirs)
+    throw std::invalid_argument("replay content of " + std::to_string(in.size()) + " bytes, this replay holds " +
+                                std::to_string(content_bytes()));
+  std::memcpy(&theirs, in.data(), sizeof theirs);
+  if (std::memcmp(&theirs, header_, sizeof theirs) != 0)
+    throw std::invalid_argument("replay content has another layout (lanes, slots, frame size or action size)");
+  shm_store(static_cast<char*>(seg_.payload()), in.data(), in.size() / 8 * 8);
+}
+
 // ---------------------------------------------------------------- LaneWriter
 LaneWriter::LaneWriter(Replay& replay, uint32_t lane) : replay_(replay), lane_(lane) {
   LaneHeader& h = replay_.lane(lane_);
   next_ = h.committed.load(std::memory_order_acquire);
   const uint64_t seq = replay_.slot(lane_, next_)->seq.load(std::memory_order_acquire);
   if (seq == 2 * next_ + 1) h.torn_restarts.fetch_add(1, std::memory_order_relaxed);  // a predecessor died mid-slot
+  if (next_ > 0) {  // continue the lane's episode numbering (a restarted writer's episodes stay distinct)
+    SlotMeta* last = replay_.slot(lane_, next_ - 1);
+    alignas(8) unsigned char body[kMetaBody];
+    shm_load(body, reinterpret_cast<char*>(last) + 8, kMetaBody);
+    SlotMeta meta;
+    std::memcpy(reinterpret_cast<char*>(&meta) + 8, body, kMetaBody);
+    episode_ = meta.episode;
+  }
   h.writer_pid.store(::getpid(), std::memory_order_relaxed);
 }
 
@@ -127,6 +164,20 @@ void ReplaySampler::prepare(SampleBatch& out, int batch) const {
   out.obs.resize(stacked * batch), out.next_obs.resize(stacked * batch);
   out.action.resize(static_cast<size_t>(batch) * h.action_dim), out.reward.resize(batch);
   out.lane.resize(batch), out.index.resize(batch), out.step.resize(batch);
+}
+
+std::string ReplaySampler::rng_state() const {
+  std::ostringstream o;
+  o << rng_;
+  return o.str();
+}
+
+void ReplaySampler::set_rng_state(const std::string& s) {
+  std::istringstream in(s);
+  std::mt19937_64 r;
+  in >> r;
+  if (!in) throw std::invalid_argument("bad replay sampler RNG state");
+  rng_ = r;
 }
 
 bool ReplaySampler::sample(SampleBatch& out, int batch) {

@@ -22,6 +22,9 @@ struct ReplayConfig {
   uint32_t height = 84, width = 84;
   uint32_t frame_stack = 3;
   uint32_t action_dim = 1;
+  // > 0: each slot holds a state vector of this many floats instead of a frame (state-based SAC); use
+  // frame_stack 1. The sampler's obs/next_obs rows are then the vectors' bytes.
+  uint32_t state_dim = 0;
 };
 
 class Replay {
@@ -39,6 +42,12 @@ class Replay {
                                                     header_->slot_bytes);
   }
   static uint8_t* frame_of(SlotMeta* s) { return reinterpret_cast<uint8_t*>(s) + sizeof(SlotMeta); }
+  // Bytes of the replay's content (the header, lane headers and slots) for checkpoints: copy_out copies it while
+  // no writer runs (writer pids are cleared in the copy); copy_in replaces it in a segment of the same layout
+  // (throws std::invalid_argument otherwise).
+  size_t content_bytes() const;
+  void copy_out(std::string& out) const;
+  void copy_in(const std::string& in);
   uint64_t committed(uint32_t l) const { return lanes_[l].committed.load(std::memory_order_acquire); }
   Segment& segment() { return seg_; }
 
@@ -92,6 +101,9 @@ class ReplaySampler {
   bool read(uint32_t l, uint64_t k, SampleBatch& out, int i);
   void prepare(SampleBatch& out, int batch) const;
   uint64_t overwritten_retries() const { return retries_; }
+  // The sampling generator's state as text (checkpoints); set_rng_state throws std::invalid_argument if bad.
+  std::string rng_state() const;
+  void set_rng_state(const std::string& s);
 
  private:
   bool sample_one(SampleBatch& out, int i);

@@ -1,6 +1,6 @@
 // replay_layout.h — the replay segment's layout: a ReplayHeader, one LaneHeader per actor, then each lane's ring
 // of slots. A slot is a SlotMeta (sequence word, episode, step, reward, action) followed by one frame
-// (3×H×W uint8, the frame rendered after the step). Offsets, never pointers. The layout is a contract:
+// (3×H×W uint8, the frame rendered after the step) or, for state-based runs, the state vector (floats). Offsets, never pointers. The layout is a contract:
 // change it and bump kReplayLayoutVersion.
 #pragma once
 
@@ -12,16 +12,16 @@
 
 namespace rcac::ipc {
 
-inline constexpr uint32_t kReplayLayoutVersion = 1;
+inline constexpr uint32_t kReplayLayoutVersion = 2;
 inline constexpr int kMaxActionDim = 8;
 
 struct ReplayHeader {
   uint32_t lanes;
   uint32_t frame_stack;
   uint64_t slots_per_lane;
-  uint64_t frame_bytes;  // 3·H·W
+  uint64_t frame_bytes;  // 3·H·W, or 4·state_dim
   uint64_t slot_bytes;   // sizeof(SlotMeta) + frame_bytes rounded to 64
-  uint32_t height, width, action_dim, pad0;
+  uint32_t height, width, action_dim, state_dim;
   uint64_t lane_offset;  // from the payload start to lane 0's slots
   uint64_t pad1;
 };

@@ -41,3 +41,12 @@ rcac_test(ipc_fuzz_threads_test SOURCES ipc/fuzz_threads_test.cpp LABEL tsan LIB
 rcac_test(ipc_processes_test SOURCES ipc/processes_test.cpp LABEL unit LIBS rcac_ipc)
 rcac_test(ipc_weight_board_test SOURCES ipc/weight_board_test.cpp LABEL unit LIBS rcac_ipc)
 rcac_test(common_nn_no_alloc_test SOURCES common/nn/no_alloc_test.cpp LABEL unit)
+
+rcac_test(common_config_test SOURCES common/config_test.cpp LABEL unit)
+rcac_test(learner_sac_losses_test SOURCES learner/sac_losses_test.cpp LABEL unit LIBS rcac_learner)
+rcac_test(learner_rae_loss_test SOURCES learner/rae_loss_test.cpp LABEL unit LIBS rcac_learner)
+rcac_test(learner_rcac_update_test SOURCES learner/rcac_update_test.cpp LABEL unit LIBS rcac_learner)
+rcac_test(learner_checkpoint_test SOURCES learner/checkpoint_test.cpp LABEL unit LIBS rcac_learner)
+rcac_test(tools_train_test SOURCES tools/train_test.cpp LABEL cli LIBS rcac_learner)
+target_compile_definitions(tools_train_test PRIVATE RCAC_TRAIN_BIN="$<TARGET_FILE:rcac-train>")
+add_dependencies(tools_train_test rcac-train)

@@ -4,3 +4,6 @@ target_link_libraries(rcac-rollout PRIVATE rcac_actor CLI11::CLI11)
 
 add_executable(rcac-bench bench_main.cpp bench_env.cpp bench_nn.cpp bench_ipc.cpp)
 target_link_libraries(rcac-bench PRIVATE rcac_actor rcac_ipc CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+add_executable(rcac-train train_main.cpp train_loop.cpp)
+target_link_libraries(rcac-train PRIVATE rcac_actor rcac_learner rcac_ipc CLI11::CLI11)

@@ -41,13 +41,24 @@ std::span<T> Encoder<T>::conv_params() {
   const auto& last = arena.info(trunk.last_tensor());
   return arena.params().subspan(0, last.offset + last.size);
 }
+template <class T>
+std::span<const T> Encoder<T>::conv_params() const {
+  const auto& last = arena.info(trunk.last_tensor());
+  return arena.params().subspan(0, last.offset + last.size);
+}
 
 // ---------------------------------------------------------------- Actor
 template <class T>
 Actor<T>::Actor(const NetConfig& c, size_t conv_out_size)
-    : head(arena, "head.", static_cast<int>(conv_out_size), c.feature_dim, c.max_batch),
-      mlp(arena, "mlp.", {c.feature_dim, c.hidden, c.hidden, 2 * c.action_dim}, c.max_batch),
-      A_(c.action_dim) {
+    : head(c.actor_head ? std::make_unique<FeatureHead<T>>(arena, "head.", static_cast<int>(conv_out_size),
+                                                           c.feature_dim, c.max_batch)
+                        : nullptr),
+      mlp(arena, "mlp.",
+          {c.actor_head ? c.feature_dim : static_cast<int>(conv_out_size), c.hidden, c.hidden, 2 * c.action_dim},
+          c.max_batch),
+      A_(c.action_dim),
+      log_std_min_(c.log_std_min),
+      log_std_max_(c.log_std_max) {
   arena.finalize();
   const size_t n = static_cast<size_t>(c.max_batch) * A_;
   action_.resize(n), log_std_.resize(n), log_pi_.resize(c.max_batch), dout_.resize(2 * n);
@@ -56,23 +67,25 @@ Actor<T>::Actor(const NetConfig& c, size_t conv_out_size)
 
 template <class T>
 void Actor<T>::init(NumpyRandomState& rng) {
-  head.init(arena, rng);
+  if (head) head->init(arena, rng);
   mlp.init(arena, rng);
 }
 
 template <class T>
 void Actor<T>::forward(const T* conv_out, const T* eps, int batch) {
   eps_ = eps;
-  const T* h = head.forward(arena, conv_out, batch);
+  const T* h = head ? head->forward(arena, conv_out, batch) : conv_out;
   out_ = mlp.forward(arena, h, batch);
-  tanh_gaussian_forward(action_.data(), log_pi_.data(), log_std_.data(), out_, eps, {batch, A_});
+  tanh_gaussian_forward(action_.data(), log_pi_.data(), log_std_.data(), out_, eps,
+                        {batch, A_, log_std_min_, log_std_max_});
 }
 
 template <class T>
 void Actor<T>::backward(const T* d_action, const T* d_log_pi, int batch) {
-  tanh_gaussian_backward(dout_.data(), d_action, d_log_pi, out_, eps_, action_.data(), log_std_.data(), {batch, A_});
-  mlp.backward(arena, dout_.data(), dh_.data(), batch);
-  head.backward(arena, dh_.data(), nullptr, batch);  // detached: no gradient into the conv features
+  tanh_gaussian_backward(dout_.data(), d_action, d_log_pi, out_, eps_, action_.data(), log_std_.data(),
+                         {batch, A_, log_std_min_, log_std_max_});
+  mlp.backward(arena, dout_.data(), head ? dh_.data() : nullptr, batch);
+  if (head) head->backward(arena, dh_.data(), nullptr, batch);  // detached: no gradient into the conv features
 }
 
 // ---------------------------------------------------------------- Critic

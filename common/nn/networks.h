@@ -1,12 +1,14 @@
 // networks.h — SAC-AE's networks (DESIGN.md §1), each owning one arena:
 //   Encoder  o/255 [B,3K,H,W] → ConvTrunk → FeatureHead(50) = z       (shared by both critics and the RAE)
 //   Actor    detached conv output → own FeatureHead(50) → MLP 50→1024→1024→2|A| → tanh-Gaussian
+//            (or, without a head, state → MLP → tanh-Gaussian for state-based SAC)
 //   Critic   two Q heads, MLP (50+|A|)→1024→1024→1 on z and a
 //   Decoder  z → Linear + ReLU → 3× deconv + ReLU → deconv s2 → [B,3K,H,W]
 // The Encoder's conv tensors come first in its arena, so the actor-side conv weights are one contiguous prefix.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -25,6 +27,9 @@ struct NetConfig {
   int hidden = 1024;
   int action_dim = 1;
   int max_batch = 128;
+  double log_std_min = -10.0, log_std_max = 2.0;
+  // false: the actor's MLP reads its input directly (state-based SAC: no feature head, no encoder).
+  bool actor_head = true;
   ImageShape image() const { return {3 * frame_stack, image_size, image_size}; }
 };
 
@@ -47,6 +52,7 @@ class Encoder {
   }
   void backward(const T* dz, int batch);  // through head and convs (no input gradient)
   std::span<T> conv_params();             // the conv tensors: a prefix of the arena
+  std::span<const T> conv_params() const;
   const T* conv_out() const { return conv_out_; }  // of the last forward_conv() / forward(); null before
   const T* head_out() const { return head.out(); }  // z of the last forward()
   size_t conv_out_size() const { return trunk.out_size(); }
@@ -65,24 +71,32 @@ class Actor {
  public:
   Actor(const NetConfig& c, size_t conv_out_size);
   void init(NumpyRandomState& rng);
+  // conv_size: the input width (the encoder's conv output, or the state size without a head).
   // eps [B×A] standard normal noise, or null for the deterministic action tanh(μ).
   void forward(const T* conv_out, const T* eps, int batch);
   // Parameter gradients only: the conv features are detached.
   void backward(const T* d_action, const T* d_log_pi, int batch);
   // An actor process between weight refreshes (batch-1 inference): see FeatureHead::freeze_weights. Call again
   // after every weight change; never while training.
-  void freeze_weights() { head.freeze_weights(arena), mlp.freeze_weights(arena); }
-  void thaw_weights() { head.thaw_weights(), mlp.thaw_weights(); }
+  void freeze_weights() {
+    if (head) head->freeze_weights(arena);
+    mlp.freeze_weights(arena);
+  }
+  void thaw_weights() {
+    if (head) head->thaw_weights();
+    mlp.thaw_weights();
+  }
   const T* action() const { return action_.data(); }
   const T* log_pi() const { return log_pi_.data(); }
   const T* mlp_out() const { return out_; }
 
   Arena<T> arena;
-  FeatureHead<T> head;
+  std::unique_ptr<FeatureHead<T>> head;  // null without a head
   Mlp<T> mlp;
 
  private:
   int A_;
+  double log_std_min_, log_std_max_;
   const T* out_ = nullptr;
   const T* eps_ = nullptr;
   std::vector<T> action_, log_pi_, log_std_, dout_, dh_;

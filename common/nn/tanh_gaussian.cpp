@@ -6,10 +6,6 @@
 
 namespace rcac::nn {
 
-namespace {
-constexpr double kLogStdMin = -10.0, kLogStdMax = 2.0;
-}
-
 template <class T>
 void tanh_gaussian_forward(T* action, T* log_pi, T* log_std, const T* mlp_out, const T* eps,
                            const TanhGaussianShape& s) {
@@ -22,7 +18,7 @@ void tanh_gaussian_forward(T* action, T* log_pi, T* log_std, const T* mlp_out, c
     T* ls = log_std + static_cast<size_t>(n) * A;
     T lp = 0;
     for (int j = 0; j < A; ++j) {
-      ls[j] = T(kLogStdMin) + T(0.5 * (kLogStdMax - kLogStdMin)) * (std::tanh(x[j]) + T(1));
+      ls[j] = T(s.log_std_min) + T(0.5 * (s.log_std_max - s.log_std_min)) * (std::tanh(x[j]) + T(1));
       if (!eps) {
         a[j] = std::tanh(mu[j]);
         continue;
@@ -40,7 +36,7 @@ template <class T>
 void tanh_gaussian_backward(T* dmlp_out, const T* d_action, const T* d_log_pi, const T* mlp_out, const T* eps,
                             const T* action, const T* log_std, const TanhGaussianShape& s) {
   const int A = s.action;
-  const T scale = T(0.5 * (kLogStdMax - kLogStdMin));
+  const T scale = T(0.5 * (s.log_std_max - s.log_std_min));
   for (int n = 0; n < s.batch; ++n) {
     const T* x = mlp_out + static_cast<size_t>(n) * 2 * A + A;
     T* dmu = dmlp_out + static_cast<size_t>(n) * 2 * A;

@@ -1,5 +1,5 @@
 // tanh_gaussian.h — SAC-AE's squashed Gaussian policy head. From the MLP output [μ | x] (B×2A) and noise ε:
-//   log σ = −10 + 6·(tanh(x) + 1)   (log σ mapped into [−10, 2])
+//   log σ = lo + ½(hi − lo)·(tanh(x) + 1)   (log σ mapped into [lo, hi], SAC-AE: [−10, 2])
 //   u = μ + σ·ε,  a = tanh(u)
 //   log π = Σ(−½ε² − log σ) − ½·log(2π)·A − Σ log(relu(1 − a²) + 1e-6)
 // and the deterministic action tanh(μ). Backward takes dL/da and dL/dlog π and writes dL/d[μ | x].
@@ -9,6 +9,7 @@ namespace rcac::nn {
 
 struct TanhGaussianShape {
   int batch, action;
+  double log_std_min = -10.0, log_std_max = 2.0;
 };
 
 // mlp_out: B×2A (μ then x per row). eps: B×A (may be null: deterministic, a = tanh(μ), log π not computed).

@@ -140,6 +140,59 @@ TEST_F(ReplayTest, AFullLaneKeepsSamplingAndAResumedWriterStartsAtAnEpisodeBound
   for (int i = 0; i < b.size; ++i) ASSERT_TRUE(transition_ok(b, i, replay.header(), &why)) << why;
 }
 
+TEST_F(ReplayTest, AResumedWriterContinuesTheLanesEpisodeNumbers) {
+  Replay replay = Replay::create(config(1, 64));
+  std::vector<uint8_t> buf;
+  const size_t fb = replay.header().frame_bytes;
+  {
+    LaneWriter w(replay, 0);
+    for (int i = 0; i < 20; ++i) append_patterned(w, fb, i % 5 == 0, buf);  // episodes 0..3
+  }
+  LaneWriter resumed(replay, 0);
+  append_patterned(resumed, fb, true, buf);
+  EXPECT_EQ(replay.slot(0, 19)->episode, 3);
+  EXPECT_EQ(replay.slot(0, 20)->episode, 4) << "a restarted writer must not reuse episode ids";
+}
+
+TEST_F(ReplayTest, StateVectorSlotsRoundTripAndContentCopiesAreDeterministic) {
+  ReplayConfig c = config(1, 32);
+  c.state_dim = 5;
+  c.frame_stack = 1;
+  c.height = c.width = 0;
+  Replay replay = Replay::create(c);
+  EXPECT_EQ(replay.header().frame_bytes, 20u);
+  LaneWriter w(replay, 0);
+  float state[5], a[kMaxActionDim] = {0.25f};
+  for (int i = 0; i < 10; ++i) {
+    for (int j = 0; j < 5; ++j) state[j] = static_cast<float>(i * 10 + j);
+    ASSERT_TRUE(w.append(reinterpret_cast<const uint8_t*>(state), a, static_cast<float>(i), i == 0));
+  }
+  ReplaySampler sampler(replay, 1);
+  SampleBatch b;
+  sampler.prepare(b, 1);
+  ASSERT_TRUE(sampler.read(0, 7, b, 0));
+  float o[5], o2[5];
+  std::memcpy(o, b.obs.data(), 20), std::memcpy(o2, b.next_obs.data(), 20);
+  EXPECT_EQ(o[2], 62.0f);   // state after step 6
+  EXPECT_EQ(o2[2], 72.0f);  // state after step 7
+  EXPECT_EQ(b.reward[0], 7.0f);
+  std::string copy1, copy2;
+  replay.copy_out(copy1);
+  replay.lane(0).writer_pid.store(12345);
+  replay.copy_out(copy2);
+  EXPECT_EQ(copy1, copy2) << "writer pids are not content";
+  c.run_id += "_b";
+  Replay other = Replay::create(c);
+  other.copy_in(copy1);
+  EXPECT_EQ(other.committed(0), 10u);
+  c.state_dim = 6;
+  c.run_id += "_c";
+  Replay wrong = Replay::create(c);
+  EXPECT_THROW(wrong.copy_in(copy1), std::invalid_argument);
+  Segment::remove(c.run_id, SegmentKind::kReplay);
+  Segment::remove(c.run_id.substr(0, c.run_id.size() - 2), SegmentKind::kReplay);
+}
+
 TEST_F(ReplayTest, SamplingIsUniformOverEveryValidTransitionOfEveryLane) {
   Replay replay = Replay::create(config(2, 200));
   std::vector<uint8_t> buf;

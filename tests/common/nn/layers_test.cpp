@@ -265,5 +265,27 @@ TEST(TanhGaussian, SampleLogPiAndBackwardMatchTheFormulaAndFiniteDifferences) {
   EXPECT_TRUE(r2.ok()) << r2.str("deterministic");
 }
 
+TEST(TanhGaussian, OtherLogStdBoundsMapIntoTheirRangeWithCorrectGradients) {
+  const TanhGaussianShape s{3, 2, -5.0, 1.0};
+  NumpyRandomState rng(9);
+  auto mlp = randn_vector(3 * 4, rng, 2.0), eps = randn_vector(6, rng), Ra = randn_vector(6, rng),
+       Rl = randn_vector(3, rng);
+  std::vector<double> a(6), lp(3), ls(6);
+  auto loss = [&] {
+    tanh_gaussian_forward(a.data(), lp.data(), ls.data(), mlp.data(), eps.data(), s);
+    return dot(a.data(), Ra.data(), 6) + dot(lp.data(), Rl.data(), 3);
+  };
+  loss();
+  for (int n = 0; n < 3; ++n)
+    for (int j = 0; j < 2; ++j) {
+      const double x = mlp[n * 4 + 2 + j];
+      EXPECT_NEAR(ls[n * 2 + j], -5.0 + 3.0 * (std::tanh(x) + 1), 1e-14);
+    }
+  std::vector<double> d(12);
+  tanh_gaussian_backward(d.data(), Ra.data(), Rl.data(), mlp.data(), eps.data(), a.data(), ls.data(), s);
+  const auto r = check_gradient(mlp.data(), mlp.size(), d.data(), loss);
+  EXPECT_TRUE(r.ok()) << r.str("d[mu|log_std] with bounds [-5, 1]");
+}
+
 }  // namespace
 }  // namespace rcac::nn

@@ -1,0 +1,174 @@
+// checkpoint.cpp — the checkpoint file format and the write-fsync-rename protocol. Never writes in place and never
+// returns partially verified data.
+#include "learner/checkpoint.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "common/nn/serialize.h"
+
+namespace rcac::learner {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr char kMagic[8] = {'R', 'C', 'A', 'C', 'C', 'K', 'P', 'T'};
+
+struct Header {
+  char magic[8];
+  uint32_t version;
+  uint32_t reserved;
+  uint64_t payload_bytes;
+  uint64_t checksum;
+};
+static_assert(sizeof(Header) == 32);
+
+[[noreturn]] void io_fail(const std::string& what, const std::string& path) {
+  throw CheckpointError(what + " " + path + ": " + std::strerror(errno));
+}
+
+class Writer {
+ public:
+  explicit Writer(int fd, const std::string& path) : fd_(fd), path_(path) {}
+  void write(const void* p, size_t n, bool hash = true) {
+    if (hash) sum_ = nn::fnv1a(p, n, sum_);
+    const char* c = static_cast<const char*>(p);
+    while (n > 0) {
+      const ssize_t w = ::write(fd_, c, std::min<size_t>(n, 1 << 26));
+      if (w < 0) {
+        if (errno == EINTR) continue;
+        io_fail("cannot write", path_);
+      }
+      c += w, n -= static_cast<size_t>(w), bytes_ += static_cast<size_t>(w);
+    }
+  }
+  uint64_t checksum() const { return sum_; }
+
+ private:
+  int fd_;
+  std::string path_;
+  uint64_t sum_ = 1469598103934665603ULL;
+  size_t bytes_ = 0;
+};
+}  // namespace
+
+std::string checkpoint_name(int64_t update) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "ckpt-%012lld.rcac", static_cast<long long>(update));
+  return buf;
+}
+
+std::string write_checkpoint(const std::string& dir, int64_t update, const Blobs& blobs, int keep) {
+  fs::create_directories(dir);
+  const std::string path = dir + "/" + checkpoint_name(update);
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) io_fail("cannot create", tmp);
+  try {
+    Header h{};
+    std::memcpy(h.magic, kMagic, 8);
+    h.version = kCheckpointVersion;
+    uint64_t payload = 8;
+    for (const auto& [name, data] : blobs) payload += 4 + name.size() + 8 + data.size();
+    h.payload_bytes = payload;
+    Writer w(fd, tmp);
+    w.write(&h, sizeof h, false);  // checksum patched in below
+    const uint64_t count = blobs.size();
+    w.write(&count, 8);
+    for (const auto& [name, data] : blobs) {
+      const uint32_t nl = static_cast<uint32_t>(name.size());
+      const uint64_t dl = data.size();
+      w.write(&nl, 4), w.write(name.data(), nl), w.write(&dl, 8), w.write(data.data(), dl);
+    }
+    h.checksum = w.checksum();
+    if (::pwrite(fd, &h, sizeof h, 0) != static_cast<ssize_t>(sizeof h)) io_fail("cannot write", tmp);
+    if (::fsync(fd) != 0) io_fail("cannot fsync", tmp);
+  } catch (...) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
+  }
+  ::close(fd);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) io_fail("cannot rename into", path);
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+  const auto all = list_checkpoints(dir);
+  for (size_t i = static_cast<size_t>(std::max(keep, 1)); i < all.size(); ++i) fs::remove(all[i]);
+  return path;
+}
+
+Blobs read_checkpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError("cannot open checkpoint " + path);
+  Header h{};
+  in.read(reinterpret_cast<char*>(&h), sizeof h);
+  if (!in || std::memcmp(h.magic, kMagic, 8) != 0) throw CheckpointError(path + ": not an rcac checkpoint (bad magic)");
+  if (h.version != kCheckpointVersion)
+    throw CheckpointError(path + ": checkpoint layout version " + std::to_string(h.version) + ", this build reads " +
+                          std::to_string(kCheckpointVersion));
+  const uint64_t file_bytes = fs::file_size(path);
+  if (file_bytes != sizeof h + h.payload_bytes)
+    throw CheckpointError(path + ": truncated or padded (" + std::to_string(file_bytes) + " bytes, header says " +
+                          std::to_string(sizeof h + h.payload_bytes) + ")");
+  std::string payload(h.payload_bytes, '\0');
+  in.read(payload.data(), static_cast<std::streamsize>(payload.size()));
+  if (!in) throw CheckpointError(path + ": cannot read the payload");
+  const uint64_t sum = nn::fnv1a(payload.data(), payload.size());
+  if (sum != h.checksum) throw CheckpointError(path + ": checksum mismatch (the file is corrupt)");
+  Blobs out;
+  size_t at = 0;
+  auto take = [&](void* dst, size_t n) {
+    if (at + n > payload.size()) throw CheckpointError(path + ": malformed entry table");
+    std::memcpy(dst, payload.data() + at, n);
+    at += n;
+  };
+  uint64_t count = 0;
+  take(&count, 8);
+  for (uint64_t i = 0; i < count; ++i) {
+    uint32_t nl = 0;
+    uint64_t dl = 0;
+    take(&nl, 4);
+    std::string name(nl, '\0');
+    take(name.data(), nl);
+    take(&dl, 8);
+    if (at + dl > payload.size()) throw CheckpointError(path + ": malformed entry '" + name + "'");
+    out[name] = payload.substr(at, dl);
+    at += dl;
+  }
+  return out;
+}
+
+std::vector<std::string> list_checkpoints(const std::string& dir) {
+  std::vector<std::string> out;
+  if (!fs::is_directory(dir)) return out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("ckpt-", 0) == 0 && e.path().extension() == ".rcac") out.push_back(e.path().string());
+  }
+  std::sort(out.rbegin(), out.rend());  // zero-padded update numbers: newest first
+  return out;
+}
+
+std::optional<std::string> newest_good_checkpoint(const std::string& dir, std::vector<std::string>* skipped) {
+  for (const auto& p : list_checkpoints(dir)) {
+    try {
+      (void)read_checkpoint(p);
+      return p;
+    } catch (const CheckpointError& e) {
+      if (skipped) skipped->push_back(e.what());
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace rcac::learner

@@ -1,0 +1,33 @@
+// checkpoint.h — checkpoint files: header (magic "RCACCKPT", layout version, payload size, FNV-1a checksum of the
+// payload) and named blobs. Written to a temporary file, fsynced, renamed into place and the directory fsynced,
+// so a crash leaves either the old set or the new file, never a half file under a checkpoint's name. Reading
+// verifies everything before returning anything; a corrupt file is refused with a message saying what is wrong.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "learner/blob_io.h"
+
+namespace rcac::learner {
+
+inline constexpr uint32_t kCheckpointVersion = 1;
+
+struct CheckpointError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+std::string checkpoint_name(int64_t update);  // ckpt-000000012345.rcac
+// Writes <dir>/checkpoint_name(update) atomically and then removes all but the newest `keep` checkpoints.
+// Returns the path. Throws CheckpointError on an I/O failure (the previous checkpoints stay).
+std::string write_checkpoint(const std::string& dir, int64_t update, const Blobs& blobs, int keep);
+Blobs read_checkpoint(const std::string& path);  // throws CheckpointError
+// Checkpoint files of dir, newest first.
+std::vector<std::string> list_checkpoints(const std::string& dir);
+// The newest checkpoint that reads back intact; `skipped` gets one line per newer file refused (and why).
+std::optional<std::string> newest_good_checkpoint(const std::string& dir, std::vector<std::string>* skipped);
+
+}  // namespace rcac::learner

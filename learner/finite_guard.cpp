@@ -1,0 +1,26 @@
+// finite_guard.cpp — x − x is 0 for every finite x and NaN otherwise, so one vectorisable sum finds any NaN/Inf.
+#include "learner/finite_guard.h"
+
+#include <cmath>
+#include <cstdint>
+
+namespace rcac::learner {
+
+void require_finite(const std::string& name, double value) {
+  if (!std::isfinite(value)) throw NonFiniteError(name, "value " + std::to_string(value));
+}
+
+void require_finite(const std::string& name, std::span<const float> values) {
+  float acc = 0.0f;
+  const int64_t n = static_cast<int64_t>(values.size());
+  const float* v = values.data();
+#pragma omp simd reduction(+ : acc)
+  for (int64_t i = 0; i < n; ++i) acc += v[i] - v[i];
+  if (std::isfinite(acc)) return;
+  for (int64_t i = 0; i < n; ++i)
+    if (!std::isfinite(v[i]))
+      throw NonFiniteError(name, "element " + std::to_string(i) + " of " + std::to_string(n) + " is " +
+                                     std::to_string(v[i]));
+}
+
+}  // namespace rcac::learner

@@ -1,0 +1,122 @@
+// metrics.cpp — CSV writers for train.csv and eval.csv. Column order is part of the output contract (rcac-plot and
+// the tests read it by name); add columns at the end only.
+#include "learner/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace rcac::learner {
+
+namespace {
+FILE* open_append(const std::string& path, const std::string& header) {
+  const bool fresh = !std::filesystem::exists(path) || std::filesystem::file_size(path) == 0;
+  FILE* f = std::fopen(path.c_str(), "a");
+  if (!f) throw std::runtime_error("cannot open " + path + " for writing");
+  if (fresh) {
+    std::fputs(header.c_str(), f);
+    std::fflush(f);
+  }
+  return f;
+}
+}  // namespace
+
+const char* TrainCsv::header() {
+  return "update,env_steps,agent_steps,critic_loss,actor_loss,alpha_loss,alpha,entropy,rae_loss,cure_critic_loss,"
+         "cure_actor_loss,cure_alpha_loss,alpha_cure,rcure_mean,rcure_max,q_mean,update_ms\n";
+}
+
+TrainCsv::TrainCsv(const std::string& path, int64_t every) : f_(open_append(path, header())), every_(every) {}
+TrainCsv::~TrainCsv() {
+  if (f_) std::fclose(f_);
+}
+
+void TrainCsv::add(const UpdateStats& s, const StepCounts& n) {
+  UpdateStats& sum_ = w_.sum;
+  sum_.critic_loss += s.critic_loss, sum_.rae_loss += s.rae_loss, sum_.cure_critic_loss += s.cure_critic_loss;
+  sum_.rcure_mean += s.rcure_mean, sum_.q_mean += s.q_mean, sum_.update_ms += s.update_ms;
+  w_.rcure_max = w_.count == 0 ? s.rcure_max : std::max(w_.rcure_max, s.rcure_max);
+  if (s.actor_updated) {
+    sum_.actor_loss += s.actor_loss, sum_.alpha_loss += s.alpha_loss, sum_.entropy += s.entropy;
+    sum_.cure_actor_loss += s.cure_actor_loss, sum_.cure_alpha_loss += s.cure_alpha_loss;
+    ++w_.actor_count;
+  }
+  ++w_.count;
+  if ((s.update + 1) % every_ != 0) return;  // rows at fixed update numbers, also across a resume
+  const double k = static_cast<double>(w_.count), ka = std::max<double>(1, static_cast<double>(w_.actor_count));
+  std::fprintf(f_, "%lld,%lld,%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.4f\n",
+               static_cast<long long>(s.update + 1), static_cast<long long>(n.env_steps),
+               static_cast<long long>(n.agent_steps), sum_.critic_loss / k, sum_.actor_loss / ka,
+               sum_.alpha_loss / ka, s.alpha, sum_.entropy / ka, sum_.rae_loss / k, sum_.cure_critic_loss / k,
+               sum_.cure_actor_loss / ka, sum_.cure_alpha_loss / ka, s.alpha_cure, sum_.rcure_mean / k, w_.rcure_max,
+               sum_.q_mean / k, sum_.update_ms / k);
+  std::fflush(f_);
+  w_ = Window{};
+}
+
+double EvalRow::mean() const {
+  double s = 0;
+  for (double r : returns) s += r;
+  return returns.empty() ? 0 : s / static_cast<double>(returns.size());
+}
+double EvalRow::std() const {
+  const double m = mean();
+  double s = 0;
+  for (double r : returns) s += (r - m) * (r - m);
+  return returns.empty() ? 0 : std::sqrt(s / static_cast<double>(returns.size()));
+}
+double EvalRow::min() const { return returns.empty() ? 0 : *std::min_element(returns.begin(), returns.end()); }
+double EvalRow::max() const { return returns.empty() ? 0 : *std::max_element(returns.begin(), returns.end()); }
+
+EvalCsv::EvalCsv(const std::string& path, int episodes) : episodes_(episodes) {
+  std::string h = "env_steps,agent_steps,updates,mean,std,min,max";
+  for (int i = 0; i < episodes; ++i) h += ",return_" + std::to_string(i);
+  f_ = open_append(path, h + "\n");
+}
+EvalCsv::~EvalCsv() {
+  if (f_) std::fclose(f_);
+}
+
+void EvalCsv::add(const EvalRow& r) {
+  std::fprintf(f_, "%lld,%lld,%lld,%.6f,%.6f,%.6f,%.6f", static_cast<long long>(r.env_steps),
+               static_cast<long long>(r.agent_steps), static_cast<long long>(r.updates), r.mean(), r.std(), r.min(),
+               r.max());
+  for (int i = 0; i < episodes_; ++i)
+    std::fprintf(f_, ",%.6f", i < static_cast<int>(r.returns.size()) ? r.returns[i] : std::nan(""));
+  std::fputc('\n', f_);
+  std::fflush(f_);
+}
+
+void truncate_csv(const std::string& path, int column, int64_t keep_through) {
+  if (!std::filesystem::exists(path)) return;
+  std::ifstream in(path);
+  std::string line, out;
+  bool first = true;
+  while (std::getline(in, line)) {
+    if (first) {
+      out += line + "\n", first = false;
+      continue;
+    }
+    std::stringstream ss(line);
+    std::string cell;
+    for (int c = 0; c <= column && std::getline(ss, cell, ','); ++c) {
+    }
+    try {
+      if (std::stoll(cell) <= keep_through) out += line + "\n";
+    } catch (const std::exception&) {
+      // a torn last line from a crash: dropped
+    }
+  }
+  in.close();
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp, std::ios::trunc);
+    o << out;
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace rcac::learner

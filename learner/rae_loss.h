@@ -1,0 +1,21 @@
+// rae_loss.h — the regularised autoencoder's objective (SAC-AE's update_decoder, DESIGN.md §1 step 1):
+//   target(o) = ⌊o / 2^(8−bits)⌋ / 2^bits + U[0,1) / 2^bits − 0.5
+//   J_i = mean_pixels (ô_i − target_i)² + λ_z·½‖z_i‖²,   loss = mean_i J_i,   r_cure,i = J_i (detached)
+// The noise is counter-based (seed, update, pixel index), so it is the same for any thread count and needs no
+// state in checkpoints. Never allocates.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace rcac::learner {
+
+// obs: n uint8 pixels → target: n floats.
+void rae_target(float* target, const uint8_t* obs, size_t n, int bits, uint64_t seed, uint64_t update);
+
+// rec, target: B×P; z: B×F. Writes J (B), drec = ∂loss/∂rec (B×P) and dz = ∂loss/∂z from the latent term (B×F).
+// Returns mean_i J_i.
+double rae_loss(float* J, float* drec, float* dz, const float* rec, const float* target, const float* z, int B,
+                size_t P, int F, double lambda_z);
+
+}  // namespace rcac::learner

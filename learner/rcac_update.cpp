@@ -1,0 +1,267 @@
+// rcac_update.cpp — the update schedule of DESIGN.md §1 over SacAgent, the shared encoder and the decoder.
+// Where DESIGN.md is silent this follows sac_ae.py and says so. Never reorders the steps: r_cure comes from the
+// RAE step of the same batch, and the curious critic sees the encoder after the task critic's step.
+#include "learner/rcac_update.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "common/policy.h"
+#include "learner/finite_guard.h"
+#include "learner/rae_loss.h"
+
+namespace rcac::learner {
+
+namespace {
+SacConfig sac_config(const TrainConfig& c) {
+  SacConfig s;
+  s.gamma = c.discount;
+  s.init_alpha = c.init_temperature;
+  s.alpha_lr = c.alpha_lr, s.alpha_beta = c.alpha_beta;
+  s.actor_lr = c.actor_lr, s.actor_beta = c.actor_beta;
+  s.critic_lr = c.critic_lr, s.critic_beta = c.critic_beta;
+  return s;
+}
+}  // namespace
+
+RcacLearner::RcacLearner(const TrainConfig& c, int obs_dim, int action_dim)
+    : c_(c), obs_dim_(obs_dim), A_(action_dim), noise_(static_cast<uint32_t>(c.seed) ^ 0x5AC5AC5Au) {
+  NumpyRandomState init_rng(static_cast<uint32_t>(c.seed));
+  const int B = static_cast<int>(c.batch_size);
+  nn::NetConfig n = net_config(c, action_dim, B);
+  if (c.pixels()) {
+    enc_ = std::make_unique<nn::Encoder<float>>(n);
+    enc_target_ = std::make_unique<nn::Encoder<float>>(n);
+    dec_ = std::make_unique<nn::Decoder<float>>(n, enc_->trunk.shapes());
+    enc_->init(init_rng);
+    dec_->init(init_rng);
+    enc_target_->arena.copy_params_from(enc_->arena);
+    const size_t ne = enc_->arena.size();
+    // sac_ae.py: encoder_optimizer = Adam(lr=encoder_lr); decoder_optimizer = Adam(lr, weight_decay=λ_θ);
+    // critic_optimizer = Adam(critic params incl. the encoder, lr, betas=(critic_beta, 0.999)). The curious
+    // critic's optimizer holds φ too, with its own moments (one optimizer per critic, as two Critic modules).
+    enc_rae_opt_ = std::make_unique<nn::Adam<float>>(ne, nn::AdamConfig{c.encoder_lr, 0.9, 0.999, 1e-8, 0.0});
+    dec_opt_ = std::make_unique<nn::Adam<float>>(
+        dec_->arena.size(), nn::AdamConfig{c.decoder_lr, 0.9, 0.999, 1e-8, c.decoder_weight_lambda});
+    enc_task_opt_ = std::make_unique<nn::Adam<float>>(ne, nn::AdamConfig{c.critic_lr, c.critic_beta, 0.999, 1e-8, 0});
+    if (c.curious())
+      enc_cure_opt_ = std::make_unique<nn::Adam<float>>(ne, nn::AdamConfig{c.critic_lr, c.critic_beta, 0.999, 1e-8, 0});
+    task_ = std::make_unique<SacAgent>("task", n, enc_->conv_out_size(), sac_config(c), init_rng);
+    if (c.curious()) cure_ = std::make_unique<SacAgent>("cure", n, enc_->conv_out_size(), sac_config(c), init_rng);
+    const size_t P = n.image().size() * B;
+    x_.resize(P), x_next_.resize(P), target_.resize(P), drec_.resize(P);
+    dz_.resize(static_cast<size_t>(B) * n.feature_dim), dz2_.resize(dz_.size());
+  } else {
+    n.feature_dim = obs_dim;  // the critic's features are the state itself
+    task_ = std::make_unique<SacAgent>("task", n, static_cast<size_t>(obs_dim), sac_config(c), init_rng);
+    state_.resize(static_cast<size_t>(B) * obs_dim), state_next_.resize(state_.size());
+  }
+  J_.resize(B), r_cure_.resize(B), reward_.resize(B), eps_.resize(static_cast<size_t>(B) * A_);
+}
+
+RcacLearner::~RcacLearner() = default;
+
+void RcacLearner::fill_noise(std::vector<float>& eps, int B) {
+  for (int i = 0; i < B * A_; ++i) eps[i] = static_cast<float>(noise_.randn());
+}
+
+void RcacLearner::encoder_step(nn::Adam<float>& opt, const char* what, int B) {
+  enc_->backward(dz_.data(), B);
+  require_finite(what, enc_->arena.grads());
+  opt.step(enc_->arena.params(), enc_->arena.grads());
+  enc_->arena.zero_grad();
+}
+
+UpdateStats RcacLearner::update(const ipc::SampleBatch& b) {
+  const auto t0 = std::chrono::steady_clock::now();
+  UpdateStats s;
+  s.update = updates_;
+  if (b.size != c_.batch_size)
+    throw std::invalid_argument("batch of " + std::to_string(b.size) + ", config batch_size " +
+                                std::to_string(c_.batch_size));
+  std::copy(b.reward.begin(), b.reward.begin() + b.size, reward_.begin());
+  // sac_ae.py tests `step % actor_update_freq` on the env step; we count updates, so the pre-training burst also
+  // alternates (DESIGN.md §1: "every 2nd update").
+  s.actor_updated = updates_ % c_.actor_update_every == 0;
+  s.targets_updated = updates_ % c_.critic_target_update_every == 0;
+  if (c_.pixels())
+    pixel_update(b, s);
+  else
+    state_update(b, s);
+  s.alpha = task_->alpha();
+  if (cure_) s.alpha_cure = cure_->alpha();
+  ++updates_;
+  s.update_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+void RcacLearner::state_update(const ipc::SampleBatch& b, UpdateStats& s) {
+  const int B = b.size;
+  std::memcpy(state_.data(), b.obs.data(), state_.size() * sizeof(float));
+  std::memcpy(state_next_.data(), b.next_obs.data(), state_next_.size() * sizeof(float));
+  fill_noise(eps_, B);
+  task_->targets(state_next_.data(), state_next_.data(), reward_.data(), eps_.data(), B);
+  s.critic_loss = task_->critic_step(state_.data(), b.action.data(), nullptr, B);
+  s.q_mean = task_->last_q_mean();
+  if (s.actor_updated) {
+    fill_noise(eps_, B);
+    const ActorStepLosses l = task_->actor_step(state_.data(), state_.data(), eps_.data(), B);
+    s.actor_loss = l.actor, s.alpha_loss = l.alpha, s.entropy = l.entropy;
+  }
+  if (s.targets_updated) task_->soft_update_targets(c_.critic_tau);
+}
+
+void RcacLearner::rae_step(const ipc::SampleBatch& b, UpdateStats& s) {
+  const int B = b.size;
+  const size_t P = x_.size() / static_cast<size_t>(c_.batch_size);
+  const int F = static_cast<int>(c_.feature_dim);
+  const float* z = enc_->forward(x_.data(), B);
+  rec_ = dec_->forward(z, B);
+  rae_target(target_.data(), b.obs.data(), P * B, static_cast<int>(c_.rae_bits), static_cast<uint64_t>(c_.seed),
+             static_cast<uint64_t>(updates_));
+  s.rae_loss = rae_loss(J_.data(), drec_.data(), dz_.data(), rec_, target_.data(), z, B, P, F, c_.decoder_latent_lambda);
+  require_finite("rae_loss", s.rae_loss);
+  dec_->backward(drec_.data(), dz2_.data(), B);
+  for (size_t i = 0; i < dz_.size(); ++i) dz_[i] += dz2_[i];
+  require_finite("decoder_grad", dec_->arena.grads());
+  encoder_step(*enc_rae_opt_, "encoder_grad_rae", B);
+  dec_opt_->step(dec_->arena.params(), dec_->arena.grads());
+  dec_->arena.zero_grad();
+}
+
+void RcacLearner::curious_reward(int B, UpdateStats& s) {
+  // r_cure,i = J_i (detached), optionally scaled and divided by a running std (both off in the paper).
+  double mx = -1e300, sum = 0;
+  if (c_.cure_reward_normalize)
+    for (int i = 0; i < B; ++i) {  // Welford over every J seen
+      rc_count_ += 1;
+      const double d = J_[i] - rc_mean_;
+      rc_mean_ += d / rc_count_;
+      rc_m2_ += d * (J_[i] - rc_mean_);
+    }
+  const double sd = rc_count_ > 1 ? std::sqrt(rc_m2_ / (rc_count_ - 1)) : 1.0;
+  for (int i = 0; i < B; ++i) {
+    double r = c_.cure_reward_scale * J_[i];
+    if (c_.cure_reward_normalize) r /= sd + 1e-8;
+    r_cure_[i] = static_cast<float>(r);
+    sum += r, mx = std::max(mx, r);
+  }
+  s.rcure_mean = sum / B, s.rcure_max = mx;
+}
+
+void RcacLearner::pixel_update(const ipc::SampleBatch& b, UpdateStats& s) {
+  const int B = b.size;
+  nn::pixels_to_input(x_.data(), b.obs.data(), x_.size());
+  nn::pixels_to_input(x_next_.data(), b.next_obs.data(), x_next_.size());
+  // 1. RAE (DESIGN.md order: first, so that r_cure is this batch's objective under the pre-update encoder).
+  rae_step(b, s);
+  if (cure_) curious_reward(B, s);
+  // 2. Task critic. a′ from the current conv features (tied weights), Q̄ on the target encoder.
+  fill_noise(eps_, B);
+  const float* z_target = enc_target_->forward(x_next_.data(), B);  // ḡ(o′): shared by both critics
+  task_->targets(enc_->forward_conv_detached(x_next_.data(), B), z_target, reward_.data(), eps_.data(), B);
+  const float* z = enc_->forward(x_.data(), B);
+  s.critic_loss = task_->critic_step(z, b.action.data(), dz_.data(), B);
+  s.q_mean = task_->last_q_mean();
+  encoder_step(*enc_task_opt_, "encoder_grad_task_critic", B);
+  // 3. Task actor + α (encoder detached: conv output as the actor's input, z as the critic's).
+  if (s.actor_updated) {
+    z = enc_->forward(x_.data(), B);
+    fill_noise(eps_, B);
+    const ActorStepLosses l = task_->actor_step(enc_->conv_out(), z, eps_.data(), B);
+    s.actor_loss = l.actor, s.alpha_loss = l.alpha, s.entropy = l.entropy;
+  }
+  if (cure_) {
+    // 4. Curious critic on r_cure. The encoder changed in step 2, so a′ and g_φ(o) are recomputed — except
+    //    g_φ(o) after step 3, which ran it on the same φ and o (no encoder weight changes in an actor step).
+    fill_noise(eps_, B);
+    cure_->targets(enc_->forward_conv_detached(x_next_.data(), B), z_target, r_cure_.data(), eps_.data(), B);
+    z = s.actor_updated ? enc_->head_out() : enc_->forward(x_.data(), B);
+    s.cure_critic_loss = cure_->critic_step(z, b.action.data(), dz_.data(), B);
+    encoder_step(*enc_cure_opt_, "encoder_grad_cure_critic", B);
+    // 5. Curious actor + α_cure.
+    if (s.actor_updated) {
+      z = enc_->forward(x_.data(), B);
+      fill_noise(eps_, B);
+      const ActorStepLosses l = cure_->actor_step(enc_->conv_out(), z, eps_.data(), B);
+      s.cure_actor_loss = l.actor, s.cure_alpha_loss = l.alpha;
+    }
+  }
+  // 6. Targets.
+  if (s.targets_updated) {
+    task_->soft_update_targets(c_.critic_tau);
+    if (cure_) cure_->soft_update_targets(c_.critic_tau);
+    nn::soft_update<float>(enc_target_->arena.params(), enc_->arena.params(), c_.encoder_tau);
+  }
+}
+
+size_t RcacLearner::policy_floats() const {
+  return (enc_ ? enc_->conv_params().size() : 0) + task_->pi.arena.size() + (cure_ ? cure_->pi.arena.size() : 0);
+}
+
+void RcacLearner::write_policy(std::span<float> out) const {
+  pack_policy(out, enc_.get(), task_->pi, cure_ ? &cure_->pi : nullptr);
+}
+
+namespace {
+void save_agent(Blobs& b, const std::string& p, const SacAgent& a) {
+  put_arena(b, p + ".q", a.q.arena);
+  put_arena(b, p + ".q_target", a.q_target.arena);
+  put_arena(b, p + ".pi", a.pi.arena);
+  put_adam(b, p + ".q_opt", a.q_opt);
+  put_adam(b, p + ".pi_opt", a.pi_opt);
+  put_floats(b, p + ".log_alpha", std::span<const float>(a.log_alpha.value, 1));
+  put_adam(b, p + ".log_alpha_opt", a.log_alpha.opt);
+}
+void load_agent(const Blobs& b, const std::string& p, SacAgent& a) {
+  get_arena(b, p + ".q", a.q.arena);
+  get_arena(b, p + ".q_target", a.q_target.arena);
+  get_arena(b, p + ".pi", a.pi.arena);
+  get_adam(b, p + ".q_opt", a.q_opt);
+  get_adam(b, p + ".pi_opt", a.pi_opt);
+  get_floats(b, p + ".log_alpha", std::span<float>(a.log_alpha.value, 1));
+  get_adam(b, p + ".log_alpha_opt", a.log_alpha.opt);
+}
+}  // namespace
+
+void RcacLearner::save(Blobs& b) const {
+  put_pod(b, "learner.updates", updates_);
+  put_rng(b, "learner.noise_rng", noise_);
+  put_pod(b, "learner.rcure_norm", std::array<double, 3>{rc_count_, rc_mean_, rc_m2_});
+  save_agent(b, "task", *task_);
+  if (cure_) save_agent(b, "cure", *cure_);
+  if (enc_) {
+    put_arena(b, "encoder", enc_->arena);
+    put_arena(b, "encoder_target", enc_target_->arena);
+    put_arena(b, "decoder", dec_->arena);
+    put_adam(b, "encoder_rae_opt", *enc_rae_opt_);
+    put_adam(b, "decoder_opt", *dec_opt_);
+    put_adam(b, "encoder_task_opt", *enc_task_opt_);
+    if (enc_cure_opt_) put_adam(b, "encoder_cure_opt", *enc_cure_opt_);
+  }
+}
+
+void RcacLearner::load(const Blobs& b) {
+  const int64_t updates = get_pod<int64_t>(b, "learner.updates");
+  get_rng(b, "learner.noise_rng", noise_);
+  const auto norm = get_pod<std::array<double, 3>>(b, "learner.rcure_norm");
+  load_agent(b, "task", *task_);
+  if (cure_) load_agent(b, "cure", *cure_);
+  if (enc_) {
+    get_arena(b, "encoder", enc_->arena);
+    get_arena(b, "encoder_target", enc_target_->arena);
+    get_arena(b, "decoder", dec_->arena);
+    get_adam(b, "encoder_rae_opt", *enc_rae_opt_);
+    get_adam(b, "decoder_opt", *dec_opt_);
+    get_adam(b, "encoder_task_opt", *enc_task_opt_);
+    if (enc_cure_opt_) get_adam(b, "encoder_cure_opt", *enc_cure_opt_);
+  }
+  updates_ = updates;
+  rc_count_ = norm[0], rc_mean_ = norm[1], rc_m2_ = norm[2];
+}
+
+}  // namespace rcac::learner

@@ -1,0 +1,92 @@
+// rcac_update.h — one learner update of DESIGN.md §1 in the three modes of one binary:
+//   rcac   : RAE → task critic → task actor+α (every 2nd) → curious critic on r_cure → curious actor+α_cure
+//            (every 2nd) → soft targets (every 2nd)
+//   sac_ae : the same without the curious agent (the paper's baseline)
+//   state  : SAC on state vectors with the same SacAgent code, no encoder, no decoder
+// One encoder is shared by both critics and the RAE (each with its own Adam state on φ); actor heads read the
+// detached conv output. Owns every network, optimiser and the noise RNG; never touches shared memory or files.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "common/config.h"
+#include "common/nn/adam.h"
+#include "common/nn/networks.h"
+#include "common/numpy_random.h"
+#include "ipc/replay.h"
+#include "learner/blob_io.h"
+#include "learner/sac_agent.h"
+
+namespace rcac::learner {
+
+struct UpdateStats {
+  int64_t update = 0;  // index of this update (0-based)
+  bool actor_updated = false, targets_updated = false;
+  double critic_loss = 0, actor_loss = 0, alpha_loss = 0, alpha = 0, entropy = 0;
+  double rae_loss = 0;
+  double cure_critic_loss = 0, cure_actor_loss = 0, cure_alpha_loss = 0, alpha_cure = 0;
+  double rcure_mean = 0, rcure_max = 0;  // of the reward the curious critic saw (after scale / normalisation)
+  double q_mean = 0;
+  double update_ms = 0;
+};
+
+class RcacLearner {
+ public:
+  // obs_dim: the state size (state mode); action_dim: the task's.
+  RcacLearner(const TrainConfig& c, int obs_dim, int action_dim);
+  ~RcacLearner();
+
+  // One update on a batch (obs/next_obs: stacked uint8 frames, or obs_dim floats per row in state mode).
+  // Throws NonFiniteError naming the loss or gradient, before it reaches the weights of that step.
+  UpdateStats update(const ipc::SampleBatch& b);
+  int64_t updates() const { return updates_; }
+
+  size_t policy_floats() const;
+  void write_policy(std::span<float> out) const;  // the actor-side block of common/policy.h
+
+  // r_cure of the last batch (pixels; before scaling) and the decoder's output for its first samples.
+  std::span<const float> last_rae_objective() const { return J_; }
+  const float* last_reconstruction() const { return rec_; }
+
+  void save(Blobs& out) const;
+  void load(const Blobs& in);  // throws std::runtime_error naming the blob that is missing or wrong
+
+  const TrainConfig& config() const { return c_; }
+  // Read access for inspection and tests (null where the mode has no such network).
+  const SacAgent& task() const { return *task_; }
+  const SacAgent* cure() const { return cure_.get(); }
+  const nn::Encoder<float>* encoder() const { return enc_.get(); }
+  const nn::Encoder<float>* target_encoder() const { return enc_target_.get(); }
+  const nn::Decoder<float>* decoder() const { return dec_.get(); }
+
+ private:
+  void rae_step(const ipc::SampleBatch& b, UpdateStats& s);
+  void pixel_update(const ipc::SampleBatch& b, UpdateStats& s);
+  void state_update(const ipc::SampleBatch& b, UpdateStats& s);
+  void encoder_step(nn::Adam<float>& opt, const char* what, int B);
+  void fill_noise(std::vector<float>& eps, int B);
+  void curious_reward(int B, UpdateStats& s);
+
+  TrainConfig c_;
+  int obs_dim_, A_;
+  int64_t updates_ = 0;
+  NumpyRandomState noise_;
+  // pixel modes
+  std::unique_ptr<nn::Encoder<float>> enc_, enc_target_;
+  std::unique_ptr<nn::Decoder<float>> dec_;
+  std::unique_ptr<nn::Adam<float>> enc_rae_opt_, dec_opt_, enc_task_opt_, enc_cure_opt_;
+  // agents
+  std::unique_ptr<SacAgent> task_, cure_;
+  // buffers
+  std::vector<float> x_, x_next_, target_, drec_, dz_, dz2_, J_, r_cure_, eps_, reward_, state_, state_next_;
+  const float* rec_ = nullptr;
+  // running normalisation of r_cure (Welford), used only with cure_reward_normalize
+  double rc_count_ = 0, rc_mean_ = 0, rc_m2_ = 0;
+};
+
+}  // namespace rcac::learner

@@ -1,0 +1,122 @@
+// config_test.cpp — the configuration's layering, its errors (unknown key with the nearest one, wrong type, out of
+// range, missing task) and the resolved file round trip, on the real configs/ folder.
+#include "common/config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace rcac {
+namespace {
+
+const std::string kConfigs = std::string(RCAC_SOURCE_DIR) + "/configs";
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, DefaultsFileSetsEveryKeyToThePapersValue) {
+  TrainConfig c;
+  apply_file(c, kConfigs + "/defaults.yaml", /*require_all=*/true);
+  EXPECT_EQ(c.batch_size, 128);
+  EXPECT_EQ(c.replay_capacity, 80000);
+  EXPECT_DOUBLE_EQ(c.discount, 0.99);
+  EXPECT_DOUBLE_EQ(c.p_curious, 0.2);
+  EXPECT_DOUBLE_EQ(c.critic_tau, 0.01);
+  EXPECT_DOUBLE_EQ(c.encoder_tau, 0.05);
+  EXPECT_DOUBLE_EQ(c.alpha_lr, 1e-4);
+  EXPECT_DOUBLE_EQ(c.alpha_beta, 0.5);
+  EXPECT_DOUBLE_EQ(c.init_temperature, 0.1);
+  EXPECT_DOUBLE_EQ(c.decoder_latent_lambda, 1e-6);
+  EXPECT_DOUBLE_EQ(c.decoder_weight_lambda, 1e-7);
+  EXPECT_EQ(c.hidden_dim, 1024);
+  EXPECT_EQ(c.feature_dim, 50);
+  EXPECT_EQ(c.init_steps, 1000);
+  EXPECT_EQ(c.eval_every, 10000);
+  EXPECT_FALSE(c.cure_reward_normalize);
+}
+
+TEST(Config, MissingKeyInTheDefaultsIsAnError) {
+  TrainConfig c;
+  EXPECT_NE(error_of([&] { apply_yaml_text(c, "seed: 3\n", "x.yaml", true); }).find("is missing"), std::string::npos);
+}
+
+TEST(Config, LayersApplyInOrderDefaultsTaskFileSet) {
+  const std::string file = ::testing::TempDir() + "/cfg_layers.yaml";
+  std::ofstream(file) << "task: reacher_easy\nbatch_size: 64\nseed: 5\n";
+  ConfigSources s{kConfigs, file, {"seed=9"}, ""};
+  const TrainConfig c = load_config(s);
+  EXPECT_EQ(c.task, "reacher_easy");
+  EXPECT_EQ(c.action_repeat, 4);  // from tasks/reacher_easy.yaml
+  EXPECT_EQ(c.batch_size, 64);    // from the file
+  EXPECT_EQ(c.seed, 9);           // --set wins
+  s.task_override = "finger_spin";
+  EXPECT_EQ(load_config(s).action_repeat, 2);
+}
+
+TEST(Config, UnknownKeyNamesTheNearestValidKey) {
+  TrainConfig c;
+  const std::string e = error_of([&] { apply_set(c, "critic_lrr=0.1"); });
+  EXPECT_NE(e.find("'critic_lrr'"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'critic_lr'"), std::string::npos) << e;
+  const std::string file = ::testing::TempDir() + "/cfg_typo.yaml";
+  std::ofstream(file) << "batchsize: 3\n";
+  const std::string e2 = error_of([&] { apply_file(c, file); });
+  EXPECT_NE(e2.find(file), std::string::npos) << e2;
+  EXPECT_NE(e2.find("did you mean 'batch_size'"), std::string::npos) << e2;
+}
+
+TEST(Config, WrongTypesAndOutOfRangeValuesNameTheKey) {
+  TrainConfig c;
+  EXPECT_NE(error_of([&] { apply_set(c, "batch_size=12.5"); }).find("expected an integer"), std::string::npos);
+  EXPECT_NE(error_of([&] { apply_set(c, "checkpoint_replay=maybe"); }).find("true or false"), std::string::npos);
+  EXPECT_NE(error_of([&] { apply_set(c, "discount=1.5"); }).find("outside"), std::string::npos);
+  EXPECT_NE(error_of([&] { apply_set(c, "mode=ppo"); }).find("not one of rcac, sac_ae, state"), std::string::npos);
+  EXPECT_NE(error_of([&] { apply_set(c, "noequals"); }).find("key=value"), std::string::npos);
+  EXPECT_EQ(c.batch_size, TrainConfig{}.batch_size);  // nothing half-applied
+}
+
+TEST(Config, UnknownTaskListsTheKnownOnes) {
+  const std::string e = error_of([&] { load_config({kConfigs, "", {}, "cartpole_swingupp"}); });
+  EXPECT_NE(e.find("unknown task 'cartpole_swingupp'"), std::string::npos) << e;
+  EXPECT_NE(e.find("cartpole_swingup"), std::string::npos) << e;
+}
+
+TEST(Config, CrossKeyChecks) {
+  EXPECT_NE(error_of([&] { load_config({kConfigs, "", {"image_size=16", "num_conv_layers=8"}, ""}); }).find("too small"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { load_config({kConfigs, "", {"actor_log_std_min=-1", "actor_log_std_max=-2"}, ""}); })
+                .find("must be below"),
+            std::string::npos);
+}
+
+TEST(Config, ResolvedYamlReadsBackToTheSameConfig) {
+  const TrainConfig c = load_config({kConfigs, "", {"alpha_lr=3e-5", "mode=sac_ae", "seed=4294967295"}, ""});
+  TrainConfig back;
+  apply_yaml_text(back, to_yaml(c), "resolved", true);
+  EXPECT_EQ(to_yaml(back), to_yaml(c));
+  EXPECT_DOUBLE_EQ(back.alpha_lr, 3e-5);
+  EXPECT_EQ(config_hash(back), config_hash(c));
+}
+
+TEST(Config, HashAndResumeConflictsIgnoreOnlyResumableKeys) {
+  const TrainConfig a = load_config({kConfigs, "", {}, ""});
+  TrainConfig b = a;
+  b.num_env_steps = 7, b.threads = 1, b.checkpoint_every = 3;
+  EXPECT_EQ(config_hash(a), config_hash(b));
+  EXPECT_TRUE(resume_conflicts(a, b).empty());
+  b.critic_lr = 0.5;
+  EXPECT_NE(config_hash(a), config_hash(b));
+  const auto conflicts = resume_conflicts(a, b);
+  ASSERT_EQ(conflicts.size(), 1u);
+  EXPECT_NE(conflicts[0].find("critic_lr"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rcac

@@ -1,0 +1,107 @@
+// checkpoint_test.cpp — the checkpoint file: round trip, refusal of corrupt, truncated and foreign files with a
+// message saying what is wrong, newest-intact selection and the keep limit.
+#include "learner/checkpoint.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace rcac::learner {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string fresh_dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/" + name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+Blobs sample_blobs(int v) {
+  Blobs b;
+  put_pod(b, "counter", static_cast<int64_t>(v));
+  std::vector<float> w(1000);
+  for (size_t i = 0; i < w.size(); ++i) w[i] = static_cast<float>(i) * 0.5f + v;
+  put_floats(b, "weights", w);
+  b["text"] = "mode: rcac\n";
+  return b;
+}
+
+std::string error_of(const std::string& path) {
+  try {
+    (void)read_checkpoint(path);
+  } catch (const CheckpointError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Checkpoint, RoundTripKeepsEveryBlob) {
+  const auto d = fresh_dir("ckpt_roundtrip");
+  const Blobs b = sample_blobs(3);
+  const std::string p = write_checkpoint(d, 42, b, 2);
+  EXPECT_EQ(fs::path(p).filename(), "ckpt-000000000042.rcac");
+  EXPECT_FALSE(fs::exists(p + ".tmp"));
+  EXPECT_EQ(read_checkpoint(p), b);
+}
+
+TEST(Checkpoint, FlippedByteIsRefusedAsCorrupt) {
+  const auto d = fresh_dir("ckpt_corrupt");
+  const std::string p = write_checkpoint(d, 1, sample_blobs(1), 2);
+  {
+    std::fstream f(p, std::ios::in | std::ios::out | std::ios::binary);
+    const auto at = static_cast<std::streamoff>(fs::file_size(p) / 2);
+    f.seekg(at);
+    const char c = static_cast<char>(f.get());
+    f.seekp(at);
+    f.put(static_cast<char>(c ^ 0x01));
+  }
+  EXPECT_NE(error_of(p).find("checksum mismatch"), std::string::npos) << error_of(p);
+}
+
+TEST(Checkpoint, TruncatedAndForeignFilesAreRefused) {
+  const auto d = fresh_dir("ckpt_truncated");
+  const std::string p = write_checkpoint(d, 1, sample_blobs(1), 2);
+  fs::resize_file(p, fs::file_size(p) - 10);
+  EXPECT_NE(error_of(p).find("truncated"), std::string::npos) << error_of(p);
+  const std::string q = d + "/ckpt-000000000002.rcac";
+  std::ofstream(q) << "this is not a checkpoint at all, just some text";
+  EXPECT_NE(error_of(q).find("bad magic"), std::string::npos) << error_of(q);
+}
+
+TEST(Checkpoint, NewestIntactIsChosenAndCorruptNewerOnesAreReported) {
+  const auto d = fresh_dir("ckpt_newest");
+  write_checkpoint(d, 10, sample_blobs(10), 5);
+  const std::string p20 = write_checkpoint(d, 20, sample_blobs(20), 5);
+  fs::resize_file(p20, 100);
+  std::vector<std::string> skipped;
+  const auto got = newest_good_checkpoint(d, &skipped);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(fs::path(*got).filename(), "ckpt-000000000010.rcac");
+  ASSERT_EQ(skipped.size(), 1u);
+  EXPECT_NE(skipped[0].find("000000000020"), std::string::npos);
+}
+
+TEST(Checkpoint, OnlyTheNewestKeepAreKept) {
+  const auto d = fresh_dir("ckpt_keep");
+  for (int u = 1; u <= 5; ++u) write_checkpoint(d, u, sample_blobs(u), 2);
+  const auto all = list_checkpoints(d);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(fs::path(all[0]).filename(), "ckpt-000000000005.rcac");
+  EXPECT_EQ(fs::path(all[1]).filename(), "ckpt-000000000004.rcac");
+}
+
+TEST(Checkpoint, MissingBlobIsNamed) {
+  Blobs b;
+  try {
+    (void)get_pod<int64_t>(b, "learner.updates");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("learner.updates"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace rcac::learner

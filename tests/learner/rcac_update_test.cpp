@@ -1,0 +1,208 @@
+// rcac_update_test.cpp — the update's pieces on tiny shapes: the every-2nd schedule, soft target updates, r_cure
+// as the per-sample RAE objective of the batch under the pre-update networks, the NaN guard, state SAC, and a
+// save/load round trip that continues bit-identically.
+#include "learner/rcac_update.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "common/nn/networks.h"
+#include "learner/rae_loss.h"
+
+namespace rcac::learner {
+namespace {
+
+TrainConfig tiny(const std::string& mode) {
+  TrainConfig c;
+  c.mode = mode;
+  c.seed = 3;
+  c.image_size = 16;  // 16 → 7 → 5 → 3 → 1
+  c.frame_stack = 3;
+  c.num_filters = 4;
+  c.feature_dim = 4;
+  c.hidden_dim = 16;
+  c.batch_size = 4;
+  c.replay_capacity = 100;
+  return c;
+}
+
+ipc::SampleBatch batch_for(const TrainConfig& c, int obs_dim, int A, uint32_t seed) {
+  NumpyRandomState r(seed);
+  ipc::SampleBatch b;
+  const int B = static_cast<int>(c.batch_size);
+  b.size = B;
+  const size_t row = c.pixels() ? 3 * c.frame_stack * c.image_size * c.image_size : 4 * obs_dim;
+  b.obs.resize(row * B), b.next_obs.resize(row * B);
+  if (c.pixels()) {
+    for (auto& v : b.obs) v = static_cast<uint8_t>(r.random_sample() * 256);
+    for (auto& v : b.next_obs) v = static_cast<uint8_t>(r.random_sample() * 256);
+  } else {
+    for (size_t i = 0; i < row * B / 4; ++i) {
+      const float f = static_cast<float>(r.randn()), g = static_cast<float>(r.randn());
+      std::memcpy(b.obs.data() + 4 * i, &f, 4);
+      std::memcpy(b.next_obs.data() + 4 * i, &g, 4);
+    }
+  }
+  for (int i = 0; i < B * A; ++i) b.action.push_back(static_cast<float>(r.uniform(-1, 1)));
+  for (int i = 0; i < B; ++i) b.reward.push_back(static_cast<float>(r.random_sample()));
+  return b;
+}
+
+std::vector<float> copy(std::span<const float> s) { return {s.begin(), s.end()}; }
+
+TEST(RcacUpdate, ActorsAlphasAndTargetsMoveOnlyOnEveryOtherUpdate) {
+  const TrainConfig c = tiny("rcac");
+  RcacLearner L(c, 0, 2);
+  const auto b = batch_for(c, 0, 2, 1);
+  const auto qt0 = copy(L.task().q_target.arena.params());
+  const auto et0 = copy(L.target_encoder()->arena.params());
+  const UpdateStats s0 = L.update(b);
+  EXPECT_TRUE(s0.actor_updated && s0.targets_updated);
+  // Soft updates after update 0: target ← τ·online + (1 − τ)·target.
+  const auto q = L.task().q.arena.params();
+  const auto qt = L.task().q_target.arena.params();
+  for (size_t i = 0; i < q.size(); i += 7) EXPECT_NEAR(qt[i], 0.01f * q[i] + 0.99f * qt0[i], 1e-6) << i;
+  const auto e = L.encoder()->arena.params();
+  const auto et = L.target_encoder()->arena.params();
+  for (size_t i = 0; i < e.size(); i += 7) EXPECT_NEAR(et[i], 0.05f * e[i] + 0.95f * et0[i], 1e-6) << i;
+
+  const auto pi = copy(L.task().pi.arena.params()), cpi = copy(L.cure()->pi.arena.params());
+  const auto qt1 = copy(L.task().q_target.arena.params()), q1 = copy(L.task().q.arena.params());
+  const double alpha = L.task().alpha(), alpha_cure = L.cure()->alpha();
+  const UpdateStats s1 = L.update(b);
+  EXPECT_FALSE(s1.actor_updated || s1.targets_updated);
+  EXPECT_EQ(copy(L.task().pi.arena.params()), pi);
+  EXPECT_EQ(copy(L.cure()->pi.arena.params()), cpi);
+  EXPECT_EQ(copy(L.task().q_target.arena.params()), qt1);
+  EXPECT_NE(copy(L.task().q.arena.params()), q1);  // the critic trains every update
+  EXPECT_EQ(L.task().alpha(), alpha);
+  EXPECT_EQ(L.cure()->alpha(), alpha_cure);
+  const UpdateStats s2 = L.update(b);
+  EXPECT_TRUE(s2.actor_updated && s2.targets_updated);
+  EXPECT_NE(copy(L.task().pi.arena.params()), pi);
+  EXPECT_NE(L.task().alpha(), alpha);
+}
+
+TEST(RcacUpdate, CuriousRewardIsThePerSampleRaeObjectiveBeforeTheUpdate) {
+  const TrainConfig c = tiny("rcac");
+  RcacLearner L(c, 0, 2);
+  const auto b = batch_for(c, 0, 2, 2);
+  L.update(b);  // move away from the initial weights
+  // The RAE objective of the next batch, computed here from copies of the networks as they are now.
+  nn::NetConfig n;
+  n.frame_stack = 3, n.image_size = 16, n.filters = 4, n.feature_dim = 4, n.hidden = 16, n.action_dim = 2;
+  n.max_batch = 4;
+  nn::Encoder<float> enc(n);
+  nn::Decoder<float> dec(n, enc.trunk.shapes());
+  enc.arena.copy_params_from(L.encoder()->arena);
+  dec.arena.copy_params_from(L.decoder()->arena);
+  const auto b2 = batch_for(c, 0, 2, 3);
+  std::vector<float> x(b2.obs.size()), target(x.size()), drec(x.size()), dz(16), J(4);
+  nn::pixels_to_input(x.data(), b2.obs.data(), x.size());
+  const float* z = enc.forward(x.data(), 4);
+  const float* rec = dec.forward(z, 4);
+  rae_target(target.data(), b2.obs.data(), x.size(), 5, 3, /*update=*/1);
+  rae_loss(J.data(), drec.data(), dz.data(), rec, target.data(), z, 4, x.size() / 4, 4, c.decoder_latent_lambda);
+  const UpdateStats s = L.update(b2);
+  const auto got = L.last_rae_objective();
+  double mx = 0, sum = 0;
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(got[i], J[i], 1e-6 * std::abs(J[i])) << i;
+    sum += J[i], mx = std::max<double>(mx, J[i]);
+  }
+  EXPECT_NEAR(s.rcure_mean, sum / 4, 1e-6);
+  EXPECT_NEAR(s.rcure_max, mx, 1e-6);
+}
+
+TEST(RcacUpdate, CuriousCriticTargetsDifferFromUnrewardedOnesByExactlyTheScaledObjective) {
+  TrainConfig c = tiny("rcac");
+  c.cure_reward_scale = 0;
+  RcacLearner zero(c, 0, 2);
+  c.cure_reward_scale = 2.5;
+  RcacLearner scaled(c, 0, 2);
+  const auto b = batch_for(c, 0, 2, 4);
+  zero.update(b), scaled.update(b);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(scaled.cure()->y()[i] - zero.cure()->y()[i], 2.5 * scaled.last_rae_objective()[i], 1e-5) << i;
+}
+
+TEST(RcacUpdate, SacAeModeHasNoCuriousAgent) {
+  const TrainConfig c = tiny("sac_ae");
+  RcacLearner L(c, 0, 2);
+  EXPECT_EQ(L.cure(), nullptr);
+  const UpdateStats s = L.update(batch_for(c, 0, 2, 5));
+  EXPECT_GT(s.rae_loss, 0);
+  EXPECT_EQ(s.cure_critic_loss, 0);
+  nn::Encoder<float> enc(nn::NetConfig{3, 16, 4, 4, 4, 16, 2, 1});
+  EXPECT_EQ(L.policy_floats(), enc.conv_params().size() + L.task().pi.arena.size());
+}
+
+TEST(RcacUpdate, StateModeTrainsSacOnTheStateVector) {
+  const TrainConfig c = tiny("state");
+  RcacLearner L(c, 5, 1);
+  EXPECT_EQ(L.encoder(), nullptr);
+  EXPECT_EQ(L.policy_floats(), L.task().pi.arena.size());
+  const auto q0 = copy(L.task().q.arena.params());
+  const UpdateStats s = L.update(batch_for(c, 5, 1, 6));
+  EXPECT_TRUE(std::isfinite(s.critic_loss));
+  EXPECT_GT(s.critic_loss, 0);
+  EXPECT_NE(copy(L.task().q.arena.params()), q0);
+}
+
+TEST(RcacUpdate, NonFiniteRewardStopsTheUpdateNamingTheLoss) {
+  for (const std::string mode : {"rcac", "state"}) {
+    const TrainConfig c = tiny(mode);
+    RcacLearner L(c, 5, 1);
+    auto b = batch_for(c, 5, 1, 7);
+    b.reward[2] = std::nanf("");
+    const auto q0 = copy(L.task().q.arena.params());
+    try {
+      L.update(b);
+      FAIL() << mode;
+    } catch (const NonFiniteError& e) {
+      EXPECT_EQ(e.name, "task_critic_loss") << mode;
+    }
+    EXPECT_EQ(copy(L.task().q.arena.params()), q0) << "the bad loss must not reach the weights";
+  }
+}
+
+TEST(RcacUpdate, SaveAndLoadContinueBitIdentically) {
+  for (const std::string mode : {"rcac", "state"}) {
+    const TrainConfig c = tiny(mode);
+    RcacLearner a(c, 5, 2);
+    for (uint32_t k = 0; k < 3; ++k) a.update(batch_for(c, 5, 2, 10 + k));
+    Blobs saved;
+    a.save(saved);
+    RcacLearner b(c, 5, 2);
+    b.load(saved);
+    EXPECT_EQ(b.updates(), 3);
+    for (uint32_t k = 3; k < 6; ++k) {
+      const auto batch = batch_for(c, 5, 2, 10 + k);
+      const UpdateStats sa = a.update(batch), sb = b.update(batch);
+      EXPECT_EQ(sa.critic_loss, sb.critic_loss) << mode << " update " << k;
+    }
+    Blobs ea, eb;
+    a.save(ea), b.save(eb);
+    EXPECT_TRUE(ea == eb) << mode;
+  }
+}
+
+TEST(RcacUpdate, LoadingAnotherArchitectureIsRefusedNamingTheEntry) {
+  TrainConfig c = tiny("rcac");
+  RcacLearner a(c, 0, 2);
+  Blobs saved;
+  a.save(saved);
+  c.hidden_dim = 8;
+  RcacLearner b(c, 0, 2);
+  try {
+    b.load(saved);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("task.q"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace rcac::learner

@@ -1,0 +1,180 @@
+// train_test.cpp — rcac-train as a user runs it (real child processes, real MuJoCo, OSMesa and shared memory) on
+// tiny networks: a checkpoint resume that continues bit-identically, refusal of a conflicting config, of a
+// corrupt checkpoint and of an existing run directory, a clean stop on SIGINT, and the CSVs' columns.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "learner/checkpoint.h"
+
+namespace rcac {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string out;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = "OMP_NUM_THREADS=1 " + std::string(RCAC_TRAIN_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// train.csv without its last column (update_ms: wall time).
+std::string without_timing(const std::string& csv) {
+  std::stringstream in(csv), out;
+  std::string line;
+  while (std::getline(in, line)) out << line.substr(0, line.rfind(',')) << "\n";
+  return out.str();
+}
+
+std::string fresh(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/" + name;
+  fs::remove_all(d);
+  return d;
+}
+
+// Cartpole (125 agent steps per episode), 32×32 frames without shadows, tiny networks.
+const std::string kTiny =
+    " --task cartpole_swingup --seed 5 --set image_size=32 --set render_quality=fast --set hidden_dim=32"
+    " --set feature_dim=8 --set num_filters=8 --set batch_size=8 --set replay_capacity=1000 --set init_steps=40"
+    " --set eval_every=1000 --set eval_episodes=2 --set train_log_every=10 --set checkpoint_replay=true";
+
+TEST(Train, ResumedRunContinuesBitIdenticallyToAnUninterruptedOne) {
+  for (const std::string mode : {"rcac", "state"}) {
+    const std::string a = fresh("train_a_" + mode), b = fresh("train_b_" + mode);
+    const Result ra = run("--mode " + mode + " --run-dir " + a + kTiny + " --set num_env_steps=3000 --quiet");
+    ASSERT_EQ(ra.status, 0) << ra.out;
+    const Result rb1 = run("--mode " + mode + " --run-dir " + b + kTiny + " --set num_env_steps=1000 --quiet");
+    ASSERT_EQ(rb1.status, 0) << rb1.out;
+    const Result rb2 = run("--resume " + b + " --set num_env_steps=3000 --quiet");
+    ASSERT_EQ(rb2.status, 0) << rb2.out;
+    EXPECT_NE(slurp(b + "/train.log").find("resumed from"), std::string::npos);
+    EXPECT_EQ(slurp(a + "/eval.csv"), slurp(b + "/eval.csv")) << mode;
+    EXPECT_EQ(without_timing(slurp(a + "/train.csv")), without_timing(slurp(b + "/train.csv"))) << mode;
+    const auto ca = learner::list_checkpoints(a), cb = learner::list_checkpoints(b);
+    ASSERT_FALSE(ca.empty());
+    ASSERT_FALSE(cb.empty());
+    EXPECT_EQ(fs::path(ca[0]).filename(), fs::path(cb[0]).filename());
+    EXPECT_TRUE(slurp(ca[0]) == slurp(cb[0])) << mode << ": final checkpoints differ";
+    // Three evaluations (0, 1000, 2000 env steps) and one at the end (3000).
+    std::stringstream ev(slurp(a + "/eval.csv"));
+    std::string line;
+    int rows = 0;
+    while (std::getline(ev, line)) ++rows;
+    EXPECT_EQ(rows, 1 + 4) << mode;
+  }
+}
+
+TEST(Train, ResumeRefusesAConfigThatChangesTheRun) {
+  const std::string d = fresh("train_conflict");
+  ASSERT_EQ(run("--mode state --run-dir " + d + kTiny + " --set num_env_steps=1000 --quiet").status, 0);
+  const Result r = run("--resume " + d + " --set critic_lr=0.01");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("critic_lr"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cannot resume"), std::string::npos) << r.out;
+}
+
+TEST(Train, CorruptCheckpointIsRefusedWithAClearMessage) {
+  const std::string d = fresh("train_corrupt");
+  ASSERT_EQ(run("--mode state --run-dir " + d + kTiny + " --set num_env_steps=1000 --quiet").status, 0);
+  const auto all = learner::list_checkpoints(d);
+  ASSERT_FALSE(all.empty());
+  for (const auto& p : all) fs::resize_file(p, fs::file_size(p) - 1);
+  const Result r = run("--resume " + d + " --set num_env_steps=2000");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("truncated"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no intact checkpoint"), std::string::npos) << r.out;
+}
+
+TEST(Train, ExistingRunDirectoryIsNotOverwritten) {
+  const std::string d = fresh("train_exists");
+  ASSERT_EQ(run("--mode state --run-dir " + d + kTiny + " --set num_env_steps=1000 --quiet").status, 0);
+  const Result r = run("--mode state --run-dir " + d + kTiny);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("--resume"), std::string::npos) << r.out;
+}
+
+TEST(Train, SigintStopsWithACheckpointAndLeavesNoSegment) {
+  const std::string d = fresh("train_sigint");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setenv("OMP_NUM_THREADS", "1", 1);
+    const std::string args = "--mode rcac --run-dir " + d + kTiny + " --set num_env_steps=100000 --quiet";
+    std::vector<std::string> parts;
+    std::stringstream ss(args);
+    std::string w;
+    while (ss >> w) parts.push_back(w);
+    std::vector<char*> argv{const_cast<char*>(RCAC_TRAIN_BIN)};
+    for (auto& p : parts) argv.push_back(p.data());
+    argv.push_back(nullptr);
+    execv(RCAC_TRAIN_BIN, argv.data());
+    _exit(127);
+  }
+  // Wait until it trains (train.csv has a row), then interrupt.
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
+    if (fs::exists(d + "/train.csv") && slurp(d + "/train.csv").find("\n10,") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  const std::string shm = "/dev/shm/rcac.train-" + std::to_string(pid) + "-";
+  bool had_segment = false;
+  for (const auto& e : fs::directory_iterator("/dev/shm"))
+    had_segment |= e.path().string().rfind(shm, 0) == 0;
+  EXPECT_TRUE(had_segment);
+  kill(pid, SIGINT);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 0);
+  const std::string log = slurp(d + "/train.log");
+  EXPECT_NE(log.find("checkpoint (stop)"), std::string::npos) << log;
+  for (const auto& e : fs::directory_iterator("/dev/shm"))
+    EXPECT_NE(e.path().string().rfind(shm, 0), 0u) << "segment left behind: " << e.path();
+  // And the stopped run resumes.
+  const Result r = run("--resume " + d + " --set num_env_steps=1000 --quiet");
+  EXPECT_EQ(r.status, 0) << r.out;
+}
+
+TEST(Train, CsvFilesHaveTheDocumentedColumns) {
+  const std::string d = fresh("train_columns");
+  ASSERT_EQ(run("--mode rcac --run-dir " + d + kTiny + " --set num_env_steps=1000 --quiet").status, 0);
+  const std::string train = slurp(d + "/train.csv");
+  EXPECT_EQ(train.substr(0, train.find('\n')),
+            "update,env_steps,agent_steps,critic_loss,actor_loss,alpha_loss,alpha,entropy,rae_loss,cure_critic_loss,"
+            "cure_actor_loss,cure_alpha_loss,alpha_cure,rcure_mean,rcure_max,q_mean,update_ms");
+  const std::string eval = slurp(d + "/eval.csv");
+  EXPECT_EQ(eval.substr(0, eval.find('\n')), "env_steps,agent_steps,updates,mean,std,min,max,return_0,return_1");
+  EXPECT_TRUE(fs::exists(d + "/config.yaml"));
+  EXPECT_NE(slurp(d + "/config.yaml").find("mode: rcac"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rcac

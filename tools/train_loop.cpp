@@ -1,0 +1,274 @@
+// train_loop.cpp — rcac-train's loop (SAC-AE train.py order: at an episode boundary log, checkpoint, evaluate,
+// reset; then act, update, step, store). Checkpoints are taken at episode boundaries (and at a stop), so a
+// resumed run continues bit-identically. Never writes a checkpoint after a non-finite loss.
+#include "tools/train_loop.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "actor/evaluate.h"
+#include "actor/pixel_env.h"
+#include "common/logging.h"
+#include "common/nn/parallel.h"
+#include "common/policy.h"
+#include "ipc/control.h"
+#include "ipc/replay.h"
+#include "learner/checkpoint.h"
+#include "learner/finite_guard.h"
+#include "learner/metrics.h"
+#include "learner/rcac_update.h"
+
+namespace rcac::train {
+
+namespace fs = std::filesystem;
+using learner::Blobs;
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+struct LoopState {
+  int64_t agent_steps = 0, episode = 0, next_eval = 0, last_ckpt = 0;
+  int64_t burst_left = -1;  // updates left of the init burst; −1 = not started
+  bool at_boundary = true;
+};
+
+// Removes the process-private replay segment however the loop ends.
+struct SegmentGuard {
+  std::string run_id;
+  ~SegmentGuard() { ipc::Segment::remove(run_id, ipc::SegmentKind::kReplay); }
+};
+
+std::string fmt_duration(double s) {
+  if (!(s >= 0) || s > 1e8) return "?";
+  const long t = static_cast<long>(s);
+  char b[32];
+  std::snprintf(b, sizeof b, "%ldh%02ldm%02lds", t / 3600, t / 60 % 60, t % 60);
+  return b;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp, std::ios::trunc);
+    o << text;
+    if (!o) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+}  // namespace
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+int run_training(const TrainOptions& o) {
+  const TrainConfig& c = o.config;
+  fs::create_directories(o.run_dir);
+  auto log = make_logger("train", o.run_dir + "/train.log", !o.quiet);
+  nn::set_threads(static_cast<int>(c.threads));
+  try {
+    PixelEnv env(c.task, static_cast<uint32_t>(c.seed), env_options(c));
+    const int A = env.env().action_size();
+    const int obs_dim = env.env().observation_size();
+    learner::RcacLearner learner(c, obs_dim, A);
+    Policy policy(c, obs_dim, A);
+    Evaluator evaluator(c);
+    ipc::ReplayConfig rc;
+    rc.run_id = "train-" + std::to_string(::getpid()) + "-" + std::to_string(ipc::monotonic_ns() % 1000000007ULL);
+    rc.config_hash = config_hash(c);
+    rc.lanes = 1;
+    rc.capacity = static_cast<uint64_t>(c.replay_capacity);
+    rc.height = rc.width = static_cast<uint32_t>(c.image_size);
+    rc.frame_stack = c.pixels() ? static_cast<uint32_t>(c.frame_stack) : 1;
+    rc.action_dim = static_cast<uint32_t>(A);
+    rc.state_dim = c.pixels() ? 0 : static_cast<uint32_t>(obs_dim);
+    SegmentGuard guard{rc.run_id};
+    ipc::Replay replay = ipc::Replay::create(rc);
+    ipc::ReplaySampler sampler(replay, static_cast<uint64_t>(c.seed) * 0x9E3779B97F4A7C15ULL + 7);
+    NumpyRandomState act_rng(static_cast<uint32_t>(c.seed) ^ 0xAC7AC7ACu);
+    LoopState st;
+    learner::TrainCsv::Window csv_window;
+    bool refilling = false;  // resumed without replay contents: no updates until init_steps transitions are back
+
+    if (o.resume) {
+      std::vector<std::string> skipped;
+      const auto path = learner::newest_good_checkpoint(o.run_dir, &skipped);
+      for (const auto& s : skipped) log->warn("skipping checkpoint: {}", s);
+      if (!path) throw learner::CheckpointError("no intact checkpoint in " + o.run_dir + " to resume from");
+      const Blobs b = learner::read_checkpoint(*path);
+      TrainConfig saved;
+      apply_yaml_text(saved, learner::get_blob(b, "config"), *path + " (config)", true);
+      const auto conflicts = resume_conflicts(saved, c);
+      if (!conflicts.empty()) {
+        std::string all;
+        for (const auto& k : conflicts) all += "\n  " + k;
+        throw ConfigError("cannot resume " + *path + ": the config differs in keys that define the run:" + all);
+      }
+      learner.load(b);
+      if (b.count("loop.replay"))
+        replay.copy_in(learner::get_blob(b, "loop.replay"));
+      else
+        log->warn("checkpoint holds no replay contents (checkpoint_replay: false): refilling from empty");
+      sampler.set_rng_state(learner::get_blob(b, "loop.sampler_rng"));
+      learner::get_rng(b, "loop.act_rng", act_rng);
+      learner::get_rng(b, "loop.env_rng", env.env().random());
+      st = learner::get_pod<LoopState>(b, "loop.state");
+      csv_window = learner::get_pod<learner::TrainCsv::Window>(b, "loop.train_csv_window");
+      refilling = !b.count("loop.replay");
+      st.at_boundary = true;  // a stop mid-episode resumes with a new episode
+      log->info("resumed from {} (update {}, {} env steps)", *path, learner.updates(), st.agent_steps * c.action_repeat);
+      learner::truncate_csv(o.run_dir + "/train.csv", 0, learner.updates());
+      // Rows written after the checkpoint are dropped: evaluations are those before next_eval (an evaluation
+      // due at the checkpoint's boundary runs again after the resume).
+      learner::truncate_csv(o.run_dir + "/eval.csv", 0, st.next_eval - 1);
+    }
+    write_text(o.run_dir + "/config.yaml", to_yaml(c));
+
+    ipc::LaneWriter writer(replay, 0);
+    learner::TrainCsv train_csv(o.run_dir + "/train.csv", c.train_log_every);
+    train_csv.set_window(csv_window);
+    learner::EvalCsv eval_csv(o.run_dir + "/eval.csv", static_cast<int>(c.eval_episodes));
+    std::vector<float> weights(learner.policy_floats());
+    auto refresh_policy = [&] {
+      learner.write_policy(weights);
+      policy.load(weights);
+    };
+    refresh_policy();
+
+    auto save = [&](const char* why) {
+      Blobs b;
+      learner.save(b);
+      b["config"] = to_yaml(c);
+      learner::put_pod(b, "loop.state", st);
+      learner::TrainCsv::Window w = train_csv.window();
+      w.sum.update_ms = 0;  // wall time is not state: a checkpoint depends only on the seed and the config
+      learner::put_pod(b, "loop.train_csv_window", w);
+      b["loop.sampler_rng"] = sampler.rng_state();
+      learner::put_rng(b, "loop.act_rng", act_rng);
+      learner::put_rng(b, "loop.env_rng", env.env().random());
+      if (c.checkpoint_replay) replay.copy_out(b["loop.replay"]);
+      const std::string p = learner::write_checkpoint(o.run_dir, learner.updates(), b, static_cast<int>(c.checkpoint_keep));
+      log->info("checkpoint ({}) {}", why, p);
+    };
+
+    ipc::SampleBatch batch;
+    std::vector<float> action_f(A), eps(A);
+    std::vector<double> action(A);
+    std::vector<uint8_t> state_bytes(c.pixels() ? 0 : 4 * obs_dim);
+    auto frame_now = [&]() -> const uint8_t* {
+      if (c.pixels()) return env.frame().data();
+      const auto s = env.state();
+      for (int i = 0; i < obs_dim; ++i) {
+        const float f = static_cast<float>(s[i]);
+        std::memcpy(state_bytes.data() + 4 * i, &f, 4);
+      }
+      return state_bytes.data();
+    };
+    learner::UpdateStats last{};
+    double ep_return = 0;
+    bool episode_open = false;
+    const auto t_start = std::chrono::steady_clock::now();
+    const int64_t start_env_steps = st.agent_steps * c.action_repeat;
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+
+    for (;;) {
+      const int64_t env_steps = st.agent_steps * c.action_repeat;
+      if (st.at_boundary) {
+        if (episode_open) {
+          const double rate = (env_steps - start_env_steps) / std::max(elapsed(), 1e-9);
+          log->info("episode {} | env steps {} | return {:.1f} | updates {} | critic {:.4f} actor {:.3f} alpha {:.4f}"
+                    " rae {:.5f} | {:.0f} ms/update | {:.0f} env steps/s | ETA {}",
+                    st.episode, env_steps, ep_return, learner.updates(), last.critic_loss, last.actor_loss, last.alpha,
+                    last.rae_loss, last.update_ms, rate, fmt_duration((c.num_env_steps - env_steps) / rate));
+          episode_open = false;
+          if (c.checkpoint_every > 0 && learner.updates() - st.last_ckpt >= c.checkpoint_every) {
+            st.last_ckpt = learner.updates();
+            save("periodic");
+          }
+        }
+        if (env_steps >= st.next_eval) {
+          learner::EvalRow row;
+          row.env_steps = env_steps, row.agent_steps = st.agent_steps, row.updates = learner.updates();
+          row.returns = evaluator.run(policy);
+          eval_csv.add(row);
+          log->info("eval at {} env steps: mean {:.1f} std {:.1f} min {:.1f} max {:.1f} ({} episodes)", env_steps,
+                    row.mean(), row.std(), row.min(), row.max(), row.returns.size());
+          while (st.next_eval <= env_steps) st.next_eval += c.eval_every;
+        }
+        if (env_steps >= c.num_env_steps || g_stop.load()) break;
+        env.reset();
+        writer.append(frame_now(), nullptr, 0.0f, true);
+        ep_return = 0;
+        ++st.episode;
+        st.at_boundary = false;
+        episode_open = true;
+      }
+      if (g_stop.load()) break;
+      // Act: uniform for the first init_steps agent steps, then π_cure with probability p_c, else π_task.
+      if (st.agent_steps < c.init_steps) {
+        for (auto& a : action_f) a = static_cast<float>(act_rng.uniform(-1.0, 1.0));
+      } else {
+        const bool curious = c.curious() && act_rng.random_sample() < c.p_curious;
+        for (auto& e : eps) e = static_cast<float>(act_rng.randn());
+        policy.act(action_f.data(), env.stacked().data(), env.state().data(), curious, eps.data());
+      }
+      // Update: the init burst at the first learning step, then one per agent step.
+      if (refilling && sampler.candidates() >= static_cast<uint64_t>(c.init_steps)) refilling = false;
+      if (st.agent_steps >= c.init_steps && !refilling) {
+        if (st.burst_left < 0) st.burst_left = c.init_steps;
+        const int64_t n = st.burst_left > 0 ? st.burst_left : 1;
+        for (int64_t k = 0; k < n && !g_stop.load(); ++k) {
+          if (!sampler.sample(batch, static_cast<int>(c.batch_size)))
+            throw std::runtime_error("replay holds no transition to sample");
+          const learner::UpdateStats u = learner.update(batch);
+          if (!u.actor_updated) {  // keep the last actor-side values for the console line
+            const learner::UpdateStats prev = last;
+            last = u;
+            last.actor_loss = prev.actor_loss, last.alpha_loss = prev.alpha_loss, last.entropy = prev.entropy;
+            last.cure_actor_loss = prev.cure_actor_loss;
+          } else {
+            last = u;
+          }
+          if (st.burst_left > 0 && --st.burst_left % 100 == 0)
+            log->info("init burst: {}/{} updates, {:.0f} ms/update", c.init_steps - st.burst_left, c.init_steps,
+                      last.update_ms);
+          train_csv.add(u, {env_steps, st.agent_steps});
+        }
+        refresh_policy();
+      }
+      for (int i = 0; i < A; ++i) action[i] = action_f[i];
+      const AgentStep s = env.step(action);
+      writer.append(frame_now(), action_f.data(), static_cast<float>(s.reward), false);
+      ep_return += s.reward;
+      ++st.agent_steps;
+      if (s.last) st.at_boundary = true;
+    }
+    save(g_stop.load() ? "stop" : "end");
+    log->info("{} after {} env steps, {} updates, {:.0f} s", g_stop.load() ? "stopped" : "finished",
+              st.agent_steps * c.action_repeat, learner.updates(), elapsed());
+    return 0;
+  } catch (const ConfigError& e) {
+    log->error("{}", e.what());
+    return 2;
+  } catch (const learner::NonFiniteError& e) {
+    log->error("stopping: {} — no checkpoint written after it; the last good checkpoint is kept", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    log->error("{}", e.what());
+    return 1;
+  }
+}
+
+}  // namespace rcac::train
