@@ -25,4 +25,4 @@ target_link_libraries(rcac_common PUBLIC PNG::PNG OpenMP::OpenMP_CXX Eigen3::Eig
 # EIGEN_STACK_ALLOCATION_LIMIT: Eigen's temporaries up to 1 MB go on the stack (well inside 8 MB thread stacks);
 # GEMM panels of any size live in gemm.h's per-thread buffers (tests/common/nn/no_alloc_test).
 target_compile_definitions(rcac_common PUBLIC EIGEN_DONT_PARALLELIZE EIGEN_STACK_ALLOCATION_LIMIT=1048576)
-target_compile_options(rcac_common PRIVATE -Wno-maybe-uninitialized)  # GCC 12 false positives inside Eigen AVX-512
+target_compile_options(rcac_common PUBLIC -Wno-maybe-uninitialized)  # GCC 12 false positives inside Eigen AVX-512 (also in users of its headers)

@@ -50,3 +50,6 @@ rcac_test(learner_checkpoint_test SOURCES learner/checkpoint_test.cpp LABEL unit
 rcac_test(tools_train_test SOURCES tools/train_test.cpp LABEL cli LIBS rcac_learner)
 target_compile_definitions(tools_train_test PRIVATE RCAC_TRAIN_BIN="$<TARGET_FILE:rcac-train>")
 add_dependencies(tools_train_test rcac-train)
+rcac_test(learner_process_test SOURCES learner/learner_process_test.cpp LABEL cli LIBS rcac_learner)
+target_compile_definitions(learner_process_test PRIVATE RCAC_LEARNER_BIN="$<TARGET_FILE:rcac-learner>")
+add_dependencies(learner_process_test rcac-learner)

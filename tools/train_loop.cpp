@@ -54,6 +54,21 @@ std::string fmt_duration(double s) {
   return b;
 }
 
+// rcac-train's replay segments of processes that died without cleaning up (SIGKILL, power loss): removed.
+void remove_stale_train_segments(spdlog::logger& log) {
+  for (const auto& run : ipc::list_runs()) {
+    if (run.rfind("train-", 0) != 0) continue;
+    try {
+      ipc::Segment seg = ipc::Segment::open_any(run, ipc::SegmentKind::kReplay, ipc::Access::kReadOnly);
+      if (seg.creator_alive()) continue;
+    } catch (const ipc::SegmentError& e) {
+      if (e.code != ipc::SegmentError::Code::kStale) continue;
+    }
+    ipc::Segment::remove(run, ipc::SegmentKind::kReplay);
+    log.warn("removed the stale replay segment of a crashed rcac-train ({})", run);
+  }
+}
+
 void write_text(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
@@ -79,6 +94,7 @@ int run_training(const TrainOptions& o) {
   auto log = make_logger("train", o.run_dir + "/train.log", !o.quiet);
   nn::set_threads(static_cast<int>(c.threads));
   try {
+    remove_stale_train_segments(*log);
     PixelEnv env(c.task, static_cast<uint32_t>(c.seed), env_options(c));
     const int A = env.env().action_size();
     const int obs_dim = env.env().observation_size();

@@ -15,24 +15,16 @@
 #include <vector>
 
 #include "actor/pixel_env.h"
+#include "tests/tools/run_command.h"
 
 namespace rcac {
 namespace {
 
-struct Result {
-  int status;
-  std::string out;  // stdout and stderr together when merge is set
-};
+using Result = testing::CommandResult;
 
+// stdout and stderr together when merge is set
 Result run(const std::string& args, bool merge_stderr = false) {
-  const std::string cmd = std::string(RCAC_ROLLOUT_BIN) + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+  return testing::run_command(std::string(RCAC_ROLLOUT_BIN) + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null"));
 }
 
 std::vector<std::vector<std::string>> csv(const std::string& text) {

@@ -18,26 +18,17 @@
 #include <vector>
 
 #include "learner/checkpoint.h"
+#include "tests/tools/run_command.h"
 
 namespace rcac {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string out;
-};
+using Result = testing::CommandResult;
 
 Result run(const std::string& args) {
-  const std::string cmd = "OMP_NUM_THREADS=1 " + std::string(RCAC_TRAIN_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+  return testing::run_command("OMP_NUM_THREADS=1 " + std::string(RCAC_TRAIN_BIN) + " " + args + " 2>&1");
 }
 
 std::string slurp(const std::string& path) {

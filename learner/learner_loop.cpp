@@ -1,0 +1,177 @@
+// learner_loop.cpp — the learner process's loop over the shared segments. Stops when the control block asks (or
+// on SIGINT/SIGTERM, which only set the stop request), always through one exit path that writes the checkpoint.
+#include "learner/learner_loop.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <memory>
+
+#include "common/logging.h"
+#include "common/nn/parallel.h"
+#include "ipc/control.h"
+#include "ipc/limiter.h"
+#include "ipc/replay.h"
+#include "ipc/weight_board.h"
+#include "learner/checkpoint.h"
+#include "learner/finite_guard.h"
+#include "learner/metrics.h"
+#include "learner/rcac_update.h"
+
+namespace rcac::learner {
+
+namespace {
+volatile std::sig_atomic_t g_signal = 0;
+void on_signal(int) { g_signal = 1; }
+
+// The replay's action and state sizes come from its own header (the learner does not know the task).
+ipc::ReplayConfig replay_config(const TrainConfig& c, const std::string& run_id) {
+  ipc::Segment probe = ipc::Segment::open_any(run_id, ipc::SegmentKind::kReplay, ipc::Access::kReadOnly);
+  const auto* h = static_cast<const ipc::ReplayHeader*>(probe.payload());
+  ipc::ReplayConfig rc;
+  rc.run_id = run_id;
+  rc.config_hash = config_hash(c);
+  rc.lanes = h->lanes;
+  rc.capacity = static_cast<uint64_t>(c.replay_capacity);
+  rc.height = h->height, rc.width = h->width;
+  rc.frame_stack = h->frame_stack;
+  rc.action_dim = h->action_dim;
+  rc.state_dim = h->state_dim;
+  return rc;
+}
+}  // namespace
+
+int run_learner_process(const LearnerProcessOptions& o) {
+  const TrainConfig& c = o.config;
+  std::filesystem::create_directories(o.run_dir);
+  auto log = make_logger("learner", o.run_dir + "/learner.log", true);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  nn::set_threads(static_cast<int>(c.threads));
+  std::unique_ptr<ipc::Control> control;
+  int slot = -1;
+  try {
+    ipc::ControlConfig cc;
+    cc.run_id = o.run_id;
+    cc.config_hash = config_hash(c);
+    ipc::Replay replay = ipc::Replay::attach(replay_config(c, o.run_id), ipc::Access::kReadOnly);
+    control = std::make_unique<ipc::Control>(ipc::Control::attach(cc, ipc::Access::kReadWrite));
+    const ipc::ReplayHeader& rh = replay.header();
+    RcacLearner learner(c, static_cast<int>(rh.state_dim), static_cast<int>(rh.action_dim));
+    ipc::BoardConfig bc{o.run_id, cc.config_hash, learner.policy_floats(), 3};
+    ipc::WeightBoard board = ipc::WeightBoard::attach(bc, ipc::Access::kReadWrite);
+    ipc::ControlBlock& cb = control->block();
+    slot = control->claim_slot(ipc::Role::kLearner, ::getpid());
+    if (slot < 0) throw std::runtime_error("no free process slot in the control block");
+    ipc::ProcessSlot& me = cb.procs[slot];
+    if (o.resume) {
+      std::vector<std::string> skipped;
+      const auto path = newest_good_checkpoint(o.run_dir, &skipped);
+      for (const auto& s : skipped) log->warn("skipping checkpoint: {}", s);
+      if (!path) throw CheckpointError("no intact checkpoint in " + o.run_dir + " to resume from");
+      const Blobs b = read_checkpoint(*path);
+      TrainConfig saved;
+      apply_yaml_text(saved, get_blob(b, "config"), *path + " (config)", true);
+      const auto conflicts = resume_conflicts(saved, c);
+      if (!conflicts.empty()) throw ConfigError("cannot resume " + *path + ": config differs in " + conflicts[0]);
+      learner.load(b);
+      log->info("resumed learner from {} (update {})", *path, learner.updates());
+      truncate_csv(o.run_dir + "/train.csv", 0, learner.updates());
+    }
+    std::vector<float> weights(learner.policy_floats());
+    uint64_t version = board.latest_version();
+    auto publish = [&] {
+      learner.write_policy(weights);
+      board.publish(weights, ++version);
+      cb.learner.published_version.store(version, std::memory_order_relaxed);
+      me.weight_version.store(version, std::memory_order_relaxed);
+    };
+    publish();  // actors act with the initial policy after init_steps
+    ipc::ReplayRatioLimiter limiter(cb);
+    ipc::ReplaySampler sampler(replay, static_cast<uint64_t>(c.seed) * 0x9E3779B97F4A7C15ULL + 11);
+    TrainCsv train_csv(o.run_dir + "/train.csv", c.train_log_every);
+    ipc::SampleBatch batch;
+    me.status.store(static_cast<uint32_t>(ipc::ProcStatus::kWaiting), std::memory_order_relaxed);
+    log->info("learner attached to run {} ({} lanes, {} floats of policy weights); waiting for {} transitions",
+              o.run_id, rh.lanes, weights.size(), c.init_steps);
+    int64_t last_ckpt = learner.updates();
+    double rate = 0;
+    auto t_rate = std::chrono::steady_clock::now();
+    int64_t n_rate = 0;
+    auto save = [&](const char* why) {
+      Blobs b;
+      learner.save(b);
+      b["config"] = to_yaml(c);
+      const auto p = write_checkpoint(o.run_dir, learner.updates(), b, static_cast<int>(c.checkpoint_keep));
+      log->info("checkpoint ({}) {}", why, p);
+    };
+    const uint64_t base = cb.updates.load(std::memory_order_acquire);
+    while (!control->stop_requested() && !g_signal) {
+      control->heartbeat(slot);
+      const uint64_t done = cb.updates.load(std::memory_order_acquire);
+      if (!limiter.wait_for_update(done + 1, 100000)) continue;
+      if (done == base) {
+        me.status.store(static_cast<uint32_t>(ipc::ProcStatus::kRunning), std::memory_order_relaxed);
+        cb.run_state.store(static_cast<uint32_t>(ipc::RunState::kTraining), std::memory_order_release);
+      }
+      if (!sampler.sample(batch, static_cast<int>(c.batch_size))) continue;
+      const UpdateStats s = learner.update(batch);
+      limiter.update_done();
+      if (learner.updates() % c.publish_every == 0) publish();
+      const uint64_t agent_steps = cb.agent_steps.load(std::memory_order_relaxed);
+      train_csv.add(s, {static_cast<int64_t>(agent_steps) * c.action_repeat, static_cast<int64_t>(agent_steps)});
+      ipc::LearnerStats& ls = cb.learner;
+      ls.critic_loss.store(s.critic_loss, std::memory_order_relaxed);
+      ls.rae_loss.store(s.rae_loss, std::memory_order_relaxed);
+      ls.cure_critic_loss.store(s.cure_critic_loss, std::memory_order_relaxed);
+      if (s.actor_updated) {
+        ls.actor_loss.store(s.actor_loss, std::memory_order_relaxed);
+        ls.alpha_loss.store(s.alpha_loss, std::memory_order_relaxed);
+        ls.cure_actor_loss.store(s.cure_actor_loss, std::memory_order_relaxed);
+      }
+      ls.alpha.store(s.alpha, std::memory_order_relaxed);
+      ls.alpha_cure.store(s.alpha_cure, std::memory_order_relaxed);
+      ls.rcure_mean.store(s.rcure_mean, std::memory_order_relaxed);
+      ls.rcure_max.store(s.rcure_max, std::memory_order_relaxed);
+      ls.q_mean.store(s.q_mean, std::memory_order_relaxed);
+      ls.update_ms.store(s.update_ms, std::memory_order_relaxed);
+      me.steps.store(static_cast<uint64_t>(learner.updates()), std::memory_order_relaxed);
+      ++n_rate;
+      const auto now = std::chrono::steady_clock::now();
+      const double dt = std::chrono::duration<double>(now - t_rate).count();
+      if (dt >= 2.0) {
+        rate = n_rate / dt, n_rate = 0, t_rate = now;
+        me.rate.store(rate, std::memory_order_relaxed);
+        log->info("update {} | agent steps {} | critic {:.4f} rae {:.5f} alpha {:.4f} | {:.2f} updates/s",
+                  learner.updates(), agent_steps, s.critic_loss, s.rae_loss, s.alpha, rate);
+      }
+      if (c.checkpoint_every > 0 && learner.updates() - last_ckpt >= c.checkpoint_every) {
+        last_ckpt = learner.updates();
+        save("periodic");
+      }
+    }
+    save("stop");
+    control->release_slot(slot, ipc::ProcStatus::kStopped);
+    log->info("learner stopped after {} updates", learner.updates());
+    return 0;
+  } catch (const NonFiniteError& e) {
+    log->error("stopping: {} — no checkpoint written after it; the last good checkpoint is kept", e.what());
+    if (control) {
+      control->block().run_state.store(static_cast<uint32_t>(ipc::RunState::kFailed), std::memory_order_release);
+      control->request_stop();
+      if (slot >= 0) control->release_slot(slot, ipc::ProcStatus::kFailed);
+    }
+    return 3;
+  } catch (const ipc::SegmentError& e) {
+    log->error("cannot attach to run {}: {}", o.run_id, e.what());
+    return 4;
+  } catch (const std::exception& e) {
+    log->error("{}", e.what());
+    if (control && slot >= 0) control->release_slot(slot, ipc::ProcStatus::kFailed);
+    return 1;
+  }
+}
+
+}  // namespace rcac::learner

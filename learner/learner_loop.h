@@ -1,0 +1,25 @@
+// learner_loop.h — the rcac-learner process: attaches to a run's control, replay and weights segments (made by
+// rcac-launch), waits for init_steps transitions, performs the init burst, then follows the replay-ratio limiter;
+// publishes the actor-side weights every `publish_every` updates, writes its statistics into the control block,
+// train.csv and checkpoints into the run directory. Never creates or removes a segment and never evaluates.
+#pragma once
+
+#include <string>
+
+#include "common/config.h"
+
+namespace rcac::learner {
+
+struct LearnerProcessOptions {
+  TrainConfig config;
+  std::string run_dir;
+  std::string run_id;
+  bool resume = false;  // load the learner's state from the newest intact checkpoint in run_dir
+};
+
+// Exit status: 0 stopped on request (final checkpoint written), 3 non-finite loss (no checkpoint after it; the run
+// is marked failed), 4 the segments are missing or do not match, 1 other errors. All are logged to
+// <run_dir>/learner.log.
+int run_learner_process(const LearnerProcessOptions& o);
+
+}  // namespace rcac::learner

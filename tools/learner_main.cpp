@@ -1,0 +1,29 @@
+// learner_main.cpp — rcac-learner: the learner process of a multi-process run (learner/learner_loop.h).
+//   rcac-learner --run-dir D --run-id R [--resume]
+// Reads D/config.yaml (written by rcac-launch); attaches to the run's segments, never creates them.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "common/config.h"
+#include "learner/learner_loop.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rcac-learner: RAE + task SAC + curious SAC updates over a run's shared replay"};
+  rcac::learner::LearnerProcessOptions o;
+  app.add_option("--run-dir", o.run_dir, "the run directory (holds config.yaml)")->required();
+  app.add_option("--run-id", o.run_id, "the run's segment name")->required();
+  app.add_flag("--resume", o.resume, "continue from the newest intact checkpoint in the run directory");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const std::string cfg = o.run_dir + "/config.yaml";
+    if (!std::filesystem::exists(cfg)) throw rcac::ConfigError(cfg + " does not exist");
+    rcac::apply_file(o.config, cfg, true);
+    rcac::validate(o.config);
+  } catch (const rcac::ConfigError& e) {
+    std::fprintf(stderr, "rcac-learner: %s\n", e.what());
+    return 2;
+  }
+  return rcac::learner::run_learner_process(o);
+}
