@@ -171,4 +171,25 @@ std::optional<std::string> newest_good_checkpoint(const std::string& dir, std::v
   return std::nullopt;
 }
 
+ResumePoint load_resume_point(const std::string& dir, const TrainConfig& now) {
+  ResumePoint r;
+  const auto path = newest_good_checkpoint(dir, &r.skipped);
+  if (!path) {
+    std::string why;
+    for (const auto& s : r.skipped) why += "\n  " + s;
+    throw CheckpointError("no intact checkpoint in " + dir + " to resume from" + why);
+  }
+  r.path = *path;
+  r.blobs = read_checkpoint(r.path);
+  TrainConfig saved;
+  apply_yaml_text(saved, get_blob(r.blobs, "config"), r.path + " (config)", true);
+  const auto conflicts = resume_conflicts(saved, now);
+  if (!conflicts.empty()) {
+    std::string all;
+    for (const auto& k : conflicts) all += "\n  " + k;
+    throw ConfigError("cannot resume " + r.path + ": the config differs in keys that define the run:" + all);
+  }
+  return r;
+}
+
 }  // namespace rcac::learner

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config.h"
 #include "learner/blob_io.h"
 
 namespace rcac::learner {
@@ -29,5 +30,14 @@ Blobs read_checkpoint(const std::string& path);  // throws CheckpointError
 std::vector<std::string> list_checkpoints(const std::string& dir);
 // The newest checkpoint that reads back intact; `skipped` gets one line per newer file refused (and why).
 std::optional<std::string> newest_good_checkpoint(const std::string& dir, std::vector<std::string>* skipped);
+
+// What a resume starts from: the newest intact checkpoint of dir whose saved config agrees with `now` on every
+// key that defines the run. Throws CheckpointError if none is intact, ConfigError listing every conflicting key.
+struct ResumePoint {
+  std::string path;
+  Blobs blobs;
+  std::vector<std::string> skipped;  // newer files refused, one reason each
+};
+ResumePoint load_resume_point(const std::string& dir, const TrainConfig& now);
 
 }  // namespace rcac::learner

@@ -67,17 +67,11 @@ int run_learner_process(const LearnerProcessOptions& o) {
     if (slot < 0) throw std::runtime_error("no free process slot in the control block");
     ipc::ProcessSlot& me = cb.procs[slot];
     if (o.resume) {
-      std::vector<std::string> skipped;
-      const auto path = newest_good_checkpoint(o.run_dir, &skipped);
-      for (const auto& s : skipped) log->warn("skipping checkpoint: {}", s);
-      if (!path) throw CheckpointError("no intact checkpoint in " + o.run_dir + " to resume from");
-      const Blobs b = read_checkpoint(*path);
-      TrainConfig saved;
-      apply_yaml_text(saved, get_blob(b, "config"), *path + " (config)", true);
-      const auto conflicts = resume_conflicts(saved, c);
-      if (!conflicts.empty()) throw ConfigError("cannot resume " + *path + ": config differs in " + conflicts[0]);
+      const ResumePoint rp = load_resume_point(o.run_dir, c);
+      for (const auto& why : rp.skipped) log->warn("skipping checkpoint: {}", why);
+      const Blobs& b = rp.blobs;
       learner.load(b);
-      log->info("resumed learner from {} (update {})", *path, learner.updates());
+      log->info("resumed learner from {} (update {})", rp.path, learner.updates());
       truncate_csv(o.run_dir + "/train.csv", 0, learner.updates());
     }
     std::vector<float> weights(learner.policy_floats());

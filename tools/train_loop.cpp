@@ -119,19 +119,9 @@ int run_training(const TrainOptions& o) {
     bool refilling = false;  // resumed without replay contents: no updates until init_steps transitions are back
 
     if (o.resume) {
-      std::vector<std::string> skipped;
-      const auto path = learner::newest_good_checkpoint(o.run_dir, &skipped);
-      for (const auto& s : skipped) log->warn("skipping checkpoint: {}", s);
-      if (!path) throw learner::CheckpointError("no intact checkpoint in " + o.run_dir + " to resume from");
-      const Blobs b = learner::read_checkpoint(*path);
-      TrainConfig saved;
-      apply_yaml_text(saved, learner::get_blob(b, "config"), *path + " (config)", true);
-      const auto conflicts = resume_conflicts(saved, c);
-      if (!conflicts.empty()) {
-        std::string all;
-        for (const auto& k : conflicts) all += "\n  " + k;
-        throw ConfigError("cannot resume " + *path + ": the config differs in keys that define the run:" + all);
-      }
+      const learner::ResumePoint rp = learner::load_resume_point(o.run_dir, c);
+      for (const auto& why : rp.skipped) log->warn("skipping checkpoint: {}", why);
+      const Blobs& b = rp.blobs;
       learner.load(b);
       if (b.count("loop.replay"))
         replay.copy_in(learner::get_blob(b, "loop.replay"));
@@ -144,7 +134,7 @@ int run_training(const TrainOptions& o) {
       csv_window = learner::get_pod<learner::TrainCsv::Window>(b, "loop.train_csv_window");
       refilling = !b.count("loop.replay");
       st.at_boundary = true;  // a stop mid-episode resumes with a new episode
-      log->info("resumed from {} (update {}, {} env steps)", *path, learner.updates(), st.agent_steps * c.action_repeat);
+      log->info("resumed from {} (update {}, {} env steps)", rp.path, learner.updates(), st.agent_steps * c.action_repeat);
       learner::truncate_csv(o.run_dir + "/train.csv", 0, learner.updates());
       // Rows written after the checkpoint are dropped: evaluations are those before next_eval (an evaluation
       // due at the checkpoint's boundary runs again after the resume).
