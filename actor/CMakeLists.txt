@@ -7,6 +7,7 @@ add_library(rcac_actor
   pixel_env.cpp
   task_defaults.cpp
   evaluate.cpp
+  actor_loop.cpp
   tasks/tolerance.cpp
   tasks/randomizers.cpp
   tasks/registry.cpp
@@ -17,4 +18,4 @@ add_library(rcac_actor
 )
 target_include_directories(rcac_actor PUBLIC ${PROJECT_SOURCE_DIR})
 # OSMesa only: it exports the GL entry points MuJoCo's loader resolves; libGL is never linked.
-target_link_libraries(rcac_actor PUBLIC rcac_common mujoco::mujoco PkgConfig::OSMESA yaml-cpp)
+target_link_libraries(rcac_actor PUBLIC rcac_common rcac_ipc mujoco::mujoco PkgConfig::OSMESA yaml-cpp)

@@ -22,11 +22,13 @@ Evaluator::Evaluator(const TrainConfig& c) : c_(c), env_(c.task, eval_seed(c, 0)
   action_f_.resize(env_.env().action_size()), action_.resize(action_f_.size());
 }
 
-std::vector<double> Evaluator::run(Policy& policy, const std::function<bool()>& stop) {
+std::vector<double> Evaluator::run(Policy& policy, const std::function<bool()>& stop, const FrameSink& on_frame) {
   std::vector<double> returns;
   for (int k = 0; k < c_.eval_episodes; ++k) {
     env_.env().random().reseed(eval_seed(c_, k));
     env_.reset();
+    const bool record = on_frame && k == 0 && c_.pixels();
+    if (record) on_frame(env_.frame());
     double ret = 0;
     for (;;) {
       if (stop && stop()) return returns;
@@ -34,6 +36,7 @@ std::vector<double> Evaluator::run(Policy& policy, const std::function<bool()>& 
       for (size_t i = 0; i < action_.size(); ++i) action_[i] = action_f_[i];
       const AgentStep s = env_.step(action_);
       ret += s.reward;
+      if (record) on_frame(env_.frame());
       if (s.last) break;
     }
     returns.push_back(ret);

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -21,8 +22,13 @@ class Evaluator {
  public:
   explicit Evaluator(const TrainConfig& c);
   // Runs the episodes with `policy` (deterministic); stop() is polled between agent steps (an early stop returns
-  // the episodes finished so far).
-  std::vector<double> run(Policy& policy, const std::function<bool()>& stop = {});
+  // the episodes finished so far). on_frame, if set, sees every newest frame (3×H×W) of episode 0, the reset's
+  // first (pixel runs only).
+  using FrameSink = std::function<void(std::span<const uint8_t> frame)>;
+  std::vector<double> run(Policy& policy, const std::function<bool()>& stop = {}, const FrameSink& on_frame = {});
+  int image_size() const { return env_.options().size; }
+  int action_size() const { return env_.env().action_size(); }
+  int observation_size() const { return env_.env().observation_size(); }
 
  private:
   TrainConfig c_;

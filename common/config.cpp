@@ -75,6 +75,12 @@ std::vector<ConfigField> make_fields() {
       {"checkpoint_replay", &C::checkpoint_replay, 0, 0, {}, true, "store the replay contents in checkpoints"},
       {"publish_every", &C::publish_every, 1, 1e6, {}, true, "updates between weight publications"},
       {"actors", &C::actors, 1, 64, {}, true, "actor processes of rcac-launch"},
+      {"actor_restarts", &C::actor_restarts, 0, 1000, {}, true,
+       "times rcac-launch restarts a dead actor (per lane) before it stops the run"},
+      {"eval_video", &C::eval_video, 0, 0, {}, true,
+       "save episode 0 of every evaluation as PNG frames (and mp4 when ffmpeg is installed)"},
+      {"replay_checksums", &C::replay_checksums, 0, 0, {}, true,
+       "every replay slot carries a checksum the learner verifies (tests, debugging)"},
   };
 }
 

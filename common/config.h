@@ -75,6 +75,9 @@ struct TrainConfig {
   bool checkpoint_replay = false;
   int64_t publish_every = 1;  // updates between weight publications (multi-process runs)
   int64_t actors = 2;         // rcac-launch
+  int64_t actor_restarts = 5;  // per lane, with back-off
+  bool eval_video = false;
+  bool replay_checksums = false;
 
   bool pixels() const { return mode != "state"; }
   bool curious() const { return mode == "rcac"; }

@@ -65,3 +65,6 @@ checkpoint_keep: 2
 checkpoint_replay: false
 publish_every: 1
 actors: 2
+actor_restarts: 5             # rcac-launch restarts a dead actor this many times per lane
+eval_video: false             # episode 0 of each evaluation as PNG frames (+ mp4 with ffmpeg)
+replay_checksums: false       # checksum every replay slot, verified when sampled

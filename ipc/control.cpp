@@ -48,6 +48,17 @@ Control Control::create(const ControlConfig& c) {
   b->ratio = c.limiter.ratio;
   b->init_steps = c.limiter.init_steps;
   b->slack = c.limiter.slack;
+  if (c.limiter.resumed) {
+    b->origin_steps = c.limiter.origin_steps, b->origin_updates = c.limiter.origin_updates;
+    b->refill_steps = c.limiter.refill_steps, b->burst_updates = 0;
+  } else {
+    b->origin_steps = b->origin_updates = 0;
+    b->refill_steps = b->burst_updates = c.limiter.init_steps;
+  }
+  b->agent_steps.store(b->origin_steps, std::memory_order_relaxed);
+  b->updates.store(b->origin_updates, std::memory_order_relaxed);
+  b->action_repeat = c.action_repeat;
+  b->target_agent_steps = c.target_agent_steps;
   seg.mark_ready();
   return Control(std::move(seg));
 }

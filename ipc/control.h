@@ -13,7 +13,7 @@
 
 namespace rcac::ipc {
 
-inline constexpr uint32_t kControlLayoutVersion = 1;
+inline constexpr uint32_t kControlLayoutVersion = 2;
 inline constexpr int kMaxProcesses = 64;
 inline constexpr int kEvalHistory = 16;
 inline constexpr int kEvalEpisodes = 10;
@@ -48,7 +48,9 @@ struct alignas(64) LearnerStats {
   std::atomic<double> critic_loss, actor_loss, alpha_loss, rae_loss, cure_critic_loss, cure_actor_loss;
   std::atomic<double> alpha, alpha_cure, rcure_mean, rcure_max, q_mean, update_ms;
   std::atomic<uint64_t> published_version;
-  char pad[24];
+  std::atomic<uint64_t> sample_retries;     // samples drawn again because a slot changed while being copied
+  std::atomic<uint64_t> checksum_failures;  // samples whose frame checksum did not match (must stay 0)
+  char pad[8];
 };
 static_assert(sizeof(LearnerStats) % 64 == 0);
 
@@ -64,10 +66,15 @@ struct alignas(64) EvalRecord {
   EvalResult result;
 };
 
+// The limiter's schedule. A fresh run: nothing before init_steps agent steps, then a burst of init_steps updates,
+// then `ratio` per agent step. A resumed run (resumed = true) starts from the checkpoint's counters (origin) and
+// lets the actors collect refill_steps agent steps first when the replay contents were not restored; no burst.
 struct LimiterParams {
-  double ratio = 1.0;        // updates per agent step; 0 = no limit
+  double ratio = 1.0;          // updates per agent step; 0 = no limit
   uint64_t init_steps = 1000;  // random steps before learning; the learner then does this many updates at once
-  uint64_t slack = 8;        // how far actors may run ahead of the ratio, in agent steps
+  uint64_t slack = 8;          // how far actors may run ahead of the ratio, in agent steps
+  bool resumed = false;
+  uint64_t origin_steps = 0, origin_updates = 0, refill_steps = 0;
 };
 
 struct alignas(64) ControlBlock {
@@ -77,7 +84,12 @@ struct alignas(64) ControlBlock {
   double ratio;  // the limiter's parameters, fixed at creation
   uint64_t init_steps;
   uint64_t slack;
-  char pad0[24];
+  uint64_t origin_steps, origin_updates;  // the counters the schedule starts from (a resumed run's checkpoint)
+  uint64_t refill_steps;                  // agent steps after the origin before the learner may update
+  uint64_t burst_updates;                 // updates allowed at once when the refill is complete
+  uint64_t action_repeat;                 // env steps per agent step (for inspectors)
+  uint64_t target_agent_steps;            // the run's length in agent steps; 0 = unbounded
+  char pad0[48];
   alignas(64) std::atomic<uint64_t> agent_steps;  // all actors together
   alignas(64) std::atomic<uint64_t> updates;      // the learner's
   alignas(64) std::atomic<uint32_t> progress;     // futex word: bumped on every step or update
@@ -95,6 +107,8 @@ struct ControlConfig {
   std::string run_id;
   uint64_t config_hash = 0;
   LimiterParams limiter;
+  uint64_t action_repeat = 1;
+  uint64_t target_agent_steps = 0;
 };
 
 class Control {

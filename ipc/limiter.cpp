@@ -13,17 +13,23 @@ namespace {
 constexpr uint64_t kUnlimited = std::numeric_limits<uint64_t>::max() / 4;
 }
 
+// With origin (S0, U0), refill R and burst B: updates(s) = U0 for s < S0 + R, else U0 + B + ⌊ratio·(s − S0 − R)⌋;
+// steps(u) = S0 + R + slack for u < U0 + B, else S0 + R + ⌊(u − U0 − B)/ratio⌋ + slack. A fresh run has
+// S0 = U0 = 0 and R = B = init_steps (SAC-AE's schedule).
 uint64_t ReplayRatioLimiter::allowed_updates(uint64_t steps) const {
   if (b_.ratio <= 0) return kUnlimited;
-  if (steps < b_.init_steps) return 0;
-  return b_.init_steps + static_cast<uint64_t>(std::floor(b_.ratio * static_cast<double>(steps - b_.init_steps)));
+  const uint64_t start = b_.origin_steps + b_.refill_steps;
+  if (steps < start) return b_.origin_updates;
+  return b_.origin_updates + b_.burst_updates +
+         static_cast<uint64_t>(std::floor(b_.ratio * static_cast<double>(steps - start)));
 }
 
 uint64_t ReplayRatioLimiter::allowed_steps(uint64_t updates) const {
   if (b_.ratio <= 0) return kUnlimited;
-  if (updates < b_.init_steps) return b_.init_steps + b_.slack;
-  return b_.init_steps + static_cast<uint64_t>(std::floor(static_cast<double>(updates - b_.init_steps) / b_.ratio)) +
-         b_.slack;
+  const uint64_t start = b_.origin_steps + b_.refill_steps;
+  const uint64_t after_burst = b_.origin_updates + b_.burst_updates;
+  if (updates < after_burst) return start + b_.slack;
+  return start + static_cast<uint64_t>(std::floor(static_cast<double>(updates - after_burst) / b_.ratio)) + b_.slack;
 }
 
 template <class Pred>

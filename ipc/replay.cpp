@@ -56,11 +56,30 @@ Replay Replay::create(const ReplayConfig& c) {
   h->slot_bytes = replay_slot_bytes(h->frame_bytes);
   h->height = c.height, h->width = c.width, h->action_dim = c.action_dim, h->state_dim = c.state_dim;
   h->lane_offset = sizeof(ReplayHeader) + c.lanes * sizeof(LaneHeader);
+  h->flags = c.checksums ? kReplayChecksums : 0;
   seg.mark_ready();
   return Replay(std::move(seg));
 }
 
 Replay Replay::attach(const ReplayConfig& c, Access access) { return Replay(Segment::attach(spec(c), access)); }
+
+Replay Replay::attach_any(const std::string& run_id, uint64_t config_hash, Access access) {
+  Segment probe = Segment::open_any(run_id, SegmentKind::kReplay, Access::kReadOnly);
+  if (probe.header().layout_version != kReplayLayoutVersion)  // the header below is only read in our layout
+    return Replay::attach({run_id, config_hash ? config_hash : probe.header().config_hash}, access);
+  const auto* h = static_cast<const ReplayHeader*>(probe.payload());
+  ReplayConfig rc;
+  rc.run_id = run_id;
+  rc.config_hash = config_hash ? config_hash : probe.header().config_hash;
+  rc.lanes = h->lanes;
+  rc.capacity = h->slots_per_lane * h->lanes;
+  rc.height = h->height, rc.width = h->width;
+  rc.frame_stack = h->frame_stack;
+  rc.action_dim = h->action_dim;
+  rc.state_dim = h->state_dim;
+  rc.checksums = h->flags & kReplayChecksums;
+  return attach(rc, access);
+}
 
 size_t Replay::content_bytes() const {
   return replay_payload_bytes(header_->lanes, header_->slots_per_lane, header_->frame_bytes);
@@ -124,6 +143,8 @@ bool LaneWriter::append(const uint8_t* frame, const float* action, float reward,
   tmp.flags = first ? kFirstOfEpisode : 0;
   tmp.reward = first ? 0.0f : reward;
   if (!first) std::memcpy(tmp.action, action, sizeof(float) * rh.action_dim);
+  if (rh.flags & kReplayChecksums)
+    tmp.checksum = slot_checksum(reinterpret_cast<const unsigned char*>(&tmp) + 8, frame, rh.frame_bytes);
   std::memcpy(body, reinterpret_cast<const char*>(&tmp) + 8, kMetaBody);
   shm_store(reinterpret_cast<char*>(s) + 8, body, kMetaBody);
   const size_t whole = rh.frame_bytes / 8 * 8;
@@ -234,6 +255,13 @@ bool ReplaySampler::read(uint32_t l, uint64_t k, SampleBatch& out, int i) {
   uint8_t* o = out.obs.data() + i * stacked;
   uint8_t* o2 = out.next_obs.data() + i * stacked;
   used_.clear();
+  const bool check = replay_.header().flags & kReplayChecksums;
+  auto load_meta = [&](uint64_t idx) {  // the metadata of every slot a checksum covers
+    alignas(8) std::array<unsigned char, kMetaBody> b;
+    shm_load(b.data(), reinterpret_cast<char*>(replay_.slot(l, idx)) + 8, kMetaBody);
+    used_meta_.push_back(b);
+  };
+  if (check) used_meta_.clear();
   for (uint32_t p = 0; p < S; ++p) {
     const uint64_t back = S - 1 - p;
     const uint64_t next_idx = k - std::min<uint64_t>(back, step);        // frames before the episode repeat its first
@@ -249,6 +277,7 @@ bool ReplaySampler::read(uint32_t l, uint64_t k, SampleBatch& out, int i) {
     }
     used_.push_back(next_idx);
     used_.push_back(obs_idx);
+    if (check) load_meta(next_idx), load_meta(obs_idx);
   }
   std::atomic_thread_fence(std::memory_order_acquire);
   used_.push_back(k);
@@ -257,6 +286,13 @@ bool ReplaySampler::read(uint32_t l, uint64_t k, SampleBatch& out, int i) {
       ++retries_;
       return false;  // overwritten while we copied: resample
     }
+  if (check)
+    for (uint32_t p = 0; p < S; ++p)
+      if (slot_checksum(used_meta_[2 * p].data(), o2 + p * fb, fb) != stored_checksum(used_meta_[2 * p].data()) ||
+          slot_checksum(used_meta_[2 * p + 1].data(), o + p * fb, fb) != stored_checksum(used_meta_[2 * p + 1].data())) {
+        ++checksum_failures_;
+        return false;
+      }
   std::memcpy(out.action.data() + static_cast<size_t>(i) * h.action_dim, meta.action, sizeof(float) * h.action_dim);
   out.reward[i] = meta.reward;
   out.lane[i] = l;

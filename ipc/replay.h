@@ -4,6 +4,7 @@
 // re-checks the sequence words → resamples what was overwritten meanwhile. No locks; hot paths never throw.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -25,12 +26,16 @@ struct ReplayConfig {
   // > 0: each slot holds a state vector of this many floats instead of a frame (state-based SAC); use
   // frame_stack 1. The sampler's obs/next_obs rows are then the vectors' bytes.
   uint32_t state_dim = 0;
+  bool checksums = false;  // every slot carries slot_checksum(); the sampler verifies each one it copies
 };
 
 class Replay {
  public:
   static Replay create(const ReplayConfig& c);                 // throws SegmentError
   static Replay attach(const ReplayConfig& c, Access access);  // throws SegmentError
+  // Attaches with the sizes taken from the segment's own header (processes that do not know the task's action
+  // or state size, inspectors); config_hash 0 accepts any run configuration. Everything else is verified.
+  static Replay attach_any(const std::string& run_id, uint64_t config_hash, Access access);
   static SegmentSpec spec(const ReplayConfig& c);
   static uint64_t bytes_for(const ReplayConfig& c);  // whole segment, header included
 
@@ -101,6 +106,9 @@ class ReplaySampler {
   bool read(uint32_t l, uint64_t k, SampleBatch& out, int i);
   void prepare(SampleBatch& out, int batch) const;
   uint64_t overwritten_retries() const { return retries_; }
+  // Samples whose sequence words were intact but whose checksum was not (checksummed replays only): a torn read
+  // that the sequence protocol missed. Such a sample is drawn again, never returned; the count must stay 0.
+  uint64_t checksum_failures() const { return checksum_failures_; }
   // The sampling generator's state as text (checkpoints); set_rng_state throws std::invalid_argument if bad.
   std::string rng_state() const;
   void set_rng_state(const std::string& s);
@@ -110,8 +118,9 @@ class ReplaySampler {
   const Replay& replay_;
   std::mt19937_64 rng_;
   std::vector<uint64_t> committed_, lo_;
-  uint64_t retries_ = 0;
+  uint64_t retries_ = 0, checksum_failures_ = 0;
   std::vector<uint64_t> used_;
+  std::vector<std::array<unsigned char, kMetaBody>> used_meta_;
 };
 
 }  // namespace rcac::ipc

@@ -12,7 +12,7 @@
 
 namespace rcac::ipc {
 
-inline constexpr uint32_t kReplayLayoutVersion = 2;
+inline constexpr uint32_t kReplayLayoutVersion = 3;
 inline constexpr int kMaxActionDim = 8;
 
 struct ReplayHeader {
@@ -23,7 +23,8 @@ struct ReplayHeader {
   uint64_t slot_bytes;   // sizeof(SlotMeta) + frame_bytes rounded to 64
   uint32_t height, width, action_dim, state_dim;
   uint64_t lane_offset;  // from the payload start to lane 0's slots
-  uint64_t pad1;
+  uint32_t flags;        // kReplayChecksums
+  uint32_t pad1;
 };
 static_assert(sizeof(ReplayHeader) == 64);
 
@@ -46,7 +47,7 @@ struct alignas(64) SlotMeta {
   uint32_t flags;             // bit 0: first of episode
   float reward;               // summed over the action repeat (0 for a first slot)
   float action[kMaxActionDim];
-  uint32_t pad;
+  uint32_t checksum;  // slot_checksum() of this slot when the replay has kReplayChecksums, else 0
 };
 static_assert(sizeof(SlotMeta) == 64);
 static_assert(offsetof(SlotMeta, episode) == 8);
@@ -54,6 +55,39 @@ static_assert(std::atomic<uint64_t>::is_always_lock_free);
 static_assert(std::atomic<int64_t>::is_always_lock_free);
 
 inline constexpr uint32_t kFirstOfEpisode = 1;
+inline constexpr uint32_t kReplayChecksums = 1;  // ReplayHeader::flags: every slot carries a checksum
+
+// A 32-bit checksum of a slot: its metadata body (the kMetaBody bytes after the sequence word, up to the checksum
+// field) and then its frame. For tests and debugging runs (replay_checksums: true), which prove that no torn slot
+// is ever handed to the learner.
+inline constexpr size_t kChecksumAt = offsetof(SlotMeta, checksum) - 8;  // within the body
+inline uint32_t slot_checksum(const unsigned char* body, const uint8_t* frame, uint64_t frame_bytes) {
+  uint64_t h = 0x9E3779B97F4A7C15ull;
+  auto mix = [&](uint64_t w) {
+    h ^= w;
+    h *= 0xFF51AFD7ED558CCDull;
+    h ^= h >> 32;
+  };
+  auto words = [&](const unsigned char* p, uint64_t n) {
+    uint64_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      uint64_t w;
+      __builtin_memcpy(&w, p + i, 8);
+      mix(w);
+    }
+    uint64_t tail = 0;
+    if (i < n) __builtin_memcpy(&tail, p + i, n - i);
+    mix(tail ^ n);
+  };
+  words(body, kChecksumAt);
+  words(frame, frame_bytes);
+  return static_cast<uint32_t>(h ^ (h >> 29));
+}
+inline uint32_t stored_checksum(const unsigned char* body) {
+  uint32_t v;
+  __builtin_memcpy(&v, body + kChecksumAt, 4);
+  return v;
+}
 
 // The part of SlotMeta after the sequence word, copied with shm_store / shm_load.
 inline constexpr size_t kMetaBody = sizeof(SlotMeta) - 8;

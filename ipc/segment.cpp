@@ -24,6 +24,7 @@ const char* to_string(SegmentKind k) {
     case SegmentKind::kControl: return "control";
     case SegmentKind::kReplay: return "replay";
     case SegmentKind::kWeights: return "weights";
+    case SegmentKind::kGallery: return "gallery";
   }
   return "unknown";
 }
@@ -198,6 +199,25 @@ std::vector<std::string> list_runs() {
     if (dot > 5) runs.insert(f.substr(5, dot - 5));
   }
   return {runs.begin(), runs.end()};
+}
+
+std::vector<StaleSegment> remove_stale_segments(const std::string& prefix) {
+  std::vector<StaleSegment> removed;
+  for (const auto& run : list_runs()) {
+    if (run.rfind(prefix, 0) != 0) continue;
+    for (SegmentKind kind : kAllSegmentKinds) {
+      int64_t pid = 0;
+      try {
+        Segment seg = Segment::open_any(run, kind, Access::kReadOnly);
+        if (seg.creator_alive()) continue;
+        pid = seg.header().creator_pid;
+      } catch (const SegmentError&) {
+        continue;  // absent, or not ours to judge
+      }
+      if (Segment::remove(run, kind)) removed.push_back({run, kind, pid});
+    }
+  }
+  return removed;
 }
 
 }  // namespace rcac::ipc

@@ -16,7 +16,9 @@ namespace rcac::ipc {
 
 inline constexpr char kSegmentMagic[8] = {'R', 'C', 'A', 'C', 'S', 'H', 'M', '1'};
 
-enum class SegmentKind : uint32_t { kControl = 1, kReplay = 2, kWeights = 3 };
+enum class SegmentKind : uint32_t { kControl = 1, kReplay = 2, kWeights = 3, kGallery = 4 };
+inline constexpr SegmentKind kAllSegmentKinds[] = {SegmentKind::kControl, SegmentKind::kReplay, SegmentKind::kWeights,
+                                                   SegmentKind::kGallery};
 const char* to_string(SegmentKind k);
 
 struct alignas(64) SegmentHeader {
@@ -91,5 +93,15 @@ bool process_alive(int64_t pid, uint64_t start_ticks);
 
 // Runs with at least one rcac segment in /dev/shm (for rcac-inspect --list and stale clean-up).
 std::vector<std::string> list_runs();
+
+// Segments whose creator process has died (a crashed launcher or rcac-train), for the clean-up at start.
+struct StaleSegment {
+  std::string run_id;
+  SegmentKind kind;
+  int64_t creator_pid;
+};
+// Removes every stale rcac segment of the runs whose id starts with `prefix` ("" = all runs) and returns them.
+// Segments of live creators and files that are not rcac segments are left alone.
+std::vector<StaleSegment> remove_stale_segments(const std::string& prefix = "");
 
 }  // namespace rcac::ipc

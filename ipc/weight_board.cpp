@@ -10,7 +10,7 @@ namespace rcac::ipc {
 SegmentSpec WeightBoard::spec(const BoardConfig& c) {
   SegmentSpec s;
   s.run_id = c.run_id;
-  s.kind = SegmentKind::kWeights;
+  s.kind = c.kind;
   s.layout_version = kWeightsLayoutVersion;
   s.config_hash = c.config_hash;
   const uint64_t stride = round_up64(sizeof(BufferHeader) + c.floats * sizeof(float));
@@ -35,6 +35,17 @@ WeightBoard WeightBoard::create(const BoardConfig& c) {
 
 WeightBoard WeightBoard::attach(const BoardConfig& c, Access access) {
   return WeightBoard(Segment::attach(spec(c), access));
+}
+
+WeightBoard WeightBoard::attach_any(const std::string& run_id, SegmentKind kind, Access access) {
+  Segment probe = Segment::open_any(run_id, kind, Access::kReadOnly);
+  BoardConfig c;
+  c.run_id = run_id;
+  c.kind = kind;
+  c.config_hash = probe.header().config_hash;
+  c.floats = probe.header().record_sizes[0];
+  c.buffers = static_cast<uint32_t>(probe.header().record_sizes[1]);
+  return attach(c, access);
 }
 
 void WeightBoard::publish(std::span<const float> params, uint64_t version) {

@@ -40,13 +40,17 @@ struct BoardConfig {
   uint64_t config_hash = 0;
   uint64_t floats = 0;
   uint32_t buffers = 3;
+  SegmentKind kind = SegmentKind::kWeights;  // kGallery: the learner's reconstructions (ipc/gallery.h)
 };
 
 class WeightBoard {
  public:
   static WeightBoard create(const BoardConfig& c);
   static WeightBoard attach(const BoardConfig& c, Access access);
+  // For inspectors: the sizes come from the segment itself (everything else is verified as usual).
+  static WeightBoard attach_any(const std::string& run_id, SegmentKind kind, Access access);
   static SegmentSpec spec(const BoardConfig& c);
+  WeightBoard(WeightBoard&& o) noexcept : seg_(std::move(o.seg_)), header_(o.header_), torn_(o.torn_.load()) {}
 
   // Publisher: copies `params` (floats() of them) into the next buffer and publishes `version` (> 0, increasing).
   void publish(std::span<const float> params, uint64_t version);

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include "common/logging.h"
 #include "common/nn/parallel.h"
 #include "ipc/control.h"
+#include "ipc/gallery.h"
 #include "ipc/limiter.h"
 #include "ipc/replay.h"
 #include "ipc/weight_board.h"
@@ -26,20 +28,31 @@ namespace {
 volatile std::sig_atomic_t g_signal = 0;
 void on_signal(int) { g_signal = 1; }
 
-// The replay's action and state sizes come from its own header (the learner does not know the task).
-ipc::ReplayConfig replay_config(const TrainConfig& c, const std::string& run_id) {
-  ipc::Segment probe = ipc::Segment::open_any(run_id, ipc::SegmentKind::kReplay, ipc::Access::kReadOnly);
-  const auto* h = static_cast<const ipc::ReplayHeader*>(probe.payload());
-  ipc::ReplayConfig rc;
-  rc.run_id = run_id;
-  rc.config_hash = config_hash(c);
-  rc.lanes = h->lanes;
-  rc.capacity = static_cast<uint64_t>(c.replay_capacity);
-  rc.height = h->height, rc.width = h->width;
-  rc.frame_stack = h->frame_stack;
-  rc.action_dim = h->action_dim;
-  rc.state_dim = h->state_dim;
-  return rc;
+// The gallery: the first kGalleryItems/2 samples of the batch and the kGalleryItems/2 highest r_cure ones, each
+// with the newest frame of o and the decoder's reconstruction of it (target space [−0.5, 0.5) → 0..255).
+ipc::Gallery make_gallery(const RcacLearner& learner, const ipc::SampleBatch& b, const ipc::ReplayHeader& h) {
+  ipc::Gallery g;
+  g.height = static_cast<int>(h.height), g.width = static_cast<int>(h.width);
+  g.update = static_cast<uint64_t>(learner.updates());
+  const std::span<const float> J = learner.last_rae_objective();
+  const float* rec = learner.last_reconstruction();
+  const size_t px = 3ull * h.height * h.width, P = px * h.frame_stack, newest = P - px;
+  std::vector<int> order(b.size);
+  for (int i = 0; i < b.size; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return J[x] > J[y]; });
+  const int half = ipc::kGalleryItems / 2;
+  auto add = [&](int i, int rank) {
+    ipc::GalleryItem it;
+    it.r_cure = J[i], it.lane = b.lane[i], it.index = b.index[i] - 1, it.rank = rank;
+    it.frame.assign(b.obs.begin() + static_cast<long>(i * P + newest), b.obs.begin() + static_cast<long>(i * P + P));
+    it.reconstruction.resize(px);
+    for (size_t k = 0; k < px; ++k)
+      it.reconstruction[k] = static_cast<uint8_t>(std::clamp((rec[i * P + newest + k] + 0.5f) * 256.0f, 0.0f, 255.0f));
+    g.items.push_back(std::move(it));
+  };
+  for (int i = 0; i < std::min(half, b.size); ++i) add(i, 0);
+  for (int r = 0; r < std::min(half, b.size); ++r) add(order[r], r + 1);
+  return g;
 }
 }  // namespace
 
@@ -56,12 +69,24 @@ int run_learner_process(const LearnerProcessOptions& o) {
     ipc::ControlConfig cc;
     cc.run_id = o.run_id;
     cc.config_hash = config_hash(c);
-    ipc::Replay replay = ipc::Replay::attach(replay_config(c, o.run_id), ipc::Access::kReadOnly);
+    // The replay's action and state sizes come from its own header (the learner does not know the task).
+    ipc::Replay replay = ipc::Replay::attach_any(o.run_id, cc.config_hash, ipc::Access::kReadOnly);
     control = std::make_unique<ipc::Control>(ipc::Control::attach(cc, ipc::Access::kReadWrite));
     const ipc::ReplayHeader& rh = replay.header();
     RcacLearner learner(c, static_cast<int>(rh.state_dim), static_cast<int>(rh.action_dim));
     ipc::BoardConfig bc{o.run_id, cc.config_hash, learner.policy_floats(), 3};
     ipc::WeightBoard board = ipc::WeightBoard::attach(bc, ipc::Access::kReadWrite);
+    std::unique_ptr<ipc::WeightBoard> gallery;  // optional: made by rcac-launch for pixel runs
+    if (c.pixels()) {
+      try {
+        gallery = std::make_unique<ipc::WeightBoard>(ipc::WeightBoard::attach(
+            {o.run_id, cc.config_hash, ipc::gallery_floats(static_cast<int>(rh.height), static_cast<int>(rh.width)),
+             2, ipc::SegmentKind::kGallery},
+            ipc::Access::kReadWrite));
+      } catch (const ipc::SegmentError& e) {
+        log->warn("no gallery segment ({}): reconstructions are not published", e.what());
+      }
+    }
     ipc::ControlBlock& cb = control->block();
     slot = control->claim_slot(ipc::Role::kLearner, ::getpid());
     if (slot < 0) throw std::runtime_error("no free process slot in the control block");
@@ -72,6 +97,10 @@ int run_learner_process(const LearnerProcessOptions& o) {
       const Blobs& b = rp.blobs;
       learner.load(b);
       log->info("resumed learner from {} (update {})", rp.path, learner.updates());
+      const uint64_t counted = cb.updates.load(std::memory_order_acquire);
+      if (counted != static_cast<uint64_t>(learner.updates()))
+        throw std::runtime_error("the control block counts " + std::to_string(counted) + " updates, the checkpoint " +
+                                 std::to_string(learner.updates()) + ": resume a run with rcac-launch --resume");
       truncate_csv(o.run_dir + "/train.csv", 0, learner.updates());
     }
     std::vector<float> weights(learner.policy_floats());
@@ -87,6 +116,8 @@ int run_learner_process(const LearnerProcessOptions& o) {
     ipc::ReplaySampler sampler(replay, static_cast<uint64_t>(c.seed) * 0x9E3779B97F4A7C15ULL + 11);
     TrainCsv train_csv(o.run_dir + "/train.csv", c.train_log_every);
     ipc::SampleBatch batch;
+    std::vector<float> gallery_block(gallery ? gallery->floats() : 0);
+    uint64_t gallery_version = 0;
     me.status.store(static_cast<uint32_t>(ipc::ProcStatus::kWaiting), std::memory_order_relaxed);
     log->info("learner attached to run {} ({} lanes, {} floats of policy weights); waiting for {} transitions",
               o.run_id, rh.lanes, weights.size(), c.init_steps);
@@ -98,6 +129,9 @@ int run_learner_process(const LearnerProcessOptions& o) {
       Blobs b;
       learner.save(b);
       b["config"] = to_yaml(c);
+      put_pod(b, "run.agent_steps", cb.agent_steps.load(std::memory_order_acquire));
+      put_pod(b, "run.lanes", rh.lanes);
+      if (c.checkpoint_replay) replay.copy_out(b["run.replay"]);  // per-slot consistent: see docs/system.md
       const auto p = write_checkpoint(o.run_dir, learner.updates(), b, static_cast<int>(c.checkpoint_keep));
       log->info("checkpoint ({}) {}", why, p);
     };
@@ -131,6 +165,15 @@ int run_learner_process(const LearnerProcessOptions& o) {
       ls.rcure_max.store(s.rcure_max, std::memory_order_relaxed);
       ls.q_mean.store(s.q_mean, std::memory_order_relaxed);
       ls.update_ms.store(s.update_ms, std::memory_order_relaxed);
+      ls.sample_retries.store(sampler.overwritten_retries(), std::memory_order_relaxed);
+      if (sampler.checksum_failures() != ls.checksum_failures.load(std::memory_order_relaxed)) {
+        ls.checksum_failures.store(sampler.checksum_failures(), std::memory_order_relaxed);
+        log->error("{} sampled transitions failed their checksum (drawn again)", sampler.checksum_failures());
+      }
+      if (gallery && learner.updates() % 20 == 0) {
+        ipc::pack_gallery(make_gallery(learner, batch, rh), gallery_block);
+        gallery->publish(gallery_block, ++gallery_version);
+      }
       me.steps.store(static_cast<uint64_t>(learner.updates()), std::memory_order_relaxed);
       ++n_rate;
       const auto now = std::chrono::steady_clock::now();

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/eval_csv.h"
 #include "learner/rcac_update.h"
 
 namespace rcac::learner {
@@ -38,28 +39,9 @@ class TrainCsv {
   Window w_;
 };
 
-struct EvalRow {
-  int64_t env_steps = 0, agent_steps = 0, updates = 0;
-  std::vector<double> returns;
-  double mean() const;
-  double std() const;  // population std, as numpy's np.std
-  double min() const;
-  double max() const;
-};
-
-class EvalCsv {
- public:
-  explicit EvalCsv(const std::string& path, int episodes);
-  ~EvalCsv();
-  void add(const EvalRow& r);
-
- private:
-  FILE* f_ = nullptr;
-  int episodes_;
-};
-
-// Keeps the header and the rows whose first column (an integer) satisfies keep(value); rewrites the file
-// atomically. A missing file is left missing.
-void truncate_csv(const std::string& path, int column, int64_t keep_through);
+using rcac::EvalCsv;
+using rcac::EvalRow;
+using rcac::open_append;
+using rcac::truncate_csv;
 
 }  // namespace rcac::learner

@@ -24,11 +24,15 @@
 #include "learner/finite_guard.h"
 #include "learner/metrics.h"
 #include "learner/rcac_update.h"
+#include "tools/format.h"
+#include "tools/run_files.h"
 
 namespace rcac::train {
 
 namespace fs = std::filesystem;
 using learner::Blobs;
+using tools::fmt_duration;
+using tools::write_text;
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -46,38 +50,12 @@ struct SegmentGuard {
   ~SegmentGuard() { ipc::Segment::remove(run_id, ipc::SegmentKind::kReplay); }
 };
 
-std::string fmt_duration(double s) {
-  if (!(s >= 0) || s > 1e8) return "?";
-  const long t = static_cast<long>(s);
-  char b[32];
-  std::snprintf(b, sizeof b, "%ldh%02ldm%02lds", t / 3600, t / 60 % 60, t % 60);
-  return b;
-}
-
 // rcac-train's replay segments of processes that died without cleaning up (SIGKILL, power loss): removed.
 void remove_stale_train_segments(spdlog::logger& log) {
-  for (const auto& run : ipc::list_runs()) {
-    if (run.rfind("train-", 0) != 0) continue;
-    try {
-      ipc::Segment seg = ipc::Segment::open_any(run, ipc::SegmentKind::kReplay, ipc::Access::kReadOnly);
-      if (seg.creator_alive()) continue;
-    } catch (const ipc::SegmentError& e) {
-      if (e.code != ipc::SegmentError::Code::kStale) continue;
-    }
-    ipc::Segment::remove(run, ipc::SegmentKind::kReplay);
-    log.warn("removed the stale replay segment of a crashed rcac-train ({})", run);
-  }
+  for (const auto& s : ipc::remove_stale_segments("train-"))
+    log.warn("removed the stale replay segment of a crashed rcac-train ({}, pid {})", s.run_id, s.creator_pid);
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::trunc);
-    o << text;
-    if (!o) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
-}
 }  // namespace
 
 void install_stop_handlers() {

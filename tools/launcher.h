@@ -1,0 +1,35 @@
+// launcher.h — rcac-launch: one multi-process run. Creates the run directory and the run's segments (control,
+// replay, weights, gallery), spawns rcac-learner, `actors` rcac-actor processes and the evaluator, shows one live
+// status line, restarts dead actors (back-off, a limit per lane), stops everything on SIGINT/SIGTERM, a time
+// limit, the run's end or the learner's death, and removes the segments it made. Never trains or acts itself.
+#pragma once
+
+#include <string>
+
+#include "common/config.h"
+
+namespace rcac::tools {
+
+struct LaunchOptions {
+  TrainConfig config;
+  std::string run_dir;
+  bool resume = false;
+  double seconds = 0;       // > 0: stop (cleanly, with a final checkpoint) after this long
+  bool quiet = false;       // no status line and no log lines on the console
+  bool eval = true;         // false: no evaluator process (benchmarks)
+  std::string bin_dir;      // where rcac-learner and rcac-actor are; empty: beside this executable
+};
+
+// The run's segment name for a run directory: its base name (letters, digits, '-', '_'; ≤ 24) + '-' + 8 hex digits
+// of the absolute path, so one directory always maps to one run id and two directories never share one.
+std::string run_id_for(const std::string& run_dir);
+
+// Exit status: 0 finished or stopped cleanly (final checkpoint written, segments removed), 1 the learner died or
+// an actor exceeded its restarts (resumable with --resume), 2 refused (bad config, run directory or live
+// segments), 3 the learner stopped on a non-finite loss.
+int run_launch(const LaunchOptions& o);
+
+// SIGINT/SIGTERM ask run_launch to stop the run.
+void install_launch_signal_handlers();
+
+}  // namespace rcac::tools
