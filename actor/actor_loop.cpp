@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -270,6 +271,7 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
       eval_csv.add(row);
       ipc::EvalResult r;
       r.env_steps = static_cast<uint64_t>(row.env_steps);
+      r.episodes = std::min<uint64_t>(row.returns.size(), ipc::kEvalEpisodes);
       r.mean = row.mean(), r.std = row.std(), r.min = row.min(), r.max = row.max();
       for (int k = 0; k < ipc::kEvalEpisodes && k < static_cast<int>(row.returns.size()); ++k) r.returns[k] = row.returns[k];
       control.push_eval(r);

@@ -3,6 +3,7 @@
 
 #include <time.h>
 
+#include <cstdio>
 #include <cstring>
 
 #include "ipc/futex.h"
@@ -59,6 +60,8 @@ Control Control::create(const ControlConfig& c) {
   b->updates.store(b->origin_updates, std::memory_order_relaxed);
   b->action_repeat = c.action_repeat;
   b->target_agent_steps = c.target_agent_steps;
+  auto put = [](char* dst, size_t n, const std::string& v) { std::snprintf(dst, n, "%s", v.c_str()); };
+  put(b->task, sizeof b->task, c.task), put(b->mode, sizeof b->mode, c.mode), put(b->run_dir, sizeof b->run_dir, c.run_dir);
   seg.mark_ready();
   return Control(std::move(seg));
 }

@@ -56,6 +56,7 @@ static_assert(sizeof(LearnerStats) % 64 == 0);
 
 struct EvalResult {
   uint64_t env_steps = 0;
+  uint64_t episodes = 0;  // returns[0 .. episodes) are valid
   double mean = 0, std = 0, min = 0, max = 0;
   double returns[kEvalEpisodes] = {};
 };
@@ -90,6 +91,7 @@ struct alignas(64) ControlBlock {
   uint64_t action_repeat;                 // env steps per agent step (for inspectors)
   uint64_t target_agent_steps;            // the run's length in agent steps; 0 = unbounded
   char pad0[48];
+  char task[32], mode[16], run_dir[208];  // for inspectors; NUL-terminated, fixed at creation
   alignas(64) std::atomic<uint64_t> agent_steps;  // all actors together
   alignas(64) std::atomic<uint64_t> updates;      // the learner's
   alignas(64) std::atomic<uint32_t> progress;     // futex word: bumped on every step or update
@@ -109,6 +111,7 @@ struct ControlConfig {
   LimiterParams limiter;
   uint64_t action_repeat = 1;
   uint64_t target_agent_steps = 0;
+  std::string task, mode, run_dir;  // truncated to the block's fields
 };
 
 class Control {

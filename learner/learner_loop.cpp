@@ -59,7 +59,7 @@ ipc::Gallery make_gallery(const RcacLearner& learner, const ipc::SampleBatch& b,
 int run_learner_process(const LearnerProcessOptions& o) {
   const TrainConfig& c = o.config;
   std::filesystem::create_directories(o.run_dir);
-  auto log = make_logger("learner", o.run_dir + "/learner.log", true);
+  auto log = make_logger("learner", o.run_dir + "/learner.log", !o.quiet);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   nn::set_threads(static_cast<int>(c.threads));

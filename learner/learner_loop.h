@@ -15,6 +15,7 @@ struct LearnerProcessOptions {
   std::string run_dir;
   std::string run_id;
   bool resume = false;  // load the learner's state from the newest intact checkpoint in run_dir
+  bool quiet = false;   // no console log lines
 };
 
 // Exit status: 0 stopped on request (final checkpoint written), 3 non-finite loss (no checkpoint after it; the run

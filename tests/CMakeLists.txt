@@ -53,3 +53,7 @@ add_dependencies(tools_train_test rcac-train)
 rcac_test(learner_process_test SOURCES learner/learner_process_test.cpp LABEL cli LIBS rcac_learner)
 target_compile_definitions(learner_process_test PRIVATE RCAC_LEARNER_BIN="$<TARGET_FILE:rcac-learner>")
 add_dependencies(learner_process_test rcac-learner)
+rcac_test(tools_launch_test SOURCES tools/launch_test.cpp LABEL cli LIBS rcac_learner nlohmann_json::nlohmann_json)
+target_compile_definitions(tools_launch_test PRIVATE RCAC_LAUNCH_BIN="$<TARGET_FILE:rcac-launch>"
+                                                    RCAC_INSPECT_BIN="$<TARGET_FILE:rcac-inspect>")
+add_dependencies(tools_launch_test rcac-launch rcac-inspect rcac-learner rcac-actor)

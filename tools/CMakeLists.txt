@@ -16,4 +16,7 @@ target_link_libraries(rcac-actor PRIVATE rcac_actor CLI11::CLI11)
 
 add_executable(rcac-launch launch_main.cpp launcher.cpp child_process.cpp)
 target_link_libraries(rcac-launch PRIVATE rcac_actor rcac_learner rcac_ipc CLI11::CLI11)
-add_dependencies(rcac-launch rcac-learner rcac-actor)
+add_dependencies(rcac-launch rcac-learner rcac-actor rcac-inspect)
+
+add_executable(rcac-inspect inspect_main.cpp inspect_view.cpp inspect_frames.cpp)
+target_link_libraries(rcac-inspect PRIVATE rcac_ipc rcac_common CLI11::CLI11 nlohmann_json::nlohmann_json)

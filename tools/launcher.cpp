@@ -244,6 +244,7 @@ int run_launch(const LaunchOptions& o) {
     cc.limiter.slack = static_cast<uint64_t>(c.replay_slack);
     cc.action_repeat = static_cast<uint64_t>(c.action_repeat);
     cc.target_agent_steps = static_cast<uint64_t>(c.num_env_steps / c.action_repeat);
+    cc.task = c.task, cc.mode = c.mode, cc.run_dir = fs::absolute(dir).string();
     if (o.resume) {
       cc.limiter.resumed = true;
       cc.limiter.origin_steps = rs.agent_steps, cc.limiter.origin_updates = rs.updates;
@@ -276,6 +277,7 @@ int run_launch(const LaunchOptions& o) {
   ipc::ControlBlock& cb = control.block();
   cb.launcher_pid.store(::getpid(), std::memory_order_relaxed);
   const int my_slot = control.claim_slot(ipc::Role::kLauncher, ::getpid());
+  cb.procs[my_slot].status.store(static_cast<uint32_t>(ipc::ProcStatus::kRunning), std::memory_order_relaxed);
   cb.run_state.store(static_cast<uint32_t>(ipc::RunState::kCollecting), std::memory_order_release);
 
   // Children: the learner first (it publishes the initial weights), then the actors and the evaluator.
@@ -286,7 +288,7 @@ int run_launch(const LaunchOptions& o) {
   auto start = [&](Child& ch) {
     std::vector<std::string> argv;
     if (ch.role == ipc::Role::kLearner) {
-      argv = {bin + "/rcac-learner", "--run-dir", dir, "--run-id", run_id};
+      argv = {bin + "/rcac-learner", "--run-dir", dir, "--run-id", run_id, "--quiet"};
       if (o.resume) argv.push_back("--resume");
     } else if (ch.role == ipc::Role::kActor) {
       argv = {bin + "/rcac-actor", "--run-dir", dir, "--run-id", run_id, "--lane", std::to_string(ch.lane),
@@ -439,7 +441,7 @@ int run_launch(const LaunchOptions& o) {
           fmt::format("{}: {} env steps, {} updates{}{}; segments removed", exit_code ? "run failed" : "run stopped",
                       with_commas(cb.agent_steps.load() * c.action_repeat), with_commas(cb.updates.load()),
                       evals.empty() ? "" : fmt::format(", last evaluation {:.1f}", evals.back().mean),
-                      ckpts.empty() ? "" : ", checkpoint " + ckpts.back()));
+                      ckpts.empty() ? "" : ", checkpoint " + ckpts.front()));
   return exit_code;
 }
 

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.add_option("--run-dir", o.run_dir, "the run directory (holds config.yaml)")->required();
   app.add_option("--run-id", o.run_id, "the run's segment name")->required();
   app.add_flag("--resume", o.resume, "continue from the newest intact checkpoint in the run directory");
+  app.add_flag("--quiet", o.quiet, "log to <run-dir>/learner.log only (rcac-launch shows the progress)");
   CLI11_PARSE(app, argc, argv);
   try {
     const std::string cfg = o.run_dir + "/config.yaml";

@@ -69,7 +69,9 @@ TEST(LearnerProcess, WaitsBurstsFollowsTheRatioPublishesAndStopsWithACheckpoint)
   fs::create_directories(dir);
   std::ofstream(dir + "/config.yaml") << to_yaml(c);
   const uint64_t hash = config_hash(c);
-  ipc::Control control = ipc::Control::create({run_id, hash, {1.0, 30, 2}});
+  ipc::ControlConfig ctl;
+  ctl.run_id = run_id, ctl.config_hash = hash, ctl.limiter = {1.0, 30, 2};
+  ipc::Control control = ipc::Control::create(ctl);
   ipc::Replay replay = ipc::Replay::create({run_id, hash, 1, 400, 16, 16, 3, 2, 0});
   Policy policy(c, 0, 2);
   ipc::WeightBoard board = ipc::WeightBoard::create({run_id, hash, policy.floats(), 3});

@@ -1,0 +1,303 @@
+// launch_test.cpp — rcac-launch, rcac-actor, rcac-learner and rcac-inspect as real processes on real segments,
+// with a tiny pixel configuration: a run that acts, learns, evaluates, checkpoints and stops cleanly on SIGINT;
+// a SIGKILLed actor restarted with no torn sample reaching the learner (checksums on); a SIGKILLed learner that
+// stops the run and a --resume that continues from its checkpoint; the inspector's snapshot against the run's
+// real processes; the refusals (live run, used directory, bad key, stale segments, foreign or finished runs).
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <signal.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+#include "ipc/control.h"
+#include "ipc/replay.h"
+#include "learner/checkpoint.h"
+#include "tests/tools/run_command.h"
+
+namespace rcac {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_command;
+using testing::spawn_process;
+using testing::wait_exit;
+using testing::wait_until;
+
+const std::vector<std::string> kTiny = {
+    "--set", "image_size=16",     "--set", "num_filters=4",       "--set", "feature_dim=4",
+    "--set", "hidden_dim=16",     "--set", "batch_size=8",        "--set", "init_steps=100",
+    "--set", "eval_every=1000",   "--set", "eval_episodes=2",     "--set", "render_quality=fast",
+    "--set", "replay_capacity=2000", "--set", "checkpoint_every=100", "--set", "threads=1",
+    "--set", "train_log_every=10"};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string fresh_dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/launch_" + name + "_" + std::to_string(::getpid());
+  fs::remove_all(d);
+  return d;
+}
+
+pid_t launch(const std::string& dir, std::vector<std::string> extra, const std::string& out) {
+  std::vector<std::string> argv = {RCAC_LAUNCH_BIN, "--actors", "2", "--run-dir", dir, "--quiet"};
+  argv.insert(argv.end(), kTiny.begin(), kTiny.end());
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return spawn_process(argv, out);
+}
+
+// The live run whose control block names this directory.
+std::optional<std::string> find_run(const std::string& dir) {
+  const std::string abs = fs::absolute(dir).string();
+  for (const auto& r : ipc::list_runs()) {
+    try {
+      ipc::Control c = ipc::Control::attach_any(r, ipc::Access::kReadOnly);
+      if (std::string(c.block().run_dir) == abs) return r;
+    } catch (const ipc::SegmentError&) {
+    }
+  }
+  return std::nullopt;
+}
+
+bool run_segments_gone(const std::string& run_id) {
+  for (const auto& r : ipc::list_runs())
+    if (r == run_id) return false;
+  return true;
+}
+
+struct LiveRun {
+  std::string id;
+  std::unique_ptr<ipc::Control> control;
+  const ipc::ControlBlock& b() const { return control->block(); }
+  // The process slot of a role (and lane), or null.
+  const ipc::ProcessSlot* proc(ipc::Role role, int lane = -1) const {
+    for (const auto& p : b().procs)
+      if (p.pid.load() != 0 && p.role.load() == static_cast<uint32_t>(role) &&
+          (lane < 0 || p.lane.load() == static_cast<uint32_t>(lane)))
+        return &p;
+    return nullptr;
+  }
+};
+
+LiveRun attach_live(const std::string& dir) {
+  LiveRun r;
+  std::optional<std::string> id;
+  EXPECT_TRUE(wait_until([&] { return (id = find_run(dir)).has_value(); }, 60)) << "the run never appeared";
+  if (!id) return r;
+  r.id = *id;
+  r.control = std::make_unique<ipc::Control>(ipc::Control::attach_any(r.id, ipc::Access::kReadOnly));
+  return r;
+}
+
+int64_t parent_pid(int64_t pid) {
+  const std::string s = slurp("/proc/" + std::to_string(pid) + "/stat");
+  std::istringstream in(s.substr(s.rfind(')') + 2));
+  std::string state;
+  int64_t ppid = 0;
+  in >> state >> ppid;
+  return ppid;
+}
+
+int csv_rows(const std::string& path) {
+  const std::string s = slurp(path);
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n')) - 1;
+}
+
+TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
+  const std::string dir = fresh_dir("e2e");
+  const pid_t pid = launch(dir, {}, dir + ".out");
+  LiveRun run = attach_live(dir);
+  ASSERT_NE(run.control, nullptr);
+  ASSERT_TRUE(wait_until([&] {
+    return run.b().updates.load() >= 200 && run.control->evals().size() >= 2 && !learner::list_checkpoints(dir).empty();
+  }, 120)) << slurp(dir + "/launch.log") << slurp(dir + "/learner.log");
+  for (int lane = 0; lane < 2; ++lane) {
+    const ipc::ProcessSlot* a = run.proc(ipc::Role::kActor, lane);
+    ASSERT_NE(a, nullptr) << "actor of lane " << lane;
+    EXPECT_GT(a->steps.load(), 0u);
+    EXPECT_GT(a->weight_version.load(), 0u) << "actors act with published weights after init_steps";
+    EXPECT_EQ(parent_pid(a->pid.load()), pid) << "actors are the launcher's children";
+  }
+  EXPECT_LE(run.b().updates.load(), run.b().agent_steps.load() + 8) << "the replay ratio (1) holds";
+
+  // A second launcher for the same directory is refused while the run is live.
+  const auto second = run_command(std::string(RCAC_LAUNCH_BIN) + " --resume " + dir + " 2>&1");
+  EXPECT_EQ(second.status, 2);
+  EXPECT_NE(second.out.find("is live"), std::string::npos) << second.out;
+
+  // The inspector's snapshot is the run's real processes and counters.
+  const uint64_t steps_before = run.b().agent_steps.load();
+  const auto ins = run_command(std::string(RCAC_INSPECT_BIN) + " " + run.id + " --json --interval 0.3");
+  ASSERT_EQ(ins.status, 0) << ins.out;
+  const auto j = nlohmann::json::parse(ins.out);
+  std::map<std::string, int> roles;
+  for (const auto& p : j["processes"]) {
+    roles[p["role"].get<std::string>()]++;
+    EXPECT_EQ(kill(static_cast<pid_t>(p["pid"].get<int64_t>()), 0), 0) << "pid " << p["pid"] << " is a live process";
+    EXPECT_LT(p["heartbeat_age_s"].get<double>(), 5.0);
+  }
+  EXPECT_EQ(roles["launcher"], 1);
+  EXPECT_EQ(roles["learner"], 1);
+  EXPECT_EQ(roles["actor"], 2);
+  EXPECT_EQ(roles["evaluator"], 1);
+  for (const auto& p : j["processes"])
+    if (p["role"] == "launcher") EXPECT_EQ(p["pid"].get<int64_t>(), pid);
+  EXPECT_GE(j["agent_steps"].get<uint64_t>(), steps_before);
+  EXPECT_LE(j["agent_steps"].get<uint64_t>(), run.b().agent_steps.load());
+  EXPECT_EQ(j["lanes"].size(), 2u);
+  EXPECT_GT(j["rates"]["agent_steps_per_s"].get<double>(), 0.0);
+  EXPECT_GE(j["evaluations"].size(), 2u);
+  EXPECT_EQ(j["evaluations"][0]["returns"].size(), 2u) << "eval_episodes=2";
+  EXPECT_EQ(j["task"], "cartpole_swingup");
+  // Frames and reconstructions.
+  const auto fr = run_command(std::string(RCAC_INSPECT_BIN) + " " + run.id + " --frames " + dir + "/frames");
+  EXPECT_EQ(fr.status, 0) << fr.out;
+  EXPECT_TRUE(fs::exists(dir + "/frames/actor-0.png") && fs::exists(dir + "/frames/actor-1.png"));
+  EXPECT_TRUE(fs::exists(dir + "/frames/gallery.png")) << fr.out;
+  EXPECT_EQ(csv_rows(dir + "/frames/gallery.csv"), 8);
+
+  const std::string id = run.id;
+  run.control.reset();
+  kill(pid, SIGINT);
+  EXPECT_EQ(wait_exit(pid, 90), 0) << slurp(dir + "/launch.log");
+  EXPECT_TRUE(run_segments_gone(id));
+  EXPECT_NE(slurp(dir + "/learner.log").find("checkpoint (stop)"), std::string::npos);
+  EXPECT_NE(slurp(dir + "/launch.log").find("segments removed"), std::string::npos);
+  EXPECT_GE(csv_rows(dir + "/eval.csv"), 2);
+  EXPECT_GE(csv_rows(dir + "/train.csv"), 10);
+
+  const auto after = run_command(std::string(RCAC_INSPECT_BIN) + " " + id + " --once 2>&1");
+  EXPECT_EQ(after.status, 1);
+  EXPECT_NE(after.out.find("no live run"), std::string::npos) << after.out;
+  const auto again = run_command(std::string(RCAC_LAUNCH_BIN) + " --run-dir " + dir + " 2>&1");
+  EXPECT_EQ(again.status, 2);
+  EXPECT_NE(again.out.find("already holds a run"), std::string::npos) << again.out;
+}
+
+TEST(Launch, AKilledActorIsRestartedAndNoTornSampleReachesTheLearner) {
+  const std::string dir = fresh_dir("killactor");
+  const pid_t pid = launch(dir, {"--set", "replay_checksums=true", "--set", "eval_every=100000"}, dir + ".out");
+  LiveRun run = attach_live(dir);
+  ASSERT_NE(run.control, nullptr);
+  ASSERT_TRUE(wait_until([&] { return run.b().updates.load() >= 150 && run.proc(ipc::Role::kActor, 0); }, 120));
+  ipc::Replay replay = ipc::Replay::attach_any(run.id, 0, ipc::Access::kReadOnly);
+  for (int round = 1; round <= 2; ++round) {  // killed twice: restarts 1 and 2
+    const ipc::ProcessSlot* a = run.proc(ipc::Role::kActor, 0);
+    ASSERT_NE(a, nullptr);
+    const int64_t victim = a->pid.load();
+    const uint64_t committed = replay.committed(0), updates = run.b().updates.load();
+    ASSERT_EQ(kill(static_cast<pid_t>(victim), SIGKILL), 0);
+    ASSERT_TRUE(wait_until([&] {
+      const ipc::ProcessSlot* n = run.proc(ipc::Role::kActor, 0);
+      return n && n->pid.load() != victim && n->restarts.load() == static_cast<uint32_t>(round);
+    }, 60)) << "lane 0's actor was not restarted (round " << round << ")\n" << slurp(dir + "/launch.log");
+    EXPECT_GE(replay.committed(0), committed) << "the lane keeps every committed transition";
+    ASSERT_TRUE(wait_until([&] {
+      return replay.committed(0) > committed + 50 && run.b().updates.load() > updates + 100;
+    }, 120)) << "training did not go on";
+  }
+  EXPECT_EQ(run.b().learner.checksum_failures.load(), 0u);
+  EXPECT_NE(replay.header().flags & ipc::kReplayChecksums, 0u);
+  run.control.reset();
+  kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid, 90), 0);
+  const std::string log = slurp(dir + "/launch.log");
+  EXPECT_NE(log.find("actor-0 killed by signal SIGKILL"), std::string::npos) << log;
+  EXPECT_NE(log.find("restart 2 of 5"), std::string::npos) << log;
+  EXPECT_EQ(slurp(dir + "/learner.log").find("failed their checksum"), std::string::npos);
+}
+
+TEST(Launch, AKilledLearnerStopsTheRunAndResumeContinuesFromItsCheckpoint) {
+  const std::string dir = fresh_dir("killlearner");
+  const pid_t pid = launch(dir, {}, dir + ".out");
+  LiveRun run = attach_live(dir);
+  ASSERT_NE(run.control, nullptr);
+  ASSERT_TRUE(wait_until([&] { return run.b().updates.load() >= 300 && learner::list_checkpoints(dir).size() >= 1; }, 120));
+  const ipc::ProcessSlot* l = run.proc(ipc::Role::kLearner);
+  ASSERT_NE(l, nullptr);
+  const std::string id = run.id;
+  kill(static_cast<pid_t>(l->pid.load()), SIGKILL);
+  run.control.reset();
+  EXPECT_EQ(wait_exit(pid, 90), 1);
+  EXPECT_TRUE(run_segments_gone(id));
+  const std::string log = slurp(dir + "/launch.log");
+  EXPECT_NE(log.find("the learner killed by signal SIGKILL"), std::string::npos) << log;
+  EXPECT_NE(log.find("rcac-launch --resume " + dir), std::string::npos) << log;
+  const auto ckpts = learner::list_checkpoints(dir);
+  ASSERT_FALSE(ckpts.empty());
+  const std::string newest = ckpts.front();  // newest first
+  const int64_t at = std::stoll(fs::path(newest).stem().string().substr(5));
+
+  // A stale segment of another crashed run: the next launch removes it and says so.
+  const std::string stale = "stale-" + std::to_string(::getpid());
+  const pid_t child = fork();
+  if (child == 0) {
+    ipc::ControlConfig cc;
+    cc.run_id = stale;
+    ipc::Control::create(cc);
+    _exit(0);  // leaves the segment behind, like a SIGKILLed launcher
+  }
+  ASSERT_EQ(wait_exit(child, 30), 0);
+
+  const pid_t again = spawn_process({RCAC_LAUNCH_BIN, "--resume", dir, "--seconds", "6", "--quiet"}, dir + ".out2");
+  EXPECT_EQ(wait_exit(again, 120), 0) << slurp(dir + "/launch.log");
+  const std::string llog = slurp(dir + "/learner.log");
+  EXPECT_NE(llog.find("resumed learner from " + newest + " (update " + std::to_string(at) + ")"), std::string::npos) << llog;
+  const auto after = learner::list_checkpoints(dir);
+  ASSERT_FALSE(after.empty());
+  EXPECT_GT(std::stoll(fs::path(after.front()).stem().string().substr(5)), at) << "training continued";
+  EXPECT_NE(slurp(dir + "/launch.log").find("removed the stale control segment of run " + stale), std::string::npos);
+  EXPECT_TRUE(run_segments_gone(stale));
+  // train.csv: every row once, in order (rows past the checkpoint were dropped before the resume).
+  std::istringstream csv(slurp(dir + "/train.csv"));
+  std::string line;
+  std::getline(csv, line);
+  int64_t prev = -1;
+  while (std::getline(csv, line)) {
+    const int64_t u = std::stoll(line.substr(0, line.find(',')));
+    EXPECT_GT(u, prev) << "train.csv row " << line;
+    prev = u;
+  }
+}
+
+TEST(Launch, BadInputIsRefusedWithAClearMessage) {
+  const std::string dir = fresh_dir("bad");
+  auto r = run_command(std::string(RCAC_LAUNCH_BIN) + " --run-dir " + dir + " --set critic_lrr=1 2>&1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("did you mean 'critic_lr'"), std::string::npos) << r.out;
+  r = run_command(std::string(RCAC_LAUNCH_BIN) + " --run-dir " + dir + " --task walker_walk 2>&1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("cartpole_swingup"), std::string::npos) << "lists the known tasks: " << r.out;
+  r = run_command(std::string(RCAC_LAUNCH_BIN) + " --resume " + dir + "-none 2>&1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("does not exist"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+TEST(Inspect, ForeignAndMissingRunsGiveClearErrors) {
+  const std::string foreign = "foreign-" + std::to_string(::getpid());
+  const std::string path = "/dev/shm/rcac." + foreign + ".control";
+  { std::ofstream(path) << std::string(4096, 'x'); }
+  auto r = run_command(std::string(RCAC_INSPECT_BIN) + " " + foreign + " --once 2>&1");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("not an rcac"), std::string::npos) << r.out;
+  fs::remove(path);
+  r = run_command(std::string(RCAC_INSPECT_BIN) + " no-such-run --json 2>&1");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("no live run 'no-such-run'"), std::string::npos) << r.out;
+  r = run_command(std::string(RCAC_INSPECT_BIN) + " --list 2>&1");
+  EXPECT_EQ(r.status, 0);
+}
+
+}  // namespace
+}  // namespace rcac
