@@ -40,6 +40,8 @@ rcac_test(ipc_replay_test SOURCES ipc/replay_test.cpp LABEL unit LIBS rcac_ipc)
 rcac_test(ipc_fuzz_threads_test SOURCES ipc/fuzz_threads_test.cpp LABEL tsan LIBS rcac_ipc)
 rcac_test(ipc_processes_test SOURCES ipc/processes_test.cpp LABEL unit LIBS rcac_ipc)
 rcac_test(ipc_weight_board_test SOURCES ipc/weight_board_test.cpp LABEL unit LIBS rcac_ipc)
+rcac_test(ipc_limiter_test SOURCES ipc/limiter_test.cpp LABEL unit LIBS rcac_ipc)
+rcac_test(ipc_gallery_test SOURCES ipc/gallery_test.cpp LABEL unit LIBS rcac_ipc)
 rcac_test(common_nn_no_alloc_test SOURCES common/nn/no_alloc_test.cpp LABEL unit)
 
 rcac_test(common_config_test SOURCES common/config_test.cpp LABEL unit)

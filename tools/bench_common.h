@@ -13,6 +13,21 @@ inline double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+// Runs body() repeatedly for about `seconds` (after one warm-up call); returns calls per second.
+template <class F>
+double rate(double seconds, F&& body) {
+  body();
+  long n = 0;
+  const double t0 = now_s();
+  double t = t0;
+  while (t - t0 < seconds) {
+    for (int i = 0; i < 16; ++i) body();
+    n += 16;
+    t = now_s();
+  }
+  return static_cast<double>(n) / (t - t0);
+}
+
 inline std::string cpu_name() {
   std::ifstream in("/proc/cpuinfo");
   std::string line;

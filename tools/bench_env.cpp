@@ -17,29 +17,6 @@
 #include "tools/bench_common.h"
 
 namespace rcac::bench {
-namespace {
-
-struct Options {
-  double seconds = 1.0;
-  int size = 84;
-  bool json = false;
-  std::vector<std::string> tasks;
-};
-
-// Runs body() repeatedly for about `seconds`; returns calls per second.
-template <class F>
-double rate(double seconds, F&& body) {
-  body();  // warm-up
-  long n = 0;
-  const double t0 = now_s();
-  double t = t0;
-  while (t - t0 < seconds) {
-    for (int i = 0; i < 16; ++i) body();
-    n += 16;
-    t = now_s();
-  }
-  return n / (t - t0);
-}
 
 double physics_rate(const std::string& task, double seconds) {
   Environment env(task, 1);
@@ -67,6 +44,15 @@ double render_rate(const std::string& task, int size, RenderQuality q, double se
     r.render(env.model(), env.data(), frame.data());
   });
 }
+
+namespace {
+
+struct Options {
+  double seconds = 1.0;
+  int size = 84;
+  bool json = false;
+  std::vector<std::string> tasks;
+};
 
 double agent_rate(const std::string& task, int size, RenderQuality q, double seconds) {
   PixelEnvOptions opt;

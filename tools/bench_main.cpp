@@ -1,4 +1,4 @@
-// rcac-bench — throughput benchmarks, one subcommand per stage (env, nn, ipc; later system).
+// rcac-bench — throughput benchmarks, one subcommand per stage (env, nn, ipc) and the whole pipeline (system).
 // Benchmarks print tables and JSON; they never pass or fail on a timing.
 #include <CLI/CLI.hpp>
 
@@ -7,6 +7,7 @@
 #include "tools/bench_env.h"
 #include "tools/bench_ipc.h"
 #include "tools/bench_nn.h"
+#include "tools/bench_system.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"rcac-bench: measure rcac's stages on this machine"};
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   rcac::bench::add_env_command(app);
   rcac::bench::add_nn_command(app);
   rcac::bench::add_ipc_command(app);
+  rcac::bench::add_system_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -219,5 +219,39 @@ TEST_F(ReplayTest, EightyThousandTransitionsOfEightyFourPixelsFitInOnePointEight
   EXPECT_GE(Replay::bytes_for(c), 80000ull * 84 * 84 * 3);
 }
 
+// A slot changed behind the sequence protocol's back (a byte of its frame, or its reward) is caught by the
+// checksum and never handed out; without checksums the same damage goes unseen (the check is what catches it).
+TEST_F(ReplayTest, ChecksumsCatchASlotDamagedWithoutItsSequenceWordChanging) {
+  for (const bool checksums : {true, false}) {
+    ReplayConfig c = config(1, 64);
+    c.checksums = checksums;
+    Replay replay = Replay::create(c);
+    LaneWriter w(replay, 0);
+    std::vector<uint8_t> buf;
+    for (int i = 0; i < 20; ++i) append_patterned(w, replay.header().frame_bytes, i == 0, buf);
+    SlotMeta* s = replay.slot(0, 10);
+    Replay::frame_of(s)[5] ^= 0x40;  // seq untouched: the sequence words cannot see this
+    s = replay.slot(0, 14);
+    s->reward += 1.0f;
+    ReplaySampler sampler(replay, 7);
+    SampleBatch b;
+    ASSERT_TRUE(sampler.sample(b, 256));
+    int damaged = 0;
+    for (int i = 0; i < b.size; ++i) {
+      const uint64_t k = b.index[i];
+      // transitions whose o or o′ include slot 10, or whose reward is slot 14's
+      if ((k >= 10 && k <= 10 + 3) || k == 14) ++damaged;
+    }
+    if (checksums) {
+      EXPECT_EQ(damaged, 0) << "no damaged transition is returned";
+      EXPECT_GT(sampler.checksum_failures(), 0u);
+    } else {
+      EXPECT_GT(damaged, 0) << "without checksums the damage is sampled";
+      EXPECT_EQ(sampler.checksum_failures(), 0u);
+    }
+    Segment::remove(run, SegmentKind::kReplay);
+  }
+}
+
 }  // namespace
 }  // namespace rcac::ipc
