@@ -59,3 +59,8 @@ rcac_test(tools_launch_test SOURCES tools/launch_test.cpp LABEL cli LIBS rcac_le
 target_compile_definitions(tools_launch_test PRIVATE RCAC_LAUNCH_BIN="$<TARGET_FILE:rcac-launch>"
                                                     RCAC_INSPECT_BIN="$<TARGET_FILE:rcac-inspect>")
 add_dependencies(tools_launch_test rcac-launch rcac-inspect rcac-learner rcac-actor)
+
+# The plotting tools (Python + Debian's python3-matplotlib), on runs the test generates and one rcac-train makes.
+add_test(NAME tools_plot_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_test.py)
+set_tests_properties(tools_plot_test PROPERTIES LABELS cli
+  ENVIRONMENT "RCAC_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tools;RCAC_TRAIN_BIN=$<TARGET_FILE:rcac-train>")

@@ -48,6 +48,9 @@ std::vector<std::string> save_frames(RunView& view, const std::string& dir) {
       for (const auto& it : gal.items) {
         tiles.push_back(chw_to_hwc(it.frame, gal.width, gal.height));
         tiles.push_back(chw_to_hwc(it.reconstruction, gal.width, gal.height));
+        const std::string item = dir + "/item-" + std::to_string(row);
+        write_png_rgb(item + "-frame.png", tiles[tiles.size() - 2], gal.width, gal.height);
+        write_png_rgb(item + "-reconstruction.png", tiles.back(), gal.width, gal.height);
         csv << row++ << "," << it.rank << "," << it.lane << "," << it.index << "," << it.r_cure << "," << gal.update << "\n";
       }
       if (!tiles.empty()) {

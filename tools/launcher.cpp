@@ -336,98 +336,102 @@ int run_launch(const LaunchOptions& o) {
   bool killed = false;
 
   for (;;) {
-    const double now = now_s();
-    for (Exit e = reap_any(); e.pid != 0; e = reap_any()) {
-      Child* ch = nullptr;
-      for (auto& x : children)
-        if (x.pid == e.pid && x.running) ch = &x;
-      if (!ch) continue;
-      ch->running = false;
-      release_slot_of(e.pid, e.status == 0);
-      log->info("{} (pid {}) ended: {}", ch->name, e.pid, describe(e));
-      if (ch->role == ipc::Role::kLearner) {
-        ch->done = true;
-        if (e.status == 3) {
-          begin_stop("the learner stopped on a non-finite loss (see " + dir + "/learner.log); the last good checkpoint "
-                     "is kept", 3, spdlog::level::err);
-          exit_code = 3;
-        } else if (!stopping || e.status != 0) {
-          const bool resumable = !learner::list_checkpoints(dir).empty();
-          begin_stop("the learner " + describe(e) + " (see " + dir + "/learner.log and learner.out)" +
-                         (resumable ? "; continue the run with: rcac-launch --resume " + dir : ""),
-                     1, spdlog::level::err);
-          exit_code = exit_code ? exit_code : 1;
+    try {
+      const double now = now_s();
+      for (Exit e = reap_any(); e.pid != 0; e = reap_any()) {
+        Child* ch = nullptr;
+        for (auto& x : children)
+          if (x.pid == e.pid && x.running) ch = &x;
+        if (!ch) continue;
+        ch->running = false;
+        release_slot_of(e.pid, e.status == 0);
+        log->info("{} (pid {}) ended: {}", ch->name, e.pid, describe(e));
+        if (ch->role == ipc::Role::kLearner) {
+          ch->done = true;
+          if (e.status == 3) {
+            begin_stop("the learner stopped on a non-finite loss (see " + dir + "/learner.log); the last good checkpoint "
+                       "is kept", 3, spdlog::level::err);
+            exit_code = 3;
+          } else if (!stopping || e.status != 0) {
+            const bool resumable = !learner::list_checkpoints(dir).empty();
+            begin_stop("the learner " + describe(e) + " (see " + dir + "/learner.log and learner.out)" +
+                           (resumable ? "; continue the run with: rcac-launch --resume " + dir : ""),
+                       1, spdlog::level::err);
+            exit_code = exit_code ? exit_code : 1;
+          }
+          continue;
         }
-        continue;
-      }
-      const bool finished = e.status == 0 && target > 0 && cb.agent_steps.load() >= target;
-      if (stopping || finished || (ch->role == ipc::Role::kEvaluator && e.status == 0)) {
-        ch->done = true;
-        continue;
-      }
-      if (ch->restarts >= c.actor_restarts) {
-        ch->done = true;
-        begin_stop(ch->name + " " + describe(e) + " and was restarted " + std::to_string(ch->restarts) +
-                       " times already (actor_restarts)", 1, spdlog::level::err);
-        continue;
-      }
-      ++ch->restarts;
-      const double backoff = std::min(10.0, 0.5 * std::pow(2.0, ch->restarts - 1));
-      ch->restart_at = now + backoff;
-      con.say(spdlog::level::warn, ch->name + " " + describe(e) + " (see " + dir + "/" + ch->name +
-                                       ".log); restarting it in " + fmt::format("{:.1f}", backoff) + " s (restart " +
-                                       std::to_string(ch->restarts) + " of " + std::to_string(c.actor_restarts) + ")");
-    }
-    if (!stopping)
-      for (auto& ch : children)
-        if (!ch.running && !ch.done && ch.restart_at >= 0 && now >= ch.restart_at) start(ch);
-
-    if (!stopping) {
-      bool all_done = true;
-      for (const auto& ch : children)
-        if (ch.role != ipc::Role::kLearner && !ch.done) all_done = false;
-      if (all_done) begin_stop("the run reached " + with_commas(target * c.action_repeat) + " env steps", 0, spdlog::level::info);
-      if (const int s = g_signal.load())
-        begin_stop(std::string("stopped by SIG") + (sigabbrev_np(s) ? sigabbrev_np(s) : "?"), 0, spdlog::level::info);
-      if (o.seconds > 0 && now - t0 >= o.seconds)
-        begin_stop("the time limit of " + fmt::format("{:.0f}", o.seconds) + " s is reached", 0, spdlog::level::info);
-    }
-    bool any_running = false;
-    for (const auto& ch : children) any_running |= ch.running;
-    if (stopping && !any_running) break;
-    if (stopping && now > stop_deadline && !killed) {
-      for (const auto& ch : children)
-        if (ch.running) {
-          con.say(spdlog::level::err, ch.name + " did not stop within 600 s: killing it");
-          kill(ch.pid, SIGKILL);
+        const bool finished = e.status == 0 && target > 0 && cb.agent_steps.load() >= target;
+        if (stopping || finished || (ch->role == ipc::Role::kEvaluator && e.status == 0)) {
+          ch->done = true;
+          continue;
         }
-      killed = true;
-      exit_code = exit_code ? exit_code : 1;
-    }
-    control.heartbeat(my_slot);
-
-    if (now - last_status >= 1.0) {
-      const uint64_t steps = cb.agent_steps.load(), updates = cb.updates.load();
-      const double dt = now - rate_t;
-      if (dt >= 2.0) {
-        steps_rate = static_cast<double>(steps - rate_steps) / dt, upd_rate = static_cast<double>(updates - rate_updates) / dt;
-        rate_t = now, rate_steps = steps, rate_updates = updates;
+        if (ch->restarts >= c.actor_restarts) {
+          ch->done = true;
+          begin_stop(ch->name + " " + describe(e) + " and was restarted " + std::to_string(ch->restarts) +
+                         " times already (actor_restarts)", 1, spdlog::level::err);
+          continue;
+        }
+        ++ch->restarts;
+        const double backoff = std::min(10.0, 0.5 * std::pow(2.0, ch->restarts - 1));
+        ch->restart_at = now + backoff;
+        con.say(spdlog::level::warn, ch->name + " " + describe(e) + " (see " + dir + "/" + ch->name +
+                                         ".log); restarting it in " + fmt::format("{:.1f}", backoff) + " s (restart " +
+                                         std::to_string(ch->restarts) + " of " + std::to_string(c.actor_restarts) + ")");
       }
-      const uint64_t published = cb.learner.published_version.load();
-      uint64_t oldest = published;
-      for (const auto& p : cb.procs)
-        if (p.pid.load() != 0 && p.role.load() == static_cast<uint32_t>(ipc::Role::kActor) && p.weight_version.load() > 0)
-          oldest = std::min<uint64_t>(oldest, p.weight_version.load());
-      std::string line = fmt::format("[{}] env steps {}/{} | {:.1f} agent steps/s | {:.2f} updates/s | policy lag {} | ",
-                                     ipc::to_string(static_cast<ipc::RunState>(cb.run_state.load())),
-                                     with_commas(steps * c.action_repeat), with_commas(target * c.action_repeat),
-                                     steps_rate, upd_rate, (published - oldest) * c.publish_every);
-      const auto evals = control.evals();
-      line += evals.empty() ? "no evaluation yet" : fmt::format("eval {:.1f} @ {}", evals.back().mean, evals.back().env_steps);
-      if (steps_rate > 0 && target > steps) line += " | ETA " + fmt_duration(static_cast<double>(target - steps) / steps_rate);
-      if (stopping) line += " | stopping";
-      con.status(line, now);
-      last_status = now;
+      if (!stopping)
+        for (auto& ch : children)
+          if (!ch.running && !ch.done && ch.restart_at >= 0 && now >= ch.restart_at) start(ch);
+
+      if (!stopping) {
+        bool all_done = true;
+        for (const auto& ch : children)
+          if (ch.role != ipc::Role::kLearner && !ch.done) all_done = false;
+        if (all_done) begin_stop("the run reached " + with_commas(target * c.action_repeat) + " env steps", 0, spdlog::level::info);
+        if (const int s = g_signal.load())
+          begin_stop(std::string("stopped by SIG") + (sigabbrev_np(s) ? sigabbrev_np(s) : "?"), 0, spdlog::level::info);
+        if (o.seconds > 0 && now - t0 >= o.seconds)
+          begin_stop("the time limit of " + fmt::format("{:.0f}", o.seconds) + " s is reached", 0, spdlog::level::info);
+      }
+      bool any_running = false;
+      for (const auto& ch : children) any_running |= ch.running;
+      if (stopping && !any_running) break;
+      if (stopping && now > stop_deadline && !killed) {
+        for (const auto& ch : children)
+          if (ch.running) {
+            con.say(spdlog::level::err, ch.name + " did not stop within 600 s: killing it");
+            kill(ch.pid, SIGKILL);
+          }
+        killed = true;
+        exit_code = exit_code ? exit_code : 1;
+      }
+      control.heartbeat(my_slot);
+
+      if (now - last_status >= 1.0) {
+        const uint64_t steps = cb.agent_steps.load(), updates = cb.updates.load();
+        const double dt = now - rate_t;
+        if (dt >= 2.0) {
+          steps_rate = static_cast<double>(steps - rate_steps) / dt, upd_rate = static_cast<double>(updates - rate_updates) / dt;
+          rate_t = now, rate_steps = steps, rate_updates = updates;
+        }
+        const uint64_t published = cb.learner.published_version.load();
+        uint64_t oldest = published;
+        for (const auto& p : cb.procs)
+          if (p.pid.load() != 0 && p.role.load() == static_cast<uint32_t>(ipc::Role::kActor) && p.weight_version.load() > 0)
+            oldest = std::min<uint64_t>(oldest, p.weight_version.load());
+        std::string line = fmt::format("[{}] env steps {}/{} | {:.1f} agent steps/s | {:.2f} updates/s | policy lag {} | ",
+                                       ipc::to_string(static_cast<ipc::RunState>(cb.run_state.load())),
+                                       with_commas(steps * c.action_repeat), with_commas(target * c.action_repeat),
+                                       steps_rate, upd_rate, (published - oldest) * c.publish_every);
+        const auto evals = control.evals();
+        line += evals.empty() ? "no evaluation yet" : fmt::format("eval {:.1f} @ {}", evals.back().mean, evals.back().env_steps);
+        if (steps_rate > 0 && target > steps) line += " | ETA " + fmt_duration(static_cast<double>(target - steps) / steps_rate);
+        if (stopping) line += " | stopping";
+        con.status(line, now);
+        last_status = now;
+      }
+    } catch (const std::exception& e) {  // never leave the children running: stop them through the one exit path
+      begin_stop(std::string("launcher error: ") + e.what(), 1, spdlog::level::err);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }

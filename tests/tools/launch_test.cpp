@@ -115,7 +115,7 @@ int csv_rows(const std::string& path) {
 
 TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   const std::string dir = fresh_dir("e2e");
-  const pid_t pid = launch(dir, {}, dir + ".out");
+  const pid_t pid = launch(dir, {"--set", "eval_video=true"}, dir + ".out");
   LiveRun run = attach_live(dir);
   ASSERT_NE(run.control, nullptr);
   ASSERT_TRUE(wait_until([&] {
@@ -175,6 +175,10 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   EXPECT_NE(slurp(dir + "/launch.log").find("segments removed"), std::string::npos);
   EXPECT_GE(csv_rows(dir + "/eval.csv"), 2);
   EXPECT_GE(csv_rows(dir + "/train.csv"), 10);
+  // The evaluation video of env step 0: the reset's frame and one per agent step of episode 0 (125 for cartpole).
+  EXPECT_TRUE(fs::exists(dir + "/video/eval-0/frame-00000.png"));
+  EXPECT_TRUE(fs::exists(dir + "/video/eval-0/frame-00125.png"));
+  EXPECT_FALSE(fs::exists(dir + "/video/eval-0/frame-00126.png"));
 
   const auto after = run_command(std::string(RCAC_INSPECT_BIN) + " " + id + " --once 2>&1");
   EXPECT_EQ(after.status, 1);
@@ -215,6 +219,28 @@ TEST(Launch, AKilledActorIsRestartedAndNoTornSampleReachesTheLearner) {
   EXPECT_NE(log.find("actor-0 killed by signal SIGKILL"), std::string::npos) << log;
   EXPECT_NE(log.find("restart 2 of 5"), std::string::npos) << log;
   EXPECT_EQ(slurp(dir + "/learner.log").find("failed their checksum"), std::string::npos);
+}
+
+TEST(Launch, AnActorThatKeepsDyingStopsTheRunAfterItsRestartLimit) {
+  const std::string dir = fresh_dir("restartlimit");
+  const pid_t pid = launch(dir, {"--set", "actor_restarts=1", "--set", "eval_every=100000"}, dir + ".out");
+  LiveRun run = attach_live(dir);
+  ASSERT_NE(run.control, nullptr);
+  for (int round = 0; round < 2; ++round) {
+    int64_t victim = 0;
+    ASSERT_TRUE(wait_until([&] {
+      const ipc::ProcessSlot* a = run.proc(ipc::Role::kActor, 1);
+      return a && a->restarts.load() == static_cast<uint32_t>(round) && (victim = a->pid.load()) != 0;
+    }, 60));
+    kill(static_cast<pid_t>(victim), SIGKILL);
+  }
+  const std::string id = run.id;
+  run.control.reset();
+  EXPECT_EQ(wait_exit(pid, 90), 1);
+  EXPECT_TRUE(run_segments_gone(id));
+  const std::string log = slurp(dir + "/launch.log");
+  EXPECT_NE(log.find("actor-1 killed by signal SIGKILL and was restarted 1 times already"), std::string::npos) << log;
+  EXPECT_NE(slurp(dir + "/learner.log").find("checkpoint (stop)"), std::string::npos) << "the learner still checkpoints";
 }
 
 TEST(Launch, AKilledLearnerStopsTheRunAndResumeContinuesFromItsCheckpoint) {

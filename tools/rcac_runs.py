@@ -1,0 +1,137 @@
+"""rcac_runs.py — reads rcac run directories for rcac-plot and rcac-compare: config.yaml (task, mode, seed,
+eval_every) and eval.csv (env steps and mean return of every evaluation), groups runs by (task, mode) and computes
+the numbers behind the paper's claims. Reads only: it never writes into a run directory.
+
+Curves of several seeds are aligned on the evaluation grid: an evaluation at env step s counts for the grid point
+round(s / eval_every) * eval_every (multi-process runs evaluate a few steps after the nominal point), and only
+grid points every seed of the group reached are kept. Statistics over seeds use the population std (numpy's
+default, as eval.csv's std column)."""
+
+import csv
+import math
+import os
+import re
+
+
+class RunError(Exception):
+    """A run directory that cannot be read, with the reason."""
+
+
+class Run:
+    def __init__(self, path, task, mode, seed, eval_every, steps, means):
+        self.path, self.task, self.mode, self.seed = path, task, mode, seed
+        self.eval_every, self.steps, self.means = eval_every, steps, means
+
+
+_LINE = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*):\s*(.*?)\s*(#.*)?$")
+
+
+def read_config(path):
+    """The top-level `key: value` pairs of an rcac config.yaml (the format rcac writes: flat, one key per line)."""
+    out = {}
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            m = _LINE.match(line.rstrip("\n"))
+            if m:
+                out[m.group(1)] = m.group(2).strip("'\"")
+    return out
+
+
+def load_run(path):
+    cfg_path, csv_path = os.path.join(path, "config.yaml"), os.path.join(path, "eval.csv")
+    if not os.path.exists(cfg_path):
+        raise RunError(f"{path}: no config.yaml (not an rcac run directory)")
+    if not os.path.exists(csv_path):
+        raise RunError(f"{path}: no eval.csv (the run has not evaluated yet)")
+    cfg = read_config(cfg_path)
+    for key in ("task", "mode", "seed", "eval_every"):
+        if key not in cfg:
+            raise RunError(f"{cfg_path}: no '{key}' key")
+    steps, means = [], []
+    with open(csv_path, newline="", encoding="utf-8") as f:
+        for row in csv.DictReader(f):
+            try:
+                steps.append(int(row["env_steps"]))
+                means.append(float(row["mean"]))
+            except (KeyError, TypeError, ValueError):
+                continue  # a torn last line of a crashed run
+    if not steps:
+        raise RunError(f"{csv_path}: no evaluation rows")
+    return Run(path, cfg["task"], cfg["mode"], int(cfg["seed"]), int(cfg["eval_every"]), steps, means)
+
+
+def find_runs(paths):
+    """Run directories among `paths`: each path is a run, or a folder whose subfolders (any depth) hold runs."""
+    runs = []
+    for p in paths:
+        if os.path.exists(os.path.join(p, "config.yaml")):
+            runs.append(load_run(p))
+            continue
+        if not os.path.isdir(p):
+            raise RunError(f"{p}: no such run directory")
+        found = []
+        for root, _dirs, files in os.walk(p):
+            if "config.yaml" in files and "eval.csv" in files:
+                found.append(load_run(root))
+        if not found:
+            raise RunError(f"{p}: holds no rcac run (no config.yaml with an eval.csv)")
+        runs.extend(sorted(found, key=lambda r: r.path))
+    return runs
+
+
+def group(runs):
+    """{(task, mode): [runs sorted by seed]}"""
+    groups = {}
+    for r in runs:
+        groups.setdefault((r.task, r.mode), []).append(r)
+    return {k: sorted(v, key=lambda r: r.seed) for k, v in sorted(groups.items())}
+
+
+def aligned(runs):
+    """(grid, curves): the grid points every run reached and each run's mean return there (the last evaluation
+    of a run that falls on a grid point counts)."""
+    every = runs[0].eval_every
+    per_run = []
+    for r in runs:
+        d = {}
+        for s, m in zip(r.steps, r.means):
+            d[int(round(s / every)) * every] = m
+        per_run.append(d)
+    grid = sorted(set.intersection(*(set(d) for d in per_run)))
+    return grid, [[d[g] for g in grid] for d in per_run]
+
+
+def mean_std(values):
+    n = len(values)
+    m = sum(values) / n
+    return m, math.sqrt(sum((v - m) ** 2 for v in values) / n)
+
+
+def summarize(runs, threshold=None):
+    """The comparison numbers of one (task, mode) group."""
+    grid, curves = aligned(runs)
+    if not grid:
+        raise RunError("runs " + ", ".join(r.path for r in runs) + " share no evaluation point")
+    mean_curve = [mean_std([c[i] for c in curves])[0] for i in range(len(grid))]
+    final_mean, final_std = mean_std([c[-1] for c in curves])
+    if len(grid) > 1:
+        area = sum((grid[i + 1] - grid[i]) * (mean_curve[i] + mean_curve[i + 1]) / 2 for i in range(len(grid) - 1))
+        auc = area / (grid[-1] - grid[0])
+    else:
+        auc = mean_curve[0]
+    reach = None
+    if threshold is not None:
+        reach = next((g for g, m in zip(grid, mean_curve) if m >= threshold), None)
+    return {
+        "seeds": [r.seed for r in runs],
+        "final_env_steps": grid[-1],
+        "final_mean": final_mean,
+        "final_std": final_std,
+        "best_mean": max(mean_curve),
+        "best_env_steps": grid[mean_curve.index(max(mean_curve))],
+        "auc": auc,
+        "threshold": threshold,
+        "steps_to_threshold": reach,
+        "grid": grid,
+        "mean_curve": mean_curve,
+    }
