@@ -282,7 +282,7 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
                 row.env_steps, snapshot.version(), row.updates, r.mean, r.std, r.min, r.max, secs);
       if (ffmpeg) {
         const std::string cmd = "ffmpeg -loglevel error -y -framerate 30 -i '" + frames_dir + "/frame-%05d.png' " +
-                                "-pix_fmt yuv420p -vf scale=trunc(iw/2)*2:trunc(ih/2)*2 '" + frames_dir + ".mp4'";
+                                "-pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' '" + frames_dir + ".mp4'";
         if (std::system(cmd.c_str()) != 0) log->warn("ffmpeg failed for {}", frames_dir);
       }
       while (next_eval <= row.env_steps) next_eval += c.eval_every;

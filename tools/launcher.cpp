@@ -22,6 +22,7 @@
 #include "common/policy.h"
 #include "ipc/control.h"
 #include "ipc/gallery.h"
+#include "ipc/limiter.h"
 #include "ipc/replay.h"
 #include "ipc/weight_board.h"
 #include "learner/checkpoint.h"
@@ -331,6 +332,7 @@ int run_launch(const LaunchOptions& o) {
         control.release_slot(i, ok ? ipc::ProcStatus::kStopped : ipc::ProcStatus::kFailed);
   };
   const uint64_t target = cb.target_agent_steps;
+  ipc::ReplayRatioLimiter limiter(cb);  // read-only use: the schedule, for the ETA
   double last_status = 0, rate_t = t0, steps_rate = 0, upd_rate = 0;
   uint64_t rate_steps = cb.agent_steps.load(), rate_updates = cb.updates.load();
   bool killed = false;
@@ -425,7 +427,15 @@ int run_launch(const LaunchOptions& o) {
                                        steps_rate, upd_rate, (published - oldest) * c.publish_every);
         const auto evals = control.evals();
         line += evals.empty() ? "no evaluation yet" : fmt::format("eval {:.1f} @ {}", evals.back().mean, evals.back().env_steps);
-        if (steps_rate > 0 && target > steps) line += " | ETA " + fmt_duration(static_cast<double>(target - steps) / steps_rate);
+        // ETA: the slower of the actors (steps left) and the learner (updates the ratio still asks for).
+      if (target > steps) {
+        double eta = steps_rate > 0 ? static_cast<double>(target - steps) / steps_rate : -1;
+        if (c.replay_ratio > 0) {
+          const uint64_t need = limiter.allowed_updates(target);
+          eta = need <= updates ? eta : upd_rate > 0 ? std::max(eta, static_cast<double>(need - updates) / upd_rate) : -1;
+        }
+        line += " | ETA " + fmt_duration(eta);
+      }
         if (stopping) line += " | stopping";
         con.status(line, now);
         last_status = now;

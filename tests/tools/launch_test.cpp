@@ -175,10 +175,20 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   EXPECT_NE(slurp(dir + "/launch.log").find("segments removed"), std::string::npos);
   EXPECT_GE(csv_rows(dir + "/eval.csv"), 2);
   EXPECT_GE(csv_rows(dir + "/train.csv"), 10);
-  // The evaluation video of env step 0: the reset's frame and one per agent step of episode 0 (125 for cartpole).
-  EXPECT_TRUE(fs::exists(dir + "/video/eval-0/frame-00000.png"));
-  EXPECT_TRUE(fs::exists(dir + "/video/eval-0/frame-00125.png"));
-  EXPECT_FALSE(fs::exists(dir + "/video/eval-0/frame-00126.png"));
+  // The first evaluation's video (its env steps are the run's when it started): the reset's frame and one per
+  // agent step of episode 0 (125 for cartpole).
+  std::vector<std::string> videos;
+  for (const auto& e : fs::directory_iterator(dir + "/video"))
+    if (e.is_directory()) videos.push_back(e.path().string());
+  ASSERT_FALSE(videos.empty());
+  std::sort(videos.begin(), videos.end(), [](const std::string& a, const std::string& b) {
+    return std::stoll(a.substr(a.rfind('-') + 1)) < std::stoll(b.substr(b.rfind('-') + 1));
+  });
+  EXPECT_TRUE(fs::exists(videos[0] + "/frame-00000.png"));
+  EXPECT_TRUE(fs::exists(videos[0] + "/frame-00125.png"));
+  EXPECT_FALSE(fs::exists(videos[0] + "/frame-00126.png"));
+  if (std::system("command -v ffmpeg >/dev/null 2>&1") == 0)  // optional: not installed by tools/setup.sh
+    EXPECT_GT(fs::file_size(videos[0] + ".mp4"), 0u) << slurp(dir + "/evaluator.out");
 
   const auto after = run_command(std::string(RCAC_INSPECT_BIN) + " " + id + " --once 2>&1");
   EXPECT_EQ(after.status, 1);
