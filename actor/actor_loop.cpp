@@ -91,6 +91,20 @@ struct RateMeter {
 };
 
 bool have_ffmpeg() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
+
+// The exit statuses of both loops: 4 when the run's segments are missing or do not match, 1 for other errors.
+template <class Body>
+int guarded(spdlog::logger& log, const std::string& run_id, Body body) {
+  try {
+    return body();
+  } catch (const ipc::SegmentError& e) {
+    log.error("cannot attach to run {}: {}", run_id, e.what());
+    return 4;
+  } catch (const std::exception& e) {
+    log.error("{}", e.what());
+    return 1;
+  }
+}
 }  // namespace
 
 uint32_t actor_seed(const TrainConfig& c, int lane, int restart) {
@@ -107,7 +121,7 @@ int run_actor_process(const ActorProcessOptions& o) {
   auto log = make_logger(name, o.run_dir + "/" + name + ".log", false);
   install_handlers();
   nn::set_threads(1);  // batch-1 inference: one thread per actor, the cores belong to the learner
-  try {
+  return guarded(*log, o.run_id, [&] {
     const uint32_t seed = actor_seed(c, o.lane, o.restart);
     PixelEnv env(c.task, seed, env_options(c));
     const int A = env.env().action_size(), obs_dim = env.env().observation_size();
@@ -136,16 +150,8 @@ int run_actor_process(const ActorProcessOptions& o) {
     NumpyRandomState rng(seed ^ 0xAC7AC7ACu);
     std::vector<float> action_f(A), eps(A);
     std::vector<double> action(A);
-    std::vector<uint8_t> state_bytes(c.pixels() ? 0 : 4 * obs_dim);
-    auto frame_now = [&]() -> const uint8_t* {
-      if (c.pixels()) return env.frame().data();
-      const auto s = env.state();
-      for (int i = 0; i < obs_dim; ++i) {
-        const float f = static_cast<float>(s[i]);
-        std::memcpy(state_bytes.data() + 4 * i, &f, 4);
-      }
-      return state_bytes.data();
-    };
+    std::vector<uint8_t> state_bytes;
+    auto frame_now = [&] { return replay_payload(env, state_bytes); };
     uint64_t steps = 0, episodes = 0, curious_steps = 0, policy_steps = 0;
     double ep_return = 0, rate = 0;
     bool at_boundary = true;
@@ -201,13 +207,7 @@ int run_actor_process(const ActorProcessOptions& o) {
     }
     log->info("{} stopping ({}): {} agent steps, {} episodes", name, why, steps, episodes);
     return 0;
-  } catch (const ipc::SegmentError& e) {
-    log->error("cannot attach to run {}: {}", o.run_id, e.what());
-    return 4;
-  } catch (const std::exception& e) {
-    log->error("{}", e.what());
-    return 1;
-  }
+  });
 }
 
 int run_evaluator_process(const EvaluatorProcessOptions& o) {
@@ -215,7 +215,7 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
   auto log = make_logger("evaluator", o.run_dir + "/evaluator.log", false);
   install_handlers();
   nn::set_threads(1);
-  try {
+  return guarded(*log, o.run_id, [&] {
     Evaluator evaluator(c);
     const int A = evaluator.action_size(), obs_dim = evaluator.observation_size();
     RunSegments run = attach_run(c, o.run_id, obs_dim, A);
@@ -290,13 +290,7 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
     }
     log->info("evaluator stopping");
     return 0;
-  } catch (const ipc::SegmentError& e) {
-    log->error("cannot attach to run {}: {}", o.run_id, e.what());
-    return 4;
-  } catch (const std::exception& e) {
-    log->error("{}", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace rcac

@@ -58,4 +58,15 @@ AgentStep PixelEnv::step(std::span<const double> action) {
   return out;
 }
 
+const uint8_t* replay_payload(const PixelEnv& env, std::vector<uint8_t>& scratch) {
+  if (env.options().pixels) return env.frame().data();
+  const auto st = env.state();
+  scratch.resize(4 * st.size());
+  for (size_t i = 0; i < st.size(); ++i) {
+    const float f = static_cast<float>(st[i]);
+    std::memcpy(scratch.data() + 4 * i, &f, 4);
+  }
+  return scratch.data();
+}
+
 }  // namespace rcac

@@ -54,4 +54,8 @@ class PixelEnv {
   std::vector<uint8_t> stacked_;
 };
 
+// What a replay slot stores for the current step: the newest frame (pixel runs), or the state vector as float32
+// bytes written into `scratch` (state runs, options().pixels false).
+const uint8_t* replay_payload(const PixelEnv& env, std::vector<uint8_t>& scratch);
+
 }  // namespace rcac

@@ -150,16 +150,8 @@ int run_training(const TrainOptions& o) {
     ipc::SampleBatch batch;
     std::vector<float> action_f(A), eps(A);
     std::vector<double> action(A);
-    std::vector<uint8_t> state_bytes(c.pixels() ? 0 : 4 * obs_dim);
-    auto frame_now = [&]() -> const uint8_t* {
-      if (c.pixels()) return env.frame().data();
-      const auto s = env.state();
-      for (int i = 0; i < obs_dim; ++i) {
-        const float f = static_cast<float>(s[i]);
-        std::memcpy(state_bytes.data() + 4 * i, &f, 4);
-      }
-      return state_bytes.data();
-    };
+    std::vector<uint8_t> state_bytes;
+    auto frame_now = [&] { return replay_payload(env, state_bytes); };
     learner::UpdateStats last{};
     double ep_return = 0;
     bool episode_open = false;

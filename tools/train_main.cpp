@@ -9,50 +9,23 @@
 #include <iostream>
 
 #include "common/config.h"
-#include "common/project_paths.h"
+#include "tools/run_args.h"
 #include "tools/train_loop.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"rcac-train: one environment, one learner, one process (SAC-AE's loop) for RCAC, SAC-AE or state SAC"};
-  std::string task, mode, run_dir, config_file, resume;
-  int64_t seed = -1;
-  std::vector<std::string> sets;
+  rcac::tools::RunArgs args;
   bool print_config = false, quiet = false;
-  app.add_option("--task", task, "DMC task, e.g. cartpole_swingup");
-  app.add_option("--mode", mode, "rcac | sac_ae | state");
-  app.add_option("--seed", seed, "seed of everything random in the run");
-  app.add_option("--run-dir", run_dir, "directory for config.yaml, train.csv, eval.csv, logs and checkpoints");
-  app.add_option("--config", config_file, "YAML file of overrides (after configs/defaults.yaml and the task's file)");
-  app.add_option("--set", sets, "key=value override (repeatable); applied last");
-  app.add_option("--resume", resume, "continue the run in this directory from its newest intact checkpoint");
+  args.add_to(app);
   app.add_flag("--print-config", print_config, "print the resolved configuration and exit");
   app.add_flag("--quiet", quiet, "no console output (the log file is still written)");
   CLI11_PARSE(app, argc, argv);
 
   rcac::train::TrainOptions o;
   try {
-    if (!resume.empty()) {
-      if (!run_dir.empty() && run_dir != resume) throw rcac::ConfigError("--resume names the run directory: drop --run-dir");
-      if (!task.empty() || !mode.empty() || seed >= 0 || !config_file.empty())
-        throw rcac::ConfigError("--resume takes the run's own config.yaml; change resumable keys with --set");
-      const std::string saved = resume + "/config.yaml";
-      if (!std::filesystem::exists(saved)) throw rcac::ConfigError("cannot resume: " + saved + " does not exist");
-      rcac::apply_file(o.config, saved, true);
-      for (const auto& s : sets) rcac::apply_set(o.config, s);
-      rcac::validate(o.config);
-      o.run_dir = resume;
-      o.resume = true;
-    } else {
-      rcac::ConfigSources src;
-      src.configs_dir = rcac::configs_dir();
-      src.file = config_file;
-      src.sets = sets;
-      if (!mode.empty()) src.sets.push_back("mode=" + mode);
-      if (seed >= 0) src.sets.push_back("seed=" + std::to_string(seed));
-      src.task_override = task;
-      o.config = rcac::load_config(src);
-      o.run_dir = run_dir;
-    }
+    o.config = args.resolve();
+    o.run_dir = args.directory();
+    o.resume = args.resuming();
   } catch (const rcac::ConfigError& e) {
     std::fprintf(stderr, "rcac-train: %s\n", e.what());
     return 2;

@@ -23,6 +23,7 @@
 #include "ipc/replay.h"
 #include "ipc/weight_board.h"
 #include "learner/checkpoint.h"
+#include "tests/tools/run_command.h"
 
 namespace rcac {
 namespace {
@@ -40,15 +41,7 @@ pid_t spawn_learner(const std::string& run_dir, const std::string& run_id) {
   return pid;
 }
 
-template <class Pred>
-bool wait_until(Pred p, double seconds) {
-  const auto t0 = std::chrono::steady_clock::now();
-  while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < seconds) {
-    if (p()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return p();
-}
+using testing::wait_until;
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path);

@@ -1,0 +1,63 @@
+// run_args.h — the command-line options that choose a run's configuration, shared by rcac-train and rcac-launch:
+// --task --mode --seed --config --set --run-dir --resume, and how they resolve (a fresh run: the config layers;
+// --resume D: D/config.yaml plus --set of resumable keys). Throws ConfigError; never touches the run directory.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/config.h"
+#include "common/project_paths.h"
+
+namespace rcac::tools {
+
+struct RunArgs {
+  std::string task, mode, run_dir, config_file, resume;
+  int64_t seed = -1;
+  std::vector<std::string> sets;
+
+  void add_to(CLI::App& app) {
+    app.add_option("--task", task, "DMC task (default: configs/defaults.yaml's, cartpole_swingup)");
+    app.add_option("--mode", mode, "rcac | sac_ae | state");
+    app.add_option("--seed", seed, "seed of everything random in the run");
+    app.add_option("--config", config_file, "YAML file of overrides (after configs/defaults.yaml and the task's file)");
+    app.add_option("--set", sets, "key=value override (repeatable); applied last");
+    app.add_option("--run-dir", run_dir, "directory for config.yaml, CSVs, logs and checkpoints");
+    app.add_option("--resume", resume, "continue the run in this directory from its newest intact checkpoint");
+  }
+
+  bool resuming() const { return !resume.empty(); }
+  // The run directory: --resume's, else --run-dir (may be empty).
+  std::string directory() const { return resuming() ? resume : run_dir; }
+
+  // extra: "key=value" settings from tool-specific flags (e.g. --actors), applied after --set.
+  TrainConfig resolve(const std::vector<std::string>& extra = {}) const {
+    TrainConfig c;
+    if (resuming()) {
+      if (!run_dir.empty() && run_dir != resume) throw ConfigError("--resume names the run directory: drop --run-dir");
+      if (!task.empty() || !mode.empty() || seed >= 0 || !config_file.empty())
+        throw ConfigError("--resume takes the run's own config.yaml; change resumable keys with --set");
+      const std::string saved = resume + "/config.yaml";
+      if (!std::filesystem::exists(saved)) throw ConfigError("cannot resume: " + saved + " does not exist");
+      apply_file(c, saved, true);
+      for (const auto& s : sets) apply_set(c, s);
+      for (const auto& s : extra) apply_set(c, s);
+      validate(c);
+      return c;
+    }
+    ConfigSources src;
+    src.configs_dir = configs_dir();
+    src.file = config_file;
+    src.sets = sets;
+    if (!mode.empty()) src.sets.push_back("mode=" + mode);
+    if (seed >= 0) src.sets.push_back("seed=" + std::to_string(seed));
+    for (const auto& s : extra) src.sets.push_back(s);
+    src.task_override = task;
+    return load_config(src);
+  }
+};
+
+}  // namespace rcac::tools
