@@ -18,6 +18,7 @@
 #include "actor/pixel_env.h"
 #include "common/eval_csv.h"
 #include "common/logging.h"
+#include "common/stop_signals.h"
 #include "common/nn/parallel.h"
 #include "common/numpy_random.h"
 #include "common/png_image.h"
@@ -35,13 +36,7 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 
-void install_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
+void install_handlers() { install_stop_signals(on_signal); }
 
 uint64_t splitmix(uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;

@@ -19,6 +19,7 @@
 #include "actor/environment.h"
 #include "common/eval_csv.h"
 #include "common/logging.h"
+#include "common/stop_signals.h"
 #include "common/policy.h"
 #include "ipc/control.h"
 #include "ipc/gallery.h"
@@ -149,14 +150,7 @@ void check_shm_space(uint64_t bytes) {
 }
 }  // namespace
 
-void install_launch_signal_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGHUP, &sa, nullptr);
-}
+void install_launch_signal_handlers() { install_stop_signals(on_signal, true); }
 
 std::string run_id_for(const std::string& run_dir) {
   const fs::path abs = fs::weakly_canonical(fs::absolute(run_dir));

@@ -16,6 +16,7 @@
 #include "actor/evaluate.h"
 #include "actor/pixel_env.h"
 #include "common/logging.h"
+#include "common/stop_signals.h"
 #include "common/nn/parallel.h"
 #include "common/policy.h"
 #include "ipc/control.h"
@@ -58,13 +59,7 @@ void remove_stale_train_segments(spdlog::logger& log) {
 
 }  // namespace
 
-void install_stop_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
+void install_stop_handlers() { install_stop_signals(on_signal); }
 
 int run_training(const TrainOptions& o) {
   const TrainConfig& c = o.config;
