@@ -130,6 +130,24 @@ class PlotAndCompare(unittest.TestCase):
         self.assertEqual(s["items"], 2)
         self.assertEqual(s["axes"], 4)  # frame and reconstruction per item
 
+    def test_the_video_strip_takes_every_kth_frame(self):
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.image as mpimg
+        import numpy as np
+        d = os.path.join(self.root, "video", "eval-0")
+        os.makedirs(d)
+        for k in range(26):
+            mpimg.imsave(os.path.join(d, f"frame-{k:05d}.png"), np.full((8, 8, 3), k / 26))
+        summ = os.path.join(self.root, "video.json")
+        r = run([os.path.join(TOOLS, "rcac-plot"), "--video", d, "--every", "5", "-o",
+                 os.path.join(self.root, "strip.png"), "--summary", summ])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(summ) as f:
+            self.assertEqual(json.load(f)["frames"], 6)  # frames 0, 5, 10, 15, 20, 25
+        r = run([os.path.join(TOOLS, "rcac-plot"), "--video", self.root])
+        self.assertIn("no frame-NNNNN.png", r.stderr)
+
     @unittest.skipUnless(TRAIN and os.path.exists(TRAIN), "RCAC_TRAIN_BIN not set")
     def test_a_real_run_made_by_rcac_train(self):
         d = os.path.join(self.root, "real", "state-1")
