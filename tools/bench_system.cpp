@@ -43,6 +43,7 @@ struct Options {
   std::string mode = "rcac";
   std::vector<std::string> sets;
   bool json = false;
+  bool stages_only = false;
 };
 
 struct SystemResult {
@@ -221,7 +222,7 @@ std::vector<int> parse_counts(const std::string& s) {
 void run(const Options& o) {
   const auto counts = parse_counts(o.actors);
   std::vector<SystemResult> results;
-  for (int n : counts) {
+  for (int n : o.stages_only ? std::vector<int>{} : counts) {
     if (!o.json) std::fprintf(stderr, "rcac-bench system: %d actor(s), %.0f s after a warm-up ...\n", n, o.seconds);
     results.push_back(run_system(o, n));
   }
@@ -230,6 +231,15 @@ void run(const Options& o) {
   // One actor's ceiling from its stages alone: physics, render, inference and insert in series.
   const double serial = 1.0 / (1.0 / st.physics_agent_steps_per_s + (st.render_fps > 0 ? 1.0 / st.render_fps : 0) +
                                1.0 / st.infer_per_s + 1.0 / st.insert_per_s);
+  if (o.stages_only && o.json) {
+    std::cout << nlohmann::json{{"physics_agent_steps_per_s", st.physics_agent_steps_per_s}, {"render_fps", st.render_fps},
+                                {"inference_per_s", st.infer_per_s}, {"lane_inserts_per_s", st.insert_per_s},
+                                {"learner_updates_per_s", st.updates_per_s}, {"learner_update_ms", st.update_ms},
+                                {"one_actor_ceiling_agent_steps_per_s", serial}}
+                     .dump(2)
+              << "\n";
+    return;
+  }
   if (o.json) {
     nlohmann::json out = nlohmann::json::array();
     for (const auto& r : results)
@@ -247,8 +257,8 @@ void run(const Options& o) {
   }
   std::printf("rcac-bench system — %s, %s, render %s, replay ratio off; %s\n", o.task.c_str(), o.mode.c_str(),
               o.quality.c_str(), machine_line().c_str());
-  std::printf("\n| actors | agent steps/s | frames/s | env steps/s | updates/s | policy lag (updates) | per actor frames/s | scaling |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  if (!results.empty()) std::printf("\n| actors | agent steps/s | frames/s | env steps/s | updates/s | policy lag (updates) | per actor frames/s | scaling |\n");
+  if (!results.empty()) std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const auto& r : results) {
     std::string per;
     for (double f : r.actor_frames_per_s) per += (per.empty() ? "" : " / ") + std::to_string(static_cast<int>(f + 0.5));
@@ -276,6 +286,7 @@ void add_system_command(CLI::App& app) {
   cmd->add_option("--mode", opts->mode, "rcac | sac_ae | state");
   cmd->add_option("--set", opts->sets, "key=value passed to the run's configuration (repeatable)");
   cmd->add_flag("--json", opts->json, "print a JSON list, one object per actor count");
+  cmd->add_flag("--stages-only", opts->stages_only, "measure only the stages alone (no processes)");
   cmd->callback([opts] { run(*opts); });
 }
 
