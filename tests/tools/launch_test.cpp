@@ -150,8 +150,9 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   EXPECT_EQ(roles["learner"], 1);
   EXPECT_EQ(roles["actor"], 2);
   EXPECT_EQ(roles["evaluator"], 1);
-  for (const auto& p : j["processes"])
+  for (const auto& p : j["processes"]) {
     if (p["role"] == "launcher") EXPECT_EQ(p["pid"].get<int64_t>(), pid);
+  }
   EXPECT_GE(j["agent_steps"].get<uint64_t>(), steps_before);
   EXPECT_LE(j["agent_steps"].get<uint64_t>(), run.b().agent_steps.load());
   EXPECT_EQ(j["lanes"].size(), 2u);
@@ -187,8 +188,9 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   EXPECT_TRUE(fs::exists(videos[0] + "/frame-00000.png"));
   EXPECT_TRUE(fs::exists(videos[0] + "/frame-00125.png"));
   EXPECT_FALSE(fs::exists(videos[0] + "/frame-00126.png"));
-  if (std::system("command -v ffmpeg >/dev/null 2>&1") == 0)  // optional: not installed by tools/setup.sh
+  if (std::system("command -v ffmpeg >/dev/null 2>&1") == 0) {  // optional: not installed by tools/setup.sh
     EXPECT_GT(fs::file_size(videos[0] + ".mp4"), 0u) << slurp(dir + "/evaluator.out");
+  }
 
   const auto after = run_command(std::string(RCAC_INSPECT_BIN) + " " + id + " --once 2>&1");
   EXPECT_EQ(after.status, 1);
@@ -304,6 +306,25 @@ TEST(Launch, AKilledLearnerStopsTheRunAndResumeContinuesFromItsCheckpoint) {
     EXPECT_GT(u, prev) << "train.csv row " << line;
     prev = u;
   }
+}
+
+TEST(Launch, AResumeWithCheckpointReplayRestoresTheReplayAndNeedsNoRefill) {
+  const std::string dir = fresh_dir("replayresume");
+  const pid_t first = launch(dir, {"--set", "checkpoint_replay=true", "--seconds", "3"}, dir + ".out");
+  ASSERT_EQ(wait_exit(first, 90), 0) << slurp(dir + "/launch.log");
+  const auto ckpts = learner::list_checkpoints(dir);
+  ASSERT_FALSE(ckpts.empty());
+  const uint64_t at = std::stoull(fs::path(ckpts.front()).stem().string().substr(5));
+  const pid_t again = spawn_process({RCAC_LAUNCH_BIN, "--resume", dir, "--seconds", "4", "--quiet"}, dir + ".out2");
+  LiveRun run = attach_live(dir);
+  ASSERT_NE(run.control, nullptr);
+  EXPECT_EQ(run.b().origin_updates, at) << "the schedule starts at the checkpoint's update";
+  EXPECT_EQ(run.b().refill_steps, 0u) << "the replay came back: no refill";
+  ipc::Replay replay = ipc::Replay::attach_any(run.id, 0, ipc::Access::kReadOnly);
+  EXPECT_GT(replay.committed(0) + replay.committed(1), 150u) << "the lanes hold the first run's transitions";
+  run.control.reset();
+  EXPECT_EQ(wait_exit(again, 90), 0);
+  EXPECT_NE(slurp(dir + "/launch.log").find("replay restored from the checkpoint"), std::string::npos);
 }
 
 TEST(Launch, BadInputIsRefusedWithAClearMessage) {
