@@ -151,7 +151,9 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   EXPECT_EQ(roles["actor"], 2);
   EXPECT_EQ(roles["evaluator"], 1);
   for (const auto& p : j["processes"]) {
-    if (p["role"] == "launcher") EXPECT_EQ(p["pid"].get<int64_t>(), pid);
+    if (p["role"] == "launcher") {
+      EXPECT_EQ(p["pid"].get<int64_t>(), pid);
+    }
   }
   EXPECT_GE(j["agent_steps"].get<uint64_t>(), steps_before);
   EXPECT_LE(j["agent_steps"].get<uint64_t>(), run.b().agent_steps.load());
