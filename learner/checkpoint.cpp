@@ -181,8 +181,9 @@ ResumePoint load_resume_point(const std::string& dir, const TrainConfig& now) {
   }
   r.path = *path;
   r.blobs = read_checkpoint(r.path);
-  TrainConfig saved;
-  apply_yaml_text(saved, get_blob(r.blobs, "config"), r.path + " (config)", true);
+  // A key the checkpoint's config does not name (added to rcac after it was written) keeps today's value.
+  TrainConfig saved = now;
+  apply_yaml_text(saved, get_blob(r.blobs, "config"), r.path + " (config)", false);
   const auto conflicts = resume_conflicts(saved, now);
   if (!conflicts.empty()) {
     std::string all;

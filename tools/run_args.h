@@ -42,7 +42,9 @@ struct RunArgs {
         throw ConfigError("--resume takes the run's own config.yaml; change resumable keys with --set");
       const std::string saved = resume + "/config.yaml";
       if (!std::filesystem::exists(saved)) throw ConfigError("cannot resume: " + saved + " does not exist");
-      apply_file(c, saved, true);
+      // defaults.yaml first: a key added to rcac after the run was made takes its default.
+      apply_file(c, configs_dir() + "/defaults.yaml", true);
+      apply_file(c, saved, false);
       for (const auto& s : sets) apply_set(c, s);
       for (const auto& s : extra) apply_set(c, s);
       validate(c);

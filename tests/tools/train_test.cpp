@@ -93,6 +93,34 @@ TEST(Train, ResumeRefusesAConfigThatChangesTheRun) {
   EXPECT_NE(r.out.find("cannot resume"), std::string::npos) << r.out;
 }
 
+// A run made before a config key existed (its config.yaml and its checkpoint's config lack the key) resumes with
+// the key's default.
+TEST(Train, ARunOlderThanAConfigKeyStillResumes) {
+  const std::string d = fresh("train_oldkeys");
+  ASSERT_EQ(run("--mode state --run-dir " + d + kTiny + " --set num_env_steps=1000 --quiet").status, 0);
+  auto drop_key = [](const std::string& text) {
+    std::stringstream in(text), out;
+    std::string line;
+    while (std::getline(in, line))
+      if (line.rfind("replay_checksums:", 0) != 0) out << line << "\n";
+    return out.str();
+  };
+  {
+    const std::string cfg = slurp(d + "/config.yaml");
+    ASSERT_NE(cfg.find("replay_checksums:"), std::string::npos);
+    std::ofstream(d + "/config.yaml", std::ios::trunc) << drop_key(cfg);
+  }
+  for (const auto& p : learner::list_checkpoints(d)) {
+    learner::Blobs b = learner::read_checkpoint(p);
+    b["config"] = drop_key(b["config"]);
+    const int64_t update = std::stoll(fs::path(p).stem().string().substr(5));
+    learner::write_checkpoint(d, update, b, 10);
+  }
+  const Result r = run("--resume " + d + " --set num_env_steps=1500 --quiet");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(slurp(d + "/config.yaml").find("replay_checksums: false"), std::string::npos) << "the default filled in";
+}
+
 TEST(Train, CorruptCheckpointIsRefusedWithAClearMessage) {
   const std::string d = fresh("train_corrupt");
   ASSERT_EQ(run("--mode state --run-dir " + d + kTiny + " --set num_env_steps=1000 --quiet").status, 0);
