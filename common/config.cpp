@@ -74,7 +74,7 @@ std::vector<ConfigField> make_fields() {
       {"checkpoint_keep", &C::checkpoint_keep, 1, 1000, {}, true, "checkpoints kept in the run directory"},
       {"checkpoint_replay", &C::checkpoint_replay, 0, 0, {}, true, "store the replay contents in checkpoints"},
       {"publish_every", &C::publish_every, 1, 1e6, {}, true, "updates between weight publications"},
-      {"actors", &C::actors, 1, 64, {}, true, "actor processes of rcac-launch"},
+      {"actors", &C::actors, 1, 60, {}, true, "actor processes of rcac-launch (the control block has 64 process slots)"},
       {"actor_restarts", &C::actor_restarts, 0, 1000, {}, true,
        "times rcac-launch restarts a dead actor (per lane) before it stops the run"},
       {"eval_video", &C::eval_video, 0, 0, {}, true,

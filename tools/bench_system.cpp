@@ -212,7 +212,7 @@ std::vector<int> parse_counts(const std::string& s) {
   std::string item;
   while (std::getline(ss, item, ',')) {
     const int n = std::stoi(item);
-    if (n < 1 || n > 64) throw std::invalid_argument("--actors: counts must be 1..64");
+    if (n < 1 || n > 60) throw std::invalid_argument("--actors: counts must be 1..60");
     v.push_back(n);
   }
   if (v.empty()) throw std::invalid_argument("--actors: give at least one count");
