@@ -334,6 +334,10 @@ int run_launch(const LaunchOptions& o) {
   for (;;) {
     try {
       const double now = now_s();
+      // The signal first: Ctrl-C in a terminal reaches every child of the process group too, and a child that
+      // ends because of it must be seen as stopping, not as dying (no restart, no "the learner exited").
+      if (const int sig = g_signal.load(); sig && !stopping)
+        begin_stop(std::string("stopped by SIG") + (sigabbrev_np(sig) ? sigabbrev_np(sig) : "?"), 0, spdlog::level::info);
       for (Exit e = reap_any(); e.pid != 0; e = reap_any()) {
         Child* ch = nullptr;
         for (auto& x : children)
@@ -384,8 +388,6 @@ int run_launch(const LaunchOptions& o) {
         for (const auto& ch : children)
           if (ch.role != ipc::Role::kLearner && !ch.done) all_done = false;
         if (all_done) begin_stop("the run reached " + with_commas(target * c.action_repeat) + " env steps", 0, spdlog::level::info);
-        if (const int s = g_signal.load())
-          begin_stop(std::string("stopped by SIG") + (sigabbrev_np(s) ? sigabbrev_np(s) : "?"), 0, spdlog::level::info);
         if (o.seconds > 0 && now - t0 >= o.seconds)
           begin_stop("the time limit of " + fmt::format("{:.0f}", o.seconds) + " s is reached", 0, spdlog::level::info);
       }

@@ -49,11 +49,11 @@ std::string fresh_dir(const std::string& name) {
   return d;
 }
 
-pid_t launch(const std::string& dir, std::vector<std::string> extra, const std::string& out) {
+pid_t launch(const std::string& dir, std::vector<std::string> extra, const std::string& out, bool own_group = false) {
   std::vector<std::string> argv = {RCAC_LAUNCH_BIN, "--actors", "2", "--run-dir", dir, "--quiet"};
   argv.insert(argv.end(), kTiny.begin(), kTiny.end());
   argv.insert(argv.end(), extra.begin(), extra.end());
-  return spawn_process(argv, out);
+  return spawn_process(argv, out, own_group);
 }
 
 // The live run whose control block names this directory.
@@ -200,6 +200,25 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   const auto again = run_command(std::string(RCAC_LAUNCH_BIN) + " --run-dir " + dir + " 2>&1");
   EXPECT_EQ(again.status, 2);
   EXPECT_NE(again.out.find("already holds a run"), std::string::npos) << again.out;
+}
+
+// Ctrl-C in a terminal: SIGINT reaches the launcher and every child at once. Children ending on it are part of the
+// stop — none is restarted, the learner's exit is not a failure — and the run ends with exit 0.
+TEST(Launch, CtrlCToTheWholeProcessGroupStopsTheRunCleanly) {
+  const std::string dir = fresh_dir("ctrlc");
+  const pid_t pid = launch(dir, {"--set", "eval_every=100000"}, dir + ".out", true);
+  LiveRun run = attach_live(dir);
+  ASSERT_NE(run.control, nullptr);
+  ASSERT_TRUE(wait_until([&] { return run.b().updates.load() >= 100; }, 120));
+  const std::string id = run.id;
+  run.control.reset();
+  ASSERT_EQ(kill(-pid, SIGINT), 0);
+  EXPECT_EQ(wait_exit(pid, 90), 0) << slurp(dir + "/launch.log");
+  EXPECT_TRUE(run_segments_gone(id));
+  const std::string log = slurp(dir + "/launch.log");
+  EXPECT_EQ(log.find("restarting"), std::string::npos) << log;
+  EXPECT_NE(log.find("stopped by SIGINT"), std::string::npos) << log;
+  EXPECT_NE(slurp(dir + "/learner.log").find("checkpoint (stop)"), std::string::npos);
 }
 
 TEST(Launch, AKilledActorIsRestartedAndNoTornSampleReachesTheLearner) {

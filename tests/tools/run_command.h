@@ -31,13 +31,15 @@ inline CommandResult run_command(const std::string& cmd) {
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
 
-// Starts argv[0] with argv in the background, stdout and stderr into out_file; returns its pid.
-inline pid_t spawn_process(const std::vector<std::string>& argv, const std::string& out_file) {
+// Starts argv[0] with argv in the background, stdout and stderr into out_file; returns its pid. own_group: the
+// child leads a new process group (kill(-pid, sig) then reaches it and all its children, as a terminal's Ctrl-C).
+inline pid_t spawn_process(const std::vector<std::string>& argv, const std::string& out_file, bool own_group = false) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   const pid_t pid = fork();
   if (pid == 0) {
+    if (own_group) setpgid(0, 0);
     const int fd = open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 1), dup2(fd, 2);
     execv(args[0], args.data());
