@@ -70,12 +70,12 @@ struct SlotGuard {
   }
 };
 
-// Frames per second over windows of about two seconds.
+// Frames per second over windows of about two seconds (tick(0) while waiting, so a waiting actor reads 0).
 struct RateMeter {
   std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
   uint64_t n = 0;
-  bool tick(double* rate) {
-    ++n;
+  bool tick(uint64_t frames, double* rate) {
+    n += frames;
     const auto now = std::chrono::steady_clock::now();
     const double dt = std::chrono::duration<double>(now - t0).count();
     if (dt < 2.0) return false;
@@ -164,14 +164,21 @@ int run_actor_process(const ActorProcessOptions& o) {
         writer.append(frame_now(), nullptr, 0.0f, true);
         ep_return = 0, at_boundary = false;
       }
-      if (!limiter.wait_for_step(200000)) continue;  // waits on the learner; re-checks the stop request
-      if (cb.agent_steps.load(std::memory_order_acquire) < cb.init_steps) {
-        for (auto& a : action_f) a = static_cast<float>(rng.uniform(-1.0, 1.0));
-      } else {
+      auto refresh = [&] {
         if (snapshot.refresh()) {
           policy.load(snapshot.weights());
           me.weight_version.store(snapshot.version(), std::memory_order_relaxed);
         }
+      };
+      if (!limiter.wait_for_step(200000)) {  // waits on the learner; re-checks the stop request
+        if (meter.tick(0, &rate)) me.rate.store(rate, std::memory_order_relaxed);
+        if (cb.agent_steps.load(std::memory_order_acquire) >= cb.init_steps) refresh();  // keep up while waiting
+        continue;
+      }
+      if (cb.agent_steps.load(std::memory_order_acquire) < cb.init_steps) {
+        for (auto& a : action_f) a = static_cast<float>(rng.uniform(-1.0, 1.0));
+      } else {
+        refresh();
         if (snapshot.version() == 0) {  // the learner has not published yet: wait for it
           std::this_thread::sleep_for(std::chrono::milliseconds(20));
           continue;
@@ -190,7 +197,7 @@ int run_actor_process(const ActorProcessOptions& o) {
       limiter.step_done();
       ep_return += s.reward;
       me.steps.store(++steps, std::memory_order_relaxed);
-      if (meter.tick(&rate)) me.rate.store(rate, std::memory_order_relaxed);
+      if (meter.tick(1, &rate)) me.rate.store(rate, std::memory_order_relaxed);
       if (s.last) {
         me.episodes.store(++episodes, std::memory_order_relaxed);
         me.last_return.store(ep_return, std::memory_order_relaxed);
