@@ -342,7 +342,10 @@ TEST(Launch, AResumeWithCheckpointReplayRestoresTheReplayAndNeedsNoRefill) {
   EXPECT_EQ(run.b().origin_updates, at) << "the schedule starts at the checkpoint's update";
   EXPECT_EQ(run.b().refill_steps, 0u) << "the replay came back: no refill";
   ipc::Replay replay = ipc::Replay::attach_any(run.id, 0, ipc::Access::kReadOnly);
-  EXPECT_GT(replay.committed(0) + replay.committed(1), 150u) << "the lanes hold the first run's transitions";
+  // Every agent step of the first run is in the lanes (plus first-of-episode slots); an empty replay could only
+  // have gained the limiter's slack since.
+  EXPECT_GT(run.b().origin_steps, 0u);
+  EXPECT_GE(replay.committed(0) + replay.committed(1), run.b().origin_steps) << "the lanes hold the first run's transitions";
   run.control.reset();
   EXPECT_EQ(wait_exit(again, 90), 0);
   EXPECT_NE(slurp(dir + "/launch.log").find("replay restored from the checkpoint"), std::string::npos);
