@@ -351,6 +351,35 @@ TEST(Launch, AResumeWithCheckpointReplayRestoresTheReplayAndNeedsNoRefill) {
   EXPECT_NE(slurp(dir + "/launch.log").find("replay restored from the checkpoint"), std::string::npos);
 }
 
+// A SIGKILLed launcher: its children get SIGTERM from the kernel (PR_SET_PDEATHSIG), the learner still writes its
+// final checkpoint, the segments are left stale, and the next launch reports and removes them and resumes.
+TEST(Launch, ASigkilledLauncherStillLeavesACheckpointAndItsStaleSegmentsAreCleaned) {
+  const std::string dir = fresh_dir("killlauncher");
+  const pid_t pid = launch(dir, {"--set", "eval_every=100000"}, dir + ".out");
+  LiveRun run = attach_live(dir);
+  ASSERT_NE(run.control, nullptr);
+  ASSERT_TRUE(wait_until([&] { return run.b().updates.load() >= 100; }, 120));
+  std::vector<int64_t> children;
+  for (const auto& p : run.b().procs)
+    if (p.pid.load() != 0 && p.role.load() != static_cast<uint32_t>(ipc::Role::kLauncher)) children.push_back(p.pid.load());
+  ASSERT_EQ(children.size(), 4u);
+  const std::string id = run.id;
+  run.control.reset();
+  kill(pid, SIGKILL);
+  EXPECT_EQ(wait_exit(pid, 30), 128 + SIGKILL);
+  EXPECT_TRUE(wait_until([&] {
+    for (int64_t c : children)
+      if (kill(static_cast<pid_t>(c), 0) == 0) return false;
+    return true;
+  }, 60)) << "the children outlive their launcher";
+  EXPECT_NE(slurp(dir + "/learner.log").find("checkpoint (stop)"), std::string::npos);
+  EXPECT_FALSE(run_segments_gone(id)) << "a SIGKILLed launcher cannot remove its segments";
+  const pid_t again = spawn_process({RCAC_LAUNCH_BIN, "--resume", dir, "--seconds", "3", "--quiet"}, dir + ".out2");
+  EXPECT_EQ(wait_exit(again, 120), 0) << slurp(dir + "/launch.log");
+  EXPECT_NE(slurp(dir + "/launch.log").find("removed the stale control segment of run " + id), std::string::npos);
+  EXPECT_TRUE(run_segments_gone(id));
+}
+
 TEST(Launch, BadInputIsRefusedWithAClearMessage) {
   const std::string dir = fresh_dir("bad");
   auto r = run_command(std::string(RCAC_LAUNCH_BIN) + " --run-dir " + dir + " --set critic_lrr=1 2>&1");
