@@ -9,11 +9,13 @@
 #include <boost/interprocess/mapped_region.hpp>
 #include <boost/interprocess/shared_memory_object.hpp>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <thread>
 
 namespace rcac::ipc {
 
@@ -142,13 +144,35 @@ Segment Segment::open_any(const std::string& run_id, SegmentKind kind, Access ac
       throw SegmentError(SegmentError::Code::kNotFound, "no segment " + nm + " (is run '" + run_id + "' running?)");
     throw SegmentError(SegmentError::Code::kSystem, "cannot open " + nm + ": " + e.what());
   }
+  // A segment may be in the middle of its creation (sized, zeroed, header written, then marked ready): wait for
+  // that to finish — at most kSettleSeconds, and only while it can still finish — so an attacher starting right
+  // after the creator sees the finished segment, not a half-made one.
+  constexpr double kSettleSeconds = 10.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto settling = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < kSettleSeconds;
+  };
   bip::offset_t size = 0;
   impl->shm.get_size(size);
+  while (static_cast<size_t>(size) < sizeof(SegmentHeader) && settling()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    impl->shm.get_size(size);
+  }
   if (static_cast<size_t>(size) < sizeof(SegmentHeader))
     throw SegmentError(SegmentError::Code::kSize, "segment " + nm + " is smaller than a header");
   impl->region = bip::mapped_region(impl->shm, mode);
   void* base = impl->region.get_address();
   const auto* h = static_cast<const SegmentHeader*>(base);
+  static constexpr char kZero[8] = {};
+  for (;;) {
+    if (h->ready.load(std::memory_order_acquire) == 1 || !settling()) break;
+    const bool zero = std::memcmp(h->magic, kZero, 8) == 0, ours = std::memcmp(h->magic, kSegmentMagic, 8) == 0;
+    if (!zero && !ours) break;  // a foreign file: say so at once
+    if (ours && h->creator_pid != 0 && h->creator_start_ticks != 0 &&
+        !process_alive(h->creator_pid, h->creator_start_ticks))
+      break;  // its creator died before finishing it
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   if (std::memcmp(h->magic, kSegmentMagic, 8) != 0)
     throw SegmentError(SegmentError::Code::kBadMagic, "segment " + nm + " is not an rcac segment (bad magic)");
   if (h->total_bytes != static_cast<size_t>(size))
@@ -201,22 +225,26 @@ std::vector<std::string> list_runs() {
   return {runs.begin(), runs.end()};
 }
 
-std::vector<StaleSegment> remove_stale_segments(const std::string& prefix) {
-  std::vector<StaleSegment> removed;
+std::vector<StaleSegment> find_stale_segments(const std::string& prefix, bool exact) {
+  std::vector<StaleSegment> stale;
   for (const auto& run : list_runs()) {
-    if (run.rfind(prefix, 0) != 0) continue;
+    if (exact ? run != prefix : run.rfind(prefix, 0) != 0) continue;
     for (SegmentKind kind : kAllSegmentKinds) {
-      int64_t pid = 0;
       try {
         Segment seg = Segment::open_any(run, kind, Access::kReadOnly);
-        if (seg.creator_alive()) continue;
-        pid = seg.header().creator_pid;
+        if (!seg.creator_alive()) stale.push_back({run, kind, seg.header().creator_pid});
       } catch (const SegmentError&) {
-        continue;  // absent, or not ours to judge
+        // absent, or not ours to judge
       }
-      if (Segment::remove(run, kind)) removed.push_back({run, kind, pid});
     }
   }
+  return stale;
+}
+
+std::vector<StaleSegment> remove_stale_segments(const std::string& prefix, bool exact) {
+  std::vector<StaleSegment> removed;
+  for (const auto& s : find_stale_segments(prefix, exact))
+    if (Segment::remove(s.run_id, s.kind)) removed.push_back(s);
   return removed;
 }
 

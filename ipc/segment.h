@@ -100,8 +100,10 @@ struct StaleSegment {
   SegmentKind kind;
   int64_t creator_pid;
 };
-// Removes every stale rcac segment of the runs whose id starts with `prefix` ("" = all runs) and returns them.
-// Segments of live creators and files that are not rcac segments are left alone.
-std::vector<StaleSegment> remove_stale_segments(const std::string& prefix = "");
+// Removes every stale rcac segment of the runs whose id starts with `prefix` ("" = all runs; exact: only the run
+// named `prefix`) and returns them. Segments of live creators and files that are not rcac segments are left alone.
+std::vector<StaleSegment> remove_stale_segments(const std::string& prefix = "", bool exact = false);
+// The stale segments there are, removing nothing.
+std::vector<StaleSegment> find_stale_segments(const std::string& prefix = "", bool exact = false);
 
 }  // namespace rcac::ipc

@@ -1,5 +1,6 @@
 // inspect_main.cpp — rcac-inspect: live runs, read-only.
 //   rcac-inspect --list
+//   rcac-inspect --clean [RUN]      remove the stale segments of RUN (or of every run whose creator is gone)
 //   rcac-inspect RUN [--interval S] [--once] [--json] [--frames DIR]
 // Exit status: 0 shown, 1 the run is not live / not attachable (the message says why), 2 bad command line.
 #include <CLI/CLI.hpp>
@@ -11,6 +12,7 @@
 #include <iostream>
 #include <thread>
 
+#include "ipc/segment.h"
 #include "tools/inspect_frames.h"
 #include "tools/inspect_view.h"
 
@@ -22,10 +24,11 @@ void on_signal(int) { g_stop.store(true); }
 int main(int argc, char** argv) {
   CLI::App app{"rcac-inspect: watch a live run (read-only)"};
   std::string run, frames;
-  bool list = false, json = false, once = false;
+  bool list = false, json = false, once = false, clean = false;
   double interval = 1.0;
   app.add_option("run", run, "the run id (rcac-launch prints it; --list shows the live ones)");
   app.add_flag("--list", list, "list the runs that have segments in /dev/shm");
+  app.add_flag("--clean", clean, "remove stale segments (creator gone) of RUN, or of every run when no RUN is named");
   app.add_flag("--json", json, "print one snapshot as JSON (rates over --interval) and exit");
   app.add_flag("--once", once, "print one text snapshot and exit");
   app.add_option("--interval", interval, "seconds between refreshes (and the window of the rates)")->check(CLI::Range(0.05, 3600.0));
@@ -35,6 +38,15 @@ int main(int argc, char** argv) {
     const auto runs = rcac::tools::describe_runs();
     if (runs.empty()) std::printf("no runs\n");
     for (const auto& r : runs) std::printf("%s\n", r.c_str());
+    return 0;
+  }
+  if (clean) {
+    const auto removed = rcac::ipc::remove_stale_segments(run, !run.empty());
+    for (const auto& s : removed)
+      std::printf("removed %s (stale %s segment; creator pid %lld is gone)\n",
+                  rcac::ipc::Segment::name(s.run_id, s.kind).c_str(), rcac::ipc::to_string(s.kind),
+                  static_cast<long long>(s.creator_pid));
+    if (removed.empty()) std::printf("no stale segments%s\n", run.empty() ? "" : (" of run " + run).c_str());
     return 0;
   }
   if (run.empty()) {

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "actor/environment.h"
@@ -183,10 +184,19 @@ int run_launch(const LaunchOptions& o) {
       return 2;
     }
 
-  // Stale segments of crashed runs are removed (and said); a live run of this directory is refused.
-  for (const auto& s : ipc::remove_stale_segments())
+  // This run's stale segments (a crashed launcher of this directory) are removed and said; other runs' stale
+  // segments are only reported (they are not this launcher's to judge: `rcac-inspect --clean` removes them); a live
+  // run of this directory is refused.
+  for (const auto& s : ipc::remove_stale_segments(run_id, true))
     con.say(spdlog::level::warn, "removed the stale " + std::string(ipc::to_string(s.kind)) + " segment of run " +
                                      s.run_id + " (its creator, pid " + std::to_string(s.creator_pid) + ", is gone)");
+  {
+    std::set<std::string> others;
+    for (const auto& s : ipc::find_stale_segments()) others.insert(s.run_id);
+    for (const auto& r : others)
+      con.say(spdlog::level::warn, "run " + r + " left stale segments in /dev/shm (its creator is gone): " +
+                                       "rcac-inspect --clean " + r + " removes them");
+  }
   try {
     ipc::Control live = ipc::Control::attach_any(run_id, ipc::Access::kReadOnly);
     con.say(spdlog::level::err, "run " + run_id + " of " + dir + " is live (launcher pid " +

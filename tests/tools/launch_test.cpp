@@ -297,7 +297,7 @@ TEST(Launch, AKilledLearnerStopsTheRunAndResumeContinuesFromItsCheckpoint) {
   const std::string newest = ckpts.front();  // newest first
   const int64_t at = std::stoll(fs::path(newest).stem().string().substr(5));
 
-  // A stale segment of another crashed run: the next launch removes it and says so.
+  // A stale segment of another crashed run.
   const std::string stale = "stale-" + std::to_string(::getpid());
   const pid_t child = fork();
   if (child == 0) {
@@ -315,7 +315,12 @@ TEST(Launch, AKilledLearnerStopsTheRunAndResumeContinuesFromItsCheckpoint) {
   const auto after = learner::list_checkpoints(dir);
   ASSERT_FALSE(after.empty());
   EXPECT_GT(std::stoll(fs::path(after.front()).stem().string().substr(5)), at) << "training continued";
-  EXPECT_NE(slurp(dir + "/launch.log").find("removed the stale control segment of run " + stale), std::string::npos);
+  // Another run's stale segment is reported, not removed (it is not this launcher's); rcac-inspect --clean removes it.
+  EXPECT_NE(slurp(dir + "/launch.log").find("run " + stale + " left stale segments"), std::string::npos);
+  EXPECT_FALSE(run_segments_gone(stale));
+  const auto cl = run_command(std::string(RCAC_INSPECT_BIN) + " --clean " + stale);
+  EXPECT_EQ(cl.status, 0);
+  EXPECT_NE(cl.out.find("removed rcac." + stale + ".control"), std::string::npos) << cl.out;
   EXPECT_TRUE(run_segments_gone(stale));
   // train.csv: every row once, in order (rows past the checkpoint were dropped before the resume).
   std::istringstream csv(slurp(dir + "/train.csv"));
