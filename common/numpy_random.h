@@ -26,9 +26,11 @@ class NumpyRandomState {
     std::array<uint32_t, kStateSize> key{};
     int pos = kStateSize;
     bool has_gauss = false;
+    char pad_[3] = {};  // explicit and zero: checkpoints store this struct's bytes (no indeterminate padding)
     double gauss = 0.0;
     bool operator==(const State&) const = default;
   };
+  static_assert(sizeof(State) == 4 * kStateSize + 4 + 1 + 3 + 8, "State must have no implicit padding");
   const State& state() const { return s_; }
   void set_state(const State& s) { s_ = s; }
 

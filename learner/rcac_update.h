@@ -27,6 +27,7 @@ namespace rcac::learner {
 struct UpdateStats {
   int64_t update = 0;  // index of this update (0-based)
   bool actor_updated = false, targets_updated = false;
+  char pad_[6] = {};  // explicit and zero: checkpoints store this struct's bytes (no indeterminate padding)
   double critic_loss = 0, actor_loss = 0, alpha_loss = 0, alpha = 0, entropy = 0;
   double rae_loss = 0;
   double cure_critic_loss = 0, cure_actor_loss = 0, cure_alpha_loss = 0, alpha_cure = 0;
@@ -34,6 +35,7 @@ struct UpdateStats {
   double q_mean = 0;
   double update_ms = 0;
 };
+static_assert(sizeof(UpdateStats) == 8 + 8 + 14 * 8, "UpdateStats must have no implicit padding (checkpointed)");
 
 class RcacLearner {
  public:

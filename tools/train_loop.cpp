@@ -43,7 +43,9 @@ struct LoopState {
   int64_t agent_steps = 0, episode = 0, next_eval = 0, last_ckpt = 0;
   int64_t burst_left = -1;  // updates left of the init burst; −1 = not started
   bool at_boundary = true;
+  char pad_[7] = {};  // explicit and zero: checkpoints store this struct's bytes (no indeterminate padding)
 };
+static_assert(sizeof(LoopState) == 6 * 8, "LoopState must have no implicit padding (checkpointed)");
 
 // Removes the process-private replay segment however the loop ends.
 struct SegmentGuard {
