@@ -12,6 +12,7 @@ add_library(rcac_common
   nn/conv2d.cpp
   nn/conv_transpose2d.cpp
   nn/conv3x3_avx512.cpp
+  nn/winograd_avx512.cpp
   nn/layer_norm.cpp
   nn/tanh_gaussian.cpp
   nn/init.cpp

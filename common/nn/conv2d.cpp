@@ -1,9 +1,10 @@
-// conv2d.cpp — Conv2d forward and backward: AVX-512 direct kernels for float (stride 1, and stride 2 through phase
-// planes), im2col + GEMM otherwise. Per-thread partial weight gradients are summed in thread order after the
+// conv2d.cpp — Conv2d forward and backward: AVX-512 kernels for float (stride 1: Winograd or direct; stride 2:
+// direct through phase planes), im2col + GEMM otherwise. Per-thread partial weight gradients are summed in thread order after the
 // parallel region, so results are deterministic for a given thread count.
 #include "common/nn/conv2d.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <type_traits>
 #include <utility>
@@ -18,6 +19,13 @@ namespace rcac::nn {
 
 using namespace conv_detail;
 
+namespace {
+std::atomic<int> g_kernel{static_cast<int>(Conv3x3Kernel::kWinograd)};
+}  // namespace
+void set_conv3x3_kernel(Conv3x3Kernel k) { g_kernel.store(static_cast<int>(k), std::memory_order_relaxed); }
+Conv3x3Kernel conv3x3_kernel() { return static_cast<Conv3x3Kernel>(g_kernel.load(std::memory_order_relaxed)); }
+const char* conv3x3_kernel_name(Conv3x3Kernel k) { return k == Conv3x3Kernel::kWinograd ? "winograd" : "direct"; }
+
 
 template <class T>
 void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dShape& s, Scratch<T>& ws) {
@@ -26,17 +34,18 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
   ws.prepare(threads());
   if constexpr (kDirect<T>) {
     if (s.stride == 1) {
-      const float* packed = pack_once(ws, 0, w, s.out_c, s.in_c, false);
       const int nt_max = threads();
+      const Stride1Pass pass = stride1_pass(ws, w, s.out_c, s.in_c, false, s.batch < nt_max);
+      const size_t temp_n = pass.temp_size(s.in_c, s.in_h, s.in_w, s.out_c);
       if (s.batch < nt_max) {  // e.g. batch-1 inference: the threads share each image by output-channel blocks
         for (int n = 0; n < s.batch; ++n) {
 #pragma omp parallel
           {
             const int t = omp_get_thread_num();
-            float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.out_c, s.in_h, s.in_w));  // own lane map
+            float* temp = ws.get(t, kTemp, temp_n);  // the thread's own
             const Block r = block_of(avx512::out_blocks(s.out_c), t, omp_get_num_threads());
-            avx512::conv3x3_valid(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, packed, b, s.in_c,
-                                  s.in_h, s.in_w, s.out_c, temp, r.begin, r.end, s.relu);
+            pass(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, b, s.in_c, s.in_h, s.in_w, s.out_c,
+                 temp, r.begin, r.end, s.relu);
           }
         }
         return;
@@ -45,10 +54,10 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
       {
         const int t = omp_get_thread_num();
         const Block r = block_of(s.batch, t, omp_get_num_threads());
-        float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.out_c, s.in_h, s.in_w));
+        float* temp = ws.get(t, kTemp, temp_n);
         for (int n = r.begin; n < r.end; ++n)
-          avx512::conv3x3_valid(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, packed, b, s.in_c,
-                                s.in_h, s.in_w, s.out_c, temp, 0, -1, s.relu);
+          pass(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, b, s.in_c, s.in_h, s.in_w, s.out_c,
+               temp, 0, -1, s.relu);
       }
       return;
     }
@@ -101,7 +110,7 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
   if constexpr (kDirect<T>) {
     if (s.stride == 1) {
       // dX = valid correlation of zero-padded dY with the transposed, 180°-rotated kernel.
-      const float* packed = din ? pack_once(ws, 0, w, s.out_c, s.in_c, true) : nullptr;
+      const Stride1Pass pass = din ? stride1_pass(ws, w, s.out_c, s.in_c, true) : Stride1Pass{};
       backward_over_samples(dw, db, nw, s.out_c, s.batch, ws, [&](int t, int n, float* pw, float* pb) {
         const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
         float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW));
@@ -109,10 +118,10 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
         add_plane_sums(pb, g, s.out_c, grid);
         if (din) {
           float* pad = ws.get(t, kPad, static_cast<size_t>(s.out_c) * (OH + 4) * (OW + 4));
-          float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH + 4, OW + 4));
+          float* temp = ws.get(t, kTemp, pass.temp_size(s.out_c, OH + 4, OW + 4, s.in_c));
           avx512::pad2(pad, g, s.out_c, OH, OW);
-          avx512::conv3x3_valid(din + n * in_sz, pad, packed, nullptr, s.out_c, OH + 4, OW + 4, s.in_c, temp, 0, -1,
-                                false, s.input_relu ? in + n * in_sz : nullptr);
+          pass(din + n * in_sz, pad, nullptr, s.out_c, OH + 4, OW + 4, s.in_c, temp, 0, -1, false,
+               s.input_relu ? in + n * in_sz : nullptr);
         }
       });
       return;

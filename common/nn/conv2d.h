@@ -1,5 +1,6 @@
 // conv2d.h — 3×3 convolution, stride s, no padding, PyTorch layout: in [B, Cin, H, W], w [Cout, Cin, 3, 3],
-// b [Cout], out [B, Cout, (H−3)/s+1, (W−3)/s+1]. im2col + GEMM per sample, samples split across threads.
+// b [Cout], out [B, Cout, (H−3)/s+1, (W−3)/s+1]. AVX-512 kernels for float (conv_common.h), im2col + GEMM otherwise;
+// samples split across threads.
 // Backward accumulates into dw/db and overwrites din (din may be null: the first layer needs no input gradient).
 #pragma once
 
@@ -15,6 +16,14 @@ struct Conv2dShape {
   int out_w() const { return (in_w - 3) / stride + 1; }
   double flops_forward() const { return 2.0 * batch * out_c * in_c * 9.0 * out_h() * out_w(); }
 };
+
+// The float kernel behind every stride-1 3×3 pass (conv forward and input gradient, transposed-conv forward and
+// input gradient) where AVX-512 is available: Winograd F(2×2, 3×3) by default, or the direct kernel. Process-wide;
+// benchmarks and tests switch it to compare the two. Changing it does not repack frozen weights: freeze() again.
+enum class Conv3x3Kernel { kWinograd, kDirect };
+void set_conv3x3_kernel(Conv3x3Kernel k);
+Conv3x3Kernel conv3x3_kernel();
+const char* conv3x3_kernel_name(Conv3x3Kernel k);
 
 template <class T>
 void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dShape& s, Scratch<T>& ws);

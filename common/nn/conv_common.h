@@ -8,31 +8,64 @@
 #include <type_traits>
 #include <utility>
 
+#include "common/nn/conv2d.h"
 #include "common/nn/conv3x3_avx512.h"
 #include "common/nn/parallel.h"
 #include "common/nn/scratch.h"
+#include "common/nn/winograd_avx512.h"
 
 namespace rcac::nn::conv_detail {
 
 enum Slot { kCols = 0, kDw = 1, kDb = 2, kPacked = 3, kPad = 4, kTemp = 5 };
 
-// The AVX-512 direct kernels serve float layers with stride 1 (all but the first conv and the last deconv).
+// The AVX-512 kernels serve float layers with stride 1 (all but the first conv and the last deconv; Winograd or
+// direct, see conv3x3_kernel()) and the stride-2 first conv (direct, on phase planes).
 template <class T>
 constexpr bool kDirect = std::is_same_v<T, float> && avx512::kAvailable;
 
-// Packs weights once per call into thread 0's kPacked slot (read by every thread afterwards).
-// With frozen weights (inference), a layer's packed kernel is packed once and then reused from the cache.
-inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int A, int B, bool transpose_flip) {
+// Packs weights once per call into thread 0's kPacked slot (read by every thread afterwards), for the direct
+// kernels or (wino) the Winograd one. With frozen weights (inference), a layer's packed kernel is packed once and
+// then reused from the cache.
+inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int A, int B, bool transpose_flip,
+                        bool wino = false) {
   const int O = transpose_flip ? B : A, I = transpose_flip ? A : B;
-  if (ws.frozen()) {
-    if (float* hit = ws.cached(w, transpose_flip)) return hit;
-    float* packed = ws.cache(w, transpose_flip, avx512::packed_size(O, I));
-    avx512::pack_kernel(packed, w, A, B, transpose_flip);
+  const size_t n = wino ? avx512::winograd_packed_size(O, I) : avx512::packed_size(O, I);
+  auto pack = [&](float* packed) {
+    if (wino)
+      avx512::pack_winograd(packed, w, A, B, transpose_flip);
+    else
+      avx512::pack_kernel(packed, w, A, B, transpose_flip);
     return packed;
+  };
+  const int layout = (wino ? 2 : 0) + (transpose_flip ? 1 : 0);
+  if (ws.frozen()) {
+    if (float* hit = ws.cached(w, layout)) return hit;
+    return pack(ws.cache(w, layout, n));
   }
-  float* packed = ws.get(0, kPacked + slot_offset, avx512::packed_size(O, I));
-  avx512::pack_kernel(packed, w, A, B, transpose_flip);
-  return packed;
+  return pack(ws.get(0, kPacked + slot_offset, n));
+}
+
+// One layer call's stride-1 valid 3×3 pass, with the kernel conv3x3_kernel() chose when it was packed.
+struct Stride1Pass {
+  bool wino = false;
+  const float* packed = nullptr;
+  size_t temp_size(int I, int H, int W, int O) const {
+    return wino ? avx512::winograd_temp_size(I, H, W) : avx512::conv_temp_size(O, H, W);
+  }
+  void operator()(float* out, const float* in, const float* bias, int I, int H, int W, int O, float* temp,
+                  int block_begin = 0, int block_end = -1, bool relu = false, const float* gate = nullptr) const {
+    if (wino)
+      avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, block_begin, block_end, relu, gate);
+    else
+      avx512::conv3x3_valid(out, in, packed, bias, I, H, W, O, temp, block_begin, block_end, relu, gate);
+  }
+};
+// shared_image: the threads split one image's output channels (batch < threads, e.g. batch-1 inference). Each
+// would then repeat the whole Winograd input transform, so those calls take the direct kernel.
+inline Stride1Pass stride1_pass(Scratch<float>& ws, const float* w, int A, int B, bool transpose_flip,
+                                bool shared_image = false) {
+  const bool wino = conv3x3_kernel() == Conv3x3Kernel::kWinograd && !shared_image;
+  return {wino, pack_once(ws, 0, w, A, B, transpose_flip, wino)};
 }
 
 // Σ of one plane in a fixed order: 16 interleaved partial sums (vectorisable, deterministic), then added up.

@@ -1,6 +1,6 @@
 // conv_transpose2d.cpp — ConvTranspose2d forward and backward: for float with stride 1, the AVX-512 valid
-// correlation on the zero-padded input (forward) and on dY (input gradient) plus the outer-product weight
-// gradient; col2im + GEMM otherwise. Deterministic for a given thread count, like conv2d.cpp.
+// correlation (Winograd or direct, conv3x3_kernel()) on the zero-padded input (forward) and on dY (input
+// gradient) plus the outer-product weight gradient; col2im + GEMM otherwise. Deterministic for a given thread count, like conv2d.cpp.
 #include "common/nn/conv_transpose2d.h"
 
 #include "common/nn/conv2d.h"
@@ -29,17 +29,17 @@ void conv_transpose2d_forward(T* out, const T* in, const T* w, const T* b, const
   if constexpr (kDirect<T>) {
     if (s.stride == 1 && s.output_padding == 0) {
       // out = valid correlation of the zero-padded input with the transposed, rotated kernel.
-      const float* packed = pack_once(ws, 0, w, s.in_c, s.out_c, true);
+      const Stride1Pass pass = stride1_pass(ws, w, s.in_c, s.out_c, true);
 #pragma omp parallel
       {
         const int t = omp_get_thread_num();
         const Block r = block_of(s.batch, t, omp_get_num_threads());
         float* pad = ws.get(t, kPad, static_cast<size_t>(s.in_c) * (s.in_h + 4) * (s.in_w + 4));
-        float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.out_c, s.in_h + 4, s.in_w + 4));
+        float* temp = ws.get(t, kTemp, pass.temp_size(s.in_c, s.in_h + 4, s.in_w + 4, s.out_c));
         for (int n = r.begin; n < r.end; ++n) {
           avx512::pad2(pad, in + n * s.in_c * grid, s.in_c, s.in_h, s.in_w);
-          avx512::conv3x3_valid(out + static_cast<size_t>(n) * s.out_c * out_plane, pad, packed, b, s.in_c,
-                                s.in_h + 4, s.in_w + 4, s.out_c, temp, 0, -1, s.relu);
+          pass(out + static_cast<size_t>(n) * s.out_c * out_plane, pad, b, s.in_c, s.in_h + 4, s.in_w + 4, s.out_c,
+               temp, 0, -1, s.relu);
         }
       }
       return;
@@ -70,16 +70,16 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
   ws.prepare(threads());
   if constexpr (kDirect<T>) {
     if (s.stride == 1 && s.output_padding == 0) {
-      const float* packed = din ? pack_once(ws, 0, w, s.in_c, s.out_c, false) : nullptr;  // dX = valid corr(dY, w)
+      const Stride1Pass pass = din ? stride1_pass(ws, w, s.in_c, s.out_c, false) : Stride1Pass{};  // dX = corr(dY, w)
       backward_over_samples(dw, db, nw, s.out_c, s.batch, ws, [&](int t, int n, float* pw, float* pb) {
         const float* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
         const float* x = in + n * s.in_c * grid;
         float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.in_c, s.in_h, s.in_w));
         avx512::corr3x3_wgrad(pw, x, g, s.in_c, s.out_c, s.in_h, s.in_w, spread);  // dW[ci][co][tap]
         if (din) {
-          float* temp = ws.get(t, kTemp, avx512::conv_temp_size(s.in_c, OH, OW));
-          avx512::conv3x3_valid(din + n * s.in_c * grid, g, packed, nullptr, s.out_c, OH, OW, s.in_c, temp, 0, -1,
-                                false, s.input_relu ? x : nullptr);
+          float* temp = ws.get(t, kTemp, pass.temp_size(s.out_c, OH, OW, s.in_c));
+          pass(din + n * s.in_c * grid, g, nullptr, s.out_c, OH, OW, s.in_c, temp, 0, -1, false,
+               s.input_relu ? x : nullptr);
         }
         add_plane_sums(pb, g, s.out_c, out_plane);
       });

@@ -29,14 +29,15 @@ class Scratch {
   void freeze() { frozen_ = true, packed_.clear(); }
   void thaw() { frozen_ = false, packed_.clear(); }
   bool frozen() const { return frozen_; }
-  // The cached packed copy of w (null when not frozen, or not packed yet).
-  T* cached(const void* w, bool transposed) {
+  // The cached packed copy of w in a given layout (null when not frozen, or not packed yet). layout: the
+  // caller's code for the packing (which kernel, transposed or not).
+  T* cached(const void* w, int layout) {
     for (auto& e : packed_)
-      if (e.key == w && e.transposed == transposed) return e.data.data();
+      if (e.key == w && e.layout == layout) return e.data.data();
     return nullptr;
   }
-  T* cache(const void* w, bool transposed, size_t n) {
-    packed_.push_back({w, transposed, std::vector<T>(n)});
+  T* cache(const void* w, int layout, size_t n) {
+    packed_.push_back({w, layout, std::vector<T>(n)});
     return packed_.back().data.data();
   }
 
@@ -51,7 +52,7 @@ class Scratch {
   std::vector<std::array<std::vector<T>, kSlots>> buf_;
   struct Packed {
     const void* key;
-    bool transposed;
+    int layout;
     std::vector<T> data;
   };
   std::vector<Packed> packed_;

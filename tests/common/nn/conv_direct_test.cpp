@@ -1,16 +1,20 @@
-// conv_direct_test.cpp — the float layers (which use the AVX-512 direct kernels for stride 1) against the double
-// layers (im2col + GEMM, verified by finite differences in layers_test.cpp): forward, input gradient and weight
-// gradient agree to float precision for conv and transposed conv, on shapes that exercise the kernels' tails
-// (widths that are not multiples of 16, channel counts that are not multiples of 8).
+// conv_direct_test.cpp — the float layers (which use the AVX-512 kernels: Winograd or direct for stride 1, direct
+// on phase planes for stride 2) against the double layers (im2col + GEMM, verified by finite differences in
+// layers_test.cpp): forward, input gradient and weight gradient agree to float precision for conv and transposed
+// conv, with each stride-1 kernel, on shapes that exercise the kernels' tails (widths that are not multiples of
+// 16, odd output sizes that leave half Winograd tiles, channel counts that are not multiples of 8).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/nn/conv2d.h"
 #include "common/nn/conv3x3_avx512.h"
 #include "common/nn/conv_transpose2d.h"
+#include "common/nn/winograd_avx512.h"
 #include "common/numpy_random.h"
 
 namespace rcac::nn {
@@ -35,11 +39,17 @@ double rel_diff(const std::vector<float>& f, const std::vector<double>& d) {
 struct ConvCase {
   int batch, in_c, h, w, out_c;
 };
-class DirectConv : public ::testing::TestWithParam<ConvCase> {};
+// Sets the stride-1 kernel for one test and puts the default back afterwards.
+struct KernelScope {
+  explicit KernelScope(Conv3x3Kernel k) { set_conv3x3_kernel(k); }
+  ~KernelScope() { set_conv3x3_kernel(Conv3x3Kernel::kWinograd); }
+};
+class DirectConv : public ::testing::TestWithParam<std::tuple<ConvCase, Conv3x3Kernel>> {};
 
 TEST_P(DirectConv, FloatKernelsAgreeWithTheVerifiedDoubleLayers) {
   if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512: the float layers use the GEMM path";
-  const auto c = GetParam();
+  const auto [c, kernel] = GetParam();
+  KernelScope scope(kernel);
   const Conv2dShape s{c.batch, c.in_c, c.h, c.w, c.out_c, 1};
   NumpyRandomState rng(21);
   const size_t nx = static_cast<size_t>(c.batch) * c.in_c * c.h * c.w;
@@ -151,11 +161,65 @@ INSTANTIATE_TEST_SUITE_P(Shapes, DirectConvStride2,
                                            Stride2Case{1, 9, 64, 64, 32},  // batch 1: threads split channels
                                            Stride2Case{2, 2, 3, 4, 9}));   // smallest input
 
-INSTANTIATE_TEST_SUITE_P(Shapes, DirectConv,
-                         ::testing::Values(ConvCase{2, 32, 41, 41, 32},  // SAC-AE's conv1 at 84×84
-                                           ConvCase{3, 5, 9, 13, 8},     // tails in every direction
-                                           ConvCase{1, 9, 20, 18, 12},   // out channels not a multiple of 8
-                                           ConvCase{2, 3, 3, 3, 9}));    // the smallest image: 1×1 output
+// The two stride-1 kernels compute the same sums in different orders: on SAC-AE's conv1 shape their outputs agree
+// to float precision but not bit for bit — which shows that the switch really changes the kernel, and so that the
+// cases above test each of them.
+TEST(DirectConv, TheTwoStride1KernelsAreDifferentComputationsOfOneResult) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  const Conv2dShape s{2, 32, 41, 41, 32, 1};
+  NumpyRandomState rng(23);
+  auto x = random_pair(2 * 32 * 41 * 41, rng), w = random_pair(32 * 32 * 9, rng), b = random_pair(32, rng);
+  const size_t ny = 2 * 32 * 39 * 39;
+  std::vector<float> yw(ny), yd(ny);
+  Scratch<float> ws;
+  {
+    KernelScope scope(Conv3x3Kernel::kDirect);
+    conv2d_forward(yd.data(), x.f.data(), w.f.data(), b.f.data(), s, ws);
+  }
+  conv2d_forward(yw.data(), x.f.data(), w.f.data(), b.f.data(), s, ws);  // the default: Winograd
+  EXPECT_EQ(conv3x3_kernel(), Conv3x3Kernel::kWinograd);
+  size_t differ = 0;
+  double worst = 0;
+  for (size_t i = 0; i < ny; ++i) differ += yw[i] != yd[i], worst = std::max(worst, double(std::abs(yw[i] - yd[i])));
+  EXPECT_GT(differ, ny / 10) << "Winograd and direct gave the same bits: the switch did not change the kernel";
+  EXPECT_LT(worst, 1e-4);
+}
+
+// A wrong weight transform is what these comparisons exist to catch: with the transformed taps of one of the 16
+// positions 1 % off (as a wrong entry of G would make them), the result moves far outside the tests' tolerance.
+TEST(DirectConv, AWrongWinogradTransformIsCaught) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  const int I = 5, O = 8, H = 9, W = 13;
+  NumpyRandomState rng(24);
+  auto x = random_pair(I * H * W, rng), w = random_pair(O * I * 9, rng);
+  std::vector<float> U(avx512::winograd_packed_size(O, I)), temp(avx512::winograd_temp_size(I, H, W));
+  std::vector<float> good((H - 2) * (W - 2) * O), bad(good.size());
+  avx512::pack_winograd(U.data(), w.f.data(), O, I, false);
+  avx512::conv3x3_winograd(good.data(), x.f.data(), U.data(), nullptr, I, H, W, O, temp.data());
+  // Position (ξ, ν) = (1, 1) is xn = 5; U is [xn][output block (one here)][I][8].
+  for (int i = 0; i < I; ++i)
+    for (int j = 0; j < 8; ++j) U[(5 * I + i) * 8 + j] *= 1.01f;
+  avx512::conv3x3_winograd(bad.data(), x.f.data(), U.data(), nullptr, I, H, W, O, temp.data());
+  std::vector<double> ref(good.begin(), good.end());
+  EXPECT_LT(rel_diff(good, ref), 1e-7);
+  EXPECT_GT(rel_diff(bad, ref), 1e-4) << "a 1 % error in one transformed tap went unseen";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, DirectConv,
+    ::testing::Combine(::testing::Values(ConvCase{2, 32, 41, 41, 32},  // SAC-AE's conv1 at 84×84
+                                         ConvCase{2, 32, 39, 39, 32},  // conv2: odd output, half tiles at the edge
+                                         ConvCase{3, 5, 9, 13, 8},     // tails in every direction
+                                         ConvCase{1, 9, 20, 18, 12},   // batch 1: threads split channels (direct)
+                                         ConvCase{2, 3, 3, 3, 9},      // the smallest image: 1×1 output
+                                         ConvCase{2, 4, 40, 37, 17}),  // more than 16 tiles per row, odd width
+                       ::testing::Values(Conv3x3Kernel::kWinograd, Conv3x3Kernel::kDirect)),
+    [](const auto& info) {
+      const ConvCase c = std::get<0>(info.param);
+      return std::string(conv3x3_kernel_name(std::get<1>(info.param))) + "_" + std::to_string(c.in_c) + "x" +
+             std::to_string(c.h) + "x" + std::to_string(c.w) + "to" + std::to_string(c.out_c) + "_b" +
+             std::to_string(c.batch);
+    });
 
 }  // namespace
 }  // namespace rcac::nn
