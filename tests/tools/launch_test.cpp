@@ -364,10 +364,16 @@ TEST(Launch, ASigkilledLauncherStillLeavesACheckpointAndItsStaleSegmentsAreClean
   LiveRun run = attach_live(dir);
   ASSERT_NE(run.control, nullptr);
   ASSERT_TRUE(wait_until([&] { return run.b().updates.load() >= 100; }, 120));
+  // The learner, two actors and the evaluator; under load the evaluator may claim its slot after 100 updates.
   std::vector<int64_t> children;
-  for (const auto& p : run.b().procs)
-    if (p.pid.load() != 0 && p.role.load() != static_cast<uint32_t>(ipc::Role::kLauncher)) children.push_back(p.pid.load());
-  ASSERT_EQ(children.size(), 4u);
+  auto list_children = [&] {
+    children.clear();
+    for (const auto& p : run.b().procs)
+      if (p.pid.load() != 0 && p.role.load() != static_cast<uint32_t>(ipc::Role::kLauncher))
+        children.push_back(p.pid.load());
+    return children.size() == 4u;
+  };
+  ASSERT_TRUE(wait_until(list_children, 60)) << children.size() << " children registered";
   const std::string id = run.id;
   run.control.reset();
   kill(pid, SIGKILL);
