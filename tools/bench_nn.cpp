@@ -309,6 +309,12 @@ void run(const Options& o) {
   // cycle: the learner's own RcacLearner::update, two updates on one random batch — the same network work plus
   // its losses, targets and finite checks — and, with --conv-kernel both, each kernel in turn, so that what is
   // compared ran in the same minutes.
+  // Batch-1 inference first, before the update's workspaces and the learner exist: an actor process holds only
+  // its policy.
+  for (auto& r : runs) {
+    set_conv3x3_kernel(r.kernel);
+    time_inference(o, c, r);
+  }
   ipc::SampleBatch batch;
   auto real = o.learner ? make_learner(o, c, batch) : nullptr;
   for (const auto& r : runs) {  // warm-up (workspaces, first touch)
@@ -334,10 +340,6 @@ void run(const Options& o) {
     }
   const FlopCount fl = count_flops(m, B);
   const double gflop = 0.5 * (fl.odd + fl.even) * 1e-9;
-  for (auto& r : runs) {
-    set_conv3x3_kernel(r.kernel);
-    time_inference(o, c, r);
-  }
 
   auto summary = [&](const KernelRun& r) {
     const double full = median(r.cycles);

@@ -36,16 +36,14 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
     if (s.stride == 1) {
       const int nt_max = threads();
       const Stride1Pass pass = stride1_pass(ws, w, s.out_c, s.in_c, false, s.batch < nt_max);
-      const size_t temp_n = pass.temp_size(s.in_c, s.in_h, s.in_w, s.out_c);
       if (s.batch < nt_max) {  // e.g. batch-1 inference: the threads share each image by output-channel blocks
         for (int n = 0; n < s.batch; ++n) {
 #pragma omp parallel
           {
             const int t = omp_get_thread_num();
-            float* temp = ws.get(t, kTemp, temp_n);  // the thread's own
             const Block r = block_of(avx512::out_blocks(s.out_c), t, omp_get_num_threads());
-            pass(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, b, s.in_c, s.in_h, s.in_w, s.out_c,
-                 temp, r.begin, r.end, s.relu);
+            pass.valid(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, b, s.in_c, s.in_h, s.in_w,
+                       s.out_c, ws, t, r.begin, r.end, s.relu);
           }
         }
         return;
@@ -54,10 +52,9 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
       {
         const int t = omp_get_thread_num();
         const Block r = block_of(s.batch, t, omp_get_num_threads());
-        float* temp = ws.get(t, kTemp, temp_n);
         for (int n = r.begin; n < r.end; ++n)
-          pass(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, b, s.in_c, s.in_h, s.in_w, s.out_c,
-               temp, 0, -1, s.relu);
+          pass.valid(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, b, s.in_c, s.in_h, s.in_w,
+                     s.out_c, ws, t, 0, -1, s.relu);
       }
       return;
     }
@@ -116,13 +113,9 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
         float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW));
         avx512::corr3x3_wgrad(pw, g, in + n * in_sz, s.out_c, s.in_c, OH, OW, spread);
         add_plane_sums(pb, g, s.out_c, grid);
-        if (din) {
-          float* pad = ws.get(t, kPad, static_cast<size_t>(s.out_c) * (OH + 4) * (OW + 4));
-          float* temp = ws.get(t, kTemp, pass.temp_size(s.out_c, OH + 4, OW + 4, s.in_c));
-          avx512::pad2(pad, g, s.out_c, OH, OW);
-          pass(din + n * in_sz, pad, nullptr, s.out_c, OH + 4, OW + 4, s.in_c, temp, 0, -1, false,
-               s.input_relu ? in + n * in_sz : nullptr);
-        }
+        if (din)
+          pass.full(din + n * in_sz, g, nullptr, s.out_c, OH, OW, s.in_c, ws, t, false,
+                    s.input_relu ? in + n * in_sz : nullptr);
       });
       return;
     }

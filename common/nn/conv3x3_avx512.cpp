@@ -244,15 +244,51 @@ void wgrad_outer(float* dK, const float* at, int na_pad, int a0, int na_blk, con
 }  // namespace
 
 namespace {
+// r[k][l] ← r[l][k]: unpack pairs, then 2×2 blocks of pairs, then 128- and 256-bit lanes.
+inline void transpose16(__m512 r[16]) {
+  __m512 t[16];
+#pragma GCC unroll 8
+  for (int i = 0; i < 8; ++i) {
+    t[2 * i] = _mm512_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm512_unpackhi_ps(r[2 * i], r[2 * i + 1]);
+  }
+#pragma GCC unroll 4
+  for (int i = 0; i < 4; ++i) {
+    r[4 * i + 0] = _mm512_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(1, 0, 1, 0));
+    r[4 * i + 1] = _mm512_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(3, 2, 3, 2));
+    r[4 * i + 2] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(1, 0, 1, 0));
+    r[4 * i + 3] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(3, 2, 3, 2));
+  }
+#pragma GCC unroll 2
+  for (int i = 0; i < 2; ++i)
+#pragma GCC unroll 4
+    for (int j = 0; j < 4; ++j) {
+      t[8 * i + j] = _mm512_shuffle_f32x4(r[8 * i + j], r[8 * i + 4 + j], 0x88);
+      t[8 * i + 4 + j] = _mm512_shuffle_f32x4(r[8 * i + j], r[8 * i + 4 + j], 0xdd);
+    }
+#pragma GCC unroll 8
+  for (int j = 0; j < 8; ++j) {
+    r[j] = _mm512_shuffle_f32x4(t[j], t[8 + j], 0x88);
+    r[8 + j] = _mm512_shuffle_f32x4(t[j], t[8 + j], 0xdd);
+  }
+}
+
 void wgrad_core(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, size_t bplane, int W,
                 const int* off, float* at) {
   const int na_pad = round_up(na, 16);
   const size_t P = static_cast<size_t>(OH) * OW;
-  // A transposed to [p][plane], zero-padded to a multiple of 16 planes.
-  for (size_t p = 0; p < P; ++p) {
-    float* row = at + p * na_pad;
-    for (int a = 0; a < na; ++a) row[a] = A[a * P + p];
-    for (int a = na; a < na_pad; ++a) row[a] = 0.0f;
+  // A transposed to [p][plane], zero-padded to a multiple of 16 planes: 16×16 blocks through registers.
+  for (size_t p0 = 0; p0 < P; p0 += 16) {
+    const int np = static_cast<int>(std::min<size_t>(16, P - p0));
+    const __mmask16 m = tail_mask(np);
+    for (int a0 = 0; a0 < na_pad; a0 += 16) {
+      __m512 r[16];
+#pragma GCC unroll 16
+      for (int k = 0; k < 16; ++k)
+        r[k] = a0 + k < na ? _mm512_maskz_loadu_ps(m, A + static_cast<size_t>(a0 + k) * P + p0) : _mm512_setzero_ps();
+      transpose16(r);
+      for (int k = 0; k < np; ++k) _mm512_storeu_ps(at + (p0 + k) * na_pad + a0, r[k]);
+    }
   }
   for (int a0 = 0; a0 < na; a0 += 32) {
     const int blk = std::min(32, na - a0);

@@ -45,19 +45,32 @@ inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int
   return pack(ws.get(0, kPacked + slot_offset, n));
 }
 
-// One layer call's stride-1 valid 3×3 pass, with the kernel conv3x3_kernel() chose when it was packed.
+// One layer call's stride-1 3×3 pass, with the kernel conv3x3_kernel() chose when it was packed: valid() on the
+// input as it is, full() on the input zero-padded by 2 (transposed-conv forward, conv input gradient). Thread t's
+// temporaries come from ws.
 struct Stride1Pass {
   bool wino = false;
   const float* packed = nullptr;
-  size_t temp_size(int I, int H, int W, int O) const {
-    return wino ? avx512::winograd_temp_size(I, H, W) : avx512::conv_temp_size(O, H, W);
-  }
-  void operator()(float* out, const float* in, const float* bias, int I, int H, int W, int O, float* temp,
-                  int block_begin = 0, int block_end = -1, bool relu = false, const float* gate = nullptr) const {
-    if (wino)
+  void valid(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws, int t,
+             int block_begin = 0, int block_end = -1, bool relu = false, const float* gate = nullptr) const {
+    if (wino) {
+      float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W));
       avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, block_begin, block_end, relu, gate);
-    else
+    } else {
+      float* temp = ws.get(t, kTemp, avx512::conv_temp_size(O, H, W));
       avx512::conv3x3_valid(out, in, packed, bias, I, H, W, O, temp, block_begin, block_end, relu, gate);
+    }
+  }
+  void full(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws, int t,
+            bool relu = false, const float* gate = nullptr) const {
+    if (wino) {  // the zero border is implicit
+      float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W, 2));
+      avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, 0, -1, relu, gate, 2);
+      return;
+    }
+    float* padded = ws.get(t, kPad, static_cast<size_t>(I) * (H + 4) * (W + 4));
+    avx512::pad2(padded, in, I, H, W);
+    valid(out, padded, bias, I, H + 4, W + 4, O, ws, t, 0, -1, relu, gate);
   }
 };
 // shared_image: the threads split one image's output channels (batch < threads, e.g. batch-1 inference). Each

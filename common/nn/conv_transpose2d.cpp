@@ -34,13 +34,9 @@ void conv_transpose2d_forward(T* out, const T* in, const T* w, const T* b, const
       {
         const int t = omp_get_thread_num();
         const Block r = block_of(s.batch, t, omp_get_num_threads());
-        float* pad = ws.get(t, kPad, static_cast<size_t>(s.in_c) * (s.in_h + 4) * (s.in_w + 4));
-        float* temp = ws.get(t, kTemp, pass.temp_size(s.in_c, s.in_h + 4, s.in_w + 4, s.out_c));
-        for (int n = r.begin; n < r.end; ++n) {
-          avx512::pad2(pad, in + n * s.in_c * grid, s.in_c, s.in_h, s.in_w);
-          pass(out + static_cast<size_t>(n) * s.out_c * out_plane, pad, b, s.in_c, s.in_h + 4, s.in_w + 4, s.out_c,
-               temp, 0, -1, s.relu);
-        }
+        for (int n = r.begin; n < r.end; ++n)
+          pass.full(out + static_cast<size_t>(n) * s.out_c * out_plane, in + n * s.in_c * grid, b, s.in_c, s.in_h,
+                    s.in_w, s.out_c, ws, t, s.relu);
       }
       return;
     }
@@ -77,9 +73,8 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
         float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.in_c, s.in_h, s.in_w));
         avx512::corr3x3_wgrad(pw, x, g, s.in_c, s.out_c, s.in_h, s.in_w, spread);  // dW[ci][co][tap]
         if (din) {
-          float* temp = ws.get(t, kTemp, pass.temp_size(s.out_c, OH, OW, s.in_c));
-          pass(din + n * s.in_c * grid, g, nullptr, s.out_c, OH, OW, s.in_c, temp, 0, -1, false,
-               s.input_relu ? x : nullptr);
+          pass.valid(din + n * s.in_c * grid, g, nullptr, s.out_c, OH, OW, s.in_c, ws, t, 0, -1, false,
+                     s.input_relu ? x : nullptr);
         }
         add_plane_sums(pb, g, s.out_c, out_plane);
       });

@@ -25,8 +25,8 @@ inline size_t v_pitch(int tpad) { return static_cast<size_t>(tpad) + 16; }
 
 size_t winograd_packed_size(int O, int I) { return static_cast<size_t>(16) * round_up(O, kOutBlock) * I; }
 
-size_t winograd_temp_size(int I, int H, int W) {
-  const int TH = (H - 1) / 2, TW = (W - 1) / 2;  // ceil((H−2)/2)
+size_t winograd_temp_size(int I, int H, int W, int pad) {
+  const int TH = (H + 2 * pad - 1) / 2, TW = (W + 2 * pad - 1) / 2;  // ceil(output size / 2)
   const size_t tpad = static_cast<size_t>(round_up(TH * TW, kTileBlock));
   return 16 * static_cast<size_t>(I) * v_pitch(static_cast<int>(tpad)) + 16 * kOutBlock * kTileBlock;
 }
@@ -72,27 +72,34 @@ inline __mmask16 lanes(int n) {
 // The column half of the transform (d·B) is done once per input row and shared by the two tile rows that
 // overlap on it. Rows and columns past the input read as zero (they reach only outputs past the edge, which are
 // not stored).
-void input_transform(float* V, const float* in, int I, int H, int W, int TH, int TW, int tpad) {
+void input_transform(float* V, const float* in, int I, int H, int W, int pad, int TH, int TW, int tpad) {
   const int T = TH * TW;
   const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
   const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
   const size_t plane = static_cast<size_t>(H) * W, pitch = v_pitch(tpad);
   for (size_t q = 0; q < 16 * static_cast<size_t>(I); ++q) std::fill(V + q * pitch + T, V + q * pitch + pitch, 0.0f);
+  // A span of 16 columns from real column c (which may be left of the input: the zero border): the lanes inside
+  // [0, W) are loaded, consecutively from the row's column max(c, 0), the others are zero.
+  auto span = [W](const float* row, int c) {
+    if (c >= 0) return _mm512_maskz_loadu_ps(lanes(W - c), row + c);
+    const __mmask16 inside = static_cast<__mmask16>(lanes(W - c) & ~lanes(-c));
+    return _mm512_maskz_expandloadu_ps(inside, row);
+  };
   for (int tx0 = 0; tx0 < TW; tx0 += 16) {
-    const int c = 2 * tx0;
-    const __mmask16 ma = lanes(W - c), mb = lanes(W - c - 16), ma2 = lanes(W - c - 2), mb2 = lanes(W - c - 18);
+    const int c = 2 * tx0 - pad;
     const __mmask16 m = lanes(TW - tx0);
     for (int i = 0; i < I; ++i) {
-      const float* p = in + i * plane + c;
-      // d·B of input row y: columns 2tx+j (j = 0..3) split from two spans, then [d0−d2, d1+d2, d2−d1, d1−d3].
+      const float* p = in + i * plane;
+      // d·B of (padded) input row y: columns 2tx+j (j = 0..3) split from two spans, then [d0−d2, d1+d2, d2−d1,
+      // d1−d3]. Rows outside the input are zero.
       auto row_transform = [&](int y, __m512* h) {
-        if (y >= H) {
+        y -= pad;
+        if (y < 0 || y >= H) {
           h[0] = h[1] = h[2] = h[3] = _mm512_setzero_ps();
           return;
         }
         const float* row = p + static_cast<size_t>(y) * W;
-        const __m512 a = _mm512_maskz_loadu_ps(ma, row), b = _mm512_maskz_loadu_ps(mb, row + 16);
-        const __m512 a2 = _mm512_maskz_loadu_ps(ma2, row + 2), b2 = _mm512_maskz_loadu_ps(mb2, row + 18);
+        const __m512 a = span(row, c), b = span(row, c + 16), a2 = span(row, c + 2), b2 = span(row, c + 18);
         const __m512 d0 = _mm512_permutex2var_ps(a, even, b), d1 = _mm512_permutex2var_ps(a, odd, b);
         const __m512 d2 = _mm512_permutex2var_ps(a2, even, b2), d3 = _mm512_permutex2var_ps(a2, odd, b2);
         h[0] = _mm512_sub_ps(d0, d2), h[1] = _mm512_add_ps(d1, d2), h[2] = _mm512_sub_ps(d2, d1);
@@ -205,14 +212,14 @@ void output_transform(float* out, const float* M, int t0, int t_end, int ob, int
 }  // namespace
 
 void conv3x3_winograd(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
-                      float* temp, int block_begin, int block_end, bool relu, const float* gate) {
-  const int OH = H - 2, OW = W - 2, TH = (OH + 1) / 2, TW = (OW + 1) / 2, T = TH * TW;
+                      float* temp, int block_begin, int block_end, bool relu, const float* gate, int pad) {
+  const int OH = H + 2 * pad - 2, OW = W + 2 * pad - 2, TH = (OH + 1) / 2, TW = (OW + 1) / 2, T = TH * TW;
   const int tpad = round_up(T, kTileBlock);
   const int OB = round_up(O, kOutBlock) / kOutBlock;
   if (block_end < 0 || block_end > OB) block_end = OB;
   float* V = temp;
   float* M = temp + 16 * static_cast<size_t>(I) * v_pitch(tpad);
-  input_transform(V, in, I, H, W, TH, TW, tpad);
+  input_transform(V, in, I, H, W, pad, TH, TW, tpad);
   for (int t0 = 0; t0 < T; t0 += kTileBlock)
     for (int ob = block_begin; ob < block_end; ++ob) {
       products(M, V, packed, I, OB, ob, tpad, t0);
@@ -223,7 +230,7 @@ void conv3x3_winograd(float* out, const float* in, const float* packed, const fl
 #else
 
 void conv3x3_winograd(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int, bool,
-                      const float*) {
+                      const float*, int) {
   throw std::logic_error("conv3x3_winograd: built without AVX-512");
 }
 
