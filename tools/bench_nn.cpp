@@ -384,12 +384,11 @@ void run(const Options& o) {
                 "threads (%.0f %% of the conv features are ReLU zeros)\n",
                 r.infer_1, r.infer_mt, o.threads, 100 * r.zero_share);
   }
-  if (runs.size() > 1)
-    std::printf("\ndirect / winograd, same cycles: full update %.2fx, learner update %.2fx, batch-1 inference "
-                "(%d threads) %.2fx\n",
-                median(runs[0].cycles) / median(runs[1].cycles),
-                real ? median(runs[0].learner) / median(runs[1].learner) : 0.0, o.threads,
-                runs[0].infer_mt / runs[1].infer_mt);
+  if (runs.size() > 1) {
+    std::printf("\ndirect / winograd, same cycles: full update %.2fx", median(runs[0].cycles) / median(runs[1].cycles));
+    if (real) std::printf(", learner update %.2fx", median(runs[0].learner) / median(runs[1].learner));
+    std::printf(", batch-1 inference (%d threads) %.2fx\n", o.threads, runs[0].infer_mt / runs[1].infer_mt);
+  }
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // conv2d.cpp — Conv2d forward and backward: AVX-512 kernels for float (stride 1: Winograd or direct; stride 2:
-// direct through phase planes), im2col + GEMM otherwise. Per-thread partial weight gradients are summed in thread order after the
-// parallel region, so results are deterministic for a given thread count.
+// direct through phase planes), im2col + GEMM otherwise. Per-thread partial weight gradients are summed in thread
+// order after the parallel region, so results are deterministic for a given thread count.
 #include "common/nn/conv2d.h"
 
 #include <algorithm>
@@ -35,16 +35,12 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
   if constexpr (kDirect<T>) {
     if (s.stride == 1) {
       const int nt_max = threads();
-      const Stride1Pass pass = stride1_pass(ws, w, s.out_c, s.in_c, false, s.batch < nt_max);
-      if (s.batch < nt_max) {  // e.g. batch-1 inference: the threads share each image by output-channel blocks
+      const Stride1Pass pass = stride1_pass(ws, w, s.out_c, s.in_c, false);
+      if (s.batch < nt_max) {  // e.g. batch-1 inference: the threads share each image
         for (int n = 0; n < s.batch; ++n) {
 #pragma omp parallel
-          {
-            const int t = omp_get_thread_num();
-            const Block r = block_of(avx512::out_blocks(s.out_c), t, omp_get_num_threads());
-            pass.valid(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, b, s.in_c, s.in_h, s.in_w,
-                       s.out_c, ws, t, r.begin, r.end, s.relu);
-          }
+          pass.valid_shared(out + static_cast<size_t>(n) * s.out_c * grid, in + n * in_sz, b, s.in_c, s.in_h, s.in_w,
+                            s.out_c, ws, omp_get_thread_num(), omp_get_num_threads(), s.relu);
         }
         return;
       }

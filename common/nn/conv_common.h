@@ -61,6 +61,17 @@ struct Stride1Pass {
       avx512::conv3x3_valid(out, in, packed, bias, I, H, W, O, temp, block_begin, block_end, relu, gate);
     }
   }
+  // Thread t of nt computes its share of one image: a band of tiles (Winograd) or of output channels (direct).
+  void valid_shared(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws,
+                    int t, int nt, bool relu) const {
+    if (wino) {
+      float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W));
+      avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, 0, -1, relu, nullptr, 0, t, nt);
+      return;
+    }
+    const Block r = block_of(avx512::out_blocks(O), t, nt);
+    valid(out, in, bias, I, H, W, O, ws, t, r.begin, r.end, relu);
+  }
   void full(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws, int t,
             bool relu = false, const float* gate = nullptr) const {
     if (wino) {  // the zero border is implicit
@@ -73,11 +84,8 @@ struct Stride1Pass {
     valid(out, padded, bias, I, H + 4, W + 4, O, ws, t, 0, -1, relu, gate);
   }
 };
-// shared_image: the threads split one image's output channels (batch < threads, e.g. batch-1 inference). Each
-// would then repeat the whole Winograd input transform, so those calls take the direct kernel.
-inline Stride1Pass stride1_pass(Scratch<float>& ws, const float* w, int A, int B, bool transpose_flip,
-                                bool shared_image = false) {
-  const bool wino = conv3x3_kernel() == Conv3x3Kernel::kWinograd && !shared_image;
+inline Stride1Pass stride1_pass(Scratch<float>& ws, const float* w, int A, int B, bool transpose_flip) {
+  const bool wino = conv3x3_kernel() == Conv3x3Kernel::kWinograd;
   return {wino, pack_once(ws, 0, w, A, B, transpose_flip, wino)};
 }
 

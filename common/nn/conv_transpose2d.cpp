@@ -1,6 +1,7 @@
 // conv_transpose2d.cpp — ConvTranspose2d forward and backward: for float with stride 1, the AVX-512 valid
 // correlation (Winograd or direct, conv3x3_kernel()) on the zero-padded input (forward) and on dY (input
-// gradient) plus the outer-product weight gradient; col2im + GEMM otherwise. Deterministic for a given thread count, like conv2d.cpp.
+// gradient) plus the outer-product weight gradient; col2im + GEMM otherwise. Deterministic for a given thread
+// count, like conv2d.cpp.
 #include "common/nn/conv_transpose2d.h"
 
 #include "common/nn/conv2d.h"

@@ -18,17 +18,20 @@ namespace rcac::nn::avx512 {
 namespace {
 inline int round_up(int n, int m) { return (n + m - 1) / m * m; }
 constexpr int kTileBlock = 48;  // tiles per product block: 3 vectors
-// V is laid out [I][16][tpad + 16]: the input transform stores one vector to each of a channel's 16 planes at
-// once; the extra cache line per plane keeps those stores out of one L1 set (tpad is a multiple of 48 floats).
-inline size_t v_pitch(int tpad) { return static_cast<size_t>(tpad) + 16; }
+// V is laid out [16][I][tpad], each of the 16 transformed planes followed by one spare cache line: the input
+// transform stores one vector to each of the 16 at once, and planes a multiple of 4 KiB apart would put all those
+// stores in one L1 set. The products then read each plane as one contiguous block.
+inline size_t v_plane(int I, int tpad) { return static_cast<size_t>(I) * tpad + 16; }
+// Lanes per plane for T tiles: whole product blocks, plus one more so that a part of the image whose tiles start
+// anywhere can still be read in whole blocks.
+inline int tiles_pad(int T) { return round_up(T, kTileBlock) + kTileBlock; }
 }  // namespace
 
 size_t winograd_packed_size(int O, int I) { return static_cast<size_t>(16) * round_up(O, kOutBlock) * I; }
 
 size_t winograd_temp_size(int I, int H, int W, int pad) {
   const int TH = (H + 2 * pad - 1) / 2, TW = (W + 2 * pad - 1) / 2;  // ceil(output size / 2)
-  const size_t tpad = static_cast<size_t>(round_up(TH * TW, kTileBlock));
-  return 16 * static_cast<size_t>(I) * v_pitch(static_cast<int>(tpad)) + 16 * kOutBlock * kTileBlock;
+  return 16 * v_plane(I, tiles_pad(TH * TW)) + 16 * kOutBlock * kTileBlock;
 }
 
 void pack_winograd(float* packed, const float* w, int A, int B, bool transpose_flip) {
@@ -72,12 +75,14 @@ inline __mmask16 lanes(int n) {
 // The column half of the transform (d·B) is done once per input row and shared by the two tile rows that
 // overlap on it. Rows and columns past the input read as zero (they reach only outputs past the edge, which are
 // not stored).
-void input_transform(float* V, const float* in, int I, int H, int W, int pad, int TH, int TW, int tpad) {
-  const int T = TH * TW;
+// Only tile rows [ty0, ty1) are transformed.
+void input_transform(float* V, const float* in, int I, int H, int W, int pad, int ty0, int ty1, int TW, int tpad) {
   const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
   const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
-  const size_t plane = static_cast<size_t>(H) * W, pitch = v_pitch(tpad);
-  for (size_t q = 0; q < 16 * static_cast<size_t>(I); ++q) std::fill(V + q * pitch + T, V + q * pitch + pitch, 0.0f);
+  const size_t plane = static_cast<size_t>(H) * W, pitch = v_plane(I, tpad);
+  // The lanes past the last tile ([T, tpad) of each plane) are not cleared: the products there only reach lanes of
+  // M that the output transform never reads, and the buffer only ever holds zeros (a fresh vector) or earlier
+  // transforms' finite values.
   // A span of 16 columns from real column c (which may be left of the input: the zero border): the lanes inside
   // [0, W) are loaded, consecutively from the row's column max(c, 0), the others are zero.
   auto span = [W](const float* row, int c) {
@@ -106,10 +111,10 @@ void input_transform(float* V, const float* in, int I, int H, int W, int pad, in
         h[3] = _mm512_sub_ps(d1, d3);
       };
       __m512 h0[4], h1[4], h2[4], h3[4];
-      row_transform(0, h0);
-      row_transform(1, h1);
-      float* v = V + static_cast<size_t>(i) * 16 * pitch + tx0;
-      for (int ty = 0; ty < TH; ++ty, v += TW) {
+      row_transform(2 * ty0, h0);
+      row_transform(2 * ty0 + 1, h1);
+      float* v = V + static_cast<size_t>(i) * tpad + static_cast<size_t>(ty0) * TW + tx0;
+      for (int ty = ty0; ty < ty1; ++ty, v += TW) {
         row_transform(2 * ty + 2, h2);
         row_transform(2 * ty + 3, h3);
 #pragma GCC unroll 4
@@ -128,9 +133,9 @@ void input_transform(float* V, const float* in, int I, int H, int W, int pad, in
 
 // M[xn][j][k] = Σ_i U[xn][ob][i][j] · V[xn][i][t0 + k] for the 8 channels of block ob and 48 tiles from t0.
 void products(float* M, const float* V, const float* U, int I, int OB, int ob, int tpad, int t0) {
-  const size_t pitch = v_pitch(tpad), istride = 16 * pitch;
+  const size_t vplane = v_plane(I, tpad);
   for (int xn = 0; xn < 16; ++xn) {
-    const float* vb = V + xn * pitch + t0;
+    const float* vb = V + xn * vplane + t0;
     const float* ub = U + (static_cast<size_t>(xn) * OB + ob) * I * kOutBlock;
     __m512 acc[kOutBlock][3];
 #pragma GCC unroll 8
@@ -138,7 +143,7 @@ void products(float* M, const float* V, const float* U, int I, int OB, int ob, i
 #pragma GCC unroll 3
       for (int k = 0; k < 3; ++k) acc[j][k] = _mm512_setzero_ps();
     for (int i = 0; i < I; ++i) {
-      const float* vi = vb + static_cast<size_t>(i) * istride;
+      const float* vi = vb + static_cast<size_t>(i) * tpad;
       const __m512 x0 = _mm512_loadu_ps(vi), x1 = _mm512_loadu_ps(vi + 16), x2 = _mm512_loadu_ps(vi + 32);
       const float* ui = ub + static_cast<size_t>(i) * kOutBlock;
 #pragma GCC unroll 8
@@ -212,25 +217,30 @@ void output_transform(float* out, const float* M, int t0, int t_end, int ob, int
 }  // namespace
 
 void conv3x3_winograd(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
-                      float* temp, int block_begin, int block_end, bool relu, const float* gate, int pad) {
+                      float* temp, int block_begin, int block_end, bool relu, const float* gate, int pad, int part,
+                      int parts) {
   const int OH = H + 2 * pad - 2, OW = W + 2 * pad - 2, TH = (OH + 1) / 2, TW = (OW + 1) / 2, T = TH * TW;
-  const int tpad = round_up(T, kTileBlock);
+  const int tpad = tiles_pad(T);
   const int OB = round_up(O, kOutBlock) / kOutBlock;
   if (block_end < 0 || block_end > OB) block_end = OB;
+  // This part's tile rows: an equal share of them, the first parts taking one more when they do not divide.
+  const int ty0 = part * (TH / parts) + std::min(part, TH % parts);
+  const int ty1 = ty0 + TH / parts + (part < TH % parts ? 1 : 0);
+  const int t_begin = ty0 * TW, t_end = ty1 * TW;
   float* V = temp;
-  float* M = temp + 16 * static_cast<size_t>(I) * v_pitch(tpad);
-  input_transform(V, in, I, H, W, pad, TH, TW, tpad);
-  for (int t0 = 0; t0 < T; t0 += kTileBlock)
+  float* M = temp + 16 * v_plane(I, tpad);
+  input_transform(V, in, I, H, W, pad, ty0, ty1, TW, tpad);
+  for (int t0 = t_begin; t0 < t_end; t0 += kTileBlock)
     for (int ob = block_begin; ob < block_end; ++ob) {
       products(M, V, packed, I, OB, ob, tpad, t0);
-      output_transform(out, M, t0, std::min(t0 + kTileBlock, T), ob, O, OH, OW, TW, bias, relu, gate);
+      output_transform(out, M, t0, std::min(t0 + kTileBlock, t_end), ob, O, OH, OW, TW, bias, relu, gate);
     }
 }
 
 #else
 
 void conv3x3_winograd(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int, bool,
-                      const float*, int) {
+                      const float*, int, int, int) {
   throw std::logic_error("conv3x3_winograd: built without AVX-512");
 }
 

@@ -210,7 +210,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Combine(::testing::Values(ConvCase{2, 32, 41, 41, 32},  // SAC-AE's conv1 at 84×84
                                          ConvCase{2, 32, 39, 39, 32},  // conv2: odd output, half tiles at the edge
                                          ConvCase{3, 5, 9, 13, 8},     // tails in every direction
-                                         ConvCase{1, 9, 20, 18, 12},   // batch 1: threads split channels (direct)
+                                         ConvCase{1, 9, 20, 18, 12},   // batch 1: threads share the image
+                                         ConvCase{1, 3, 3, 4, 9},      // batch 1, one tile row: a thread has none
                                          ConvCase{2, 3, 3, 3, 9},      // the smallest image: 1×1 output
                                          ConvCase{2, 4, 40, 37, 17}),  // more than 16 tiles per row, odd width
                        ::testing::Values(Conv3x3Kernel::kWinograd, Conv3x3Kernel::kDirect)),
