@@ -54,7 +54,7 @@ struct Stride1Pass {
   void valid(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws, int t,
              int block_begin = 0, int block_end = -1, bool relu = false, const float* gate = nullptr) const {
     if (wino) {
-      float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W));
+      float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W, O));
       avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, block_begin, block_end, relu, gate);
     } else {
       float* temp = ws.get(t, kTemp, avx512::conv_temp_size(O, H, W));
@@ -65,7 +65,7 @@ struct Stride1Pass {
   void valid_shared(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws,
                     int t, int nt, bool relu) const {
     if (wino) {
-      float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W));
+      float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W, O));
       avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, 0, -1, relu, nullptr, 0, t, nt);
       return;
     }
@@ -75,7 +75,7 @@ struct Stride1Pass {
   void full(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws, int t,
             bool relu = false, const float* gate = nullptr) const {
     if (wino) {  // the zero border is implicit
-      float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W, 2));
+      float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W, O, 2));
       avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, 0, -1, relu, gate, 2);
       return;
     }

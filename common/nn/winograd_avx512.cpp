@@ -29,9 +29,9 @@ inline int tiles_pad(int T) { return round_up(T, kTileBlock) + kTileBlock; }
 
 size_t winograd_packed_size(int O, int I) { return static_cast<size_t>(16) * round_up(O, kOutBlock) * I; }
 
-size_t winograd_temp_size(int I, int H, int W, int pad) {
+size_t winograd_temp_size(int I, int H, int W, int O, int pad) {
   const int TH = (H + 2 * pad - 1) / 2, TW = (W + 2 * pad - 1) / 2;  // ceil(output size / 2)
-  return 16 * v_plane(I, tiles_pad(TH * TW)) + 16 * kOutBlock * kTileBlock;
+  return 16 * v_plane(I, tiles_pad(TH * TW)) + static_cast<size_t>(16) * round_up(O, kOutBlock) * kTileBlock;
 }
 
 void pack_winograd(float* packed, const float* w, int A, int B, bool transpose_flip) {
@@ -131,35 +131,37 @@ void input_transform(float* V, const float* in, int I, int H, int W, int pad, in
   }
 }
 
-// M[xn][j][k] = Σ_i U[xn][ob][i][j] · V[xn][i][t0 + k] for the 8 channels of block ob and 48 tiles from t0.
-void products(float* M, const float* V, const float* U, int I, int OB, int ob, int tpad, int t0) {
+// M[ob − ob0][xn][j][k] = Σ_i U[xn][ob][i][j] · V[xn][i][t0 + k] for the 8 channels of each block ob in
+// [ob0, ob1) and 48 tiles from t0. The blocks are the inner loop, so each plane's 48 tiles are read from L2 once.
+void products(float* M, const float* V, const float* U, int I, int OB, int ob0, int ob1, int tpad, int t0) {
   const size_t vplane = v_plane(I, tpad);
-  for (int xn = 0; xn < 16; ++xn) {
-    const float* vb = V + xn * vplane + t0;
-    const float* ub = U + (static_cast<size_t>(xn) * OB + ob) * I * kOutBlock;
-    __m512 acc[kOutBlock][3];
+  for (int xn = 0; xn < 16; ++xn)
+    for (int ob = ob0; ob < ob1; ++ob) {
+      const float* vb = V + xn * vplane + t0;
+      const float* ub = U + (static_cast<size_t>(xn) * OB + ob) * I * kOutBlock;
+      __m512 acc[kOutBlock][3];
 #pragma GCC unroll 8
-    for (int j = 0; j < kOutBlock; ++j)
+      for (int j = 0; j < kOutBlock; ++j)
 #pragma GCC unroll 3
-      for (int k = 0; k < 3; ++k) acc[j][k] = _mm512_setzero_ps();
-    for (int i = 0; i < I; ++i) {
-      const float* vi = vb + static_cast<size_t>(i) * tpad;
-      const __m512 x0 = _mm512_loadu_ps(vi), x1 = _mm512_loadu_ps(vi + 16), x2 = _mm512_loadu_ps(vi + 32);
-      const float* ui = ub + static_cast<size_t>(i) * kOutBlock;
+        for (int k = 0; k < 3; ++k) acc[j][k] = _mm512_setzero_ps();
+      for (int i = 0; i < I; ++i) {
+        const float* vi = vb + static_cast<size_t>(i) * tpad;
+        const __m512 x0 = _mm512_loadu_ps(vi), x1 = _mm512_loadu_ps(vi + 16), x2 = _mm512_loadu_ps(vi + 32);
+        const float* ui = ub + static_cast<size_t>(i) * kOutBlock;
 #pragma GCC unroll 8
-      for (int j = 0; j < kOutBlock; ++j) {
-        const __m512 wv = _mm512_set1_ps(ui[j]);
-        acc[j][0] = _mm512_fmadd_ps(x0, wv, acc[j][0]);
-        acc[j][1] = _mm512_fmadd_ps(x1, wv, acc[j][1]);
-        acc[j][2] = _mm512_fmadd_ps(x2, wv, acc[j][2]);
+        for (int j = 0; j < kOutBlock; ++j) {
+          const __m512 wv = _mm512_set1_ps(ui[j]);
+          acc[j][0] = _mm512_fmadd_ps(x0, wv, acc[j][0]);
+          acc[j][1] = _mm512_fmadd_ps(x1, wv, acc[j][1]);
+          acc[j][2] = _mm512_fmadd_ps(x2, wv, acc[j][2]);
+        }
       }
-    }
-    float* mb = M + static_cast<size_t>(xn) * kOutBlock * kTileBlock;
+      float* mb = M + (static_cast<size_t>(ob - ob0) * 16 + xn) * kOutBlock * kTileBlock;
 #pragma GCC unroll 8
-    for (int j = 0; j < kOutBlock; ++j)
+      for (int j = 0; j < kOutBlock; ++j)
 #pragma GCC unroll 3
-      for (int k = 0; k < 3; ++k) _mm512_storeu_ps(mb + j * kTileBlock + 16 * k, acc[j][k]);
-  }
+        for (int k = 0; k < 3; ++k) _mm512_storeu_ps(mb + j * kTileBlock + 16 * k, acc[j][k]);
+    }
 }
 
 // Y = Aᵀ M A, Aᵀ = [1 1 1 0; 0 1 −1 −1], for the tiles [t0, t_end) of channel block ob, stored as 2×2 outputs.
@@ -230,11 +232,12 @@ void conv3x3_winograd(float* out, const float* in, const float* packed, const fl
   float* V = temp;
   float* M = temp + 16 * v_plane(I, tpad);
   input_transform(V, in, I, H, W, pad, ty0, ty1, TW, tpad);
-  for (int t0 = t_begin; t0 < t_end; t0 += kTileBlock)
-    for (int ob = block_begin; ob < block_end; ++ob) {
-      products(M, V, packed, I, OB, ob, tpad, t0);
-      output_transform(out, M, t0, std::min(t0 + kTileBlock, t_end), ob, O, OH, OW, TW, bias, relu, gate);
-    }
+  for (int t0 = t_begin; t0 < t_end; t0 += kTileBlock) {
+    products(M, V, packed, I, OB, block_begin, block_end, tpad, t0);
+    for (int ob = block_begin; ob < block_end; ++ob)
+      output_transform(out, M + static_cast<size_t>(ob - block_begin) * 16 * kOutBlock * kTileBlock, t0,
+                       std::min(t0 + kTileBlock, t_end), ob, O, OH, OW, TW, bias, relu, gate);
+  }
 }
 
 #else

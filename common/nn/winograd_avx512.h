@@ -16,13 +16,13 @@ size_t winograd_packed_size(int O, int I);
 
 // in: I planes of H×W, read as if surrounded by `pad` rows and columns of zeros (0, or 2 for the full
 // correlation of a transposed conv or an input gradient, without a padded copy); out: O planes of
-// (H+2·pad−2)×(W+2·pad−2). Other arguments as conv3x3_valid's; temp holds winograd_temp_size(I, H, W, pad) floats
-// of the calling thread's own (transformed input and one product block). part / parts: only the part-th of
+// (H+2·pad−2)×(W+2·pad−2). Other arguments as conv3x3_valid's; temp holds winograd_temp_size(I, H, W, O, pad)
+// floats of the calling thread's own (transformed input and one block of products for every output channel). part / parts: only the part-th of
 // `parts` equal bands of 2-row output tiles is computed (and only its input transformed), so threads can share one
 // image without repeating work.
 void conv3x3_winograd(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
                       float* temp, int block_begin = 0, int block_end = -1, bool relu = false,
                       const float* gate = nullptr, int pad = 0, int part = 0, int parts = 1);
-size_t winograd_temp_size(int I, int H, int W, int pad = 0);
+size_t winograd_temp_size(int I, int H, int W, int O, int pad = 0);
 
 }  // namespace rcac::nn::avx512

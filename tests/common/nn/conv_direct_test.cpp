@@ -192,7 +192,7 @@ TEST(DirectConv, AWrongWinogradTransformIsCaught) {
   const int I = 5, O = 8, H = 9, W = 13;
   NumpyRandomState rng(24);
   auto x = random_pair(I * H * W, rng), w = random_pair(O * I * 9, rng);
-  std::vector<float> U(avx512::winograd_packed_size(O, I)), temp(avx512::winograd_temp_size(I, H, W));
+  std::vector<float> U(avx512::winograd_packed_size(O, I)), temp(avx512::winograd_temp_size(I, H, W, O));
   std::vector<float> good((H - 2) * (W - 2) * O), bad(good.size());
   avx512::pack_winograd(U.data(), w.f.data(), O, I, false);
   avx512::conv3x3_winograd(good.data(), x.f.data(), U.data(), nullptr, I, H, W, O, temp.data());
