@@ -12,6 +12,7 @@ add_library(rcac_common
   nn/conv2d.cpp
   nn/conv_transpose2d.cpp
   nn/conv3x3_avx512.cpp
+  nn/conv3x3_bf16.cpp
   nn/winograd_avx512.cpp
   nn/layer_norm.cpp
   nn/tanh_gaussian.cpp
@@ -28,3 +29,19 @@ target_link_libraries(rcac_common PUBLIC PNG::PNG OpenMP::OpenMP_CXX Eigen3::Eig
 # GEMM panels of any size live in gemm.h's per-thread buffers (tests/common/nn/no_alloc_test).
 target_compile_definitions(rcac_common PUBLIC EIGEN_DONT_PARALLELIZE EIGEN_STACK_ALLOCATION_LIMIT=1048576)
 target_compile_options(rcac_common PUBLIC -Wno-maybe-uninitialized)  # GCC 12 false positives inside Eigen AVX-512 (also in users of its headers)
+# The bf16 kernels on the CPU's own dot product live in one file built with -mavx512bf16; the rest of the code
+# calls them only where cpuid says the CPU has AVX512-BF16 (common/nn/bf16.h).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-mavx512bf16 RCAC_HAVE_MAVX512BF16)
+if(RCAC_HAVE_MAVX512BF16)
+  target_sources(rcac_common PRIVATE nn/conv3x3_bf16_native.cpp)
+  set_source_files_properties(nn/conv3x3_bf16_native.cpp PROPERTIES COMPILE_OPTIONS -mavx512bf16)
+  target_compile_definitions(rcac_common PRIVATE RCAC_BF16_NATIVE_TU)
+endif()
+# The AMX tile kernel (stride-1 bf16 passes), likewise in one file of its own.
+check_cxx_compiler_flag("-mamx-tile -mamx-bf16" RCAC_HAVE_MAMX)
+if(RCAC_HAVE_MAVX512BF16 AND RCAC_HAVE_MAMX)
+  target_sources(rcac_common PRIVATE nn/conv3x3_amx.cpp)
+  set_source_files_properties(nn/conv3x3_amx.cpp PROPERTIES COMPILE_OPTIONS "-mavx512bf16;-mamx-tile;-mamx-bf16")
+  target_compile_definitions(rcac_common PRIVATE RCAC_BF16_AMX_TU)
+endif()

@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/nn/bf16.h"
 #include "common/nn/serialize.h"
 
 namespace rcac {
@@ -81,6 +82,8 @@ std::vector<ConfigField> make_fields() {
        "save episode 0 of every evaluation as PNG frames (and mp4 when ffmpeg is installed)"},
       {"replay_checksums", &C::replay_checksums, 0, 0, {}, true,
        "every replay slot carries a checksum the learner verifies (tests, debugging)"},
+      {"precision", &C::precision, 0, 0, {"fp32", "bf16"}, true,
+       "the learner's conv/deconv products: fp32, or bf16 operands with fp32 sums (needs AVX512-BF16)"},
   };
 }
 
@@ -236,7 +239,13 @@ TrainConfig load_config(const ConfigSources& s) {
   return c;
 }
 
+std::string precision_error(const TrainConfig& c, const std::string& missing_isa) {
+  if (c.precision != "bf16" || missing_isa.empty()) return "";
+  return "key 'precision': bf16 needs " + missing_isa + "; use precision: fp32 on this machine";
+}
+
 void validate(const TrainConfig& c) {
+  if (const std::string e = precision_error(c, nn::bf16::missing_isa()); !e.empty()) throw ConfigError(e);
   if (c.actor_log_std_min >= c.actor_log_std_max)
     throw ConfigError("actor_log_std_min (" + format_double(c.actor_log_std_min) +
                       ") must be below actor_log_std_max (" + format_double(c.actor_log_std_max) + ")");

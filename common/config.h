@@ -78,6 +78,7 @@ struct TrainConfig {
   int64_t actor_restarts = 5;  // per lane, with back-off
   bool eval_video = false;
   bool replay_checksums = false;
+  std::string precision = "fp32";  // fp32 | bf16: the learner's conv and deconv products
 
   bool pixels() const { return mode != "state"; }
   bool curious() const { return mode == "rcac"; }
@@ -96,6 +97,9 @@ struct ConfigField {
 };
 
 const std::vector<ConfigField>& config_fields();
+// Why `precision` cannot run where the bf16 kernels lack `missing_isa` (bf16::missing_isa(); "" = they have all
+// they need): the message validate() throws, or "" when the configuration can run.
+std::string precision_error(const TrainConfig& c, const std::string& missing_isa);
 const ConfigField* find_field(const std::string& key);
 std::string nearest_key(const std::string& key);  // the schema key with the smallest edit distance
 

@@ -68,3 +68,4 @@ actors: 2
 actor_restarts: 5             # rcac-launch restarts a dead actor this many times per lane
 eval_video: false             # episode 0 of each evaluation as PNG frames (+ mp4 with ffmpeg)
 replay_checksums: false       # checksum every replay slot, verified when sampled
+precision: fp32               # fp32 | bf16: the learner's conv/deconv products (bf16 needs AVX512-BF16)

@@ -30,11 +30,20 @@ SacConfig sac_config(const TrainConfig& c) {
 }
 }  // namespace
 
+void RcacLearner::set_precision(nn::Precision p) {
+  for (nn::Encoder<float>* e : {enc_.get(), enc_target_.get()})
+    if (e) e->trunk.precision = p;
+  if (dec_) dec_->stack.precision = p;
+}
+
 RcacLearner::RcacLearner(const TrainConfig& c, int obs_dim, int action_dim)
     : c_(c), obs_dim_(obs_dim), A_(action_dim), noise_(static_cast<uint32_t>(c.seed) ^ 0x5AC5AC5Au) {
   NumpyRandomState init_rng(static_cast<uint32_t>(c.seed));
   const int B = static_cast<int>(c.batch_size);
   nn::NetConfig n = net_config(c, action_dim, B);
+  // The learner's conv/deconv products follow `precision` (validated with the CPU's flags); the actors' batch-1
+  // inference (common/policy.cpp) stays fp32.
+  if (!nn::parse_precision(c.precision, &n.precision)) throw std::invalid_argument("precision: " + c.precision);
   if (c.pixels()) {
     enc_ = std::make_unique<nn::Encoder<float>>(n);
     enc_target_ = std::make_unique<nn::Encoder<float>>(n);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/config.h"
+#include "common/nn/bf16.h"
 #include "common/nn/networks.h"
 #include "common/nn/parallel.h"
 #include "common/project_paths.h"
@@ -30,6 +31,7 @@ struct Options {
   int batch = 128, size = 84, threads = 2, action = 2, cycles = 5;
   bool json = false, learner = true;
   std::string kernel = "winograd";  // the stride-1 3×3 kernel: winograd, direct or both
+  std::string precision = "fp32";   // the conv/deconv products: fp32, bf16 or both
 };
 
 // Best of `reps` runs after a warm-up: the least disturbed run on a shared machine.
@@ -80,9 +82,19 @@ FlopCount count_flops(const learner::RcacLearner& L, int B) {
   return f;
 }
 
-// One stride-1 kernel's whole-update and inference figures.
+// One configuration's whole-update and inference figures: the stride-1 kernel of fp32, or bf16 (whose stride-1
+// passes use the bf16 direct kernel whatever the fp32 kernel).
 struct KernelRun {
   Conv3x3Kernel kernel;
+  Precision precision = Precision::kFp32;
+  std::string label() const {
+    return precision == Precision::kBf16 ? std::string("bf16 (") + bf16::impl_name(bf16::impl()) + ")"
+                                         : std::string("fp32, ") + conv3x3_kernel_name(kernel);
+  }
+  void select(learner::RcacLearner* L) const {
+    set_conv3x3_kernel(kernel);
+    if (L) L->set_precision(precision);
+  }
   std::vector<double> odds = {}, evens = {}, cycles = {};
   double infer_1 = 0, infer_mt = 0, zero_share = 0;
 };
@@ -208,8 +220,15 @@ void time_inference(const Options& o, const NetConfig& c, KernelRun& r) {
 void run(const Options& o) {
   set_threads(o.threads);
   std::vector<KernelRun> runs;
-  if (o.kernel != "winograd") runs.push_back({Conv3x3Kernel::kDirect});
-  if (o.kernel != "direct") runs.push_back({Conv3x3Kernel::kWinograd});
+  if (o.precision != "bf16") {
+    if (o.kernel != "winograd") runs.push_back({Conv3x3Kernel::kDirect});
+    if (o.kernel != "direct") runs.push_back({Conv3x3Kernel::kWinograd});
+  }
+  if (o.precision != "fp32") {
+    if (const std::string why = precision_error(TrainConfig{.precision = "bf16"}, bf16::missing_isa()); !why.empty())
+      throw std::runtime_error(why);
+    runs.push_back({Conv3x3Kernel::kWinograd, Precision::kBf16});
+  }
   NetConfig c;
   c.image_size = o.size;
   c.action_dim = o.action;
@@ -219,16 +238,16 @@ void run(const Options& o) {
     std::printf("rcac-bench nn — %s; batch %d, %dx%d, %d threads, action %d\n", machine_line().c_str(), B, o.size,
                 o.size, threads(), o.action);
   // Batch-1 inference first, before the learner and its workspaces exist: an actor process holds only its policy.
-  for (auto& r : runs) {
-    set_conv3x3_kernel(r.kernel);
+  for (auto& r : runs) {  // the actors' inference is fp32 in every configuration
+    r.select(nullptr);
     time_inference(o, c, r);
   }
   ipc::SampleBatch batch;
   const auto L = make_learner(o, batch);
   nlohmann::json layers = nlohmann::json::array();
   for (const auto& r : runs) {
-    set_conv3x3_kernel(r.kernel);
-    layer_table(*L, o, conv3x3_kernel_name(r.kernel), layers);
+    r.select(L.get());
+    layer_table(*L, o, r.label(), layers);
   }
 
   // Whole updates: RcacLearner::update itself, odd (critics and RAE only) and even (everything) in turn, as a
@@ -236,12 +255,12 @@ void run(const Options& o) {
   // kernels alternate cycle by cycle, so that what is compared ran in the same minutes.
   if (o.learner) {
     for (const auto& r : runs) {  // warm-up (workspaces, first touch), ending on an odd update
-      set_conv3x3_kernel(r.kernel);
+      r.select(L.get());
       L->update(batch), L->update(batch);
     }
     for (int k = 0; k < o.cycles; ++k)
       for (auto& r : runs) {
-        set_conv3x3_kernel(r.kernel);
+        r.select(L.get());
         const learner::UpdateStats first = L->update(batch);
         const learner::UpdateStats second = L->update(batch);
         const double even = first.actor_updated ? first.update_ms : second.update_ms;
@@ -256,7 +275,8 @@ void run(const Options& o) {
   auto summary = [&](const KernelRun& r) {
     auto or_null = [&](double v) { return o.learner ? nlohmann::json(v) : nlohmann::json(nullptr); };
     return nlohmann::json{
-        {"conv3x3_kernel", conv3x3_kernel_name(r.kernel)},
+        {"conv3x3_kernel", r.precision == Precision::kBf16 ? "bf16_direct" : conv3x3_kernel_name(r.kernel)},
+        {"precision", precision_name(r.precision)},
         {"full_update_ms", or_null(full(r))},
         {"full_update_min_ms", or_null(r.cycles.empty() ? 0 : *std::min_element(r.cycles.begin(), r.cycles.end()))},
         {"critic_only_update_ms", or_null(median(r.odds))},
@@ -276,14 +296,17 @@ void run(const Options& o) {
     if (runs.size() > 1) {
       j["kernels"] = nlohmann::json::array();
       for (const auto& r : runs) j["kernels"].push_back(summary(r));
-      if (o.learner) j["direct_over_winograd_full_update"] = full(runs[0]) / full(runs[1]);
+      if (o.learner && runs[0].kernel == Conv3x3Kernel::kDirect && runs[1].precision == Precision::kFp32)
+        j["direct_over_winograd_full_update"] = full(runs[0]) / full(runs[1]);
+      if (o.learner && runs.back().precision == Precision::kBf16 && runs.size() > 1)
+        j["fp32_over_bf16_full_update"] = full(runs[runs.size() - 2]) / full(runs.back());
     }
     std::cout << j.dump(2) << "\n";
     return;
   }
   std::printf("\nFLOP per update (mean): %.1f GFLOP (odd %.1f, even %.1f)\n", gflop, fl.odd * 1e-9, fl.even * 1e-9);
   for (const auto& r : runs) {
-    std::printf("\n[stride-1 conv kernel: %s]\n", conv3x3_kernel_name(r.kernel));
+    std::printf("\n[%s]\n", r.label().c_str());
     if (o.learner)
       std::printf("full RCAC update, RcacLearner::update (median over %d 2-update cycles): %.1f ms (best cycle "
                   "%.1f)  [odd: %.1f ms, even: %.1f ms] -> %.1f GFLOP/s\n",
@@ -293,10 +316,12 @@ void run(const Options& o) {
                 "threads (%.0f %% of the conv features are ReLU zeros)\n",
                 r.infer_1, r.infer_mt, o.threads, 100 * r.zero_share);
   }
-  if (runs.size() > 1) {
-    std::printf("\ndirect / winograd, same minutes:");
-    if (o.learner) std::printf(" full update %.2fx,", full(runs[0]) / full(runs[1]));
-    std::printf(" batch-1 inference (%d threads) %.2fx\n", o.threads, runs[0].infer_mt / runs[1].infer_mt);
+  if (runs.size() > 1 && o.learner) {
+    std::printf("\nsame minutes, full update:");
+    for (size_t i = 0; i + 1 < runs.size(); ++i)
+      std::printf(" %s / %s %.2fx;", runs[i].label().c_str(), runs.back().label().c_str(),
+                  full(runs[i]) / full(runs.back()));
+    std::printf("\n");
   }
 }
 
@@ -312,6 +337,9 @@ void add_nn_command(CLI::App& app) {
   cmd->add_option("--cycles", o->cycles, "2-update cycles to time")->check(CLI::Range(1, 1000));
   cmd->add_option("--conv-kernel", o->kernel, "stride-1 3x3 kernel: winograd (default), direct, or both (alternated)")
       ->check(CLI::IsMember({"winograd", "direct", "both"}));
+  cmd->add_option("--precision", o->precision,
+                  "the learner's conv/deconv products: fp32 (default), bf16, or both (alternated)")
+      ->check(CLI::IsMember({"fp32", "bf16", "both"}));
   cmd->add_flag("!--no-learner", o->learner, "skip the whole-update timing (layers and inference only)");
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->callback([o] { run(*o); });

@@ -10,6 +10,7 @@ PACKAGES=(
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib python3-yaml ffmpeg
+  libopenmpi-dev openmpi-bin
 )
 
 missing=()

@@ -35,7 +35,7 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
   if constexpr (kDirect<T>) {
     if (s.stride == 1) {
       const int nt_max = threads();
-      const Stride1Pass pass = stride1_pass(ws, w, s.out_c, s.in_c, false);
+      const Stride1Pass pass = stride1_pass(ws, w, s.out_c, s.in_c, false, s.bf16);
       if (s.batch < nt_max) {  // e.g. batch-1 inference: the threads share each image
         for (int n = 0; n < s.batch; ++n) {
 #pragma omp parallel
@@ -55,7 +55,8 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
       return;
     }
     if (s.stride == 2) {  // the first encoder layer: through phase planes
-      const float* packed = pack_once(ws, 0, w, s.out_c, s.in_c, false);
+      const float* packed =
+          pack_once(ws, 0, w, s.out_c, s.in_c, false, s.bf16 ? Packing::kBf16Pairs : Packing::kDirect);
       const bool share = s.batch < threads();  // small batches: threads split output channels instead
 #pragma omp parallel
       {
@@ -66,8 +67,16 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
         float* temp = ws.get(t, kTemp, avx512::conv_s2_temp_size(s.out_c, s.in_h, s.in_w));
         for (int n = r.begin; n < r.end; ++n) {
           avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
-          avx512::conv3x3_s2(out + static_cast<size_t>(n) * s.out_c * grid, phases, packed, b, s.in_c, s.in_h,
-                             s.in_w, s.out_c, temp, ob.begin, ob.end, s.relu);
+          float* o = out + static_cast<size_t>(n) * s.out_c * grid;
+          if (s.bf16) {
+            const size_t phase_block = avx512::phases_size(1, s.in_h, s.in_w);  // one channel's 4 phase planes
+            float* pairs = ws.get(t, kPairs, bf16::pairs_size(s.in_c, phase_block));
+            bf16::to_pairs(pairs, phases, s.in_c, phase_block, phase_block);
+            bf16::conv3x3_s2(o, pairs, packed, b, s.in_c, s.in_h, s.in_w, s.out_c, temp, ob.begin, ob.end, s.relu);
+          } else {
+            avx512::conv3x3_s2(o, phases, packed, b, s.in_c, s.in_h, s.in_w, s.out_c, temp, ob.begin, ob.end,
+                               s.relu);
+          }
         }
       }
       return;
@@ -103,11 +112,10 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
   if constexpr (kDirect<T>) {
     if (s.stride == 1) {
       // dX = valid correlation of zero-padded dY with the transposed, 180°-rotated kernel.
-      const Stride1Pass pass = din ? stride1_pass(ws, w, s.out_c, s.in_c, true) : Stride1Pass{};
+      const Stride1Pass pass = din ? stride1_pass(ws, w, s.out_c, s.in_c, true, s.bf16) : Stride1Pass{};
       backward_over_samples(dw, db, nw, s.out_c, s.batch, ws, [&](int t, int n, float* pw, float* pb) {
         const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
-        float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW));
-        avx512::corr3x3_wgrad(pw, g, in + n * in_sz, s.out_c, s.in_c, OH, OW, spread);
+        wgrad_pass(pw, g, in + n * in_sz, s.out_c, s.in_c, OH, OW, ws, t, s.bf16);
         add_plane_sums(pb, g, s.out_c, grid);
         if (din)
           pass.full(din + n * in_sz, g, nullptr, s.out_c, OH, OW, s.in_c, ws, t, false,
@@ -121,7 +129,12 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
         float* phases = ws.get(t, kPad, avx512::phases_size(s.in_c, s.in_h, s.in_w));
         float* scratch = ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW));
         avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
-        avx512::corr3x3_s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w, scratch);
+        if (s.bf16) {
+          float* b16 = ws.get(t, kB16, bf16::b16_size(s.in_c, avx512::phases_size(1, s.in_h, s.in_w)));
+          bf16::corr3x3_s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w, scratch, b16);
+        } else {
+          avx512::corr3x3_s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w, scratch);
+        }
         add_plane_sums(pb, g, s.out_c, grid);
       });
       return;

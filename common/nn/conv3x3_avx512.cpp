@@ -7,9 +7,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
+#include "common/nn/conv3x3_lanes.h"
 
 namespace rcac::nn::avx512 {
 
@@ -56,21 +54,7 @@ void pad2(float* dst, const float* src, int C, int H, int W) {
 #if defined(__AVX512F__)
 
 namespace {
-inline __mmask16 tail_mask(int remaining) {
-  return remaining >= 16 ? __mmask16(0xFFFF) : remaining <= 0 ? __mmask16(0) : __mmask16((1u << remaining) - 1);
-}
-}  // namespace
-
-namespace {
 // One register block: 8 output channels × PV·16 pixels of the virtual grid, accumulated over all inputs and taps.
-// Where one 16-lane vector of the virtual grid lands in the dense output: the lanes that are real outputs (not
-// a row's spare columns, not past the end) and the output index of the first of them.
-struct LaneMap {
-  __mmask16 valid;
-  int first_out;
-};
-static_assert(sizeof(LaneMap) == 2 * sizeof(float), "conv_temp_size counts two floats per entry");
-
 template <int PV>
 inline void valid_block(float* out, size_t out_plane, const float* bias, bool relu, const float* gate, int o0, int o_end,
                         const LaneMap* lanes, const float* in, size_t plane, const float* kb, int I, int p0, int NV,
@@ -101,25 +85,7 @@ inline void valid_block(float* out, size_t out_plane, const float* bias, bool re
     }
   }
   // Straight into the dense output: compress each vector's valid lanes (they are consecutive outputs), + bias.
-  const LaneMap* lm = lanes + p0 / 16;
-#pragma GCC unroll 8
-  for (int j = 0; j < kOutBlock; ++j) {
-    if (o0 + j >= o_end) break;
-    const __m512 bj = _mm512_set1_ps(bias ? bias[o0 + j] : 0.0f);
-    float* oj = out + static_cast<size_t>(o0 + j) * out_plane;
-#pragma GCC unroll 4
-    for (int k = 0; k < PV; ++k) {
-      if (!lm[k].valid) continue;
-      __m512 v = _mm512_add_ps(acc[j][k], bj);
-      if (relu) v = _mm512_max_ps(v, _mm512_setzero_ps());
-      if (gate) {  // keep only where the dense gate plane is positive (a ReLU's backward), read the same way
-        const __m512 gv = _mm512_maskz_expandloadu_ps(lm[k].valid, gate + static_cast<size_t>(o0 + j) * out_plane +
-                                                                         lm[k].first_out);
-        v = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(gv, _mm512_setzero_ps(), _CMP_GT_OQ), v);
-      }
-      _mm512_mask_compressstoreu_ps(oj + lm[k].first_out, lm[k].valid, v);
-    }
-  }
+  store_block(out, out_plane, bias, relu, gate, o0, o_end, lanes + p0 / 16, acc);
 }
 }  // namespace
 
@@ -136,18 +102,7 @@ void valid_core(float* out, const float* in, size_t chan_stride, const int* off,
   if (block_end < 0 || block_end > OB) block_end = OB;
   // temp holds the lane map: one entry per 16 positions of the virtual grid.
   auto* lanes = reinterpret_cast<LaneMap*>(temp);
-  for (int v = 0; v < NVpad / 16; ++v) {
-    unsigned mask = 0;
-    int first = -1;
-    for (int l = 0; l < 16; ++l) {
-      const int p = v * 16 + l, x = p % pitch;
-      if (p < NV && x < OW) {
-        mask |= 1u << l;
-        if (first < 0) first = (p / pitch) * OW + x;
-      }
-    }
-    lanes[v] = {static_cast<__mmask16>(mask), first < 0 ? 0 : first};
-  }
+  build_lane_map(lanes, NV, NVpad, pitch, OW);
   const size_t out_plane = static_cast<size_t>(OH) * OW;
   for (int ob = block_begin; ob < block_end; ++ob) {
     const float* kb = packed + static_cast<size_t>(ob) * I * 9 * kOutBlock;
@@ -156,13 +111,6 @@ void valid_core(float* out, const float* in, size_t chan_stride, const int* off,
   }
 }
 
-// Stride 2 through phase planes: tap (ky, kx) reads phase (ky & 1, kx & 1) at (y + ky/2, x + kx/2).
-void phase_offsets(int* off, int PH, int PW) {
-  for (int t = 0; t < 9; ++t) {
-    const int ky = t / 3, kx = t % 3;
-    off[t] = ((ky & 1) * 2 + (kx & 1)) * PH * PW + (ky >> 1) * PW + (kx >> 1);
-  }
-}
 }  // namespace
 
 void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
@@ -243,40 +191,9 @@ void wgrad_outer(float* dK, const float* at, int na_pad, int a0, int na_blk, con
 }
 }  // namespace
 
-namespace {
-// r[k][l] ← r[l][k]: unpack pairs, then 2×2 blocks of pairs, then 128- and 256-bit lanes.
-inline void transpose16(__m512 r[16]) {
-  __m512 t[16];
-#pragma GCC unroll 8
-  for (int i = 0; i < 8; ++i) {
-    t[2 * i] = _mm512_unpacklo_ps(r[2 * i], r[2 * i + 1]);
-    t[2 * i + 1] = _mm512_unpackhi_ps(r[2 * i], r[2 * i + 1]);
-  }
-#pragma GCC unroll 4
-  for (int i = 0; i < 4; ++i) {
-    r[4 * i + 0] = _mm512_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(1, 0, 1, 0));
-    r[4 * i + 1] = _mm512_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(3, 2, 3, 2));
-    r[4 * i + 2] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(1, 0, 1, 0));
-    r[4 * i + 3] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(3, 2, 3, 2));
-  }
-#pragma GCC unroll 2
-  for (int i = 0; i < 2; ++i)
-#pragma GCC unroll 4
-    for (int j = 0; j < 4; ++j) {
-      t[8 * i + j] = _mm512_shuffle_f32x4(r[8 * i + j], r[8 * i + 4 + j], 0x88);
-      t[8 * i + 4 + j] = _mm512_shuffle_f32x4(r[8 * i + j], r[8 * i + 4 + j], 0xdd);
-    }
-#pragma GCC unroll 8
-  for (int j = 0; j < 8; ++j) {
-    r[j] = _mm512_shuffle_f32x4(t[j], t[8 + j], 0x88);
-    r[8 + j] = _mm512_shuffle_f32x4(t[j], t[8 + j], 0xdd);
-  }
-}
 
-void wgrad_core(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, size_t bplane, int W,
-                const int* off, float* at) {
+void transpose_planes(float* at, const float* A, int na, size_t P) {
   const int na_pad = round_up(na, 16);
-  const size_t P = static_cast<size_t>(OH) * OW;
   // A transposed to [p][plane], zero-padded to a multiple of 16 planes: 16×16 blocks through registers.
   for (size_t p0 = 0; p0 < P; p0 += 16) {
     const int np = static_cast<int>(std::min<size_t>(16, P - p0));
@@ -290,6 +207,13 @@ void wgrad_core(float* dK, const float* A, const float* B, int na, int nb, int O
       for (int k = 0; k < np; ++k) _mm512_storeu_ps(at + (p0 + k) * na_pad + a0, r[k]);
     }
   }
+}
+
+namespace {
+void wgrad_core(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, size_t bplane, int W,
+                const int* off, float* at) {
+  const int na_pad = round_up(na, 16);
+  transpose_planes(at, A, na, static_cast<size_t>(OH) * OW);
   for (int a0 = 0; a0 < na; a0 += 32) {
     const int blk = std::min(32, na - a0);
     if (blk > 16)
@@ -323,6 +247,9 @@ void conv3x3_valid(float*, const float*, const float*, const float*, int, int, i
 }
 void corr3x3_wgrad(float*, const float*, const float*, int, int, int, int, float*) {
   throw std::logic_error("corr3x3_wgrad: built without AVX-512");
+}
+void transpose_planes(float*, const float*, int, size_t) {
+  throw std::logic_error("transpose_planes: built without AVX-512");
 }
 void to_phases(float*, const float*, int, int, int) { throw std::logic_error("to_phases: built without AVX-512"); }
 void conv3x3_s2(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int, bool) {

@@ -39,6 +39,9 @@ size_t conv_temp_size(int O, int H, int W);
 // scratch: wgrad_temp_size(na, OH, OW) floats (A transposed).
 void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* scratch);
 size_t wgrad_temp_size(int na, int OH, int OW);
+// at[p][a] = A[a][p] for na planes of P positions, rows padded with zeros to round_up(na, 16) planes
+// (P·round_up(na, 16) floats): the weight gradients' layout of A.
+void transpose_planes(float* at, const float* A, int na, size_t P);
 
 // Stride 2: the input split into 4 phase planes per channel (even/odd rows × even/odd columns, each
 // ceil(H/2)×ceil(W/2)), so that every tap is again one contiguous load. out: O planes of ((H−3)/2+1)².

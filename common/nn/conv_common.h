@@ -9,14 +9,16 @@
 #include <utility>
 
 #include "common/nn/conv2d.h"
+#include "common/nn/bf16.h"
 #include "common/nn/conv3x3_avx512.h"
+#include "common/nn/conv3x3_bf16.h"
 #include "common/nn/parallel.h"
 #include "common/nn/scratch.h"
 #include "common/nn/winograd_avx512.h"
 
 namespace rcac::nn::conv_detail {
 
-enum Slot { kCols = 0, kDw = 1, kDb = 2, kPacked = 3, kPad = 4, kTemp = 5 };
+enum Slot { kCols = 0, kDw = 1, kDb = 2, kPacked = 3, kPad = 4, kTemp = 5, kPairs = 6, kB16 = 7 };
 
 // The AVX-512 kernels serve float layers with stride 1 (all but the first conv and the last deconv; Winograd or
 // direct, see conv3x3_kernel()) and the stride-2 first conv (direct, on phase planes).
@@ -26,18 +28,29 @@ constexpr bool kDirect = std::is_same_v<T, float> && avx512::kAvailable;
 // Packs weights once per call into thread 0's kPacked slot (read by every thread afterwards), for the direct
 // kernels or (wino) the Winograd one. With frozen weights (inference), a layer's packed kernel is packed once and
 // then reused from the cache.
+// kBf16: the stride-1 bf16 kernel's packing (bf16::pack_valid: AMX tiles or pairs); kBf16Pairs: the pairs of the
+// dot-product kernels (the stride-2 layer).
+enum class Packing { kDirect, kWinograd, kBf16Pairs, kBf16 };
 inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int A, int B, bool transpose_flip,
-                        bool wino = false) {
+                        Packing how = Packing::kDirect) {
   const int O = transpose_flip ? B : A, I = transpose_flip ? A : B;
-  const size_t n = wino ? avx512::winograd_packed_size(O, I) : avx512::packed_size(O, I);
+  const size_t n = how == Packing::kWinograd ? avx512::winograd_packed_size(O, I)
+                   : how == Packing::kBf16   ? bf16::valid_packed_size(O, I)
+                   : how == Packing::kBf16Pairs ? bf16::packed_size(O, I)
+                                             : avx512::packed_size(O, I);
   auto pack = [&](float* packed) {
-    if (wino)
+    if (how == Packing::kWinograd)
       avx512::pack_winograd(packed, w, A, B, transpose_flip);
+    else if (how == Packing::kBf16)
+      bf16::pack_valid(packed, w, A, B, transpose_flip);
+    else if (how == Packing::kBf16Pairs)
+      bf16::pack_kernel(packed, w, A, B, transpose_flip);
     else
       avx512::pack_kernel(packed, w, A, B, transpose_flip);
     return packed;
   };
-  const int layout = (wino ? 2 : 0) + (transpose_flip ? 1 : 0);
+  const int layout = (static_cast<int>(how) + (how == Packing::kBf16 ? static_cast<int>(bf16::impl()) : 0)) * 2 +
+                     (transpose_flip ? 1 : 0);
   if (ws.frozen()) {
     if (float* hit = ws.cached(w, layout)) return hit;
     return pack(ws.cache(w, layout, n));
@@ -45,15 +58,19 @@ inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int
   return pack(ws.get(0, kPacked + slot_offset, n));
 }
 
-// One layer call's stride-1 3×3 pass, with the kernel conv3x3_kernel() chose when it was packed: valid() on the
-// input as it is, full() on the input zero-padded by 2 (transposed-conv forward, conv input gradient). Thread t's
-// temporaries come from ws.
+// One layer call's stride-1 3×3 pass, with the kernel conv3x3_kernel() chose when it was packed — or, for a
+// bf16 layer, the bf16 direct kernel: valid() on the input as it is, full() on the input zero-padded by 2
+// (transposed-conv forward, conv input gradient). Thread t's temporaries come from ws.
 struct Stride1Pass {
   bool wino = false;
+  bool bf16 = false;
   const float* packed = nullptr;
   void valid(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws, int t,
              int block_begin = 0, int block_end = -1, bool relu = false, const float* gate = nullptr) const {
-    if (wino) {
+    if (bf16) {
+      float* work = ws.get(t, kPairs, bf16::valid_work_size(I, H, W, 0, O));
+      bf16::valid(out, in, packed, bias, I, H, W, 0, O, work, block_begin, block_end, relu, gate);
+    } else if (wino) {
       float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W, O));
       avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, block_begin, block_end, relu, gate);
     } else {
@@ -64,7 +81,7 @@ struct Stride1Pass {
   // Thread t of nt computes its share of one image: a band of tiles (Winograd) or of output channels (direct).
   void valid_shared(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws,
                     int t, int nt, bool relu) const {
-    if (wino) {
+    if (wino && !bf16) {
       float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W, O));
       avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, 0, -1, relu, nullptr, 0, t, nt);
       return;
@@ -74,6 +91,11 @@ struct Stride1Pass {
   }
   void full(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws, int t,
             bool relu = false, const float* gate = nullptr) const {
+    if (bf16) {
+      float* work = ws.get(t, kPairs, bf16::valid_work_size(I, H, W, 2, O));
+      bf16::valid(out, in, packed, bias, I, H, W, 2, O, work, 0, -1, relu, gate);
+      return;
+    }
     if (wino) {  // the zero border is implicit
       float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W, O, 2));
       avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, 0, -1, relu, gate, 2);
@@ -84,9 +106,23 @@ struct Stride1Pass {
     valid(out, padded, bias, I, H + 4, W + 4, O, ws, t, 0, -1, relu, gate);
   }
 };
-inline Stride1Pass stride1_pass(Scratch<float>& ws, const float* w, int A, int B, bool transpose_flip) {
+inline Stride1Pass stride1_pass(Scratch<float>& ws, const float* w, int A, int B, bool transpose_flip,
+                                bool use_bf16 = false) {
+  if (use_bf16) return {false, true, pack_once(ws, 0, w, A, B, transpose_flip, Packing::kBf16)};
   const bool wino = conv3x3_kernel() == Conv3x3Kernel::kWinograd;
-  return {wino, pack_once(ws, 0, w, A, B, transpose_flip, wino)};
+  return {wino, false, pack_once(ws, 0, w, A, B, transpose_flip, wino ? Packing::kWinograd : Packing::kDirect)};
+}
+
+// dK += the weight gradient of one sample's stride-1 pass (as avx512::corr3x3_wgrad), in bf16 where asked.
+inline void wgrad_pass(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, Scratch<float>& ws,
+                       int t, bool use_bf16) {
+  float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(na, OH, OW));
+  if (use_bf16) {
+    float* b16 = ws.get(t, kB16, bf16::b16_size(nb, static_cast<size_t>(OH + 2) * (OW + 2)));
+    bf16::corr3x3_wgrad(dK, A, B, na, nb, OH, OW, spread, b16);
+  } else {
+    avx512::corr3x3_wgrad(dK, A, B, na, nb, OH, OW, spread);
+  }
 }
 
 // Σ of one plane in a fixed order: 16 interleaved partial sums (vectorisable, deterministic), then added up.

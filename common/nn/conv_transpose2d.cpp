@@ -30,7 +30,7 @@ void conv_transpose2d_forward(T* out, const T* in, const T* w, const T* b, const
   if constexpr (kDirect<T>) {
     if (s.stride == 1 && s.output_padding == 0) {
       // out = valid correlation of the zero-padded input with the transposed, rotated kernel.
-      const Stride1Pass pass = stride1_pass(ws, w, s.in_c, s.out_c, true);
+      const Stride1Pass pass = stride1_pass(ws, w, s.in_c, s.out_c, true, s.bf16);
 #pragma omp parallel
       {
         const int t = omp_get_thread_num();
@@ -67,12 +67,12 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
   ws.prepare(threads());
   if constexpr (kDirect<T>) {
     if (s.stride == 1 && s.output_padding == 0) {
-      const Stride1Pass pass = din ? stride1_pass(ws, w, s.in_c, s.out_c, false) : Stride1Pass{};  // dX = corr(dY, w)
+      const Stride1Pass pass =
+          din ? stride1_pass(ws, w, s.in_c, s.out_c, false, s.bf16) : Stride1Pass{};  // dX = corr(dY, w)
       backward_over_samples(dw, db, nw, s.out_c, s.batch, ws, [&](int t, int n, float* pw, float* pb) {
         const float* g = dout + static_cast<size_t>(n) * s.out_c * out_plane;
         const float* x = in + n * s.in_c * grid;
-        float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(s.in_c, s.in_h, s.in_w));
-        avx512::corr3x3_wgrad(pw, x, g, s.in_c, s.out_c, s.in_h, s.in_w, spread);  // dW[ci][co][tap]
+        wgrad_pass(pw, x, g, s.in_c, s.out_c, s.in_h, s.in_w, ws, t, s.bf16);  // dW[ci][co][tap]
         if (din) {
           pass.valid(din + n * s.in_c * grid, g, nullptr, s.out_c, OH, OW, s.in_c, ws, t, 0, -1, false,
                      s.input_relu ? x : nullptr);

@@ -65,8 +65,10 @@ const T* ConvTrunk<T>::forward_detached(Arena<T>& a, const T* x, int batch) {
 
 template <class T>
 const Conv2dShape ConvTrunk<T>::conv_shape(int i, int batch) const {
-  return {batch, shapes_[i].channels, shapes_[i].height, shapes_[i].width, shapes_[i + 1].channels, i == 0 ? 2 : 1,
-          /*relu=*/true};  // every trunk conv is followed by a ReLU, applied as the output is stored
+  Conv2dShape s{batch, shapes_[i].channels, shapes_[i].height, shapes_[i].width, shapes_[i + 1].channels,
+                i == 0 ? 2 : 1, /*relu=*/true};  // every trunk conv is followed by a ReLU, applied as it is stored
+  s.bf16 = precision == Precision::kBf16;
+  return s;
 }
 
 template <class T>
@@ -276,8 +278,10 @@ DeconvStack<T>::DeconvStack(Arena<T>& arena, const std::string& prefix, int feat
 
 template <class T>
 ConvTranspose2dShape DeconvStack<T>::deconv_shape(int j, int batch) const {
-  return {batch, shapes_[j].channels, shapes_[j].height, shapes_[j].width, shapes_[j + 1].channels, strides_[j],
-          paddings_[j]};
+  ConvTranspose2dShape s{batch, shapes_[j].channels, shapes_[j].height, shapes_[j].width, shapes_[j + 1].channels,
+                         strides_[j], paddings_[j]};
+  s.bf16 = precision == Precision::kBf16;
+  return s;
 }
 
 template <class T>

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/nn/arena.h"
+#include "common/nn/bf16.h"
 #include "common/nn/conv2d.h"
 #include "common/nn/conv_transpose2d.h"
 #include "common/nn/linear.h"
@@ -45,6 +46,8 @@ class ConvTrunk {
   // after every weight change) or thaw_weights(). Never leave it on while training.
   void freeze_weights() { scratch_.freeze(); }
   void thaw_weights() { scratch_.thaw(); }
+  // The products of the convs (kBf16: bf16 operands, fp32 accumulation; float AVX-512 layers only).
+  Precision precision = Precision::kFp32;
 
  private:
   std::vector<ImageShape> shapes_;
@@ -118,6 +121,7 @@ class DeconvStack {
   void backward(Arena<T>& arena, const T* dout, T* dz, int batch);
   ConvTranspose2dShape deconv_shape(int layer, int batch) const;
   int layers() const { return static_cast<int>(shapes_.size()) - 1; }
+  Precision precision = Precision::kFp32;  // of the deconvolutions' products, as ConvTrunk::precision
 
  private:
   int features_, max_batch_;

@@ -21,6 +21,7 @@ Encoder<T>::Encoder(const NetConfig& c)
     : trunk(arena, "", c.image(), c.filters, c.conv_layers, c.max_batch),
       head(arena, "head.", static_cast<int>(trunk.out_size()), c.feature_dim, c.max_batch) {
   arena.finalize();
+  trunk.precision = c.precision;
   dconv_.resize(trunk.out_size() * c.max_batch);
 }
 
@@ -140,6 +141,7 @@ template <class T>
 Decoder<T>::Decoder(const NetConfig& c, const std::vector<ImageShape>& trunk_shapes)
     : stack(arena, "", c.feature_dim, trunk_shapes, c.max_batch) {
   arena.finalize();
+  stack.precision = c.precision;
 }
 
 template <class T>

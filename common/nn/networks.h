@@ -30,6 +30,8 @@ struct NetConfig {
   double log_std_min = -10.0, log_std_max = 2.0;
   // false: the actor's MLP reads its input directly (state-based SAC: no feature head, no encoder).
   bool actor_head = true;
+  // The conv and deconv products (the learner's `precision`); parameters, gradients and the rest stay fp32.
+  Precision precision = Precision::kFp32;
   ImageShape image() const { return {3 * frame_stack, image_size, image_size}; }
 };
 

@@ -13,7 +13,7 @@ namespace rcac::nn {
 template <class T>
 class Scratch {
  public:
-  static constexpr int kSlots = 6;
+  static constexpr int kSlots = 8;
   // Makes room for `threads` threads (call outside a parallel region).
   void prepare(int threads) {
     if (static_cast<int>(buf_.size()) < threads) buf_.resize(threads);
