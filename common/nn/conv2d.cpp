@@ -56,7 +56,7 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
     }
     if (s.stride == 2) {  // the first encoder layer: through phase planes
       const float* packed =
-          pack_once(ws, 0, w, s.out_c, s.in_c, false, s.bf16 ? Packing::kBf16Pairs : Packing::kDirect);
+          pack_once(ws, 0, w, s.out_c, s.in_c, false, s.bf16 ? Packing::kBf16 : Packing::kDirect);
       const bool share = s.batch < threads();  // small batches: threads split output channels instead
 #pragma omp parallel
       {
@@ -69,10 +69,8 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
           avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
           float* o = out + static_cast<size_t>(n) * s.out_c * grid;
           if (s.bf16) {
-            const size_t phase_block = avx512::phases_size(1, s.in_h, s.in_w);  // one channel's 4 phase planes
-            float* pairs = ws.get(t, kPairs, bf16::pairs_size(s.in_c, phase_block));
-            bf16::to_pairs(pairs, phases, s.in_c, phase_block, phase_block);
-            bf16::conv3x3_s2(o, pairs, packed, b, s.in_c, s.in_h, s.in_w, s.out_c, temp, ob.begin, ob.end, s.relu);
+            float* work = ws.get(t, kPairs, bf16::s2_work_size(s.in_c, s.in_h, s.in_w, s.out_c));
+            bf16::s2(o, phases, packed, b, s.in_c, s.in_h, s.in_w, s.out_c, work, ob.begin, ob.end, s.relu);
           } else {
             avx512::conv3x3_s2(o, phases, packed, b, s.in_c, s.in_h, s.in_w, s.out_c, temp, ob.begin, ob.end,
                                s.relu);
@@ -127,13 +125,13 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
       backward_over_samples(dw, db, nw, s.out_c, s.batch, ws, [&](int t, int n, float* pw, float* pb) {
         const float* g = dout + static_cast<size_t>(n) * s.out_c * grid;
         float* phases = ws.get(t, kPad, avx512::phases_size(s.in_c, s.in_h, s.in_w));
-        float* scratch = ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW));
         avx512::to_phases(phases, in + n * in_sz, s.in_c, s.in_h, s.in_w);
         if (s.bf16) {
-          float* b16 = ws.get(t, kB16, bf16::b16_size(s.in_c, avx512::phases_size(1, s.in_h, s.in_w)));
-          bf16::corr3x3_s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w, scratch, b16);
+          float* work = ws.get(t, kB16, bf16::s2_wgrad_work_size(s.out_c, s.in_c, s.in_h, s.in_w));
+          bf16::s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w, work);
         } else {
-          avx512::corr3x3_s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w, scratch);
+          avx512::corr3x3_s2_wgrad(pw, g, phases, s.out_c, s.in_c, s.in_h, s.in_w,
+                                   ws.get(t, kCols, avx512::wgrad_temp_size(s.out_c, OH, OW)));
         }
         add_plane_sums(pb, g, s.out_c, grid);
       });

@@ -65,21 +65,34 @@ void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_fli
 }
 
 namespace {
-struct Layout {
-  int Hp, Wp, OH, OW, NV, NV32, rows, Ipad;
-  Layout(int I, int H, int W, int pad)
-      : Hp(H + 2 * pad), Wp(W + 2 * pad), OH(Hp - 2), OW(Wp - 2), NV((OH - 1) * Wp + OW), NV32(up(NV, 32)),
-        rows(NV32 + 2 * Wp + 2), Ipad(up(I, 32)) {}
-  // Floats of each part: lane map, the 32×32 C block, the bf16 channels-last input.
-  size_t lanes() const { return static_cast<size_t>(NV32 / 16) * 2; }
-  size_t cblock() const { return 32 * 32 + 16; }
-  size_t hwc() const { return static_cast<size_t>(rows) * Ipad / 2; }
+// Channels-last bf16 rows: `rows` positions of `cpad` channels (a multiple of 32), 64-byte K-chunks.
+inline size_t hwc_floats(size_t rows, int cpad) { return (rows * cpad + 1) / 2; }
+// Positions of the virtual grid (outputs on the input's row pitch) and the rows a tile may read past them.
+struct Grid {
+  int OH, OW, pitch, NV, NV32;
+  Grid(int oh, int ow, int p) : OH(oh), OW(ow), pitch(p), NV((oh - 1) * p + ow), NV32(up(NV, 32)) {}
+  size_t rows(int max_off) const { return static_cast<size_t>(NV32) + max_off + 2; }
 };
 }  // namespace
 
 size_t work_size(int I, int H, int W, int pad) {
-  const Layout L(I, H, W, pad);
-  return L.lanes() + L.cblock() + L.hwc() + 64;
+  const int Hp = H + 2 * pad, Wp = W + 2 * pad;
+  const Grid g(Hp - 2, Wp - 2, Wp);
+  return static_cast<size_t>(g.NV32 / 16) * 2 + 32 * 32 + 16 + hwc_floats(g.rows(2 * Wp + 2), up(I, 32)) + 64;
+}
+size_t s2_work_size(int I, int H, int W) {
+  const int PH = (H + 1) / 2, PW = (W + 1) / 2;
+  const Grid g((H - 3) / 2 + 1, (W - 3) / 2 + 1, PW);
+  (void)PH;
+  return static_cast<size_t>(g.NV32 / 16) * 2 + 32 * 32 + 16 + 4 * hwc_floats(g.rows(PW + 1), up(I, 32)) + 64;
+}
+size_t wgrad_work_size(int na, int nb, int OH, int OW, int pitch, int max_off, int groups) {
+  groups = std::max(groups, 1);
+  const Grid g(OH, OW, pitch);
+  const size_t a = static_cast<size_t>(up(na, 16)) * g.NV32 / 2;                  // A on the virtual grid, bf16
+  const size_t hwc = hwc_floats(g.rows(max_off) + 1, up(nb, 32));                 // one group's B, channels-last
+  const size_t pairs = static_cast<size_t>(g.rows(max_off)) * up(nb, 32);         // one group's position pairs
+  return a + hwc + groups * pairs + 16 * 16 + 64;
 }
 
 #if defined(__AVX512F__) && defined(__AMX_BF16__) && defined(__AMX_TILE__)
@@ -90,12 +103,24 @@ struct alignas(64) TileConfig {
   uint16_t colsb[16] = {};
   uint8_t rows[16] = {};
 };
+// All eight tiles 16 rows × 64 bytes: C (fp32 16×16), A (16 × 32 bf16), B (16 pairs × 16 × 2 bf16).
+struct Tiles {
+  Tiles() {
+    TileConfig cfg;
+    for (int i = 0; i < 8; ++i) cfg.colsb[i] = 64, cfg.rows[i] = 16;
+    _tile_loadconfig(&cfg);
+  }
+  ~Tiles() { _tile_release(); }
+};
 
-// in (I float planes H×W) as channels-last bf16 rows of Ipad channels on the padded grid; rows past it are zero.
-// 16 channels × 16 positions at a time through registers (transpose, round, narrow), written where each position
-// lands on the padded grid.
-void to_hwc(uint16_t* hwc, const float* in, int I, int H, int W, int pad, const Layout& L) {
-  std::memset(hwc, 0, static_cast<size_t>(L.rows) * L.Ipad * sizeof(uint16_t));
+inline float* align64(float* p) { return p + (16 - (reinterpret_cast<uintptr_t>(p) / sizeof(float)) % 16) % 16; }
+
+// C channels (planes H×W, `cstride` floats apart) as channels-last bf16 rows of cpad channels at row
+// (y + pad)·Wp + x + pad; `rows` rows in all, the others zero. 16 channels × 16 positions at a time through
+// registers (transpose, round, narrow).
+void to_hwc(uint16_t* hwc, size_t rows, int cpad, const float* in, int C, size_t cstride, int H, int W, int pad,
+            int Wp) {
+  std::memset(hwc, 0, rows * cpad * sizeof(uint16_t));
   const size_t P = static_cast<size_t>(H) * W;
   for (size_t p0 = 0; p0 < P; p0 += 16) {
     const int np = static_cast<int>(std::min<size_t>(16, P - p0));
@@ -103,13 +128,13 @@ void to_hwc(uint16_t* hwc, const float* in, int I, int H, int W, int pad, const 
     size_t row[16];
     for (int k = 0; k < np; ++k) {
       const size_t p = p0 + k;
-      row[k] = (static_cast<size_t>(p / W + pad) * L.Wp + p % W + pad) * L.Ipad;
+      row[k] = (static_cast<size_t>(p / W + pad) * Wp + p % W + pad) * cpad;
     }
-    for (int c0 = 0; c0 < I; c0 += 16) {
+    for (int c0 = 0; c0 < C; c0 += 16) {
       __m512 r[16];
 #pragma GCC unroll 16
       for (int k = 0; k < 16; ++k)
-        r[k] = c0 + k < I ? _mm512_maskz_loadu_ps(m, in + static_cast<size_t>(c0 + k) * P + p0) : _mm512_setzero_ps();
+        r[k] = c0 + k < C ? _mm512_maskz_loadu_ps(m, in + (c0 + k) * cstride + p0) : _mm512_setzero_ps();
       avx512::transpose16(r);  // r[k]: position p0 + k, lanes = channels c0…c0+15
       for (int k = 0; k < np; ++k)
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(hwc + row[k] + c0),
@@ -117,38 +142,25 @@ void to_hwc(uint16_t* hwc, const float* in, int I, int H, int W, int pad, const 
     }
   }
 }
-}  // namespace
 
-void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int pad,
-                   int O, float* work, int block_begin, int block_end, bool relu, const float* gate) {
-  const Layout L(I, H, W, pad);
-  const int KC = L.Ipad / 32, rowb = L.Ipad * 2;  // K-chunks of 32 channels; bytes per input row
-  auto* lanes = reinterpret_cast<avx512::LaneMap*>(work);
-  float* cblk = work + L.lanes();
-  cblk += (16 - (reinterpret_cast<uintptr_t>(cblk) / sizeof(float)) % 16) % 16;  // 64-byte aligned
-  auto* hwc = reinterpret_cast<uint16_t*>(cblk + 32 * 32);
-  avx512::build_lane_map(lanes, L.NV, L.NV32, L.Wp, L.OW);
-  to_hwc(hwc, in, I, H, W, pad, L);
-  int off[9];
-  for (int t = 0; t < 9; ++t) off[t] = (t / 3) * L.Wp + t % 3;
-  const int c_lo = block_begin * avx512::kOutBlock;
-  const int c_hi = block_end < 0 ? O : std::min(O, block_end * avx512::kOutBlock);
-  const size_t out_plane = static_cast<size_t>(L.OH) * L.OW;
+// The forward core: for each tap t, A tiles read hwc[group[t]] at row p0 + off[t]; weights as pack_kernel.
+void valid_core(float* out, const uint16_t* const* hwc, const int* group, const int* off, int cpad, const Grid& g,
+                const float* packed, const float* bias, int O, float* cblk, const avx512::LaneMap* lanes, int c_lo,
+                int c_hi, bool relu, const float* gate) {
+  const int KC = cpad / 32, rowb = cpad * 2;
+  const size_t out_plane = static_cast<size_t>(g.OH) * g.OW;
   const auto* wp = reinterpret_cast<const char*>(packed);
-  const auto* xb = reinterpret_cast<const char*>(hwc);
-
-  TileConfig cfg;
-  for (int i = 0; i < 8; ++i) cfg.colsb[i] = 64, cfg.rows[i] = 16;
-  _tile_loadconfig(&cfg);
+  Tiles tiles;
   for (int ob = c_lo / 32; ob * 32 < c_hi; ++ob) {
-    for (int p0 = 0; p0 < L.NV; p0 += 32) {
+    for (int p0 = 0; p0 < g.NV; p0 += 32) {
       _tile_zero(0);
       _tile_zero(1);
       _tile_zero(2);
       _tile_zero(3);
-      for (int t = 0; t < 9; ++t)
+      for (int t = 0; t < 9; ++t) {
+        const char* xb = reinterpret_cast<const char*>(hwc[group[t]]) + static_cast<size_t>(p0 + off[t]) * rowb;
         for (int kc = 0; kc < KC; ++kc) {
-          const char* a = xb + static_cast<size_t>(p0 + off[t]) * rowb + kc * 64;
+          const char* a = xb + kc * 64;
           const char* b = wp + (((static_cast<size_t>(ob) * 9 + t) * KC + kc) * 2) * kTileBytes;
           _tile_loadd(4, a, rowb);
           _tile_loadd(5, a + 16 * static_cast<size_t>(rowb), rowb);
@@ -159,6 +171,7 @@ void conv3x3_valid(float* out, const float* in, const float* packed, const float
           _tile_dpbf16ps(2, 5, 6);
           _tile_dpbf16ps(3, 5, 7);
         }
+      }
       _tile_stored(0, cblk, 128);
       _tile_stored(1, cblk + 16, 128);
       _tile_stored(2, cblk + 16 * 32, 128);
@@ -166,13 +179,13 @@ void conv3x3_valid(float* out, const float* in, const float* packed, const float
       for (int k = 0; k < 2; ++k) {  // 16 positions each
         const avx512::LaneMap lm = lanes[p0 / 16 + k];
         if (!lm.valid) continue;
-        for (int g = 0; g < 2; ++g) {  // 16 output channels each
+        for (int h = 0; h < 2; ++h) {  // 16 output channels each
           __m512 r[16];
 #pragma GCC unroll 16
-          for (int m = 0; m < 16; ++m) r[m] = _mm512_load_ps(cblk + (16 * k + m) * 32 + 16 * g);
+          for (int m = 0; m < 16; ++m) r[m] = _mm512_load_ps(cblk + (16 * k + m) * 32 + 16 * h);
           avx512::transpose16(r);  // r[j]: output channel j, lanes = positions
           for (int j = 0; j < 16; ++j) {
-            const int o = ob * 32 + 16 * g + j;
+            const int o = ob * 32 + 16 * h + j;
             if (o < c_lo || o >= c_hi) continue;
             const size_t at = static_cast<size_t>(o) * out_plane;
             avx512::store_vector(out + at, r[j], lm, bias ? bias[o] : 0.0f, relu, gate ? gate + at : nullptr);
@@ -181,13 +194,179 @@ void conv3x3_valid(float* out, const float* in, const float* packed, const float
       }
     }
   }
-  _tile_release();
+}
+}  // namespace
+
+void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int pad,
+                   int O, float* work, int block_begin, int block_end, bool relu, const float* gate) {
+  const int Hp = H + 2 * pad, Wp = W + 2 * pad, cpad = up(I, 32);
+  const Grid g(Hp - 2, Wp - 2, Wp);
+  auto* lanes = reinterpret_cast<avx512::LaneMap*>(work);
+  float* cblk = align64(work + static_cast<size_t>(g.NV32 / 16) * 2);
+  auto* hwc = reinterpret_cast<uint16_t*>(cblk + 32 * 32);
+  avx512::build_lane_map(lanes, g.NV, g.NV32, g.pitch, g.OW);
+  const size_t rows = g.rows(2 * Wp + 2);
+  to_hwc(hwc, rows, cpad, in, I, static_cast<size_t>(H) * W, H, W, pad, Wp);
+  int off[9], group[9] = {};
+  for (int t = 0; t < 9; ++t) off[t] = (t / 3) * Wp + t % 3;
+  const uint16_t* groups[1] = {hwc};
+  const int c_lo = block_begin * avx512::kOutBlock;
+  const int c_hi = block_end < 0 ? O : std::min(O, block_end * avx512::kOutBlock);
+  valid_core(out, groups, group, off, cpad, g, packed, bias, O, cblk, lanes, c_lo, c_hi, relu, gate);
+}
+
+void conv3x3_s2(float* out, const float* phases, const float* packed, const float* bias, int I, int H, int W, int O,
+                float* work, int block_begin, int block_end, bool relu) {
+  const int PH = (H + 1) / 2, PW = (W + 1) / 2, cpad = up(I, 32);
+  const Grid g((H - 3) / 2 + 1, (W - 3) / 2 + 1, PW);
+  auto* lanes = reinterpret_cast<avx512::LaneMap*>(work);
+  float* cblk = align64(work + static_cast<size_t>(g.NV32 / 16) * 2);
+  const size_t rows = g.rows(PW + 1);
+  const uint16_t* groups[4];
+  auto* next = reinterpret_cast<uint16_t*>(cblk + 32 * 32);
+  const size_t plane = static_cast<size_t>(PH) * PW;
+  for (int ph = 0; ph < 4; ++ph) {  // phase (row parity, column parity) of every channel, channels-last
+    to_hwc(next, rows, cpad, phases + ph * plane, I, 4 * plane, PH, PW, 0, PW);
+    groups[ph] = next;
+    next += rows * cpad;
+  }
+  avx512::build_lane_map(lanes, g.NV, g.NV32, g.pitch, g.OW);
+  int off[9], group[9];
+  for (int t = 0; t < 9; ++t) {
+    const int ky = t / 3, kx = t % 3;
+    group[t] = (ky & 1) * 2 + (kx & 1), off[t] = (ky >> 1) * PW + (kx >> 1);
+  }
+  const int c_lo = block_begin * avx512::kOutBlock;
+  const int c_hi = block_end < 0 ? O : std::min(O, block_end * avx512::kOutBlock);
+  valid_core(out, groups, group, off, cpad, g, packed, bias, O, cblk, lanes, c_lo, c_hi, relu, nullptr);
+}
+
+namespace {
+// dK[a][b][t] += Σ_q A_v[a][q] · B_{group[t]}[b][q + off[t]] over the virtual grid q (A is zero in its spare
+// columns). A tiles: 16 planes × 32 positions of A_v; B tiles: 16 position pairs × 16 planes × 2 from the pair
+// array (B at q and q + 1 for every q), so a tap's odd offset needs no second layout.
+void wgrad_core(float* dK, const uint16_t* av, int a_row, int na, const uint16_t* const* pairs, int pair_row,
+                const int* group, const int* off, int nb, const Grid& g, float* ctmp) {
+  Tiles tiles;
+  for (int a0 = 0; a0 < na; a0 += 32)
+    for (int b0 = 0; b0 < nb; b0 += 32)
+      for (int t = 0; t < 9; ++t) {
+        _tile_zero(0);
+        _tile_zero(1);
+        _tile_zero(2);
+        _tile_zero(3);
+        const char* pb = reinterpret_cast<const char*>(pairs[group[t]]) + b0 * 4;
+        for (int q0 = 0; q0 < g.NV; q0 += 32) {
+          const char* a = reinterpret_cast<const char*>(av + static_cast<size_t>(a0) * a_row + q0);
+          const char* b = pb + static_cast<size_t>(q0 + off[t]) * pair_row;
+          _tile_loadd(4, a, a_row * 2);
+          _tile_loadd(5, a + 16 * static_cast<size_t>(a_row) * 2, a_row * 2);
+          _tile_loadd(6, b, 2 * pair_row);
+          _tile_loadd(7, b + 64, 2 * pair_row);
+          _tile_dpbf16ps(0, 4, 6);  // planes a0…a0+15 × b0…b0+15
+          _tile_dpbf16ps(1, 4, 7);
+          _tile_dpbf16ps(2, 5, 6);
+          _tile_dpbf16ps(3, 5, 7);
+        }
+        for (int c = 0; c < 4; ++c) {
+          switch (c) {  // tile numbers must be constants
+            case 0: _tile_stored(0, ctmp, 64); break;
+            case 1: _tile_stored(1, ctmp, 64); break;
+            case 2: _tile_stored(2, ctmp, 64); break;
+            default: _tile_stored(3, ctmp, 64); break;
+          }
+          const int ar = a0 + (c >> 1) * 16, br = b0 + (c & 1) * 16;
+          for (int i = 0; i < 16 && ar + i < na; ++i)
+            for (int j = 0; j < 16 && br + j < nb; ++j) dK[(static_cast<size_t>(ar + i) * nb + br + j) * 9 + t] += ctmp[i * 16 + j];
+        }
+      }
+}
+
+// The pair array of one channels-last B (rows + 1 rows): row q < rows holds, for every channel c, (B[c][q],
+// B[c][q+1]).
+void to_pairs(uint16_t* pairs, const uint16_t* hwc, size_t rows, int cpad) {
+  const __m512i lo = _mm512_set_epi16(47, 15, 46, 14, 45, 13, 44, 12, 43, 11, 42, 10, 41, 9, 40, 8, 39, 7, 38, 6, 37, 5,
+                                      36, 4, 35, 3, 34, 2, 33, 1, 32, 0);
+  const __m512i hi = _mm512_add_epi16(lo, _mm512_set1_epi16(16));
+  for (size_t q = 0; q < rows; ++q)
+    for (int c = 0; c < cpad; c += 32) {
+      const __m512i x = _mm512_loadu_si512(hwc + q * cpad + c), y = _mm512_loadu_si512(hwc + (q + 1) * cpad + c);
+      _mm512_storeu_si512(pairs + (q * cpad + c) * 2, _mm512_permutex2var_epi16(x, lo, y));
+      _mm512_storeu_si512(pairs + (q * cpad + c) * 2 + 32, _mm512_permutex2var_epi16(x, hi, y));
+    }
+}
+
+// A (na planes OH×OW) as bf16 rows of the virtual grid (pitch `pitch`, zero in the spare columns and the tail).
+void to_grid(uint16_t* av, int a_row, const float* A, int na, const Grid& g) {
+  std::memset(av, 0, static_cast<size_t>(up(na, 16)) * a_row * sizeof(uint16_t));
+  for (int a = 0; a < na; ++a)
+    for (int y = 0; y < g.OH; ++y) {
+      const float* src = A + (static_cast<size_t>(a) * g.OH + y) * g.OW;
+      uint16_t* dst = av + static_cast<size_t>(a) * a_row + static_cast<size_t>(y) * g.pitch;
+      for (int x = 0; x < g.OW; x += 16) {
+        const __mmask16 m = avx512::tail_mask(g.OW - x);
+        _mm512_mask_cvtepi32_storeu_epi16(dst + x, m, _mm512_srli_epi32(round_hi(_mm512_maskz_loadu_ps(m, src + x)), 16));
+      }
+    }
+}
+
+void wgrad_any(float* dK, const float* A, int na, const float* B, size_t bstride, int nb, int OH, int OW, int BH,
+               int BW, const size_t* group_base, int groups, const int* group, const int* off, int max_off,
+               float* work) {
+  const Grid g(OH, OW, BW);
+  const int a_row = g.NV32, cpad = up(nb, 32), pair_row = cpad * 4;  // bytes per pair row: cpad × 2 × 2
+  const size_t rows = g.rows(max_off);
+  float* ctmp = align64(work);
+  auto* av = reinterpret_cast<uint16_t*>(ctmp + 16 * 16);
+  auto* hwc = av + static_cast<size_t>(up(na, 16)) * a_row;
+  auto* pair0 = hwc + (rows + 1) * cpad;
+  to_grid(av, a_row, A, na, g);
+  const uint16_t* pairs[4];
+  for (int k = 0; k < groups; ++k) {
+    uint16_t* pk = pair0 + k * rows * cpad * 2;
+    to_hwc(hwc, rows + 1, cpad, B + group_base[k], nb, bstride, BH, BW, 0, BW);
+    to_pairs(pk, hwc, rows, cpad);
+    pairs[k] = pk;
+  }
+  wgrad_core(dK, av, a_row, na, pairs, pair_row, group, off, nb, g, ctmp);
+}
+}  // namespace
+
+void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* work) {
+  const int W = OW + 2;
+  int off[9], group[9] = {};
+  for (int t = 0; t < 9; ++t) off[t] = (t / 3) * W + t % 3;
+  const size_t base[1] = {0};
+  wgrad_any(dK, A, na, B, static_cast<size_t>(OH + 2) * W, nb, OH, OW, OH + 2, W, base, 1, group, off, 2 * W + 2,
+            work);
+}
+
+void corr3x3_s2_wgrad(float* dK, const float* A, const float* phases, int na, int nb, int H, int W, float* work) {
+  const int PH = (H + 1) / 2, PW = (W + 1) / 2;
+  const size_t plane = static_cast<size_t>(PH) * PW;
+  int off[9], group[9];
+  for (int t = 0; t < 9; ++t) {
+    const int ky = t / 3, kx = t % 3;
+    group[t] = (ky & 1) * 2 + (kx & 1), off[t] = (ky >> 1) * PW + (kx >> 1);
+  }
+  const size_t base[4] = {0, plane, 2 * plane, 3 * plane};
+  wgrad_any(dK, A, na, phases, 4 * plane, nb, (H - 3) / 2 + 1, (W - 3) / 2 + 1, PH, PW, base, 4, group, off, PW + 1,
+            work);
 }
 
 #else
 
 void conv3x3_valid(float*, const float*, const float*, const float*, int, int, int, int, int, float*, int, int, bool,
                    const float*) {
+  throw std::logic_error("bf16::amx: built without AMX");
+}
+void conv3x3_s2(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int, bool) {
+  throw std::logic_error("bf16::amx: built without AMX");
+}
+void corr3x3_wgrad(float*, const float*, const float*, int, int, int, int, float*) {
+  throw std::logic_error("bf16::amx: built without AMX");
+}
+void corr3x3_s2_wgrad(float*, const float*, const float*, int, int, int, int, float*) {
   throw std::logic_error("bf16::amx: built without AMX");
 }
 

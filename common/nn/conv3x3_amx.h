@@ -26,4 +26,15 @@ void conv3x3_valid(float* out, const float* in, const float* packed, const float
                    int O, float* work, int block_begin = 0, int block_end = -1, bool relu = false,
                    const float* gate = nullptr);
 
+// The stride-2 first layer on the phase planes of avx512::to_phases (H×W the unsplit size); work: s2_work_size.
+size_t s2_work_size(int I, int H, int W);
+void conv3x3_s2(float* out, const float* phases, const float* packed, const float* bias, int I, int H, int W, int O,
+                float* work, int block_begin = 0, int block_end = -1, bool relu = false);
+
+// The weight gradients (avx512::corr3x3_wgrad / corr3x3_s2_wgrad, dK accumulated). work: wgrad_work_size with
+// (pitch, max_off, groups) = (OW + 2, 2·(OW + 2) + 2, 1) for stride 1, ((W + 1)/2, (W + 1)/2 + 1, 4) for stride 2.
+size_t wgrad_work_size(int na, int nb, int OH, int OW, int pitch, int max_off, int groups);
+void corr3x3_wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* work);
+void corr3x3_s2_wgrad(float* dK, const float* A, const float* phases, int na, int nb, int H, int W, float* work);
+
 }  // namespace rcac::nn::bf16::amx

@@ -247,6 +247,38 @@ void valid(float* out, const float* in, const float* packed, const float* bias, 
   conv3x3_valid(out, work, packed, bias, I, Hp, Wp, O, temp, block_begin, block_end, relu, gate);
 }
 
+size_t s2_work_size(int I, int H, int W, int O) {
+  RCAC_IF_AMX(amx::s2_work_size(I, H, W));
+  return pairs_size(I, avx512::phases_size(1, H, W)) + avx512::conv_s2_temp_size(O, H, W) + 16;
+}
+void s2(float* out, const float* phases, const float* packed, const float* bias, int I, int H, int W, int O,
+        float* work, int block_begin, int block_end, bool relu) {
+  RCAC_IF_AMX(amx::conv3x3_s2(out, phases, packed, bias, I, H, W, O, work, block_begin, block_end, relu));
+  const size_t block = avx512::phases_size(1, H, W);  // one channel's 4 phase planes
+  float* temp = work + pairs_size(I, block);
+  temp += (2 - (reinterpret_cast<uintptr_t>(temp) / sizeof(float)) % 2) % 2;
+  to_pairs(work, phases, I, block, block);
+  conv3x3_s2(out, work, packed, bias, I, H, W, O, temp, block_begin, block_end, relu);
+}
+size_t wgrad_work_size(int na, int nb, int OH, int OW) {
+  RCAC_IF_AMX(amx::wgrad_work_size(na, nb, OH, OW, OW + 2, 2 * (OW + 2) + 2, 1));
+  return wgrad_temp_size(na, OH, OW) + b16_size(nb, static_cast<size_t>(OH + 2) * (OW + 2));
+}
+void wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* work) {
+  RCAC_IF_AMX(amx::corr3x3_wgrad(dK, A, B, na, nb, OH, OW, work));
+  corr3x3_wgrad(dK, A, B, na, nb, OH, OW, work, work + wgrad_temp_size(na, OH, OW));
+}
+size_t s2_wgrad_work_size(int na, int nb, int H, int W) {
+  const int OH = (H - 3) / 2 + 1, OW = (W - 3) / 2 + 1, PW = (W + 1) / 2;
+  RCAC_IF_AMX(amx::wgrad_work_size(na, nb, OH, OW, PW, PW + 1, 4));
+  return wgrad_temp_size(na, OH, OW) + b16_size(nb, avx512::phases_size(1, H, W));
+}
+void s2_wgrad(float* dK, const float* A, const float* phases, int na, int nb, int H, int W, float* work) {
+  RCAC_IF_AMX(amx::corr3x3_s2_wgrad(dK, A, phases, na, nb, H, W, work));
+  const int OH = (H - 3) / 2 + 1, OW = (W - 3) / 2 + 1;
+  corr3x3_s2_wgrad(dK, A, phases, na, nb, H, W, work, work + wgrad_temp_size(na, OH, OW));
+}
+
 void conv3x3_valid(float* out, const float* pairs, const float* packed, const float* bias, int I, int H, int W, int O,
                    float* temp, int block_begin, int block_end, bool relu, const float* gate) {
   int off[9];
@@ -290,6 +322,18 @@ void corr3x3_s2_wgrad(float* dK, const float* A, const float* phases, int na, in
 size_t valid_packed_size(int, int) { throw std::logic_error("bf16: built without AVX-512"); }
 void pack_valid(float*, const float*, int, int, bool) { throw std::logic_error("bf16: built without AVX-512"); }
 size_t valid_work_size(int, int, int, int, int) { throw std::logic_error("bf16: built without AVX-512"); }
+size_t s2_work_size(int, int, int, int) { throw std::logic_error("bf16: built without AVX-512"); }
+void s2(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int, bool) {
+  throw std::logic_error("bf16: built without AVX-512");
+}
+size_t wgrad_work_size(int, int, int, int) { throw std::logic_error("bf16: built without AVX-512"); }
+void wgrad(float*, const float*, const float*, int, int, int, int, float*) {
+  throw std::logic_error("bf16: built without AVX-512");
+}
+size_t s2_wgrad_work_size(int, int, int, int) { throw std::logic_error("bf16: built without AVX-512"); }
+void s2_wgrad(float*, const float*, const float*, int, int, int, int, float*) {
+  throw std::logic_error("bf16: built without AVX-512");
+}
 void valid(float*, const float*, const float*, const float*, int, int, int, int, int, float*, int, int, bool,
            const float*) {
   throw std::logic_error("bf16: built without AVX-512");

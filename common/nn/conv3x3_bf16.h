@@ -23,7 +23,17 @@ size_t valid_work_size(int I, int H, int W, int pad, int O);
 void valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int pad, int O,
            float* work, int block_begin = 0, int block_end = -1, bool relu = false, const float* gate = nullptr);
 
-// packed: [ceil(O/8)][ceil(I/2)][9][8] 32-bit pairs (sizes in floats); transpose_flip as avx512::pack_kernel.
+// The stride-2 first layer on avx512::to_phases planes (H×W the unsplit size), packed by pack_valid.
+size_t s2_work_size(int I, int H, int W, int O);
+void s2(float* out, const float* phases, const float* packed, const float* bias, int I, int H, int W, int O,
+        float* work, int block_begin = 0, int block_end = -1, bool relu = false);
+// The weight gradients, dK accumulated: stride 1 as avx512::corr3x3_wgrad, stride 2 as corr3x3_s2_wgrad.
+size_t wgrad_work_size(int na, int nb, int OH, int OW);
+void wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* work);
+size_t s2_wgrad_work_size(int na, int nb, int H, int W);
+void s2_wgrad(float* dK, const float* A, const float* phases, int na, int nb, int H, int W, float* work);
+
+// The dot-product kernels' own forms, below. packed: [ceil(O/8)][ceil(I/2)][9][8] 32-bit pairs (sizes in floats); transpose_flip as avx512::pack_kernel.
 size_t packed_size(int O, int I);
 void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_flip);
 

@@ -28,23 +28,19 @@ constexpr bool kDirect = std::is_same_v<T, float> && avx512::kAvailable;
 // Packs weights once per call into thread 0's kPacked slot (read by every thread afterwards), for the direct
 // kernels or (wino) the Winograd one. With frozen weights (inference), a layer's packed kernel is packed once and
 // then reused from the cache.
-// kBf16: the stride-1 bf16 kernel's packing (bf16::pack_valid: AMX tiles or pairs); kBf16Pairs: the pairs of the
-// dot-product kernels (the stride-2 layer).
-enum class Packing { kDirect, kWinograd, kBf16Pairs, kBf16 };
+// kBf16: the bf16 kernels' packing (bf16::pack_valid: AMX tiles or channel pairs, as bf16::impl() says).
+enum class Packing { kDirect, kWinograd, kBf16 };
 inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int A, int B, bool transpose_flip,
                         Packing how = Packing::kDirect) {
   const int O = transpose_flip ? B : A, I = transpose_flip ? A : B;
   const size_t n = how == Packing::kWinograd ? avx512::winograd_packed_size(O, I)
                    : how == Packing::kBf16   ? bf16::valid_packed_size(O, I)
-                   : how == Packing::kBf16Pairs ? bf16::packed_size(O, I)
                                              : avx512::packed_size(O, I);
   auto pack = [&](float* packed) {
     if (how == Packing::kWinograd)
       avx512::pack_winograd(packed, w, A, B, transpose_flip);
     else if (how == Packing::kBf16)
       bf16::pack_valid(packed, w, A, B, transpose_flip);
-    else if (how == Packing::kBf16Pairs)
-      bf16::pack_kernel(packed, w, A, B, transpose_flip);
     else
       avx512::pack_kernel(packed, w, A, B, transpose_flip);
     return packed;
@@ -116,12 +112,10 @@ inline Stride1Pass stride1_pass(Scratch<float>& ws, const float* w, int A, int B
 // dK += the weight gradient of one sample's stride-1 pass (as avx512::corr3x3_wgrad), in bf16 where asked.
 inline void wgrad_pass(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, Scratch<float>& ws,
                        int t, bool use_bf16) {
-  float* spread = ws.get(t, kCols, avx512::wgrad_temp_size(na, OH, OW));
   if (use_bf16) {
-    float* b16 = ws.get(t, kB16, bf16::b16_size(nb, static_cast<size_t>(OH + 2) * (OW + 2)));
-    bf16::corr3x3_wgrad(dK, A, B, na, nb, OH, OW, spread, b16);
+    bf16::wgrad(dK, A, B, na, nb, OH, OW, ws.get(t, kB16, bf16::wgrad_work_size(na, nb, OH, OW)));
   } else {
-    avx512::corr3x3_wgrad(dK, A, B, na, nb, OH, OW, spread);
+    avx512::corr3x3_wgrad(dK, A, B, na, nb, OH, OW, ws.get(t, kCols, avx512::wgrad_temp_size(na, OH, OW)));
   }
 }
 

@@ -232,7 +232,11 @@ TEST(Bf16Impl, EveryImplementationComputesTheSameProducts) {
     EXPECT_LT(worst(dx[k], dx[0]), 1e-5);
     EXPECT_LT(worst(dw[k], dw[0]), 1e-5);
   }
-  if (which.back() == bf16::Impl::kAmx) EXPECT_NE(y[0], y[which.size() - 1]) << "the switch to AMX changed nothing";
+  if (which.back() == bf16::Impl::kAmx) {  // summed in another order: the switch really changed the kernels
+    EXPECT_NE(y[0], y[which.size() - 1]) << "forward";
+    EXPECT_NE(dx[0], dx[which.size() - 1]) << "input gradient";
+    EXPECT_NE(dw[0], dw[which.size() - 1]) << "weight gradient";
+  }
 }
 
 TEST(Bf16Impl, TheNativeImplementationIsRefusedWhereTheCpuLacksIt) {
