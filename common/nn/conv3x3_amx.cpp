@@ -116,29 +116,35 @@ struct Tiles {
 inline float* align64(float* p) { return p + (16 - (reinterpret_cast<uintptr_t>(p) / sizeof(float)) % 16) % 16; }
 
 // C channels (planes H×W, `cstride` floats apart) as channels-last bf16 rows of cpad channels at row
-// (y + pad)·Wp + x + pad; `rows` rows in all, the others zero. 16 channels × 16 positions at a time through
-// registers (transpose, round, narrow).
+// (y + pad)·Wp + x + pad; `rows` rows in all, every other entry zero. Row by row, 16 channels × 16 positions at
+// a time through registers (transpose, round, narrow); only what no position writes is zeroed first.
 void to_hwc(uint16_t* hwc, size_t rows, int cpad, const float* in, int C, size_t cstride, int H, int W, int pad,
             int Wp) {
-  std::memset(hwc, 0, rows * cpad * sizeof(uint16_t));
-  const size_t P = static_cast<size_t>(H) * W;
-  for (size_t p0 = 0; p0 < P; p0 += 16) {
-    const int np = static_cast<int>(std::min<size_t>(16, P - p0));
-    const __mmask16 m = avx512::tail_mask(np);
-    size_t row[16];
-    for (int k = 0; k < np; ++k) {
-      const size_t p = p0 + k;
-      row[k] = (static_cast<size_t>(p / W + pad) * Wp + p % W + pad) * cpad;
-    }
-    for (int c0 = 0; c0 < C; c0 += 16) {
-      __m512 r[16];
+  const size_t first = (static_cast<size_t>(pad) * Wp + pad), last = (static_cast<size_t>(H - 1 + pad) * Wp + W + pad);
+  std::memset(hwc, 0, first * cpad * sizeof(uint16_t));  // the rows above and the left border of the first row
+  std::memset(hwc + last * cpad, 0, (rows - last) * cpad * sizeof(uint16_t));  // below
+  const int c16 = (C + 15) / 16 * 16;
+  for (int y = 0; y < H; ++y) {
+    uint16_t* row = hwc + (static_cast<size_t>(y + pad) * Wp + pad) * cpad;
+    if (pad > 0 && y + 1 < H) std::memset(row + static_cast<size_t>(W) * cpad, 0, 2 * pad * cpad * sizeof(uint16_t));
+    const float* src = in + static_cast<size_t>(y) * W;
+    for (int x0 = 0; x0 < W; x0 += 16) {
+      const int nx = std::min(16, W - x0);
+      const __mmask16 m = avx512::tail_mask(nx);
+      for (int c0 = 0; c0 < C; c0 += 16) {
+        __m512 r[16];
 #pragma GCC unroll 16
-      for (int k = 0; k < 16; ++k)
-        r[k] = c0 + k < C ? _mm512_maskz_loadu_ps(m, in + (c0 + k) * cstride + p0) : _mm512_setzero_ps();
-      avx512::transpose16(r);  // r[k]: position p0 + k, lanes = channels c0…c0+15
-      for (int k = 0; k < np; ++k)
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(hwc + row[k] + c0),
-                            _mm512_cvtepi32_epi16(_mm512_srli_epi32(round_hi(r[k]), 16)));
+        for (int k = 0; k < 16; ++k)
+          r[k] = c0 + k < C ? _mm512_maskz_loadu_ps(m, src + (c0 + k) * cstride + x0) : _mm512_setzero_ps();
+        avx512::transpose16(r);  // r[k]: position x0 + k, lanes = channels c0…c0+15
+        for (int k = 0; k < nx; ++k)
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(row + static_cast<size_t>(x0 + k) * cpad + c0),
+                              _mm512_cvtepi32_epi16(_mm512_srli_epi32(round_hi(r[k]), 16)));
+      }
+      for (int c0 = c16; c0 < cpad; c0 += 16)  // channels past C
+        for (int k = 0; k < nx; ++k)
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(row + static_cast<size_t>(x0 + k) * cpad + c0),
+                              _mm256_setzero_si256());
     }
   }
 }
