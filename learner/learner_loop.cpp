@@ -155,6 +155,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
       }
       if (!sampler.sample(batch, static_cast<int>(c.batch_size))) continue;
       const UpdateStats s = learner.update(batch);
+      cb.learner.update_ms.store(s.update_ms, std::memory_order_relaxed);  // before the count names this update
       limiter.update_done();
       if (learner.updates() % c.publish_every == 0) publish();
       const uint64_t agent_steps = cb.agent_steps.load(std::memory_order_relaxed);
@@ -173,7 +174,6 @@ int run_learner_process(const LearnerProcessOptions& o) {
       ls.rcure_mean.store(s.rcure_mean, std::memory_order_relaxed);
       ls.rcure_max.store(s.rcure_max, std::memory_order_relaxed);
       ls.q_mean.store(s.q_mean, std::memory_order_relaxed);
-      ls.update_ms.store(s.update_ms, std::memory_order_relaxed);
       ls.sample_retries.store(sampler.overwritten_retries(), std::memory_order_relaxed);
       if (sampler.checksum_failures() != ls.checksum_failures.load(std::memory_order_relaxed)) {
         ls.checksum_failures.store(sampler.checksum_failures(), std::memory_order_relaxed);

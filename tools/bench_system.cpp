@@ -1,6 +1,8 @@
-// bench_system.cpp — runs rcac-launch --no-eval with replay_ratio 0 for each actor count, samples the control
-// block from outside (read-only) over a measured window after a warm-up, stops the run with SIGTERM and removes
-// its directory; then measures the stages alone in this process. Prints a table (or JSON); never asserts timings.
+// bench_system.cpp — runs rcac-launch --no-eval at a replay ratio (default 1, as a real run) for each actor count,
+// samples the control block from outside (read-only) over a measured window after a warm-up — rates, and the
+// learner's own time of every update it sees — stops the run with SIGTERM and removes its directory; then measures
+// the stages alone in this process, the learner's update among them, so that the update inside the running system
+// and alone are compared in one run. Prints a table (or JSON); never asserts timings.
 #include "tools/bench_system.h"
 
 #include <signal.h>
@@ -9,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -42,30 +45,40 @@ struct Options {
   std::string task = "cartpole_swingup";
   std::string mode = "rcac";
   std::vector<std::string> sets;
+  double replay_ratio = 1;
   bool json = false;
   bool stages_only = false;
 };
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
 
 struct SystemResult {
   int actors = 0;
   double agent_steps_per_s = 0, frames_per_s = 0, env_steps_per_s = 0, updates_per_s = 0;
   double policy_lag_updates = 0;  // mean over samples of (newest published − each actor's version) × publish_every
   std::vector<double> actor_frames_per_s;
+  double system_update_ms = 0;  // median of RcacLearner::update's own time over the updates seen in the window
+  size_t updates_timed = 0;
 };
 
 TrainConfig bench_config(const Options& o, int actors) {
   ConfigSources src;
   src.configs_dir = configs_dir();
   src.task_override = o.task;
-  src.sets = {"mode=" + o.mode, "render_quality=" + o.quality, "replay_ratio=0", "checkpoint_every=0",
-              "init_steps=" + std::to_string(256), "actors=" + std::to_string(actors)};
+  src.sets = {"mode=" + o.mode, "render_quality=" + o.quality, "replay_ratio=" + std::to_string(o.replay_ratio),
+              "checkpoint_every=0",
+              "init_steps=" + std::to_string(32), "actors=" + std::to_string(actors)};
   for (const auto& s : o.sets) src.sets.push_back(s);
   return load_config(src);
 }
 
 std::vector<std::string> set_args(const TrainConfig& c, const Options& o) {
   std::vector<std::string> a = {"--task", c.task, "--mode", c.mode, "--set", "render_quality=" + c.render_quality,
-                                "--set", "replay_ratio=0", "--set", "checkpoint_every=0", "--set",
+                                "--set", "replay_ratio=" + std::to_string(o.replay_ratio), "--set", "checkpoint_every=0", "--set",
                                 "init_steps=" + std::to_string(c.init_steps)};
   for (const auto& s : o.sets) a.insert(a.end(), {"--set", s});
   return a;
@@ -106,7 +119,9 @@ SystemResult run_system(const Options& o, int actors) {
     throw std::runtime_error("rcac-launch did not start a run (see " + dir + "/bench.out)");
   }
   const ipc::ControlBlock& b = control->block();
-  while (b.updates.load() == 0 && now_s() - t_start < 600) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // Past the burst (init_steps updates while the actors wait): the steady state is what a run spends its time in.
+  while (b.updates.load() <= static_cast<uint64_t>(c.init_steps) && now_s() - t_start < 600)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   const double warm = o.warmup >= 0 ? o.warmup : std::max(5.0, o.seconds / 4);
   std::this_thread::sleep_for(std::chrono::duration<double>(warm));
   auto actor_steps = [&] {
@@ -121,8 +136,17 @@ SystemResult run_system(const Options& o, int actors) {
   const double t0 = now_s();
   double lag_sum = 0;
   long lag_n = 0;
+  std::vector<double> update_ms;
+  uint64_t seen = b.updates.load();
+  int tick = 0;
   while (now_s() - t0 < o.seconds) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    // The learner stores each update's own time before it counts the update: a new count names a new time.
+    if (const uint64_t u = b.updates.load(); u != seen) {
+      if (u == seen + 1) update_ms.push_back(b.learner.update_ms.load());  // (skipped: two updates in one tick)
+      seen = u;
+    }
+    if (++tick % 12) continue;  // the lag every ≈ 250 ms
     const uint64_t pub = b.learner.published_version.load();
     for (const auto& p : b.procs)
       if (p.pid.load() && p.role.load() == static_cast<uint32_t>(ipc::Role::kActor) && p.weight_version.load() > 0) {
@@ -138,6 +162,8 @@ SystemResult run_system(const Options& o, int actors) {
   r.env_steps_per_s = r.agent_steps_per_s * static_cast<double>(c.action_repeat);
   r.updates_per_s = static_cast<double>(b.updates.load() - u0) / dt;
   r.policy_lag_updates = lag_n ? lag_sum / static_cast<double>(lag_n) : 0;
+  r.system_update_ms = median_of(update_ms);
+  r.updates_timed = update_ms.size();
   const auto a1 = actor_steps();
   for (int l = 0; l < actors; ++l) r.actor_frames_per_s.push_back(static_cast<double>(a1[l] - a0[l]) / dt);
   control.reset();
@@ -153,6 +179,9 @@ struct Stages {
 Stages run_stages(const Options& o) {
   const TrainConfig c = bench_config(o, 1);
   Stages s;
+  // The learner's threads as the run has them: the config's, or OpenMP's default (captured before the one-thread
+  // stages below change it).
+  const int learner_threads = c.threads > 0 ? static_cast<int>(c.threads) : nn::threads();
   s.physics_agent_steps_per_s = physics_rate(c.task, 1.0) / static_cast<double>(c.action_repeat);
   s.render_fps = c.pixels() ? render_rate(c.task, static_cast<int>(c.image_size), parse_render_quality(c.render_quality), 1.5) : 0;
   Environment probe(c.task, 0);
@@ -187,20 +216,21 @@ Stages run_stages(const Options& o) {
     ipc::LaneWriter w(replay, 0);
     uint64_t i = 0;
     s.insert_per_s = rate(1.0, [&] { w.append(frame.data(), a.data(), 0.5f, i++ % 500 == 0); });
-    nn::set_threads(static_cast<int>(c.threads));
+    nn::set_threads(learner_threads);
     learner::RcacLearner learner(c, obs, A);
     ipc::ReplaySampler sampler(replay, 3);
     ipc::SampleBatch batch;
     sampler.sample(batch, static_cast<int>(c.batch_size));
-    learner.update(batch);  // warm-up (workspaces, page faults)
-    const int n = 4;  // two 2-update cycles (actors on every 2nd update)
+    learner.update(batch), learner.update(batch);  // warm-up (workspaces, page faults)
+    const int n = 12;  // six 2-update cycles (actors on every 2nd update): the median, as inside the system
+    std::vector<double> ms;
     const double t0 = now_s();
     for (int k = 0; k < n; ++k) {
       sampler.sample(batch, static_cast<int>(c.batch_size));
-      learner.update(batch);
+      ms.push_back(learner.update(batch).update_ms);
     }
-    s.update_ms = (now_s() - t0) * 1000 / n;
-    s.updates_per_s = 1000 / s.update_ms;
+    s.update_ms = median_of(ms);
+    s.updates_per_s = n / (now_s() - t0);
   }
   ipc::Segment::remove(rc.run_id, ipc::SegmentKind::kReplay);
   return s;
@@ -246,6 +276,9 @@ void run(const Options& o) {
       out.push_back({{"actors", r.actors}, {"agent_steps_per_s", r.agent_steps_per_s}, {"frames_per_s", r.frames_per_s},
                      {"env_steps_per_s", r.env_steps_per_s}, {"updates_per_s", r.updates_per_s},
                      {"policy_lag_updates", r.policy_lag_updates}, {"actor_frames_per_s", r.actor_frames_per_s},
+                     {"replay_ratio", o.replay_ratio}, {"system_update_ms", r.system_update_ms},
+                     {"updates_timed", r.updates_timed}, {"learner_update_ms", st.update_ms},
+                     {"system_over_alone", st.update_ms > 0 ? r.system_update_ms / st.update_ms : 0},
                      {"scaling_vs_first", results[0].agent_steps_per_s > 0 ? r.agent_steps_per_s / results[0].agent_steps_per_s : 0},
                      {"stages_alone", {{"physics_agent_steps_per_s", st.physics_agent_steps_per_s},
                                        {"render_fps", st.render_fps}, {"inference_per_s", st.infer_per_s},
@@ -255,16 +288,20 @@ void run(const Options& o) {
     std::cout << out.dump(2) << "\n";
     return;
   }
-  std::printf("rcac-bench system — %s, %s, render %s, replay ratio off; %s\n", o.task.c_str(), o.mode.c_str(),
-              o.quality.c_str(), machine_line().c_str());
-  if (!results.empty()) std::printf("\n| actors | agent steps/s | frames/s | env steps/s | updates/s | policy lag (updates) | per actor frames/s | scaling |\n");
-  if (!results.empty()) std::printf("|---|---|---|---|---|---|---|---|\n");
+  std::printf("rcac-bench system — %s, %s, render %s, replay ratio %s; %s\n", o.task.c_str(), o.mode.c_str(),
+              o.quality.c_str(), o.replay_ratio > 0 ? std::to_string(o.replay_ratio).c_str() : "off",
+              machine_line().c_str());
+  if (!results.empty()) std::printf("\n| actors | agent steps/s | frames/s | env steps/s | updates/s | policy lag (updates) | per actor frames/s | scaling | update in the system (median) | alone | ratio |\n");
+  if (!results.empty()) std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& r : results) {
     std::string per;
     for (double f : r.actor_frames_per_s) per += (per.empty() ? "" : " / ") + std::to_string(static_cast<int>(f + 0.5));
-    std::printf("| %d | %.1f | %.1f | %.1f | %.3f | %.2f | %s | %.2f× |\n", r.actors, r.agent_steps_per_s, r.frames_per_s,
-                r.env_steps_per_s, r.updates_per_s, r.policy_lag_updates, per.c_str(),
-                results[0].agent_steps_per_s > 0 ? r.agent_steps_per_s / results[0].agent_steps_per_s : 0.0);
+    std::printf("| %d | %.1f | %.1f | %.1f | %.3f | %.2f | %s | %.2f× | %.1f ms (%zu updates) | %.1f ms | %.2f× |\n",
+                r.actors, r.agent_steps_per_s, r.frames_per_s, r.env_steps_per_s, r.updates_per_s,
+                r.policy_lag_updates, per.c_str(),
+                results[0].agent_steps_per_s > 0 ? r.agent_steps_per_s / results[0].agent_steps_per_s : 0.0,
+                r.system_update_ms, r.updates_timed, st.update_ms,
+                st.update_ms > 0 ? r.system_update_ms / st.update_ms : 0.0);
   }
   std::printf("\nstages alone (this process, one thread except the update):\n");
   std::printf("| physics (agent steps/s) | render (frames/s) | inference b1 (/s) | lane insert (/s) | learner update (/s) | one actor's ceiling (steps/s) |\n");
@@ -277,13 +314,15 @@ void run(const Options& o) {
 
 void add_system_command(CLI::App& app) {
   auto opts = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("system", "the whole pipeline (rcac-launch, limiter off) per actor count, and each stage alone");
+  CLI::App* cmd = app.add_subcommand("system", "the whole pipeline (rcac-launch at a replay ratio) per actor count, and each stage alone");
   cmd->add_option("--actors", opts->actors, "comma-separated actor counts, e.g. 1,2");
   cmd->add_option("--seconds", opts->seconds, "measured seconds per actor count (after the warm-up)");
   cmd->add_option("--warmup", opts->warmup, "seconds after the first update before measuring (default max(5, seconds/4))");
   cmd->add_option("--quality", opts->quality, "render quality: dmc | fast")->check(CLI::IsMember({"dmc", "fast"}));
   cmd->add_option("--task", opts->task, "DMC task");
   cmd->add_option("--mode", opts->mode, "rcac | sac_ae | state");
+  cmd->add_option("--replay-ratio", opts->replay_ratio, "updates per agent step, as a run's replay_ratio (0 = off)")
+      ->check(CLI::Range(0.0, 1000.0));
   cmd->add_option("--set", opts->sets, "key=value passed to the run's configuration (repeatable)");
   cmd->add_flag("--json", opts->json, "print a JSON list, one object per actor count");
   cmd->add_flag("--stages-only", opts->stages_only, "measure only the stages alone (no processes)");
