@@ -3,7 +3,11 @@
 `rcac-bench nn`. It is a benchmark only (random data, stand-in loss gradients of the right shapes, like
 rcac-bench nn) and never part of training. Needs Debian's python3-torch; exits 0 with a message without it.
 
-    python3 tools/bench_torch.py [--batch 128] [--size 84] [--threads 2] [--cycles 5] [--json]
+    python3 tools/bench_torch.py [--batch 128] [--size 84] [--threads 2] [--cycles 5] [--bf16] [--json]
+
+--bf16 runs the forward passes under PyTorch's own CPU mixed precision (torch.autocast("cpu", dtype=bfloat16):
+bf16 operands into oneDNN's kernels, fp32 master weights and optimiser), the counterpart of rcac's
+`precision: bf16`; losses are taken in fp32.
 
 Run it with GLIBC_TUNABLES=glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=4294967296 for the
 "tuned" figure (glibc then keeps freed blocks instead of returning them to the kernel each step)."""
@@ -18,6 +22,11 @@ except ImportError:
     sys.exit(0)
 
 
+class LayerNorm32(nn.LayerNorm):  # in fp32 under autocast too, as rcac keeps it (PyTorch 1.13 has no bf16 rule)
+    def forward(self, x):
+        return F.layer_norm(x.float(), self.normalized_shape, self.weight, self.bias, self.eps)
+
+
 class Encoder(nn.Module):
     def __init__(self, c, size, filters=32, feat=50):
         super().__init__()
@@ -25,7 +34,7 @@ class Encoder(nn.Module):
                                    [nn.Conv2d(filters, filters, 3, stride=1) for _ in range(3)])
         h = (size - 3) // 2 + 1 - 6
         self.out_dim = filters * h * h
-        self.head = nn.Sequential(nn.Linear(self.out_dim, feat), nn.LayerNorm(feat), nn.Tanh())
+        self.head = nn.Sequential(nn.Linear(self.out_dim, feat), LayerNorm32(feat), nn.Tanh())
 
     def conv(self, x):
         for c in self.convs:
@@ -54,7 +63,7 @@ class Decoder(nn.Module):
 class Actor(nn.Module):  # own head on the encoder's detached conv features
     def __init__(self, conv_dim, a, feat=50, hidden=1024):
         super().__init__()
-        self.head = nn.Sequential(nn.Linear(conv_dim, feat), nn.LayerNorm(feat), nn.Tanh())
+        self.head = nn.Sequential(nn.Linear(conv_dim, feat), LayerNorm32(feat), nn.Tanh())
         self.mlp = nn.Sequential(nn.Linear(feat, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU(),
                                  nn.Linear(hidden, 2 * a))
 
@@ -89,8 +98,10 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--action-dim", type=int, default=2)
     ap.add_argument("--cycles", type=int, default=5)
+    ap.add_argument("--bf16", action="store_true", help="forward passes under torch.autocast(cpu, bfloat16)")
     ap.add_argument("--json", action="store_true")
     o = ap.parse_args()
+    amp = lambda: torch.autocast("cpu", dtype=torch.bfloat16, enabled=o.bf16)
     torch.set_num_threads(o.threads)
     torch.manual_seed(0)
     B, A, C = o.batch, o.action_dim, 9
@@ -112,29 +123,34 @@ def main():
     r = torch.rand(B, 1)
 
     def rae():
-        z = enc(obs)
-        loss = F.mse_loss(dec(z), obs) + 1e-6 * (0.5 * z.pow(2).sum(1)).mean()
+        with amp():
+            z = enc(obs)
+            rec = dec(z)
+        z = z.float()
+        loss = F.mse_loss(rec.float(), obs) + 1e-6 * (0.5 * z.pow(2).sum(1)).mean()
         enc_rae_opt.zero_grad(); dec_opt.zero_grad()
         loss.backward()
         enc_rae_opt.step(); dec_opt.step()
 
     def critic(q, qt, pi, q_opt):
-        with torch.no_grad():
+        with torch.no_grad(), amp():
             a2, lp2 = pi(enc.conv(nxt))
             t1, t2 = qt(enc_t(nxt), a2)
-            y = r + 0.99 * (torch.min(t1, t2) - 0.1 * lp2)
-        q1, q2 = q(enc(obs), act)
-        loss = F.mse_loss(q1, y) + F.mse_loss(q2, y)
+            y = (r + 0.99 * (torch.min(t1, t2) - 0.1 * lp2)).float()
+        with amp():
+            q1, q2 = q(enc(obs), act)
+        loss = F.mse_loss(q1.float(), y) + F.mse_loss(q2.float(), y)
         q_opt.zero_grad()
         loss.backward()
         q_opt.step()
 
     def actor(q, pi, pi_opt):
-        conv = enc.conv(obs).detach()
-        z = enc.head(conv).detach()
-        a, lp = pi(conv)
-        q1, q2 = q(z, a)
-        loss = (0.1 * lp - torch.min(q1, q2)).mean()
+        with amp():
+            conv = enc.conv(obs).detach()
+            z = enc.head(conv).detach()
+            a, lp = pi(conv)
+            q1, q2 = q(z, a)
+        loss = (0.1 * lp.float() - torch.min(q1.float(), q2.float())).mean()
         pi_opt.zero_grad()
         loss.backward()
         pi_opt.step()
@@ -159,7 +175,7 @@ def main():
     for _ in range(o.cycles):
         t0 = time.perf_counter(); update(False); t1 = time.perf_counter(); update(True); t2 = time.perf_counter()
         cycles.append(((t1 - t0) + (t2 - t1)) * 500.0)
-    with torch.no_grad():  # batch-1 inference: conv trunk + actor
+    with torch.no_grad(), amp():  # batch-1 inference: conv trunk + actor
         x1 = torch.rand(1, C, o.size, o.size)
         task_pi(enc.conv(x1))
         t0 = time.perf_counter()
@@ -168,11 +184,12 @@ def main():
         infer = (time.perf_counter() - t0) * 1000 / 50
     out = {"full_update_ms": statistics.median(cycles), "full_update_min_ms": min(cycles), "infer_b1_ms": infer,
            "threads": o.threads, "batch": B, "size": o.size, "torch": torch.__version__,
+           "precision": "bf16 (autocast)" if o.bf16 else "fp32",
            "glibc_tunables": os.environ.get("GLIBC_TUNABLES", "")}
     if o.json:
         print(json.dumps(out))
     else:
-        print(f"PyTorch {torch.__version__}, {o.threads} threads, batch {B}, {o.size}x{o.size}: full update "
+        print(f"PyTorch {torch.__version__} ({out['precision']}), {o.threads} threads, batch {B}, {o.size}x{o.size}: full update "
               f"{out['full_update_ms']:.1f} ms (median of {o.cycles} cycles, best {out['full_update_min_ms']:.1f}), "
               f"batch-1 inference {infer:.3f} ms" + ("  [GLIBC_TUNABLES set]" if out["glibc_tunables"] else ""))
 
