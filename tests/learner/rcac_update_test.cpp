@@ -11,6 +11,7 @@
 #include <set>
 #include <vector>
 
+#include "common/nn/bf16.h"
 #include "common/nn/networks.h"
 #include "learner/rae_loss.h"
 
@@ -272,6 +273,65 @@ TEST(RcacUpdate, LoadingAnotherArchitectureIsRefusedNamingTheEntry) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("task.q"), std::string::npos) << e.what();
   }
+}
+
+// precision: bf16 against fp32 on one whole update (the even one: RAE, both critics, both actors and α's) from the
+// same state and batch, on shapes where the bf16 kernels run their real blocks (32 filters): every loss within 2 %
+// and every parameter tensor's step (after − before) pointing the way the fp32 step does (cosine ≥ 0.99).
+TEST(RcacUpdate, ABf16UpdateStepsAsTheFp32UpdateDoes) {
+  if (!nn::bf16::missing_isa().empty()) GTEST_SKIP() << "precision: bf16 needs " << nn::bf16::missing_isa();
+  TrainConfig c = tiny("rcac");
+  c.image_size = 36, c.num_filters = 32, c.feature_dim = 50, c.hidden_dim = 64, c.batch_size = 32;
+  const auto b0 = batch_for(c, 0, 2, 41), b1 = batch_for(c, 0, 2, 42);
+  TrainConfig cb = c;
+  cb.precision = "bf16";
+  RcacLearner f(c, 0, 2), h(cb, 0, 2);
+  f.update(b0), f.update(b1);  // two fp32 updates (actors and α's moved once), so that the next steps everything
+  Blobs start;
+  f.save(start);
+  h.load(start);  // the same state in both
+  auto tensors = [](const RcacLearner& L) {
+    std::vector<std::pair<std::string, std::vector<float>>> t;
+    auto add = [&](const std::string& net, const nn::Arena<float>& a) {
+      for (const auto& info : a.tensors())
+        t.push_back({net + "." + info.name, {a.param(0) + info.offset, a.param(0) + info.offset + info.size}});
+    };
+    add("encoder", L.encoder()->arena), add("decoder", L.decoder()->arena);
+    add("task.q", L.task().q.arena), add("task.pi", L.task().pi.arena);
+    add("cure.q", L.cure()->q.arena), add("cure.pi", L.cure()->pi.arena);
+    return t;
+  };
+  const auto before = tensors(f);
+  const UpdateStats sf = f.update(b1), sh = h.update(b1);
+  ASSERT_TRUE(sf.actor_updated && sh.actor_updated);
+  const std::pair<const char*, std::pair<double, double>> losses[] = {
+      {"critic", {sf.critic_loss, sh.critic_loss}},         {"actor", {sf.actor_loss, sh.actor_loss}},
+      {"alpha", {sf.alpha_loss, sh.alpha_loss}},             {"rae", {sf.rae_loss, sh.rae_loss}},
+      {"cure critic", {sf.cure_critic_loss, sh.cure_critic_loss}}, {"cure actor", {sf.cure_actor_loss, sh.cure_actor_loss}}};
+  double worst_loss = 0;
+  for (const auto& [name, v] : losses) {
+    EXPECT_NEAR(v.second, v.first, 0.02 * std::abs(v.first)) << name << " loss";
+    worst_loss = std::max(worst_loss, std::abs(v.second - v.first) / std::abs(v.first));
+  }
+  const auto af = tensors(f), ah = tensors(h);
+  size_t checked = 0;
+  double worst_cos = 1;
+  std::string worst_name;
+  for (size_t k = 0; k < before.size(); ++k) {
+    double dot = 0, nf = 0, nh = 0;
+    for (size_t i = 0; i < before[k].second.size(); ++i) {
+      const double df = af[k].second[i] - before[k].second[i], dh = ah[k].second[i] - before[k].second[i];
+      dot += df * dh, nf += df * df, nh += dh * dh;
+    }
+    if (nf == 0 && nh == 0) continue;  // a tensor this update does not step
+    ++checked;
+    const double cos = dot / std::sqrt(nf * nh);
+    if (cos < worst_cos) worst_cos = cos, worst_name = before[k].first;
+    EXPECT_GE(cos, 0.99) << before[k].first;
+  }
+  EXPECT_GT(checked, 20u);
+  std::printf("bf16 vs fp32, one update: worst loss difference %.4f %%, lowest step cosine %.5f (%s), %zu tensors\n",
+              100 * worst_loss, worst_cos, worst_name.c_str(), checked);
 }
 
 }  // namespace
