@@ -1,6 +1,7 @@
 // config_test.cpp — the configuration's layering, its errors (unknown key with the nearest one, wrong type, out of
 // range, missing task) and the resolved file round trip, on the real configs/ folder.
 #include "common/config.h"
+#include "common/nn/bf16.h"
 
 #include <gtest/gtest.h>
 
@@ -93,6 +94,26 @@ TEST(Config, CrossKeyChecks) {
             std::string::npos);
   EXPECT_NE(error_of([&] { load_config({kConfigs, "", {"actor_log_std_min=-1", "actor_log_std_max=-2"}, ""}); })
                 .find("must be below"),
+            std::string::npos);
+}
+
+// precision: bf16 where the CPU lacks AVX512-BF16 stops at validation naming the key and the instruction set (the
+// message for a given missing set is tested directly, so it is tested on every CPU); fp32 runs everywhere.
+TEST(Config, Bf16WithoutTheInstructionSetIsRefusedNamingTheKeyAndTheSet) {
+  TrainConfig c;
+  c.precision = "bf16";
+  const std::string e = precision_error(c, "AVX512-BF16 (this CPU lacks it)");
+  EXPECT_NE(e.find("key 'precision'"), std::string::npos) << e;
+  EXPECT_NE(e.find("AVX512-BF16"), std::string::npos) << e;
+  EXPECT_EQ(precision_error(c, ""), "") << "a CPU with the instructions runs it";
+  c.precision = "fp32";
+  EXPECT_EQ(precision_error(c, "AVX512-BF16 (this CPU lacks it)"), "");
+  const std::string here = error_of([&] { load_config({kConfigs, "", {"precision=bf16"}, ""}); });
+  if (nn::bf16::missing_isa().empty())
+    EXPECT_EQ(here, "") << "this CPU has AVX512-BF16";
+  else
+    EXPECT_NE(here.find("key 'precision'"), std::string::npos) << here;
+  EXPECT_NE(error_of([&] { load_config({kConfigs, "", {"precision=fp16"}, ""}); }).find("precision"),
             std::string::npos);
 }
 
