@@ -45,12 +45,18 @@ bool available() {
 #endif
 }
 
+// The forward's K-chunks: one of ceil(I/2) channel pairs where I ≤ 32 (the first layer's 9 channels are 5 pair
+// rows, not 16), else chunks of 16 pairs with the last one zero-padded.
+inline int chunk_pairs(int I) { return I <= 32 ? (I + 1) / 2 : 16; }
+inline int chunks(int I) { return I <= 32 ? 1 : up(I, 32) / 32; }
+
 size_t packed_size(int O, int I) {
-  return static_cast<size_t>(up(O, 32) / 32) * 9 * (up(I, 32) / 32) * 2 * kTileBytes / sizeof(float);
+  // [ceil(O/32)][9][chunks][2 halves of 16 outputs][16][2·chunk_pairs] bf16
+  return static_cast<size_t>(up(O, 32) / 32) * 9 * chunks(I) * 2 * 16 * 2 * chunk_pairs(I) / 2;
 }
 
 void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_flip) {
-  const int O = transpose_flip ? B : A, I = transpose_flip ? A : B, KC = up(I, 32) / 32;
+  const int O = transpose_flip ? B : A, I = transpose_flip ? A : B, KC = chunks(I), K = 2 * chunk_pairs(I);
   auto* p = reinterpret_cast<uint16_t*>(packed);
   std::memset(packed, 0, packed_size(O, I) * sizeof(float));
   for (int o = 0; o < O; ++o)
@@ -58,9 +64,9 @@ void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_fli
       for (int t = 0; t < 9; ++t) {
         const float v = transpose_flip ? w[(static_cast<size_t>(i) * B + o) * 9 + (8 - t)]
                                        : w[(static_cast<size_t>(o) * B + i) * 9 + t];
+        // A tile: row = output channel, column = input channel within the chunk (pairs in channel order).
         const size_t tile = ((static_cast<size_t>(o / 32) * 9 + t) * KC + i / 32) * 2 + (o % 32) / 16;
-        // B tile: row = input-channel pair, column = output channel, two bf16 per column (channels 2r, 2r+1).
-        p[tile * (kTileBytes / 2) + ((i % 32) / 2) * 32 + (o % 16) * 2 + (i % 2)] = round_bits(v);
+        p[(tile * 16 + o % 16) * K + i % 32] = round_bits(v);
       }
 }
 
@@ -75,16 +81,19 @@ struct Grid {
 };
 }  // namespace
 
+// The forward's input: chunks·16 planes of channel pairs (zero past I), each plane `stride` words so that a tile
+// may read 32 positions past any output position plus the largest tap offset.
+inline size_t pair_planes(int I) { return static_cast<size_t>(chunks(I)) * chunk_pairs(I); }
+
 size_t work_size(int I, int H, int W, int pad) {
   const int Hp = H + 2 * pad, Wp = W + 2 * pad;
   const Grid g(Hp - 2, Wp - 2, Wp);
-  return static_cast<size_t>(g.NV32 / 16) * 2 + 32 * 32 + 16 + hwc_floats(g.rows(2 * Wp + 2), up(I, 32)) + 64;
+  return static_cast<size_t>(g.NV32 / 16) * 2 + 16 * 16 + 16 + pair_planes(I) * g.rows(2 * Wp + 2) + 64;
 }
 size_t s2_work_size(int I, int H, int W) {
-  const int PH = (H + 1) / 2, PW = (W + 1) / 2;
+  const int PW = (W + 1) / 2;
   const Grid g((H - 3) / 2 + 1, (W - 3) / 2 + 1, PW);
-  (void)PH;
-  return static_cast<size_t>(g.NV32 / 16) * 2 + 32 * 32 + 16 + 4 * hwc_floats(g.rows(PW + 1), up(I, 32)) + 64;
+  return static_cast<size_t>(g.NV32 / 16) * 2 + 16 * 16 + 16 + 4 * pair_planes(I) * g.rows(PW + 1) + 64;
 }
 size_t wgrad_work_size(int na, int nb, int OH, int OW, int pitch, int max_off, int groups) {
   groups = std::max(groups, 1);
@@ -149,92 +158,117 @@ void to_hwc(uint16_t* hwc, size_t rows, int cpad, const float* in, int C, size_t
   }
 }
 
-// The forward core: for each tap t, A tiles read hwc[group[t]] at row p0 + off[t]; weights as pack_kernel.
-void valid_core(float* out, const uint16_t* const* hwc, const int* group, const int* off, int cpad, const Grid& g,
-                const float* packed, const float* bias, int O, float* cblk, const avx512::LaneMap* lanes, int c_lo,
-                int c_hi, bool relu, const float* gate) {
-  const int KC = cpad / 32, rowb = cpad * 2;
+// C planes (H×W, `cstride` floats apart) as pair planes of `stride` words: word (y + pad)·Wp + x + pad of plane c2
+// holds channels 2c2 (low half) and 2c2 + 1 (high half); `planes` planes in all, every other word zero.
+void to_pair_planes(uint32_t* dst, size_t planes, size_t stride, const float* in, int C, size_t cstride, int H,
+                    int W, int pad, int Wp) {
+  std::memset(dst, 0, planes * stride * sizeof(uint32_t));
+  for (int c2 = 0; 2 * c2 < C; ++c2) {
+    const float* lo = in + 2 * c2 * cstride;
+    const float* hi = 2 * c2 + 1 < C ? lo + cstride : nullptr;
+    uint32_t* d = dst + c2 * stride + static_cast<size_t>(pad) * Wp + pad;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; x += 16) {
+        const __mmask16 m = avx512::tail_mask(W - x);
+        const size_t at = static_cast<size_t>(y) * W + x;
+        const __m512 a = _mm512_maskz_loadu_ps(m, lo + at);
+        const __m512 b = hi ? _mm512_maskz_loadu_ps(m, hi + at) : _mm512_setzero_ps();
+        _mm512_mask_storeu_epi32(d + static_cast<size_t>(y) * Wp + x, m,
+                                 _mm512_or_si512(_mm512_srli_epi32(round_hi(a), 16), round_hi(b)));
+      }
+  }
+}
+
+// The forward core, C = W·X: per block of 32 output channels × 32 positions of the virtual grid, four C tiles
+// (2 halves of 16 outputs × 2 runs of 16 positions) accumulate, for each tap t and K-chunk, A = the packed weights
+// (16 outputs × K) and B = 16 positions of the pair planes of group[t] at position p + off[t] (K/2 pair rows).
+// A C tile's row is one output channel's 16 positions: stored as it is, no transpose.
+void valid_core(float* out, const uint32_t* const* planes, size_t stride, const int* group, const int* off, int I,
+                const Grid& g, const float* packed, const float* bias, float* cblk, const avx512::LaneMap* lanes,
+                int c_lo, int c_hi, bool relu, const float* gate) {
+  const int KC = chunks(I), KP = chunk_pairs(I), arow = 4 * KP;  // bytes per A row: 2·KP bf16
+  TileConfig cfg;
+  for (int i = 0; i < 4; ++i) cfg.colsb[i] = 64, cfg.rows[i] = 16;  // C: 16 × 16 fp32
+  for (int i = 4; i < 6; ++i) cfg.colsb[i] = static_cast<uint16_t>(arow), cfg.rows[i] = 16;  // A: 16 × 2·KP bf16
+  for (int i = 6; i < 8; ++i) cfg.colsb[i] = 64, cfg.rows[i] = static_cast<uint8_t>(KP);  // B: KP pairs × 16
+  _tile_loadconfig(&cfg);
   const size_t out_plane = static_cast<size_t>(g.OH) * g.OW;
   const auto* wp = reinterpret_cast<const char*>(packed);
-  Tiles tiles;
+  const size_t a_tile = static_cast<size_t>(16) * arow, bstride = stride * sizeof(uint32_t);
   for (int ob = c_lo / 32; ob * 32 < c_hi; ++ob) {
     for (int p0 = 0; p0 < g.NV; p0 += 32) {
       _tile_zero(0);
       _tile_zero(1);
       _tile_zero(2);
       _tile_zero(3);
-      for (int t = 0; t < 9; ++t) {
-        const char* xb = reinterpret_cast<const char*>(hwc[group[t]]) + static_cast<size_t>(p0 + off[t]) * rowb;
+      for (int t = 0; t < 9; ++t)
         for (int kc = 0; kc < KC; ++kc) {
-          const char* a = xb + kc * 64;
-          const char* b = wp + (((static_cast<size_t>(ob) * 9 + t) * KC + kc) * 2) * kTileBytes;
-          _tile_loadd(4, a, rowb);
-          _tile_loadd(5, a + 16 * static_cast<size_t>(rowb), rowb);
-          _tile_loadd(6, b, 64);
-          _tile_loadd(7, b + kTileBytes, 64);
-          _tile_dpbf16ps(0, 4, 6);  // positions 0–15 × channels 0–15
-          _tile_dpbf16ps(1, 4, 7);  // positions 0–15 × channels 16–31
-          _tile_dpbf16ps(2, 5, 6);
+          const char* a = wp + ((static_cast<size_t>(ob) * 9 + t) * KC + kc) * 2 * a_tile;
+          const auto* b = reinterpret_cast<const char*>(planes[group[t]] + kc * 16 * stride + p0 + off[t]);
+          _tile_loadd(4, a, arow);
+          _tile_loadd(5, a + a_tile, arow);
+          _tile_loadd(6, b, bstride);
+          _tile_loadd(7, b + 64, bstride);
+          _tile_dpbf16ps(0, 4, 6);  // outputs 0–15 × positions 0–15
+          _tile_dpbf16ps(1, 4, 7);  // outputs 0–15 × positions 16–31
+          _tile_dpbf16ps(2, 5, 6);  // outputs 16–31 × positions 0–15
           _tile_dpbf16ps(3, 5, 7);
         }
-      }
-      _tile_stored(0, cblk, 128);
-      _tile_stored(1, cblk + 16, 128);
-      _tile_stored(2, cblk + 16 * 32, 128);
-      _tile_stored(3, cblk + 16 * 32 + 16, 128);
-      for (int k = 0; k < 2; ++k) {  // 16 positions each
+      for (int c = 0; c < 4; ++c) {
+        const int oh = c >> 1, k = c & 1;
         const avx512::LaneMap lm = lanes[p0 / 16 + k];
         if (!lm.valid) continue;
-        for (int h = 0; h < 2; ++h) {  // 16 output channels each
-          __m512 r[16];
-#pragma GCC unroll 16
-          for (int m = 0; m < 16; ++m) r[m] = _mm512_load_ps(cblk + (16 * k + m) * 32 + 16 * h);
-          avx512::transpose16(r);  // r[j]: output channel j, lanes = positions
-          for (int j = 0; j < 16; ++j) {
-            const int o = ob * 32 + 16 * h + j;
-            if (o < c_lo || o >= c_hi) continue;
-            const size_t at = static_cast<size_t>(o) * out_plane;
-            avx512::store_vector(out + at, r[j], lm, bias ? bias[o] : 0.0f, relu, gate ? gate + at : nullptr);
-          }
+        switch (c) {  // tile numbers must be constants
+          case 0: _tile_stored(0, cblk, 64); break;
+          case 1: _tile_stored(1, cblk, 64); break;
+          case 2: _tile_stored(2, cblk, 64); break;
+          default: _tile_stored(3, cblk, 64); break;
+        }
+        for (int j = 0; j < 16; ++j) {
+          const int o = ob * 32 + oh * 16 + j;
+          if (o < c_lo || o >= c_hi) continue;
+          const size_t at = static_cast<size_t>(o) * out_plane;
+          avx512::store_vector(out + at, _mm512_load_ps(cblk + 16 * j), lm, bias ? bias[o] : 0.0f, relu,
+                               gate ? gate + at : nullptr);
         }
       }
     }
   }
+  _tile_release();
 }
 }  // namespace
 
 void conv3x3_valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int pad,
                    int O, float* work, int block_begin, int block_end, bool relu, const float* gate) {
-  const int Hp = H + 2 * pad, Wp = W + 2 * pad, cpad = up(I, 32);
+  const int Hp = H + 2 * pad, Wp = W + 2 * pad;
   const Grid g(Hp - 2, Wp - 2, Wp);
   auto* lanes = reinterpret_cast<avx512::LaneMap*>(work);
   float* cblk = align64(work + static_cast<size_t>(g.NV32 / 16) * 2);
-  auto* hwc = reinterpret_cast<uint16_t*>(cblk + 32 * 32);
+  auto* pairs = reinterpret_cast<uint32_t*>(cblk + 16 * 16);
+  const size_t stride = g.rows(2 * Wp + 2);
   avx512::build_lane_map(lanes, g.NV, g.NV32, g.pitch, g.OW);
-  const size_t rows = g.rows(2 * Wp + 2);
-  to_hwc(hwc, rows, cpad, in, I, static_cast<size_t>(H) * W, H, W, pad, Wp);
+  to_pair_planes(pairs, pair_planes(I), stride, in, I, static_cast<size_t>(H) * W, H, W, pad, Wp);
   int off[9], group[9] = {};
   for (int t = 0; t < 9; ++t) off[t] = (t / 3) * Wp + t % 3;
-  const uint16_t* groups[1] = {hwc};
+  const uint32_t* groups[1] = {pairs};
   const int c_lo = block_begin * avx512::kOutBlock;
   const int c_hi = block_end < 0 ? O : std::min(O, block_end * avx512::kOutBlock);
-  valid_core(out, groups, group, off, cpad, g, packed, bias, O, cblk, lanes, c_lo, c_hi, relu, gate);
+  valid_core(out, groups, stride, group, off, I, g, packed, bias, cblk, lanes, c_lo, c_hi, relu, gate);
 }
 
 void conv3x3_s2(float* out, const float* phases, const float* packed, const float* bias, int I, int H, int W, int O,
                 float* work, int block_begin, int block_end, bool relu) {
-  const int PH = (H + 1) / 2, PW = (W + 1) / 2, cpad = up(I, 32);
+  const int PH = (H + 1) / 2, PW = (W + 1) / 2;
   const Grid g((H - 3) / 2 + 1, (W - 3) / 2 + 1, PW);
   auto* lanes = reinterpret_cast<avx512::LaneMap*>(work);
   float* cblk = align64(work + static_cast<size_t>(g.NV32 / 16) * 2);
-  const size_t rows = g.rows(PW + 1);
-  const uint16_t* groups[4];
-  auto* next = reinterpret_cast<uint16_t*>(cblk + 32 * 32);
-  const size_t plane = static_cast<size_t>(PH) * PW;
-  for (int ph = 0; ph < 4; ++ph) {  // phase (row parity, column parity) of every channel, channels-last
-    to_hwc(next, rows, cpad, phases + ph * plane, I, 4 * plane, PH, PW, 0, PW);
+  const size_t stride = g.rows(PW + 1), plane = static_cast<size_t>(PH) * PW;
+  const uint32_t* groups[4];
+  auto* next = reinterpret_cast<uint32_t*>(cblk + 16 * 16);
+  for (int ph = 0; ph < 4; ++ph) {  // phase (row parity, column parity) of every channel, as pair planes
+    to_pair_planes(next, pair_planes(I), stride, phases + ph * plane, I, 4 * plane, PH, PW, 0, PW);
     groups[ph] = next;
-    next += rows * cpad;
+    next += pair_planes(I) * stride;
   }
   avx512::build_lane_map(lanes, g.NV, g.NV32, g.pitch, g.OW);
   int off[9], group[9];
@@ -244,7 +278,7 @@ void conv3x3_s2(float* out, const float* phases, const float* packed, const floa
   }
   const int c_lo = block_begin * avx512::kOutBlock;
   const int c_hi = block_end < 0 ? O : std::min(O, block_end * avx512::kOutBlock);
-  valid_core(out, groups, group, off, cpad, g, packed, bias, O, cblk, lanes, c_lo, c_hi, relu, nullptr);
+  valid_core(out, groups, stride, group, off, I, g, packed, bias, cblk, lanes, c_lo, c_hi, relu, nullptr);
 }
 
 namespace {

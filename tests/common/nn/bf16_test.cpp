@@ -199,6 +199,7 @@ TEST_P(Bf16Layer, EveryBf16PassStaysWithinItsBoundsOfTheDoubleLayer) {
 INSTANTIATE_TEST_SUITE_P(Shapes, Bf16Layer,
                          ::testing::Values(Case{"sac_ae_conv1", 2, 32, 41, 41, 32, 1},
                                            Case{"odd_tails", 3, 5, 15, 17, 12, 1},  // odd channels, masked tails
+                                           Case{"wide", 1, 40, 12, 13, 36, 1},      // more than 32 channels: K-chunks
                                            Case{"sac_ae_conv0", 2, 9, 84, 84, 32, 2},
                                            Case{"odd_stride2", 2, 3, 15, 17, 9, 2}),
                          [](const auto& info) { return std::string(info.param.name); });
