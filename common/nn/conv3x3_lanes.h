@@ -21,6 +21,7 @@ inline __mmask16 tail_mask(int remaining) {
 // row's spare columns, not past the end) and the output index of the first of them.
 struct LaneMap {
   __mmask16 valid;
+  __mmask16 dense;  // the same number of lanes, packed to the bottom: (1 << popcount(valid)) − 1
   int first_out;
 };
 static_assert(sizeof(LaneMap) == 2 * sizeof(float), "conv_temp_size counts two floats per entry");
@@ -37,22 +38,24 @@ inline void build_lane_map(LaneMap* lanes, int NV, int NVpad, int pitch, int OW)
         if (first < 0) first = (p / pitch) * OW + x;
       }
     }
-    lanes[v] = {static_cast<__mmask16>(mask), first < 0 ? 0 : first};
+    lanes[v] = {static_cast<__mmask16>(mask), static_cast<__mmask16>((1u << __builtin_popcount(mask)) - 1),
+                first < 0 ? 0 : first};
   }
 }
 
 // Stores one vector v of output plane `oj` (16 positions of the virtual grid, mapped by lm) into the dense plane:
 // + bias, ReLU (relu), the gate (keep only where the dense gate plane `gj`, read the same way, is positive: a
-// ReLU's backward), then the valid lanes compress-stored (they are consecutive outputs).
+// ReLU's backward), then the valid lanes stored (they are consecutive outputs). Compress and expand run on registers
+// with a dense masked store / load: their memory forms are microcoded and several times slower on Intel cores.
 inline void store_vector(float* oj, __m512 v, LaneMap lm, float bias, bool relu, const float* gj) {
   if (!lm.valid) return;
   v = _mm512_add_ps(v, _mm512_set1_ps(bias));
   if (relu) v = _mm512_max_ps(v, _mm512_setzero_ps());
   if (gj) {
-    const __m512 gv = _mm512_maskz_expandloadu_ps(lm.valid, gj + lm.first_out);
+    const __m512 gv = _mm512_maskz_expand_ps(lm.valid, _mm512_maskz_loadu_ps(lm.dense, gj + lm.first_out));
     v = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(gv, _mm512_setzero_ps(), _CMP_GT_OQ), v);
   }
-  _mm512_mask_compressstoreu_ps(oj + lm.first_out, lm.valid, v);
+  _mm512_mask_storeu_ps(oj + lm.first_out, lm.dense, _mm512_maskz_compress_ps(lm.valid, v));
 }
 
 // Stores acc[j][k] (output channel o0 + j, vectors k of the virtual grid from lm) with store_vector.
