@@ -317,7 +317,8 @@ void wgrad_core(float* dK, const uint16_t* av, int a_row, int na, const uint16_t
           }
           const int ar = a0 + (c >> 1) * 16, br = b0 + (c & 1) * 16;
           for (int i = 0; i < 16 && ar + i < na; ++i)
-            for (int j = 0; j < 16 && br + j < nb; ++j) dK[(static_cast<size_t>(ar + i) * nb + br + j) * 9 + t] += ctmp[i * 16 + j];
+            for (int j = 0; j < 16 && br + j < nb; ++j)
+              dK[(static_cast<size_t>(ar + i) * nb + br + j) * 9 + t] += ctmp[i * 16 + j];
         }
       }
 }
@@ -345,7 +346,8 @@ void to_grid(uint16_t* av, int a_row, const float* A, int na, const Grid& g) {
       uint16_t* dst = av + static_cast<size_t>(a) * a_row + static_cast<size_t>(y) * g.pitch;
       for (int x = 0; x < g.OW; x += 16) {
         const __mmask16 m = avx512::tail_mask(g.OW - x);
-        _mm512_mask_cvtepi32_storeu_epi16(dst + x, m, _mm512_srli_epi32(round_hi(_mm512_maskz_loadu_ps(m, src + x)), 16));
+        const __m512i r = round_hi(_mm512_maskz_loadu_ps(m, src + x));
+        _mm512_mask_cvtepi32_storeu_epi16(dst + x, m, _mm512_srli_epi32(r, 16));
       }
     }
 }

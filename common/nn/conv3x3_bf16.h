@@ -1,13 +1,12 @@
-// conv3x3_bf16.h — the bf16 forms of the direct 3×3 kernels of conv3x3_avx512.h (same shapes and meaning):
-// operands rounded to bf16 (bf16.h), products accumulated in float, outputs and weight gradients in float.
-//   conv3x3_valid / conv3x3_s2   on inputs stored as channel pairs: one 32-bit word holds the bf16 values of
-//                                channels 2c (low half) and 2c+1 (high half) at one position, so that one
-//                                vdpbf16ps multiplies two input channels at once (an odd last channel pairs with 0)
-//   corr3x3_wgrad / _s2_wgrad    A transposed and paired along x within each row, B as bf16 planes
-// Every function converts its own float inputs; callers keep only float tensors. Weights are packed per call
-// (pack_kernel) like the fp32 kernels. Never reads outside its inputs. Deterministic: a fixed summation order,
-// the same for the native and the emulated implementation (bf16::impl()); the two differ only where the CPU's dot
-// product flushes denormals.
+// conv3x3_bf16.h — the bf16 forms of the 3×3 kernels of conv3x3_avx512.h (same shapes and meaning): operands
+// rounded to bf16 (bf16.h), products accumulated in float, outputs and weight gradients in float. The entry points
+// valid / s2 / wgrad / s2_wgrad (with pack_valid and the *_work_size functions) run on the implementation
+// bf16::impl() names: AMX tiles (conv3x3_amx.h), or the dot-product kernels below, on inputs stored as channel
+// pairs (one 32-bit word holds the bf16 values of channels 2c (low half) and 2c+1 (high half) at one position, so
+// that one vdpbf16ps multiplies two input channels at once; an odd last channel pairs with 0) and, for the weight
+// gradient, A transposed and paired along x within each row, B as bf16 planes. Every entry point converts its own
+// float inputs; callers keep only float tensors. Never reads outside its inputs. Deterministic: a fixed summation
+// order per implementation; native and emulated dot products sum in the same order.
 #pragma once
 
 #include <cstddef>
@@ -33,7 +32,8 @@ void wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, in
 size_t s2_wgrad_work_size(int na, int nb, int H, int W);
 void s2_wgrad(float* dK, const float* A, const float* phases, int na, int nb, int H, int W, float* work);
 
-// The dot-product kernels' own forms, below. packed: [ceil(O/8)][ceil(I/2)][9][8] 32-bit pairs (sizes in floats); transpose_flip as avx512::pack_kernel.
+// The dot-product kernels' own forms, below. packed: [ceil(O/8)][ceil(I/2)][9][8] 32-bit pairs (sizes in floats);
+// transpose_flip as avx512::pack_kernel.
 size_t packed_size(int O, int I);
 void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_flip);
 

@@ -305,9 +305,12 @@ TEST(RcacUpdate, ABf16UpdateStepsAsTheFp32UpdateDoes) {
   const UpdateStats sf = f.update(b1), sh = h.update(b1);
   ASSERT_TRUE(sf.actor_updated && sh.actor_updated);
   const std::pair<const char*, std::pair<double, double>> losses[] = {
-      {"critic", {sf.critic_loss, sh.critic_loss}},         {"actor", {sf.actor_loss, sh.actor_loss}},
-      {"alpha", {sf.alpha_loss, sh.alpha_loss}},             {"rae", {sf.rae_loss, sh.rae_loss}},
-      {"cure critic", {sf.cure_critic_loss, sh.cure_critic_loss}}, {"cure actor", {sf.cure_actor_loss, sh.cure_actor_loss}}};
+      {"critic", {sf.critic_loss, sh.critic_loss}},
+      {"actor", {sf.actor_loss, sh.actor_loss}},
+      {"alpha", {sf.alpha_loss, sh.alpha_loss}},
+      {"rae", {sf.rae_loss, sh.rae_loss}},
+      {"cure critic", {sf.cure_critic_loss, sh.cure_critic_loss}},
+      {"cure actor", {sf.cure_actor_loss, sh.cure_actor_loss}}};
   double worst_loss = 0;
   for (const auto& [name, v] : losses) {
     EXPECT_NEAR(v.second, v.first, 0.02 * std::abs(v.first)) << name << " loss";

@@ -224,7 +224,8 @@ TEST(Bf16Impl, EveryImplementationComputesTheSameProducts) {
   }
   auto worst = [](const std::vector<float>& a, const std::vector<float>& c) {
     double m = 0, scale = 1e-30;
-    for (size_t i = 0; i < a.size(); ++i) m = std::max(m, double(std::abs(a[i] - c[i]))), scale = std::max(scale, double(std::abs(c[i])));
+    for (size_t i = 0; i < a.size(); ++i)
+      m = std::max(m, double(std::abs(a[i] - c[i]))), scale = std::max(scale, double(std::abs(c[i])));
     return m / scale;
   };
   for (size_t k = 1; k < which.size(); ++k) {
