@@ -8,8 +8,8 @@
 #include <type_traits>
 #include <utility>
 
-#include "common/nn/conv2d.h"
 #include "common/nn/bf16.h"
+#include "common/nn/conv2d.h"
 #include "common/nn/conv3x3_avx512.h"
 #include "common/nn/conv3x3_bf16.h"
 #include "common/nn/parallel.h"

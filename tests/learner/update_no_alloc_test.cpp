@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/config.h"
+#include "common/nn/bf16.h"
 #include "common/numpy_random.h"
 #include "ipc/replay.h"
 #include "learner/rcac_update.h"
@@ -57,12 +58,16 @@ extern "C" void* aligned_alloc(size_t align, size_t n) {
 namespace rcac::learner {
 namespace {
 
-TEST(NoAllocation, RcacLearnerUpdateAllocatesNothingAfterItsFirstCall) {
+class NoAllocation : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(NoAllocation, RcacLearnerUpdateAllocatesNothingAfterItsFirstCall) {
 #ifndef RCAC_COUNTING
   GTEST_SKIP() << "sanitizers own malloc in this build";
 #else
   TrainConfig c;  // the paper's settings: 84×84×3 frames, stack 3, batch 128, hidden 1024
   c.mode = "rcac";
+  c.precision = GetParam();
+  if (c.precision == "bf16" && !nn::bf16::missing_isa().empty()) GTEST_SKIP() << nn::bf16::missing_isa();
   const int A = 2, B = static_cast<int>(c.batch_size);
   RcacLearner learner(c, 0, A);
   ipc::SampleBatch b;
@@ -91,6 +96,9 @@ TEST(NoAllocation, RcacLearnerUpdateAllocatesNothingAfterItsFirstCall) {
   EXPECT_EQ(g_allocations.load(), 1);
 #endif
 }
+
+INSTANTIATE_TEST_SUITE_P(Precision, NoAllocation, ::testing::Values("fp32", "bf16"),
+                         [](const auto& info) { return info.param; });
 
 }  // namespace
 }  // namespace rcac::learner
