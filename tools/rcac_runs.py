@@ -18,9 +18,10 @@ class RunError(Exception):
 
 
 class Run:
-    def __init__(self, path, task, mode, seed, eval_every, steps, means):
+    def __init__(self, path, task, mode, seed, eval_every, steps, means, cfg=None):
         self.path, self.task, self.mode, self.seed = path, task, mode, seed
         self.eval_every, self.steps, self.means = eval_every, steps, means
+        self.cfg = cfg or {}
 
 
 _LINE = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*):\s*(.*?)\s*(#.*)?$")
@@ -57,7 +58,30 @@ def load_run(path):
                 continue  # a torn last line of a crashed run
     if not steps:
         raise RunError(f"{csv_path}: no evaluation rows")
-    return Run(path, cfg["task"], cfg["mode"], int(cfg["seed"]), int(cfg["eval_every"]), steps, means)
+    return Run(path, cfg["task"], cfg["mode"], int(cfg["seed"]), int(cfg["eval_every"]), steps, means, cfg)
+
+
+def metric_series(run, metric):
+    """(env steps, values) of one metric of a run: "return" is eval.csv's mean; any other name is a column of
+    train.csv (one row per train_log_every updates: critic_loss, rcure_mean, q_mean, ...)."""
+    if metric == "return":
+        return run.steps, run.means
+    path = os.path.join(run.path, "train.csv")
+    if not os.path.exists(path):
+        raise RunError(f"{run.path}: no train.csv for the metric '{metric}'")
+    steps, values = [], []
+    with open(path, newline="", encoding="utf-8") as f:
+        reader = csv.DictReader(f)
+        if metric not in (reader.fieldnames or []):
+            raise RunError(f"{path}: no column '{metric}' (columns: return, " +
+                           ", ".join(c for c in reader.fieldnames or [] if c not in ("update", "env_steps")) + ")")
+        for row in reader:
+            try:
+                steps.append(int(row["env_steps"]))
+                values.append(float(row[metric]))
+            except (KeyError, TypeError, ValueError):
+                continue  # a torn last line
+    return steps, values
 
 
 def find_runs(paths):
@@ -79,22 +103,25 @@ def find_runs(paths):
     return runs
 
 
-def group(runs):
-    """{(task, mode): [runs sorted by seed]}"""
+def group(runs, by="mode"):
+    """{(task, value of the config key `by`): [runs sorted by seed]} (by default the mode)."""
     groups = {}
     for r in runs:
-        groups.setdefault((r.task, r.mode), []).append(r)
+        if by not in r.cfg and by != "mode":
+            raise RunError(f"{r.path}/config.yaml: no '{by}' key to group by")
+        groups.setdefault((r.task, r.mode if by == "mode" else r.cfg[by]), []).append(r)
     return {k: sorted(v, key=lambda r: r.seed) for k, v in sorted(groups.items())}
 
 
-def aligned(runs):
-    """(grid, curves): the grid points every run reached and each run's mean return there (the last evaluation
-    of a run that falls on a grid point counts)."""
-    every = runs[0].eval_every
+def aligned(runs, metric="return"):
+    """(grid, curves): the grid points every run reached and each run's value of the metric there (the last value
+    of a run that falls on a grid point counts). Returns sit on the evaluation grid; train.csv metrics on the env
+    steps of their rows."""
+    every = runs[0].eval_every if metric == "return" else 1
     per_run = []
     for r in runs:
         d = {}
-        for s, m in zip(r.steps, r.means):
+        for s, m in zip(*metric_series(r, metric)):
             d[int(round(s / every)) * every] = m
         per_run.append(d)
     grid = sorted(set.intersection(*(set(d) for d in per_run)))

@@ -100,6 +100,33 @@ class PlotAndCompare(unittest.TestCase):
         self.assertEqual(rc["std"], [0, 50, 100])
         self.assertEqual(cart["reference"][0]["return"], 350)
 
+    def test_a_train_csv_metric_by_another_config_key(self):
+        # Two runs of one mode that differ in `precision`; their critic_loss rows worked by hand.
+        root = os.path.join(self.root, "by")
+        for name, precision, losses in (("a", "fp32", [4.0, 2.0, 1.0]), ("b", "bf16", [4.5, 2.5, 0.5])):
+            d = make_run(root, name, "cartpole_swingup", "rcac", 1, [0, 1000], [10, 20])
+            with open(os.path.join(d, "config.yaml"), "a") as f:
+                f.write(f"precision: {precision}  # fp32 | bf16\n")
+            with open(os.path.join(d, "train.csv"), "w") as f:
+                f.write("update,env_steps,agent_steps,critic_loss,rcure_mean\n")
+                for k, v in enumerate(losses):
+                    f.write(f"{100 * (k + 1)},{8000 + 800 * k},{1000 + 100 * k},{v},0.01\n")
+        out, summ = os.path.join(self.root, "by.png"), os.path.join(self.root, "by.json")
+        r = run([os.path.join(TOOLS, "rcac-plot"), root, "--by", "precision", "--metric", "critic_loss", "-o", out,
+                 "--summary", summ])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(summ) as f:
+            series = json.load(f)["panels"][0]["series"]
+        self.assertEqual([x["precision"] for x in series], ["bf16", "fp32"])
+        self.assertEqual(series[0]["env_steps"], [8000, 8800, 9600])
+        self.assertEqual(series[0]["mean"], [4.5, 2.5, 0.5])
+        self.assertEqual(series[1]["mean"], [4.0, 2.0, 1.0])
+        r = run([os.path.join(TOOLS, "rcac-plot"), root, "--metric", "critic_los", "-o", out])
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("no column 'critic_los'", r.stderr)
+        r = run([os.path.join(TOOLS, "rcac-plot"), root, "--by", "precisio", "-o", out])
+        self.assertIn("no 'precisio' key", r.stderr)
+
     def test_folders_without_runs_are_refused_clearly(self):
         empty = os.path.join(self.root, "empty")
         os.makedirs(empty)
