@@ -12,6 +12,7 @@
 #include <csignal>
 #include <cstdio>
 #include <ctime>
+#include <deque>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -287,7 +288,7 @@ class Supervisor {
   // 4. Supervise until every child has ended; returns the run's exit status.
   int supervise() {
     t0_ = now_s();
-    rate_t_ = t0_, rate_steps_ = cb_.agent_steps.load(), rate_updates_ = cb_.updates.load();
+    rate_window_.push_back({t0_, cb_.agent_steps.load(), cb_.updates.load()});
     for (;;) {
       try {
         const double now = now_s();
@@ -443,11 +444,15 @@ class Supervisor {
   // learner (updates the ratio still asks for).
   void status_line(double now) {
     const uint64_t steps = cb_.agent_steps.load(), updates = cb_.updates.load();
-    const double dt = now - rate_t_;
-    if (dt >= 2.0) {
-      steps_rate_ = static_cast<double>(steps - rate_steps_) / dt;
-      upd_rate_ = static_cast<double>(updates - rate_updates_) / dt;
-      rate_t_ = now, rate_steps_ = steps, rate_updates_ = updates;
+    // Rates over the last kRateWindow seconds (sampled every 2 s): at about one update per second a 2-s window
+    // holds one or two updates, and its rate (and the ETA) jumped between 0.5, 1.0 and 1.5 updates/s.
+    if (now - rate_window_.back().t >= 2.0) {
+      rate_window_.push_back({now, steps, updates});
+      while (rate_window_.size() > 2 && now - rate_window_[1].t >= kRateWindow) rate_window_.pop_front();
+      const RateSample& first = rate_window_.front();
+      const double dt = now - first.t;
+      steps_rate_ = static_cast<double>(steps - first.steps) / dt;
+      upd_rate_ = static_cast<double>(updates - first.updates) / dt;
     }
     const uint64_t published = cb_.learner.published_version.load();
     uint64_t oldest = published;
@@ -489,8 +494,13 @@ class Supervisor {
   std::vector<Child> children_;
   int my_slot_ = -1, exit_code_ = 0;
   bool stopping_ = false, killed_ = false;
-  double t0_ = 0, stop_deadline_ = 0, last_status_ = 0, rate_t_ = 0, steps_rate_ = 0, upd_rate_ = 0;
-  uint64_t rate_steps_ = 0, rate_updates_ = 0;
+  double t0_ = 0, stop_deadline_ = 0, last_status_ = 0, steps_rate_ = 0, upd_rate_ = 0;
+  struct RateSample {
+    double t;
+    uint64_t steps, updates;
+  };
+  static constexpr double kRateWindow = 30.0;  // seconds
+  std::deque<RateSample> rate_window_;
 };
 
 }  // namespace
