@@ -49,8 +49,9 @@ std::string without_timing(const std::string& csv) {
   return out.str();
 }
 
+// Named for this process too: two suites (release and ASan) running at once must not share a run directory.
 std::string fresh(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/" + name;
+  const std::string d = ::testing::TempDir() + "/" + name + "-" + std::to_string(::getpid());
   fs::remove_all(d);
   return d;
 }
