@@ -62,8 +62,7 @@ void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_fli
   for (int o = 0; o < O; ++o)
     for (int i = 0; i < I; ++i)
       for (int t = 0; t < 9; ++t) {
-        const float v = transpose_flip ? w[(static_cast<size_t>(i) * B + o) * 9 + (8 - t)]
-                                       : w[(static_cast<size_t>(o) * B + i) * 9 + t];
+        const float v = avx512::kernel_tap(w, B, o, i, t, transpose_flip);
         // A tile: row = output channel, column = input channel within the chunk (pairs in channel order).
         const size_t tile = ((static_cast<size_t>(o / 32) * 9 + t) * KC + i / 32) * 2 + (o % 32) / 16;
         p[(tile * 16 + o % 16) * K + i % 32] = round_bits(v);

@@ -35,8 +35,7 @@ void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_fli
   for (int o = 0; o < O; ++o)
     for (int i = 0; i < I; ++i)
       for (int t = 0; t < 9; ++t) {
-        const float v = transpose_flip ? w[(static_cast<size_t>(i) * B + o) * 9 + (8 - t)]
-                                       : w[(static_cast<size_t>(o) * B + i) * 9 + t];
+        const float v = kernel_tap(w, B, o, i, t, transpose_flip);
         packed[((static_cast<size_t>(o / kOutBlock) * I + i) * 9 + t) * kOutBlock + o % kOutBlock] = v;
       }
   (void)OB;

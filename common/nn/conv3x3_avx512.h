@@ -19,6 +19,13 @@ inline constexpr bool kAvailable = false;
 
 inline constexpr int kOutBlock = 8;  // output channels per register block
 
+// Tap t of the kernel from input channel i to output channel o, for w laid out [A][B][3][3]: w[o][i][t], or with
+// transpose_flip (the adjoint) w[i][o][8 − t]. Every packing of this folder reads its weights through it.
+inline float kernel_tap(const float* w, int B, int o, int i, int t, bool transpose_flip) {
+  return transpose_flip ? w[(static_cast<size_t>(i) * B + o) * 9 + (8 - t)]
+                        : w[(static_cast<size_t>(o) * B + i) * 9 + t];
+}
+
 // Packs w, laid out [A][B][3][3], into K as [ceil(O/8)][I][9][8]. Without flip: O = A, I = B, same taps.
 // With transpose_flip: O = B, I = A, taps rotated by 180° (the adjoint of the first form).
 void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_flip);

@@ -115,8 +115,7 @@ void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_fli
   for (int o = 0; o < O; ++o)
     for (int i = 0; i < I; ++i)
       for (int t = 0; t < 9; ++t) {
-        const float v = transpose_flip ? w[(static_cast<size_t>(i) * B + o) * 9 + (8 - t)]
-                                       : w[(static_cast<size_t>(o) * B + i) * 9 + t];
+        const float v = avx512::kernel_tap(w, B, o, i, t, transpose_flip);
         float* word = packed + ((static_cast<size_t>(o / kOB) * I2 + i / 2) * 9 + t) * kOB + o % kOB;
         uint32_t u;
         std::memcpy(&u, word, sizeof u);

@@ -42,8 +42,7 @@ void pack_winograd(float* packed, const float* w, int A, int B, bool transpose_f
     for (int i = 0; i < I; ++i) {
       double g[3][3];
       for (int t = 0; t < 9; ++t)
-        g[t / 3][t % 3] = transpose_flip ? w[(static_cast<size_t>(i) * B + o) * 9 + (8 - t)]
-                                         : w[(static_cast<size_t>(o) * B + i) * 9 + t];
+        g[t / 3][t % 3] = kernel_tap(w, B, o, i, t, transpose_flip);
       // G = [1 0 0; ½ ½ ½; ½ −½ ½; 0 0 1]: rows first (Gg, 4×3), then columns ((Gg)Gᵀ, 4×4), in double.
       double gg[4][3], u[4][4];
       for (int c = 0; c < 3; ++c) {
