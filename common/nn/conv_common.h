@@ -1,6 +1,7 @@
 // conv_common.h — what the Conv2d and ConvTranspose2d implementations share (internal to common/nn): the scratch
 // slots, when the AVX-512 kernels apply, weight packing (cached when frozen), the stride-1 pass in fp32 (Winograd or
-// direct) or bf16, deterministic plane sums and the thread-order reduction of per-thread partial gradients. Never included outside conv2d.cpp/conv_transpose2d.cpp.
+// direct) or bf16, deterministic plane sums and the thread-order reduction of per-thread partial gradients. Never
+// included outside conv2d.cpp/conv_transpose2d.cpp.
 #pragma once
 
 #include <algorithm>
