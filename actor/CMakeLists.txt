@@ -7,6 +7,7 @@ add_library(rcac_actor
   pixel_env.cpp
   task_defaults.cpp
   evaluate.cpp
+  probe_set.cpp
   actor_loop.cpp
   tasks/tolerance.cpp
   tasks/randomizers.cpp

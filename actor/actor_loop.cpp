@@ -125,6 +125,9 @@ int run_actor_process(const ActorProcessOptions& o) {
     const ipc::ReplayHeader& rh = replay.header();
     if (rh.action_dim != static_cast<uint32_t>(A) || rh.state_dim != (c.pixels() ? 0u : static_cast<uint32_t>(obs_dim)))
       throw std::runtime_error("the replay segment was made for another task (action size " + std::to_string(rh.action_dim) + ")");
+    if (rh.positions != (c.pixels() ? static_cast<uint32_t>(env.env().model()->nq) : 0u))
+      throw std::runtime_error("the replay segment keeps " + std::to_string(rh.positions) + " positions per slot, " +
+                               c.task + " has " + std::to_string(env.env().model()->nq));
     if (o.lane < 0 || static_cast<uint32_t>(o.lane) >= rh.lanes)
       throw std::runtime_error("lane " + std::to_string(o.lane) + " does not exist (the replay has " +
                                std::to_string(rh.lanes) + ")");
@@ -146,7 +149,10 @@ int run_actor_process(const ActorProcessOptions& o) {
     std::vector<float> action_f(A), eps(A);
     std::vector<double> action(A);
     std::vector<uint8_t> state_bytes;
+    std::vector<float> positions;
     auto frame_now = [&] { return replay_payload(env, state_bytes); };
+    auto positions_now = [&] { return replay_positions(env, positions); };
+    ActionSource source = ActionSource::kRandom;
     uint64_t steps = 0, episodes = 0, curious_steps = 0, policy_steps = 0;
     double ep_return = 0, rate = 0;
     bool at_boundary = true;
@@ -161,7 +167,7 @@ int run_actor_process(const ActorProcessOptions& o) {
       }
       if (at_boundary) {
         env.reset();
-        writer.append(frame_now(), nullptr, 0.0f, true);
+        writer.append(frame_now(), nullptr, 0.0f, true, positions_now());
         ep_return = 0, at_boundary = false;
       }
       auto refresh = [&] {
@@ -177,6 +183,7 @@ int run_actor_process(const ActorProcessOptions& o) {
       }
       if (cb.agent_steps.load(std::memory_order_acquire) < cb.init_steps) {
         for (auto& a : action_f) a = static_cast<float>(rng.uniform(-1.0, 1.0));
+        source = ActionSource::kRandom;
       } else {
         refresh();
         if (snapshot.version() == 0) {  // the learner has not published yet: wait for it
@@ -184,6 +191,7 @@ int run_actor_process(const ActorProcessOptions& o) {
           continue;
         }
         const bool curious = c.curious() && rng.random_sample() < c.p_curious;
+        source = curious ? ActionSource::kCurious : ActionSource::kTask;
         for (auto& e : eps) e = static_cast<float>(rng.randn());
         policy.act(action_f.data(), env.stacked().data(), env.state().data(), curious, eps.data());
         ++policy_steps;
@@ -193,7 +201,7 @@ int run_actor_process(const ActorProcessOptions& o) {
       }
       for (int i = 0; i < A; ++i) action[i] = action_f[i];
       const AgentStep s = env.step(action);
-      writer.append(frame_now(), action_f.data(), static_cast<float>(s.reward), false);
+      writer.append(frame_now(), action_f.data(), static_cast<float>(s.reward), false, positions_now(), source);
       limiter.step_done();
       ep_return += s.reward;
       me.steps.store(++steps, std::memory_order_relaxed);

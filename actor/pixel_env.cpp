@@ -69,4 +69,12 @@ const uint8_t* replay_payload(const PixelEnv& env, std::vector<uint8_t>& scratch
   return scratch.data();
 }
 
+const float* replay_positions(const PixelEnv& env, std::vector<float>& scratch) {
+  if (!env.options().pixels) return nullptr;
+  const mjModel* m = env.env().model();
+  scratch.resize(static_cast<size_t>(m->nq));
+  for (int i = 0; i < m->nq; ++i) scratch[i] = static_cast<float>(env.env().data()->qpos[i]);
+  return scratch.data();
+}
+
 }  // namespace rcac

@@ -57,5 +57,8 @@ class PixelEnv {
 // What a replay slot stores for the current step: the newest frame (pixel runs), or the state vector as float32
 // bytes written into `scratch` (state runs, options().pixels false).
 const uint8_t* replay_payload(const PixelEnv& env, std::vector<uint8_t>& scratch);
+// The physics positions (qpos as floats, written into `scratch`) that a pixel run's replay slot keeps beside its
+// frame; null for state runs (their slot's state vector is the state).
+const float* replay_positions(const PixelEnv& env, std::vector<float>& scratch);
 
 }  // namespace rcac

@@ -1,6 +1,7 @@
 # rcac_common: code shared by every process that depends on nothing else of ours.
 add_library(rcac_common
   config.cpp
+  coverage.cpp
   eval_csv.cpp
   logging.cpp
   numpy_random.cpp

@@ -20,6 +20,7 @@ uint64_t slots_per_lane(const ReplayConfig& c) { return c.capacity / std::max<ui
 uint64_t frame_bytes(const ReplayConfig& c) {
   return c.state_dim ? 4ull * c.state_dim : 3ull * c.height * c.width;
 }
+uint64_t data_bytes(const ReplayConfig& c) { return frame_bytes(c) + 4ull * c.positions; }
 }  // namespace
 
 SegmentSpec Replay::spec(const ReplayConfig& c) {
@@ -28,9 +29,9 @@ SegmentSpec Replay::spec(const ReplayConfig& c) {
   s.kind = SegmentKind::kReplay;
   s.layout_version = kReplayLayoutVersion;
   s.config_hash = c.config_hash;
-  s.record_sizes = {replay_slot_bytes(frame_bytes(c)), frame_bytes(c), sizeof(SlotMeta), sizeof(LaneHeader),
-                    c.lanes, slots_per_lane(c)};
-  s.payload_bytes = replay_payload_bytes(c.lanes, slots_per_lane(c), frame_bytes(c));
+  s.record_sizes = {replay_slot_bytes(data_bytes(c)), frame_bytes(c), sizeof(SlotMeta) + 4ull * c.positions,
+                    sizeof(LaneHeader), c.lanes, slots_per_lane(c)};
+  s.payload_bytes = replay_payload_bytes(c.lanes, slots_per_lane(c), data_bytes(c));
   return s;
 }
 
@@ -45,6 +46,9 @@ Replay::Replay(Segment seg) : seg_(std::move(seg)) {
 
 Replay Replay::create(const ReplayConfig& c) {
   if (c.lanes < 1 || c.lanes > 256) throw SegmentError(SegmentError::Code::kSize, "replay lanes must be 1..256");
+  if (c.state_dim && c.positions)
+    throw SegmentError(SegmentError::Code::kSize, "a state replay keeps no positions besides its state vectors");
+  if (c.positions > 64) throw SegmentError(SegmentError::Code::kSize, "replay positions must be 0..64");
   if (c.action_dim < 1 || c.action_dim > kMaxActionDim)
     throw SegmentError(SegmentError::Code::kSize, "action_dim must be 1.." + std::to_string(kMaxActionDim));
   if (slots_per_lane(c) < c.frame_stack + 2)
@@ -55,7 +59,8 @@ Replay Replay::create(const ReplayConfig& c) {
   h->frame_stack = c.frame_stack;
   h->slots_per_lane = slots_per_lane(c);
   h->frame_bytes = frame_bytes(c);
-  h->slot_bytes = replay_slot_bytes(h->frame_bytes);
+  h->positions = c.state_dim ? 0 : c.positions;
+  h->slot_bytes = replay_slot_bytes(data_bytes(c));
   h->height = c.height, h->width = c.width, h->action_dim = c.action_dim, h->state_dim = c.state_dim;
   h->lane_offset = sizeof(ReplayHeader) + c.lanes * sizeof(LaneHeader);
   h->flags = c.checksums ? kReplayChecksums : 0;
@@ -80,11 +85,13 @@ Replay Replay::attach_any(const std::string& run_id, uint64_t config_hash, Acces
   rc.action_dim = h->action_dim;
   rc.state_dim = h->state_dim;
   rc.checksums = h->flags & kReplayChecksums;
+  rc.positions = h->positions;
   return attach(rc, access);
 }
 
 size_t Replay::content_bytes() const {
-  return replay_payload_bytes(header_->lanes, header_->slots_per_lane, header_->frame_bytes);
+  return sizeof(ReplayHeader) + header_->lanes * sizeof(LaneHeader) +
+         header_->lanes * header_->slots_per_lane * header_->slot_bytes;
 }
 
 namespace {
@@ -182,7 +189,8 @@ LaneWriter::LaneWriter(Replay& replay, uint32_t lane) : replay_(replay), lane_(l
   h.writer_pid.store(::getpid(), std::memory_order_relaxed);
 }
 
-bool LaneWriter::append(const uint8_t* frame, const float* action, float reward, bool first) {
+bool LaneWriter::append(const uint8_t* frame, const float* action, float reward, bool first, const float* positions,
+                        ActionSource source) {
   if (!started_ && !first) return false;  // a lane's history resumes only at an episode boundary
   started_ = true;
   if (first) {
@@ -200,7 +208,7 @@ bool LaneWriter::append(const uint8_t* frame, const float* action, float reward,
   SlotMeta tmp{};
   tmp.episode = episode_;
   tmp.step = step_;
-  tmp.flags = first ? kFirstOfEpisode : 0;
+  tmp.flags = (first ? kFirstOfEpisode : 0) | (first ? 0u : static_cast<uint32_t>(source) << kSourceShift);
   tmp.reward = first ? 0.0f : reward;
   if (!first) std::memcpy(tmp.action, action, sizeof(float) * rh.action_dim);
   if (rh.flags & kReplayChecksums)
@@ -210,6 +218,12 @@ bool LaneWriter::append(const uint8_t* frame, const float* action, float reward,
   shm_stream_store(Replay::frame_of(s), frame, whole);
   // A frame whose size is not a multiple of 8: its tail through a padded word.
   shm_store_bytes(Replay::frame_of(s) + whole, frame + whole, rh.frame_bytes - whole);
+  if (rh.positions) {
+    static thread_local std::vector<float> zeros;
+    if (!positions) zeros.assign(rh.positions, 0.0f), positions = zeros.data();
+    shm_store_bytes(Replay::frame_of(s) + rh.frame_bytes, reinterpret_cast<const uint8_t*>(positions),
+                    4ull * rh.positions);
+  }
   // Commit.
   s->seq.store(2 * next_ + 2, std::memory_order_release);
   ++next_;
@@ -240,7 +254,7 @@ void ReplaySampler::prepare(SampleBatch& out, int batch) const {
   out.size = batch;
   out.obs.resize(stacked * batch), out.next_obs.resize(stacked * batch);
   out.action.resize(static_cast<size_t>(batch) * h.action_dim), out.reward.resize(batch);
-  out.lane.resize(batch), out.index.resize(batch), out.step.resize(batch);
+  out.lane.resize(batch), out.index.resize(batch), out.step.resize(batch), out.source.resize(batch);
 }
 
 std::string ReplaySampler::rng_state() const {
@@ -345,6 +359,7 @@ bool ReplaySampler::read(uint32_t l, uint64_t k, SampleBatch& out, int i) {
   out.lane[i] = l;
   out.index[i] = k;
   out.step[i] = static_cast<int32_t>(step);
+  out.source[i] = static_cast<ActionSource>((meta.flags & kSourceMask) >> kSourceShift);
   return true;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/action_source.h"
 #include "ipc/replay_layout.h"
 #include "ipc/segment.h"
 
@@ -27,6 +28,9 @@ struct ReplayConfig {
   // frame_stack 1. The sampler's obs/next_obs rows are then the vectors' bytes.
   uint32_t state_dim = 0;
   bool checksums = false;  // every slot carries slot_checksum(); the sampler verifies each one it copies
+  // > 0 (pixel runs): each slot also keeps this many floats of the physics positions (qpos) after its frame, read
+  // by the coverage diagnostics, never by the sampler.
+  uint32_t positions = 0;
 };
 
 class Replay {
@@ -47,6 +51,7 @@ class Replay {
                                                     header_->slot_bytes);
   }
   static uint8_t* frame_of(SlotMeta* s) { return reinterpret_cast<uint8_t*>(s) + sizeof(SlotMeta); }
+  uint8_t* positions_of(SlotMeta* s) const { return frame_of(s) + header_->frame_bytes; }
   // The replay's content for checkpoints: the header, the lane headers and each lane's written slots (a lane
   // fills from its first slot, so a replay 1 % full copies 1 % of its slots; content_bytes() is the size of a full
   // one). copy_out may run while writers write: it copies slot by slot as a sequence-word reader, and a slot that
@@ -72,9 +77,11 @@ class LaneWriter {
  public:
   // Continues after the lane's last committed slot (a restarted actor keeps every committed transition).
   LaneWriter(Replay& replay, uint32_t lane);
-  // frame: 3·H·W bytes; action: action_dim floats (ignored when first). The first append of a writer must be
-  // the first frame of an episode. Returns false (writing nothing) on a misuse, never throws.
-  bool append(const uint8_t* frame, const float* action, float reward, bool first);
+  // frame: 3·H·W bytes; action: action_dim floats (ignored when first); positions: the replay's `positions`
+  // floats (null: zeros); source: who chose the action. The first append of a writer must be the first frame of
+  // an episode. Returns false (writing nothing) on a misuse, never throws.
+  bool append(const uint8_t* frame, const float* action, float reward, bool first, const float* positions = nullptr,
+              ActionSource source = ActionSource::kRandom);
   uint64_t next_index() const { return next_; }
   uint32_t lane() const { return lane_; }
 
@@ -95,6 +102,7 @@ struct SampleBatch {
   std::vector<uint32_t> lane;   // where each sample came from (tests, inspection)
   std::vector<uint64_t> index;  // the global slot index of o′'s newest frame
   std::vector<int32_t> step;    // o′'s step in its episode (≥ 1)
+  std::vector<ActionSource> source;  // who chose the action a
 };
 
 class ReplaySampler {

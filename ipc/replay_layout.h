@@ -1,7 +1,8 @@
 // replay_layout.h — the replay segment's layout: a ReplayHeader, one LaneHeader per actor, then each lane's ring
 // of slots. A slot is a SlotMeta (sequence word, episode, step, reward, action) followed by one frame
-// (3×H×W uint8, the frame rendered after the step) or, for state-based runs, the state vector (floats). Offsets, never pointers. The layout is a contract:
-// change it and bump kReplayLayoutVersion.
+// (3×H×W uint8, the frame rendered after the step) or, for state-based runs, the state vector (floats); pixel
+// runs then keep the physics positions (qpos, `positions` floats) after the frame, for the coverage diagnostics.
+// Offsets, never pointers. The layout is a contract: change it and bump kReplayLayoutVersion.
 #pragma once
 
 #include <atomic>
@@ -12,7 +13,7 @@
 
 namespace rcac::ipc {
 
-inline constexpr uint32_t kReplayLayoutVersion = 3;
+inline constexpr uint32_t kReplayLayoutVersion = 4;
 inline constexpr int kMaxActionDim = 8;
 
 struct ReplayHeader {
@@ -20,11 +21,11 @@ struct ReplayHeader {
   uint32_t frame_stack;
   uint64_t slots_per_lane;
   uint64_t frame_bytes;  // 3·H·W, or 4·state_dim
-  uint64_t slot_bytes;   // sizeof(SlotMeta) + frame_bytes rounded to 64
+  uint64_t slot_bytes;   // sizeof(SlotMeta) + frame_bytes + 4·positions rounded to 64
   uint32_t height, width, action_dim, state_dim;
   uint64_t lane_offset;  // from the payload start to lane 0's slots
   uint32_t flags;        // kReplayChecksums
-  uint32_t pad1;
+  uint32_t positions;    // floats of qpos kept after each frame (pixel runs; 0 = none)
 };
 static_assert(sizeof(ReplayHeader) == 64);
 
@@ -44,7 +45,7 @@ struct alignas(64) SlotMeta {
   std::atomic<uint64_t> seq;  // 2i+1 while index i is being written into this slot, 2i+2 once committed
   int64_t episode;            // writer-local episode number
   int32_t step;               // 0 for the frame after a reset (first of episode), then 1, 2, …
-  uint32_t flags;             // bit 0: first of episode
+  uint32_t flags;             // bit 0: first of episode; bits 1–2: the ActionSource of the action (0 random)
   float reward;               // summed over the action repeat (0 for a first slot)
   float action[kMaxActionDim];
   uint32_t checksum;  // slot_checksum() of this slot when the replay has kReplayChecksums, else 0
@@ -55,10 +56,11 @@ static_assert(std::atomic<uint64_t>::is_always_lock_free);
 static_assert(std::atomic<int64_t>::is_always_lock_free);
 
 inline constexpr uint32_t kFirstOfEpisode = 1;
+inline constexpr uint32_t kSourceShift = 1, kSourceMask = 3u << kSourceShift;
 inline constexpr uint32_t kReplayChecksums = 1;  // ReplayHeader::flags: every slot carries a checksum
 
 // A 32-bit checksum of a slot: its metadata body (the kMetaBody bytes after the sequence word, up to the checksum
-// field) and then its frame. For tests and debugging runs (replay_checksums: true), which prove that no torn slot
+// field) and then its frame (the positions after it are diagnostics and not covered). For tests and debugging runs (replay_checksums: true), which prove that no torn slot
 // is ever handed to the learner.
 inline constexpr size_t kChecksumAt = offsetof(SlotMeta, checksum) - 8;  // within the body
 inline uint32_t slot_checksum(const unsigned char* body, const uint8_t* frame, uint64_t frame_bytes) {
@@ -92,10 +94,11 @@ inline uint32_t stored_checksum(const unsigned char* body) {
 // The part of SlotMeta after the sequence word, copied with shm_store / shm_load.
 inline constexpr size_t kMetaBody = sizeof(SlotMeta) - 8;
 
-inline constexpr uint64_t replay_slot_bytes(uint64_t frame_bytes) { return round_up64(sizeof(SlotMeta) + frame_bytes); }
+// data_bytes: the frame (or state vector) and the positions after it.
+inline constexpr uint64_t replay_slot_bytes(uint64_t data_bytes) { return round_up64(sizeof(SlotMeta) + data_bytes); }
 
-inline uint64_t replay_payload_bytes(uint32_t lanes, uint64_t slots_per_lane, uint64_t frame_bytes) {
-  return sizeof(ReplayHeader) + lanes * sizeof(LaneHeader) + lanes * slots_per_lane * replay_slot_bytes(frame_bytes);
+inline uint64_t replay_payload_bytes(uint32_t lanes, uint64_t slots_per_lane, uint64_t data_bytes) {
+  return sizeof(ReplayHeader) + lanes * sizeof(LaneHeader) + lanes * slots_per_lane * replay_slot_bytes(data_bytes);
 }
 
 }  // namespace rcac::ipc

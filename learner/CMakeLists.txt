@@ -7,6 +7,7 @@ add_library(rcac_learner
   rcac_update.cpp
   checkpoint.cpp
   metrics.cpp
+  diagnostics.cpp
   learner_loop.cpp
 )
 target_include_directories(rcac_learner PUBLIC ${PROJECT_SOURCE_DIR})

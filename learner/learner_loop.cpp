@@ -20,6 +20,7 @@
 #include "ipc/replay.h"
 #include "ipc/weight_board.h"
 #include "learner/checkpoint.h"
+#include "learner/diagnostics.h"
 #include "learner/finite_guard.h"
 #include "learner/metrics.h"
 #include "learner/rcac_update.h"
@@ -93,6 +94,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
     if (slot < 0) throw std::runtime_error("no free process slot in the control block");
     ipc::ProcessSlot& me = cb.procs[slot];
     std::string sampler_rng;  // the resumed run's replay sampler state (checkpoints before it had none)
+    int64_t diag_from = 0;    // env steps of the checkpoint: diagnostics rows after it are dropped
     if (o.resume) {
       const ResumePoint rp = load_resume_point(o.run_dir, c);
       for (const auto& why : rp.skipped) log->warn("skipping checkpoint: {}", why);
@@ -108,6 +110,8 @@ int run_learner_process(const LearnerProcessOptions& o) {
         throw std::runtime_error("the control block counts " + std::to_string(counted) + " updates, the checkpoint " +
                                  std::to_string(learner.updates()) + ": resume a run with rcac-launch --resume");
       truncate_csv(o.run_dir + "/train.csv", 0, learner.updates());
+      if (b.count("run.agent_steps")) diag_from = static_cast<int64_t>(get_pod<uint64_t>(b, "run.agent_steps")) * c.action_repeat;
+      truncate_csv(o.run_dir + "/diagnostics.csv", 0, diag_from);
     }
     std::vector<float> weights(learner.policy_floats());
     uint64_t version = board.latest_version();
@@ -144,9 +148,36 @@ int run_learner_process(const LearnerProcessOptions& o) {
                                                  c.checkpoint_replay ? &replay : nullptr);
       log->info("checkpoint ({}) {}", why, p);
     };
+    // Diagnostics at every eval_every env steps (the evaluator's schedule), pixel runs whose replay keeps positions.
+    std::unique_ptr<DiagnosticsCsv> diag_csv;
+    if (c.pixels() && rh.positions) diag_csv = std::make_unique<DiagnosticsCsv>(o.run_dir + "/diagnostics.csv");
+    int64_t next_diag = o.resume ? (diag_from / c.eval_every + 1) * c.eval_every : 0;
+    RcureBySource rcure_window;
+    auto diagnostics = [&](int64_t env_steps, uint64_t agent_steps) {
+      DiagnosticsRow d;
+      d.env_steps = env_steps, d.agent_steps = static_cast<int64_t>(agent_steps), d.updates = learner.updates();
+      const CoverageGrid g = replay_coverage(replay, coverage_spec(c.task));
+      d.transitions = g.states();
+      d.coverage_all = g.share_all(), d.coverage_task = g.share_task(), d.coverage_cure = g.share_curious();
+      if (!o.probe.empty()) d.probe_error = learner.probe_objective(o.probe.data(), static_cast<int>(o.probe.size() /
+                                                                     (3ull * rh.height * rh.width * rh.frame_stack)));
+      d.rcure = rcure_window;
+      rcure_window = {};
+      diag_csv->add(d);
+      log->info("diagnostics at {} env steps: coverage {:.3f} (task {:.3f}, cure {:.3f}) | probe error {:.5f}",
+                env_steps, d.coverage_all, d.coverage_task, d.coverage_cure, d.probe_error);
+    };
     const uint64_t base = cb.updates.load(std::memory_order_acquire);
     while (!control->stop_requested() && !g_signal) {
       control->heartbeat(slot);
+      if (diag_csv) {
+        const uint64_t agent_now = cb.agent_steps.load(std::memory_order_acquire);
+        const int64_t env_now = static_cast<int64_t>(agent_now) * c.action_repeat;
+        if (env_now >= next_diag) {
+          diagnostics(env_now, agent_now);
+          while (next_diag <= env_now) next_diag += c.eval_every;
+        }
+      }
       const uint64_t done = cb.updates.load(std::memory_order_acquire);
       if (!limiter.wait_for_update(done + 1, 100000)) continue;
       if (done == base) {
@@ -155,6 +186,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
       }
       if (!sampler.sample(batch, static_cast<int>(c.batch_size))) continue;
       const UpdateStats s = learner.update(batch);
+      rcure_window.add(learner.last_rcure_by_source());
       cb.learner.update_ms.store(s.update_ms, std::memory_order_relaxed);  // before the count names this update
       limiter.update_done();
       if (learner.updates() % c.publish_every == 0) publish();

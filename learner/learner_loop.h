@@ -1,10 +1,12 @@
 // learner_loop.h — the rcac-learner process: attaches to a run's control, replay and weights segments (made by
 // rcac-launch), waits for init_steps transitions, performs the init burst, then follows the replay-ratio limiter;
 // publishes the actor-side weights every `publish_every` updates, writes its statistics into the control block,
-// train.csv and checkpoints into the run directory. Never creates or removes a segment and never evaluates.
+// train.csv, diagnostics.csv (pixel runs, at every eval_every env steps) and checkpoints into the run directory. Never creates or removes a segment and never evaluates.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "common/config.h"
 
@@ -16,6 +18,9 @@ struct LearnerProcessOptions {
   std::string run_id;
   bool resume = false;  // load the learner's state from the newest intact checkpoint in run_dir
   bool quiet = false;   // no console log lines
+  // Pixel runs: the probe set of the diagnostics (actor/probe_set.h; made by the caller, which can render). Empty:
+  // diagnostics.csv has no probe error (0).
+  std::vector<uint8_t> probe;
 };
 
 // Exit status: 0 stopped on request (final checkpoint written), 3 non-finite loss (no checkpoint after it; the run

@@ -147,6 +147,31 @@ void RcacLearner::rae_step(const ipc::SampleBatch& b, UpdateStats& s) {
   dec_->arena.zero_grad();
 }
 
+double RcacLearner::probe_objective(const uint8_t* obs, int n) {
+  if (!c_.pixels()) throw std::logic_error("probe_objective needs a pixel mode");
+  const int B = static_cast<int>(c_.batch_size);
+  const size_t P = x_.size() / static_cast<size_t>(B);
+  const int F = static_cast<int>(c_.feature_dim);
+  std::vector<uint8_t> chunk(P * B);
+  double sum = 0;
+  for (int at = 0; at < n; at += B) {
+    const int m = std::min(B, n - at);
+    // The networks run at the batch size their workspaces have: a short last chunk is padded with its first row.
+    std::memcpy(chunk.data(), obs + at * P, P * m);
+    for (int i = m; i < B; ++i) std::memcpy(chunk.data() + i * P, obs + at * P, P);
+    nn::pixels_to_input(x_.data(), chunk.data(), x_.size());
+    const float* z = enc_->forward(x_.data(), B);
+    const float* rec = dec_->forward(z, B);
+    rae_target(target_.data(), chunk.data(), P * B, static_cast<int>(c_.rae_bits), static_cast<uint64_t>(c_.seed),
+               ~0ull);  // one fixed dither for every probe
+    rae_loss(J_.data(), drec_.data(), dz_.data(), rec, target_.data(), z, B, P, F, c_.decoder_latent_lambda);
+    for (int i = 0; i < m; ++i) sum += J_[i];
+  }
+  obs_encoded_at_ = -1;  // x_ holds the probe now, not the batch's o
+  rec_ = nullptr;
+  return n > 0 ? sum / n : 0.0;
+}
+
 void RcacLearner::curious_reward(int B, UpdateStats& s) {
   // r_cure,i = J_i (detached), optionally scaled and divided by a running std (both off in the paper).
   double mx = -1e300, sum = 0;
@@ -200,6 +225,11 @@ void RcacLearner::pixel_update(const ipc::SampleBatch& b, UpdateStats& s) {
   obs_encoded_at_ = -1;  // a new o
   // 1. RAE (the paper's order: first, so that r_cure is this batch's objective under the pre-update encoder).
   rae_step(b, s);
+  by_source_ = {};
+  for (int i = 0; i < B; ++i) {
+    const int k = b.source.size() == static_cast<size_t>(B) ? static_cast<int>(b.source[i]) : 0;
+    by_source_.sum[k] += c_.cure_reward_scale * J_[i], ++by_source_.n[k];
+  }
   if (cure_) curious_reward(B, s);
   const float* z_target_next = enc_target_->forward(x_next_.data(), B);  // ḡ(o′): both critics' targets
   // 2. Task critic on the task reward; its gradient reaches φ.

@@ -37,6 +37,21 @@ struct UpdateStats {
 };
 static_assert(sizeof(UpdateStats) == 8 + 8 + 14 * 8, "UpdateStats must have no implicit padding (checkpointed)");
 
+// r_cure (cure_reward_scale · J, before any normalisation) of one batch's transitions, summed by who chose the
+// action (ActionSource: random warm-up, π_task, π_cure). Pixel modes, sac_ae included; zeros in state mode.
+struct RcureBySource {
+  double sum[3] = {0, 0, 0};
+  int64_t n[3] = {0, 0, 0};
+  double mean(ActionSource s) const {
+    const int i = static_cast<int>(s);
+    return n[i] ? sum[i] / static_cast<double>(n[i]) : 0.0;
+  }
+  void add(const RcureBySource& o) {
+    for (int i = 0; i < 3; ++i) sum[i] += o.sum[i], n[i] += o.n[i];
+  }
+};
+static_assert(sizeof(RcureBySource) == 48, "RcureBySource is checkpointed as bytes");
+
 class RcacLearner {
  public:
   // obs_dim: the state size (state mode); action_dim: the task's.
@@ -54,6 +69,10 @@ class RcacLearner {
   // r_cure of the last batch (pixels; before scaling) and the decoder's output for its first samples.
   std::span<const float> last_rae_objective() const { return J_; }
   const float* last_reconstruction() const { return rec_; }
+  const RcureBySource& last_rcure_by_source() const { return by_source_; }
+  // The RAE's mean objective J (the quantity r_cure scales) on n observations laid out as a batch's obs
+  // ([n][3·stack][H][W] uint8), with a fixed dither; changes no weight, optimiser or RNG (pixel modes only).
+  double probe_objective(const uint8_t* obs, int n);
 
   void save(Blobs& out) const;
   void load(const Blobs& in);  // throws std::runtime_error naming the blob that is missing or wrong
@@ -99,6 +118,7 @@ class RcacLearner {
   // buffers
   std::vector<float> x_, x_next_, target_, drec_, dz_, dz2_, J_, r_cure_, eps_, reward_, state_, state_next_;
   const float* rec_ = nullptr;
+  RcureBySource by_source_;
   // running normalisation of r_cure (Welford), used only with cure_reward_normalize
   double rc_count_ = 0, rc_mean_ = 0, rc_m2_ = 0;
 };

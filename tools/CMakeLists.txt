@@ -9,7 +9,7 @@ add_executable(rcac-train train_main.cpp train_loop.cpp)
 target_link_libraries(rcac-train PRIVATE rcac_actor rcac_learner rcac_ipc CLI11::CLI11)
 
 add_executable(rcac-learner learner_main.cpp)
-target_link_libraries(rcac-learner PRIVATE rcac_learner CLI11::CLI11)
+target_link_libraries(rcac-learner PRIVATE rcac_actor rcac_learner CLI11::CLI11)
 
 add_executable(rcac-actor actor_main.cpp)
 target_link_libraries(rcac-actor PRIVATE rcac_actor CLI11::CLI11)

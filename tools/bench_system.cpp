@@ -18,6 +18,7 @@
 #include <sstream>
 #include <thread>
 
+#include "common/coverage.h"
 #include "actor/environment.h"
 #include "actor/evaluate.h"
 #include "common/config.h"
@@ -206,6 +207,7 @@ Stages run_stages(const Options& o) {
   rc.frame_stack = c.pixels() ? static_cast<uint32_t>(c.frame_stack) : 1;
   rc.action_dim = static_cast<uint32_t>(A);
   rc.state_dim = c.pixels() ? 0 : static_cast<uint32_t>(obs);
+  rc.positions = c.pixels() ? static_cast<uint32_t>(coverage_spec(c.task).qpos_size) : 0;
   ipc::Segment::remove(rc.run_id, ipc::SegmentKind::kReplay);
   {
     ipc::Replay replay = ipc::Replay::create(rc);

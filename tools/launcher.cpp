@@ -19,6 +19,7 @@
 #include <set>
 #include <thread>
 
+#include "common/coverage.h"
 #include "actor/environment.h"
 #include "common/eval_csv.h"
 #include "common/logging.h"
@@ -220,6 +221,7 @@ void create_segments(RunSegments& seg, const TrainConfig& c, const std::string& 
   rc.frame_stack = c.pixels() ? static_cast<uint32_t>(c.frame_stack) : 1;
   rc.action_dim = static_cast<uint32_t>(A);
   rc.state_dim = c.pixels() ? 0 : static_cast<uint32_t>(obs_dim);
+  rc.positions = c.pixels() ? static_cast<uint32_t>(coverage_spec(c.task).qpos_size) : 0;
   rc.checksums = c.replay_checksums;
   check_shm_space(ipc::Replay::bytes_for(rc));
   ipc::ControlConfig cc;

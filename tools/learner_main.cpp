@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "actor/probe_set.h"
 #include "common/config.h"
 #include "learner/learner_loop.h"
 #include "tools/cli_parse.h"
@@ -26,6 +27,13 @@ int main(int argc, char** argv) {
   } catch (const rcac::ConfigError& e) {
     std::fprintf(stderr, "rcac-learner: %s\n", e.what());
     return 2;
+  }
+  if (o.config.pixels()) {
+    try {
+      o.probe = rcac::make_probe_set(o.config);
+    } catch (const std::exception& e) {  // no GL context here: the run goes on without the probe error
+      std::fprintf(stderr, "rcac-learner: no probe set (%s); diagnostics.csv gets no probe error\n", e.what());
+    }
   }
   return rcac::learner::run_learner_process(o);
 }

@@ -13,8 +13,10 @@
 #include <fstream>
 #include <memory>
 
+#include "common/coverage.h"
 #include "actor/evaluate.h"
 #include "actor/pixel_env.h"
+#include "actor/probe_set.h"
 #include "common/logging.h"
 #include "common/stop_signals.h"
 #include "common/nn/parallel.h"
@@ -22,6 +24,7 @@
 #include "ipc/control.h"
 #include "ipc/replay.h"
 #include "learner/checkpoint.h"
+#include "learner/diagnostics.h"
 #include "learner/finite_guard.h"
 #include "learner/metrics.h"
 #include "learner/rcac_update.h"
@@ -85,6 +88,7 @@ int run_training(const TrainOptions& o) {
     rc.frame_stack = c.pixels() ? static_cast<uint32_t>(c.frame_stack) : 1;
     rc.action_dim = static_cast<uint32_t>(A);
     rc.state_dim = c.pixels() ? 0 : static_cast<uint32_t>(obs_dim);
+    rc.positions = c.pixels() ? static_cast<uint32_t>(coverage_spec(c.task).qpos_size) : 0;
     SegmentGuard guard{rc.run_id};
     ipc::Replay replay = ipc::Replay::create(rc);
     ipc::ReplaySampler sampler(replay, static_cast<uint64_t>(c.seed) * 0x9E3779B97F4A7C15ULL + 7);
@@ -92,6 +96,7 @@ int run_training(const TrainOptions& o) {
     LoopState st;
     learner::TrainCsv::Window csv_window;
     bool refilling = false;  // resumed without replay contents: no updates until init_steps transitions are back
+    learner::RcureBySource rcure_window;  // r_cure by source since the last diagnostics row
 
     if (o.resume) {
       const learner::ResumePoint rp = learner::load_resume_point(o.run_dir, c);
@@ -111,12 +116,14 @@ int run_training(const TrainOptions& o) {
       learner::get_rng(b, "loop.env_rng", env.env().random());
       st = learner::get_pod<LoopState>(b, "loop.state");
       csv_window = learner::get_pod<learner::TrainCsv::Window>(b, "loop.train_csv_window");
+      if (b.count("loop.rcure_window")) rcure_window = learner::get_pod<learner::RcureBySource>(b, "loop.rcure_window");
       st.at_boundary = true;  // a stop mid-episode resumes with a new episode
       log->info("resumed from {} (update {}, {} env steps)", rp.path, learner.updates(), st.agent_steps * c.action_repeat);
       learner::truncate_csv(o.run_dir + "/train.csv", 0, learner.updates());
       // Rows written after the checkpoint are dropped: evaluations are those before next_eval (an evaluation
       // due at the checkpoint's boundary runs again after the resume).
       learner::truncate_csv(o.run_dir + "/eval.csv", 0, st.next_eval - 1);
+      learner::truncate_csv(o.run_dir + "/diagnostics.csv", 0, st.next_eval - 1);
     }
     write_text(o.run_dir + "/config.yaml", to_yaml(c));
 
@@ -124,6 +131,13 @@ int run_training(const TrainOptions& o) {
     learner::TrainCsv train_csv(o.run_dir + "/train.csv", c.train_log_every);
     train_csv.set_window(csv_window);
     learner::EvalCsv eval_csv(o.run_dir + "/eval.csv", static_cast<int>(c.eval_episodes));
+    // Curiosity diagnostics (pixel modes): the probe set is the same bytes for every run of the task.
+    std::unique_ptr<learner::DiagnosticsCsv> diag_csv;
+    std::vector<uint8_t> probe;
+    if (c.pixels()) {
+      probe = make_probe_set(c);
+      diag_csv = std::make_unique<learner::DiagnosticsCsv>(o.run_dir + "/diagnostics.csv");
+    }
     std::vector<float> weights(learner.policy_floats());
     auto refresh_policy = [&] {
       learner.write_policy(weights);
@@ -139,6 +153,7 @@ int run_training(const TrainOptions& o) {
       learner::TrainCsv::Window w = train_csv.window();
       w.sum.update_ms = 0;  // wall time is not state: a checkpoint depends only on the seed and the config
       learner::put_pod(b, "loop.train_csv_window", w);
+      learner::put_pod(b, "loop.rcure_window", rcure_window);
       b["loop.sampler_rng"] = sampler.rng_state();
       learner::put_rng(b, "loop.act_rng", act_rng);
       learner::put_rng(b, "loop.env_rng", env.env().random());
@@ -152,7 +167,10 @@ int run_training(const TrainOptions& o) {
     std::vector<float> action_f(A), eps(A);
     std::vector<double> action(A);
     std::vector<uint8_t> state_bytes;
+    std::vector<float> positions;
     auto frame_now = [&] { return replay_payload(env, state_bytes); };
+    auto positions_now = [&] { return replay_positions(env, positions); };
+    ActionSource source = ActionSource::kRandom;
     learner::UpdateStats last{};
     double ep_return = 0;
     bool episode_open = false;
@@ -182,11 +200,24 @@ int run_training(const TrainOptions& o) {
           eval_csv.add(row);
           log->info("eval at {} env steps: mean {:.1f} std {:.1f} min {:.1f} max {:.1f} ({} episodes)", env_steps,
                     row.mean(), row.std(), row.min(), row.max(), row.returns.size());
+          if (diag_csv) {
+            learner::DiagnosticsRow d;
+            d.env_steps = env_steps, d.agent_steps = st.agent_steps, d.updates = learner.updates();
+            const CoverageGrid g = learner::replay_coverage(replay, coverage_spec(c.task));
+            d.transitions = g.states();
+            d.coverage_all = g.share_all(), d.coverage_task = g.share_task(), d.coverage_cure = g.share_curious();
+            d.probe_error = learner.probe_objective(probe.data(), kProbeSize);
+            d.rcure = rcure_window;
+            rcure_window = {};
+            diag_csv->add(d);
+            log->info("diagnostics at {} env steps: coverage {:.3f} (task {:.3f}, cure {:.3f}) | probe error {:.5f}",
+                      env_steps, d.coverage_all, d.coverage_task, d.coverage_cure, d.probe_error);
+          }
           while (st.next_eval <= env_steps) st.next_eval += c.eval_every;
         }
         if (env_steps >= c.num_env_steps || g_stop.load()) break;
         env.reset();
-        writer.append(frame_now(), nullptr, 0.0f, true);
+        writer.append(frame_now(), nullptr, 0.0f, true, positions_now());
         ep_return = 0;
         ++st.episode;
         st.at_boundary = false;
@@ -196,8 +227,10 @@ int run_training(const TrainOptions& o) {
       // Act: uniform for the first init_steps agent steps, then π_cure with probability p_c, else π_task.
       if (st.agent_steps < c.init_steps) {
         for (auto& a : action_f) a = static_cast<float>(act_rng.uniform(-1.0, 1.0));
+        source = ActionSource::kRandom;
       } else {
         const bool curious = c.curious() && act_rng.random_sample() < c.p_curious;
+        source = curious ? ActionSource::kCurious : ActionSource::kTask;
         for (auto& e : eps) e = static_cast<float>(act_rng.randn());
         policy.act(action_f.data(), env.stacked().data(), env.state().data(), curious, eps.data());
       }
@@ -210,6 +243,7 @@ int run_training(const TrainOptions& o) {
           if (!sampler.sample(batch, static_cast<int>(c.batch_size)))
             throw std::runtime_error("replay holds no transition to sample");
           const learner::UpdateStats u = learner.update(batch);
+          rcure_window.add(learner.last_rcure_by_source());
           if (!u.actor_updated) {  // keep the last actor-side values for the console line
             const learner::UpdateStats prev = last;
             last = u;
@@ -227,7 +261,7 @@ int run_training(const TrainOptions& o) {
       }
       for (int i = 0; i < A; ++i) action[i] = action_f[i];
       const AgentStep s = env.step(action);
-      writer.append(frame_now(), action_f.data(), static_cast<float>(s.reward), false);
+      writer.append(frame_now(), action_f.data(), static_cast<float>(s.reward), false, positions_now(), source);
       ep_return += s.reward;
       ++st.agent_steps;
       if (s.last) st.at_boundary = true;

@@ -1,0 +1,54 @@
+// probe_set.cpp — the probe draws: an episode start of the task (its model-side randomisation: targets, sizes),
+// then the coverage coordinates set to uniform draws, velocities zero, positions propagated (mj_forward), rendered.
+#include "actor/probe_set.h"
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "actor/environment.h"
+#include "actor/evaluate.h"
+#include "actor/renderer.h"
+#include "common/coverage.h"
+#include "common/numpy_random.h"
+
+namespace rcac {
+
+uint32_t probe_seed(std::string_view task) {
+  uint32_t h = 2166136261u;  // FNV-1a
+  for (char ch : task) h = (h ^ static_cast<uint8_t>(ch)) * 16777619u;
+  return h;
+}
+
+std::vector<uint8_t> make_probe_set(const TrainConfig& c, int n) {
+  if (!c.pixels()) throw std::invalid_argument("a probe set is made of pixel observations; mode " + c.mode + " has none");
+  const PixelEnvOptions o = env_options(c);
+  const CoverageSpec& spec = coverage_spec(c.task);
+  const uint32_t seed = probe_seed(c.task);
+  Environment env(c.task, seed);
+  Renderer renderer(env.model(), o.size, o.size, o.quality, o.camera_id);
+  NumpyRandomState draws(seed ^ 0x9B0BEu);
+  const size_t fb = 3ull * o.size * o.size, P = fb * static_cast<size_t>(o.frame_stack);
+  std::vector<uint8_t> out(P * static_cast<size_t>(n));
+  mjModel* m = env.model();
+  mjData* d = env.data();
+  if (m->nq != spec.qpos_size)
+    throw std::logic_error(c.task + ": the model has " + std::to_string(m->nq) + " positions, the coverage spec " +
+                           std::to_string(spec.qpos_size));
+  std::vector<float> q(static_cast<size_t>(m->nq));
+  for (int i = 0; i < n; ++i) {
+    env.reset();
+    for (const auto& a : spec.axes) {
+      const double v = draws.uniform(a.lo, a.hi);
+      d->qpos[a.qpos] = v - a.offset + (a.minus >= 0 ? d->qpos[a.minus] : 0.0);
+    }
+    for (int k = 0; k < m->nv; ++k) d->qvel[k] = 0;
+    mj_forward(m, d);
+    uint8_t* obs = out.data() + P * i;
+    renderer.render(m, d, obs + P - fb);
+    for (int k = 0; k + 1 < o.frame_stack; ++k) std::memcpy(obs + fb * k, obs + P - fb, fb);
+  }
+  return out;
+}
+
+}  // namespace rcac

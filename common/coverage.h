@@ -1,0 +1,61 @@
+// coverage.h — the curiosity diagnostics' view of a task's state: a fixed projection of the physics positions
+// (qpos) onto 2–3 physically meaningful coordinates with fixed ranges and a fixed grid over them, and a count of
+// the grid cells a set of states has visited (all of them, and those each policy took). Pure data and arithmetic:
+// never touches MuJoCo, shared memory or files.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/action_source.h"
+
+namespace rcac {
+
+struct CoverageAxis {
+  std::string name;   // e.g. "pole_angle"
+  int qpos = 0;       // coordinate = qpos[qpos] − (minus >= 0 ? qpos[minus] : 0) + offset
+  int minus = -1;
+  double offset = 0;
+  double lo = 0, hi = 0;  // the fixed range; values outside are counted in the edge cells
+  bool angle = false;     // wrapped into [−π, π) before binning
+  int bins = 20;
+};
+
+struct CoverageSpec {
+  std::string task;
+  int qpos_size = 0;  // the task's nq: how many positions a replay slot keeps
+  std::vector<CoverageAxis> axes;
+  int cells() const;
+};
+
+// The projection of one of the seven tasks (throws std::invalid_argument naming the valid ones otherwise).
+const CoverageSpec& coverage_spec(std::string_view task);
+
+double coverage_coordinate(const CoverageAxis& a, const float* qpos);
+// The grid cell of a state (row-major over the axes, the first axis slowest).
+int coverage_cell(const CoverageSpec& s, const float* qpos);
+
+// Cells visited by all the states added, and by those whose action came from π_task and from π_cure.
+class CoverageGrid {
+ public:
+  explicit CoverageGrid(const CoverageSpec& s);
+  void add(const float* qpos, ActionSource source);
+  int cells() const { return static_cast<int>(seen_.size()); }
+  int visited_all() const { return all_; }
+  int visited_task() const { return task_; }
+  int visited_curious() const { return cure_; }
+  uint64_t states() const { return states_; }
+  double share_all() const { return static_cast<double>(all_) / cells(); }
+  double share_task() const { return static_cast<double>(task_) / cells(); }
+  double share_curious() const { return static_cast<double>(cure_) / cells(); }
+
+ private:
+  const CoverageSpec& spec_;
+  std::vector<uint8_t> seen_;  // bit 0: any, bit 1: π_task, bit 2: π_cure
+  int all_ = 0, task_ = 0, cure_ = 0;
+  uint64_t states_ = 0;
+};
+
+}  // namespace rcac

@@ -1,0 +1,42 @@
+// diagnostics.h — the curiosity diagnostics of a pixel run (diagnostics.csv, one row per evaluation): the share of
+// the task's coverage grid the replay has visited (all transitions, π_task's, π_cure's), the RAE's objective on a
+// fixed probe set of observations, and r_cure by who chose the action, averaged since the previous row. Reads the
+// replay as a sequence-word reader (never writes it) and changes no network.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+#include "common/coverage.h"
+#include "ipc/replay.h"
+#include "learner/rcac_update.h"
+
+namespace rcac::learner {
+
+// Every transition the replay holds now (each lane's ring window; slots mid-write are left out), counted on the
+// task's grid by the positions each slot keeps. Throws std::invalid_argument if the replay keeps none.
+CoverageGrid replay_coverage(const ipc::Replay& replay, const CoverageSpec& spec);
+
+struct DiagnosticsRow {
+  int64_t env_steps = 0, agent_steps = 0, updates = 0;
+  uint64_t transitions = 0;  // states counted for the coverage
+  double coverage_all = 0, coverage_task = 0, coverage_cure = 0;  // shares of the grid's cells, 0..1
+  double probe_error = 0;
+  RcureBySource rcure;  // summed over the updates since the previous row
+};
+
+class DiagnosticsCsv {
+ public:
+  explicit DiagnosticsCsv(const std::string& path);
+  ~DiagnosticsCsv();
+  DiagnosticsCsv(const DiagnosticsCsv&) = delete;
+  DiagnosticsCsv& operator=(const DiagnosticsCsv&) = delete;
+  void add(const DiagnosticsRow& r);
+  static const char* header();
+
+ private:
+  FILE* f_ = nullptr;
+};
+
+}  // namespace rcac::learner

@@ -1,0 +1,161 @@
+// diagnostics_test.cpp — the diagnostics' pieces on real segments and networks: the coverage of a replay whose
+// slots were written by hand (positions and sources) counted as by hand, a wrapped ring counting only what it
+// holds, r_cure by source on a hand-built batch, and the probe objective changing nothing an update reads.
+#include "learner/diagnostics.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "common/numpy_random.h"
+
+namespace rcac::learner {
+namespace {
+
+ipc::ReplayConfig replay_config(const std::string& name, uint64_t capacity) {
+  ipc::ReplayConfig rc;
+  rc.run_id = name + "-" + std::to_string(::getpid());
+  rc.capacity = capacity;
+  rc.height = rc.width = 8;
+  rc.frame_stack = 3;
+  rc.action_dim = 1;
+  rc.positions = 2;
+  return rc;
+}
+
+struct Removed {
+  std::string id;
+  ~Removed() { ipc::Segment::remove(id, ipc::SegmentKind::kReplay); }
+};
+
+TEST(Diagnostics, ReplayCoverageCountsTheSlotsPositionsBySource) {
+  const ipc::ReplayConfig rc = replay_config("diag-cov", 100);
+  Removed guard{rc.run_id};
+  ipc::Segment::remove(rc.run_id, ipc::SegmentKind::kReplay);
+  ipc::Replay replay = ipc::Replay::create(rc);
+  ipc::LaneWriter w(replay, 0);
+  std::vector<uint8_t> frame(3 * 8 * 8, 7);
+  const float a = 0.5f;
+  // cartpole (cart, pole): cells 210 (0, 0), 0 (−1.8, −π), 390 (1.75, 0.1).
+  const float reset[2] = {0.0f, 0.0f}, left[2] = {-1.8f, -3.14f}, right[2] = {1.75f, 0.1f};
+  w.append(frame.data(), nullptr, 0, true, reset);                                // first: random
+  w.append(frame.data(), &a, 1, false, left, ActionSource::kCurious);
+  w.append(frame.data(), &a, 1, false, right, ActionSource::kTask);
+  w.append(frame.data(), &a, 1, false, reset, ActionSource::kTask);
+  w.append(frame.data(), &a, 1, false, right, ActionSource::kCurious);
+  const CoverageGrid g = replay_coverage(replay, coverage_spec("cartpole_swingup"));
+  EXPECT_EQ(g.states(), 5u);
+  EXPECT_EQ(g.visited_all(), 3);
+  EXPECT_EQ(g.visited_task(), 2);     // 390, 210
+  EXPECT_EQ(g.visited_curious(), 2);  // 0, 390
+
+  // The sampler hands each transition's source on with it.
+  ipc::ReplaySampler sampler(replay, 5);
+  ipc::SampleBatch b;
+  ASSERT_TRUE(sampler.sample(b, 16));
+  for (int i = 0; i < b.size; ++i)
+    EXPECT_EQ(b.source[i], b.index[i] == 3 ? ActionSource::kTask : ActionSource::kCurious) << b.index[i];
+}
+
+TEST(Diagnostics, AWrappedRingCountsOnlyTheTransitionsItHolds) {
+  const ipc::ReplayConfig rc = replay_config("diag-wrap", 10);
+  Removed guard{rc.run_id};
+  ipc::Segment::remove(rc.run_id, ipc::SegmentKind::kReplay);
+  ipc::Replay replay = ipc::Replay::create(rc);
+  ipc::LaneWriter w(replay, 0);
+  std::vector<uint8_t> frame(3 * 8 * 8, 1);
+  const float a = 0.1f;
+  for (int i = 0; i < 25; ++i) {  // cart position −1.71 + 0.18·i: one new cart bin per slot (bins 0..19, then clamped)
+    const float q[2] = {-1.71f + 0.18f * static_cast<float>(i), 0.0f};
+    w.append(frame.data(), &a, 0, i == 0, q, ActionSource::kTask);
+  }
+  const CoverageGrid g = replay_coverage(replay, coverage_spec("cartpole_swingup"));
+  EXPECT_EQ(g.states(), 10u);       // slots 15..24
+  EXPECT_EQ(g.visited_all(), 5);    // cart bins 15..19 (20..24 clamped into 19)
+  EXPECT_EQ(g.visited_task(), 5);
+}
+
+TEST(Diagnostics, AReplayWithoutPositionsIsRefusedNamingBoth) {
+  ipc::ReplayConfig rc = replay_config("diag-none", 100);
+  rc.positions = 0;
+  Removed guard{rc.run_id};
+  ipc::Segment::remove(rc.run_id, ipc::SegmentKind::kReplay);
+  ipc::Replay replay = ipc::Replay::create(rc);
+  EXPECT_THROW(replay_coverage(replay, coverage_spec("cartpole_swingup")), std::invalid_argument);
+}
+
+TrainConfig tiny(const std::string& mode) {
+  TrainConfig c;
+  c.mode = mode;
+  c.seed = 3;
+  c.image_size = 16;
+  c.frame_stack = 3;
+  c.num_filters = 4;
+  c.feature_dim = 4;
+  c.hidden_dim = 16;
+  c.batch_size = 4;
+  c.replay_capacity = 100;
+  c.cure_reward_scale = 2.0;
+  return c;
+}
+
+ipc::SampleBatch pixel_batch(const TrainConfig& c, uint32_t seed) {
+  NumpyRandomState r(seed);
+  ipc::SampleBatch b;
+  const int B = static_cast<int>(c.batch_size);
+  b.size = B;
+  const size_t row = 3 * c.frame_stack * c.image_size * c.image_size;
+  b.obs.resize(row * B), b.next_obs.resize(row * B);
+  for (auto& v : b.obs) v = static_cast<uint8_t>(r.random_sample() * 256);
+  for (auto& v : b.next_obs) v = static_cast<uint8_t>(r.random_sample() * 256);
+  for (int i = 0; i < B; ++i) b.action.push_back(static_cast<float>(r.uniform(-1, 1)));
+  for (int i = 0; i < B; ++i) b.reward.push_back(static_cast<float>(r.random_sample()));
+  b.source = {ActionSource::kTask, ActionSource::kCurious, ActionSource::kTask, ActionSource::kRandom};
+  return b;
+}
+
+TEST(Diagnostics, RcureBySourceSplitsTheBatchsObjectiveByWhoActed) {
+  for (const char* mode : {"rcac", "sac_ae"}) {
+    const TrainConfig c = tiny(mode);
+    RcacLearner L(c, 0, 1);
+    L.update(pixel_batch(c, 1));
+    const auto J = L.last_rae_objective();
+    const RcureBySource& r = L.last_rcure_by_source();
+    EXPECT_EQ(r.n[0], 1);
+    EXPECT_EQ(r.n[1], 2);
+    EXPECT_EQ(r.n[2], 1);
+    EXPECT_NEAR(r.mean(ActionSource::kTask), 2.0 * (J[0] + J[2]) / 2, 1e-6) << mode;
+    EXPECT_NEAR(r.mean(ActionSource::kCurious), 2.0 * J[1], 1e-6) << mode;
+    EXPECT_NEAR(r.mean(ActionSource::kRandom), 2.0 * J[3], 1e-6) << mode;
+    EXPECT_GT(J[1], 0.0f);
+  }
+}
+
+TEST(Diagnostics, TheProbeObjectiveIsTheBatchObjectiveAndChangesNothingAnUpdateReads) {
+  const TrainConfig c = tiny("rcac");
+  RcacLearner A(c, 0, 1), B(c, 0, 1);
+  const auto b1 = pixel_batch(c, 1), b2 = pixel_batch(c, 2);
+  A.update(b1), B.update(b1);
+  // 6 observations: a full chunk of 4 and a padded one of 2.
+  std::vector<uint8_t> probe(b2.obs);
+  probe.insert(probe.end(), b1.obs.begin(), b1.obs.begin() + static_cast<long>(b1.obs.size() / 2));
+  const double p1 = B.probe_objective(probe.data(), 6), p2 = B.probe_objective(probe.data(), 6);
+  EXPECT_EQ(p1, p2);
+  EXPECT_GT(p1, 0.0);
+  const double single = B.probe_objective(probe.data() + 4 * (probe.size() / 6), 1);
+  EXPECT_GT(single, 0.0);
+  // The next update is bit-identical with and without the probes in between.
+  const UpdateStats sa = A.update(b2), sb = B.update(b2);
+  EXPECT_EQ(sa.rae_loss, sb.rae_loss);
+  EXPECT_EQ(sa.critic_loss, sb.critic_loss);
+  const auto pa = A.encoder()->arena.params(), pb = B.encoder()->arena.params();
+  ASSERT_EQ(pa.size(), pb.size());
+  EXPECT_EQ(std::memcmp(pa.data(), pb.data(), pa.size() * 4), 0);
+}
+
+}  // namespace
+}  // namespace rcac::learner
