@@ -1,0 +1,11 @@
+# comparison-reacher.yaml — the diagnostics where the seed paper says curiosity matters most: reacher_hard at 20 k env
+# steps, both modes, seeds 1–2, bf16 conv layers, checkpoints every 250 updates. ≈ 6 000 updates per cell.
+#   tools/rcac-sweep configs/sweeps/comparison-reacher.yaml --out runs/comparison-reacher --jobs 2
+tasks: [reacher_hard]
+modes: [rcac, sac_ae]
+seeds: [1, 2]
+num_env_steps: 20000
+runner: train
+set:
+  precision: bf16
+  checkpoint_every: 250
