@@ -105,4 +105,32 @@ int64_t last_csv_value(const std::string& path, int column, int64_t fallback) {
   return v;
 }
 
+std::vector<std::pair<std::string, double>> last_csv_row(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::string> names;
+  std::vector<std::pair<std::string, double>> last;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    return cells;
+  };
+  if (!std::getline(in, line)) return last;
+  names = split(line);
+  while (std::getline(in, line)) {
+    const auto cells = split(line);
+    if (cells.size() != names.size()) continue;  // a torn line
+    std::vector<std::pair<std::string, double>> row;
+    try {
+      for (size_t i = 0; i < cells.size(); ++i) row.emplace_back(names[i], std::stod(cells[i]));
+    } catch (const std::exception&) {
+      continue;
+    }
+    last = std::move(row);
+  }
+  return last;
+}
+
 }  // namespace rcac

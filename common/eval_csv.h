@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rcac {
@@ -38,5 +39,8 @@ class EvalCsv {
 void truncate_csv(const std::string& path, int column, int64_t keep_through);
 // The integer in `column` of the file's last complete row; `fallback` when the file is missing or has no row.
 int64_t last_csv_value(const std::string& path, int column, int64_t fallback);
+// The file's last complete row as (column name, value) pairs, in the header's order; empty when the file is missing
+// or has no complete row (one with as many numbers as the header has names).
+std::vector<std::pair<std::string, double>> last_csv_row(const std::string& path);
 
 }  // namespace rcac

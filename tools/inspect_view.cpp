@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "common/eval_csv.h"
 #include "ipc/segment.h"
 
 namespace rcac::tools {
@@ -145,6 +146,10 @@ json RunView::snapshot() {
                      {"returns", r}});
   }
   s["evaluations"] = evals;
+  // The learner's latest curiosity diagnostics row (pixel runs; written to the run directory at every evaluation).
+  json diag = nullptr;
+  for (const auto& [name, v] : last_csv_row(field(b.run_dir, sizeof b.run_dir) + "/diagnostics.csv")) diag[name] = v;
+  s["diagnostics"] = diag;
   // Rates against the previous snapshot.
   json rates = {{"agent_steps_per_s", 0.0}, {"updates_per_s", 0.0}, {"interval_s", 0.0}};
   if (!last_.is_null()) {
@@ -236,6 +241,13 @@ std::string render_text(const json& s) {
     add("  %10llu: %8.1f ± %.1f\n", ev[i]["env_steps"].get<unsigned long long>(), ev[i]["mean"].get<double>(),
         ev[i]["std"].get<double>());
   if (ev.empty()) o += "  none yet\n";
+  const auto& d = s["diagnostics"];
+  if (d.is_object() && d.contains("coverage"))
+    add("\ndiagnostics at %.0f env steps: replay coverage %.3f (π_task %.3f, π_cure %.3f)   probe error %.5f\n"
+        "  r_cure by who acted: π_task %.5f  π_cure %.5f  random %.5f\n",
+        d["env_steps"].get<double>(), d["coverage"].get<double>(), d["coverage_task"].get<double>(),
+        d["coverage_cure"].get<double>(), d["probe_error"].get<double>(), d["rcure_task"].get<double>(),
+        d["rcure_cure"].get<double>(), d["rcure_random"].get<double>());
   return o;
 }
 

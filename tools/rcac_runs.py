@@ -61,20 +61,19 @@ def load_run(path):
     return Run(path, cfg["task"], cfg["mode"], int(cfg["seed"]), int(cfg["eval_every"]), steps, means, cfg)
 
 
-def metric_series(run, metric):
-    """(env steps, values) of one metric of a run: "return" is eval.csv's mean; any other name is a column of
-    train.csv (one row per train_log_every updates: critic_loss, rcure_mean, q_mean, ...)."""
-    if metric == "return":
-        return run.steps, run.means
-    path = os.path.join(run.path, "train.csv")
-    if not os.path.exists(path):
-        raise RunError(f"{run.path}: no train.csv for the metric '{metric}'")
+DIAGNOSTICS = ("coverage", "coverage_task", "coverage_cure", "probe_error", "rcure_random", "rcure_task",
+               "rcure_cure")
+
+
+def csv_series(path, metric, what):
+    """(env steps, values) of one column of a run file; RunError naming the columns if it has no such column."""
     steps, values = [], []
     with open(path, newline="", encoding="utf-8") as f:
         reader = csv.DictReader(f)
         if metric not in (reader.fieldnames or []):
             raise RunError(f"{path}: no column '{metric}' (columns: return, " +
-                           ", ".join(c for c in reader.fieldnames or [] if c not in ("update", "env_steps")) + ")")
+                           ", ".join(c for c in reader.fieldnames or [] if c not in ("update", "env_steps")) +
+                           (", " + ", ".join(DIAGNOSTICS) if what == "train.csv" else "") + ")")
         for row in reader:
             try:
                 steps.append(int(row["env_steps"]))
@@ -82,6 +81,24 @@ def metric_series(run, metric):
             except (KeyError, TypeError, ValueError):
                 continue  # a torn last line
     return steps, values
+
+
+def metric_series(run, metric):
+    """(env steps, values) of one metric of a run: "return" is eval.csv's mean; a curiosity diagnostic (DIAGNOSTICS:
+    coverage, probe_error, r_cure by source) is a column of diagnostics.csv, one row per evaluation (pixel runs);
+    any other name is a column of train.csv (one row per train_log_every updates: critic_loss, rcure_mean, ...)."""
+    if metric == "return":
+        return run.steps, run.means
+    if metric in DIAGNOSTICS:
+        path = os.path.join(run.path, "diagnostics.csv")
+        if not os.path.exists(path):
+            raise RunError(f"{run.path}: no diagnostics.csv for the metric '{metric}' (state runs and runs made "
+                           "before rcac logged diagnostics have none)")
+        return csv_series(path, metric, "diagnostics.csv")
+    path = os.path.join(run.path, "train.csv")
+    if not os.path.exists(path):
+        raise RunError(f"{run.path}: no train.csv for the metric '{metric}'")
+    return csv_series(path, metric, "train.csv")
 
 
 def find_runs(paths):
@@ -117,7 +134,7 @@ def aligned(runs, metric="return"):
     """(grid, curves): the grid points every run reached and each run's value of the metric there (the last value
     of a run that falls on a grid point counts). Returns sit on the evaluation grid; train.csv metrics on the env
     steps of their rows."""
-    every = runs[0].eval_every if metric == "return" else 1
+    every = runs[0].eval_every if metric == "return" or metric in DIAGNOSTICS else 1
     per_run = []
     for r in runs:
         d = {}
@@ -132,6 +149,21 @@ def mean_std(values):
     n = len(values)
     m = sum(values) / n
     return m, math.sqrt(sum((v - m) ** 2 for v in values) / n)
+
+
+def diagnostics_summary(runs):
+    """The curiosity diagnostics of a group at the last evaluation every run has a diagnostics row for: the mean over
+    seeds of each column of DIAGNOSTICS, with the env steps; None when a run has no diagnostics.csv."""
+    if not all(os.path.exists(os.path.join(r.path, "diagnostics.csv")) for r in runs):
+        return None
+    out = {}
+    for m in DIAGNOSTICS:
+        grid, curves = aligned(runs, m)
+        if not grid:
+            return None
+        out[m] = mean_std([c[-1] for c in curves])[0]
+        out["env_steps"] = grid[-1]
+    return out
 
 
 def summarize(runs, threshold=None):
@@ -161,4 +193,5 @@ def summarize(runs, threshold=None):
         "steps_to_threshold": reach,
         "grid": grid,
         "mean_curve": mean_curve,
+        "diagnostics": diagnostics_summary(runs),
     }

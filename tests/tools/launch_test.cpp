@@ -162,6 +162,12 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   EXPECT_GE(j["evaluations"].size(), 2u);
   EXPECT_EQ(j["evaluations"][0]["returns"].size(), 2u) << "eval_episodes=2";
   EXPECT_EQ(j["task"], "cartpole_swingup");
+  // The learner's curiosity diagnostics: a row per evaluation point, the latest one in the inspector's view.
+  EXPECT_GE(csv_rows(dir + "/diagnostics.csv"), 2) << slurp(dir + "/learner.log");
+  ASSERT_TRUE(j["diagnostics"].is_object()) << ins.out;
+  EXPECT_GT(j["diagnostics"]["coverage"].get<double>(), 0.0);
+  EXPECT_GT(j["diagnostics"]["probe_error"].get<double>(), 0.0);
+  EXPECT_GT(j["diagnostics"]["transitions"].get<double>(), 0.0);
   // Frames and reconstructions.
   const auto fr = run_command(std::string(RCAC_INSPECT_BIN) + " " + run.id + " --frames " + dir + "/frames");
   EXPECT_EQ(fr.status, 0) << fr.out;

@@ -127,6 +127,41 @@ class PlotAndCompare(unittest.TestCase):
         r = run([os.path.join(TOOLS, "rcac-plot"), root, "--by", "precisio", "-o", out])
         self.assertIn("no 'precisio' key", r.stderr)
 
+    def test_the_diagnostics_are_plotted_and_compared_per_mode(self):
+        # diagnostics.csv rows worked by hand: coverage of rcac seeds (0.1, 0.3) and (0.2, 0.5), sac_ae (0.1, 0.2).
+        root = os.path.join(self.root, "diag")
+        head = ("env_steps,agent_steps,updates,transitions,coverage,coverage_task,coverage_cure,probe_error,"
+                "rcure_random,rcure_task,rcure_cure,n_random,n_task,n_cure\n")
+        for name, mode, seed, cov, probe in (("r1", "rcac", 1, [0.1, 0.3], [0.05, 0.01]),
+                                             ("r2", "rcac", 2, [0.2, 0.5], [0.05, 0.03]),
+                                             ("s1", "sac_ae", 1, [0.1, 0.2], [0.05, 0.04])):
+            d = make_run(root, name, "cartpole_swingup", mode, seed, [0, 1000], [10, 20])
+            with open(os.path.join(d, "diagnostics.csv"), "w") as f:
+                f.write(head)
+                for k in range(2):
+                    f.write(f"{1000 * k},{125 * k},{125 * k},{125 * k},{cov[k]},{cov[k] / 2},{cov[k] / 4},"
+                            f"{probe[k]},0.3,0.1,0.2,1,2,3\n")
+        out, summ = os.path.join(self.root, "cov.png"), os.path.join(self.root, "cov.json")
+        r = run([os.path.join(TOOLS, "rcac-plot"), root, "--metric", "coverage", "-o", out, "--summary", summ])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(summ) as f:
+            series = {x["mode"]: x for x in json.load(f)["panels"][0]["series"]}
+        self.assertEqual(series["rcac"]["env_steps"], [0, 1000])
+        self.assertEqual([round(v, 6) for v in series["rcac"]["mean"]], [0.15, 0.4])
+        self.assertEqual(series["sac_ae"]["mean"], [0.1, 0.2])
+        t = self.compare_at(root)["cartpole_swingup"]
+        self.assertAlmostEqual(t["rcac"]["diagnostics"]["coverage"], 0.4)
+        self.assertAlmostEqual(t["rcac"]["diagnostics"]["coverage_cure"], 0.1)
+        self.assertAlmostEqual(t["rcac"]["diagnostics"]["probe_error"], 0.02)
+        self.assertAlmostEqual(t["sac_ae"]["diagnostics"]["rcure_task"], 0.1)
+        r = run([os.path.join(TOOLS, "rcac-compare"), root])
+        self.assertIn("| rcac | 1,000 | 0.400 | 0.200 | 0.100 | 0.02000 |", r.stdout)
+        # A run without diagnostics.csv (state runs) is named.
+        os.remove(os.path.join(root, "s1", "diagnostics.csv"))
+        r = run([os.path.join(TOOLS, "rcac-plot"), root, "--metric", "probe_error", "-o", out])
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("no diagnostics.csv", r.stderr)
+
     def test_folders_without_runs_are_refused_clearly(self):
         empty = os.path.join(self.root, "empty")
         os.makedirs(empty)
