@@ -39,6 +39,7 @@ find_package(nlohmann_json 3 REQUIRED CONFIG)
 find_package(PNG REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(Threads REQUIRED)
+find_package(MPI REQUIRED COMPONENTS C)  # Debian's OpenMPI: the data-parallel learner (docs/cluster.md)
 find_package(PkgConfig REQUIRED)
 # OSMesa alone provides the GL entry points MuJoCo's loader looks up; libGL must never be linked before it.
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)

@@ -15,11 +15,11 @@ inline uint64_t splitmix64(uint64_t x) {
 }
 }  // namespace
 
-void rae_target(float* target, const uint8_t* obs, size_t n, int bits, uint64_t seed, uint64_t update) {
+void rae_target(float* target, const uint8_t* obs, size_t n, int bits, uint64_t seed, uint64_t update, size_t first) {
   const float levels = static_cast<float>(1 << bits);
   const int shift = 8 - bits;
   const float inv = 1.0f / levels, u_scale = inv / 16777216.0f;  // 24-bit uniform in [0, 1) / 2^bits
-  const uint64_t base = splitmix64(seed * 0x2545F4914F6CDD1DULL ^ splitmix64(update));
+  const uint64_t base = splitmix64(seed * 0x2545F4914F6CDD1DULL ^ splitmix64(update)) + first / 2;
   const int64_t pairs = static_cast<int64_t>((n + 1) / 2);
 #pragma omp parallel for schedule(static)
   for (int64_t p = 0; p < pairs; ++p) {

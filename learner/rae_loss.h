@@ -10,8 +10,10 @@
 
 namespace rcac::learner {
 
-// obs: n uint8 pixels → target: n floats.
-void rae_target(float* target, const uint8_t* obs, size_t n, int bits, uint64_t seed, uint64_t update);
+// obs: n uint8 pixels → target: n floats. first: the index of obs[0] in the global batch's pixels (even; a
+// data-parallel rank's rows start there), so the ranks' targets are the single learner's.
+void rae_target(float* target, const uint8_t* obs, size_t n, int bits, uint64_t seed, uint64_t update,
+                size_t first = 0);
 
 // rec, target: B×P; z: B×F. Writes J (B), drec = ∂loss/∂rec (B×P) and dz = ∂loss/∂z from the latent term (B×F).
 // Returns mean_i J_i.

@@ -36,10 +36,23 @@ void RcacLearner::set_precision(nn::Precision p) {
   if (dec_) dec_->stack.precision = p;
 }
 
-RcacLearner::RcacLearner(const TrainConfig& c, int obs_dim, int action_dim)
-    : c_(c), obs_dim_(obs_dim), A_(action_dim), noise_(static_cast<uint32_t>(c.seed) ^ 0x5AC5AC5Au) {
+namespace {
+int local_batch_of(const TrainConfig& c, const DataParallel& dp) {
+  if (dp.ranks < 1 || dp.rank < 0 || dp.rank >= dp.ranks)
+    throw std::invalid_argument("rank " + std::to_string(dp.rank) + " of " + std::to_string(dp.ranks));
+  if (dp.ranks > 1 && !dp.reducer) throw std::invalid_argument("a data-parallel learner needs a gradient reducer");
+  if (c.batch_size % dp.ranks != 0)
+    throw std::invalid_argument("batch_size " + std::to_string(c.batch_size) + " does not split over " +
+                                std::to_string(dp.ranks) + " ranks: use a multiple of " + std::to_string(dp.ranks));
+  return static_cast<int>(c.batch_size / dp.ranks);
+}
+}  // namespace
+
+RcacLearner::RcacLearner(const TrainConfig& c, int obs_dim, int action_dim, DataParallel dp)
+    : c_(c), obs_dim_(obs_dim), A_(action_dim), dp_(dp), local_batch_(local_batch_of(c, dp)),
+      noise_(static_cast<uint32_t>(c.seed) ^ 0x5AC5AC5Au) {
   NumpyRandomState init_rng(static_cast<uint32_t>(c.seed));
-  const int B = static_cast<int>(c.batch_size);
+  const int B = local_batch_;
   nn::NetConfig n = net_config(c, action_dim, B);
   // The learner's conv/deconv products follow `precision` (validated with the CPU's flags); the actors' batch-1
   // inference (common/policy.cpp) stays fp32.
@@ -72,17 +85,43 @@ RcacLearner::RcacLearner(const TrainConfig& c, int obs_dim, int action_dim)
     state_.resize(static_cast<size_t>(B) * obs_dim), state_next_.resize(state_.size());
   }
   J_.resize(B), r_cure_.resize(B), reward_.resize(B), eps_.resize(static_cast<size_t>(B) * A_);
+  task_->set_reducer(dp.reducer);
+  if (cure_) cure_->set_reducer(dp.reducer);
+}
+
+uint64_t RcacLearner::state_hash() const {
+  Blobs b;
+  save(b);
+  uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a over names and bytes, in the blobs' (sorted) order
+  auto mix = [&](const std::string& s) {
+    for (unsigned char ch : s) h = (h ^ ch) * 0x100000001b3ull;
+    h = (h ^ 0xFF) * 0x100000001b3ull;
+  };
+  for (const auto& [name, bytes] : b)
+    if (name != "learner.rcure_norm") mix(name), mix(bytes);  // r_cure's running std is per rank, by design
+  return h;
 }
 
 RcacLearner::~RcacLearner() = default;
 
 void RcacLearner::fill_noise(std::vector<float>& eps, int B) {
-  for (int i = 0; i < B * A_; ++i) eps[i] = static_cast<float>(noise_.randn());
+  // Every rank draws the global batch's noise and keeps its own rows, so N ranks draw what one learner would.
+  const int first = dp_.rank * B * A_, end = first + B * A_, all = dp_.ranks * B * A_;
+  for (int i = 0; i < all; ++i) {
+    const double v = noise_.randn();
+    if (i >= first && i < end) eps[i - first] = static_cast<float>(v);
+  }
 }
 
-void RcacLearner::encoder_step(nn::Adam<float>& opt, const char* what, int B) {
+void RcacLearner::encoder_step(nn::Adam<float>& opt, const char* what, int B, std::span<float> with) {
   enc_->backward(dz_.data(), B);
   require_finite(what, enc_->arena.grads());
+  if (dp_.reducer) {
+    if (with.empty())
+      dp_.reducer->average({enc_->arena.grads()});
+    else
+      dp_.reducer->average({enc_->arena.grads(), with});
+  }
   opt.step(enc_->arena.params(), enc_->arena.grads());
   enc_->arena.zero_grad();
   ++encoder_steps_;
@@ -92,9 +131,10 @@ UpdateStats RcacLearner::update(const ipc::SampleBatch& b) {
   const auto t0 = std::chrono::steady_clock::now();
   UpdateStats s;
   s.update = updates_;
-  if (b.size != c_.batch_size)
-    throw std::invalid_argument("batch of " + std::to_string(b.size) + ", config batch_size " +
-                                std::to_string(c_.batch_size));
+  if (b.size != local_batch_)
+    throw std::invalid_argument("batch of " + std::to_string(b.size) + ", the learner takes " +
+                                std::to_string(local_batch_) + " (batch_size " + std::to_string(c_.batch_size) +
+                                " over " + std::to_string(dp_.ranks) + " rank(s))");
   // A non-finite reward is bad data, not a bad step: refused before any network or optimiser moves.
   require_finite("reward", std::span<const float>(b.reward.data(), static_cast<size_t>(b.size)));
   std::copy(b.reward.begin(), b.reward.begin() + b.size, reward_.begin());
@@ -131,25 +171,26 @@ void RcacLearner::state_update(const ipc::SampleBatch& b, UpdateStats& s) {
 
 void RcacLearner::rae_step(const ipc::SampleBatch& b, UpdateStats& s) {
   const int B = b.size;
-  const size_t P = x_.size() / static_cast<size_t>(c_.batch_size);
+  const size_t P = x_.size() / static_cast<size_t>(local_batch_);
   const int F = static_cast<int>(c_.feature_dim);
   const float* z = encode_obs(B);
   rec_ = dec_->forward(z, B);
+  // The dither of the global batch's pixels: this rank's rows start at pixel rank·B·P.
   rae_target(target_.data(), b.obs.data(), P * B, static_cast<int>(c_.rae_bits), static_cast<uint64_t>(c_.seed),
-             static_cast<uint64_t>(updates_));
+             static_cast<uint64_t>(updates_), static_cast<size_t>(dp_.rank) * B * P);
   s.rae_loss = rae_loss(J_.data(), drec_.data(), dz_.data(), rec_, target_.data(), z, B, P, F, c_.decoder_latent_lambda);
   require_finite("rae_loss", s.rae_loss);
   dec_->backward(drec_.data(), dz2_.data(), B);
   for (size_t i = 0; i < dz_.size(); ++i) dz_[i] += dz2_[i];
   require_finite("decoder_grad", dec_->arena.grads());
-  encoder_step(*enc_rae_opt_, "encoder_grad_rae", B);
+  encoder_step(*enc_rae_opt_, "encoder_grad_rae", B, dec_->arena.grads());
   dec_opt_->step(dec_->arena.params(), dec_->arena.grads());
   dec_->arena.zero_grad();
 }
 
 double RcacLearner::probe_objective(const uint8_t* obs, int n) {
   if (!c_.pixels()) throw std::logic_error("probe_objective needs a pixel mode");
-  const int B = static_cast<int>(c_.batch_size);
+  const int B = local_batch_;
   const size_t P = x_.size() / static_cast<size_t>(B);
   const int F = static_cast<int>(c_.feature_dim);
   std::vector<uint8_t> chunk(P * B);

@@ -20,6 +20,7 @@
 #include "common/numpy_random.h"
 #include "ipc/replay.h"
 #include "learner/blob_io.h"
+#include "learner/gradient_reducer.h"
 #include "learner/sac_agent.h"
 
 namespace rcac::learner {
@@ -54,14 +55,21 @@ static_assert(sizeof(RcureBySource) == 48, "RcureBySource is checkpointed as byt
 
 class RcacLearner {
  public:
-  // obs_dim: the state size (state mode); action_dim: the task's.
-  RcacLearner(const TrainConfig& c, int obs_dim, int action_dim);
+  // obs_dim: the state size (state mode); action_dim: the task's. dp: this learner's rank in a data-parallel run
+  // (its batches are then batch_size / ranks rows: a batch_size not divisible by ranks throws
+  // std::invalid_argument); the update is then the single learner's update on the union of the ranks' batches.
+  RcacLearner(const TrainConfig& c, int obs_dim, int action_dim, DataParallel dp = {});
   ~RcacLearner();
 
   // One update on a batch (obs/next_obs: stacked uint8 frames, or obs_dim floats per row in state mode).
   // Throws NonFiniteError naming the loss or gradient, before it reaches the weights of that step.
   UpdateStats update(const ipc::SampleBatch& b);
   int64_t updates() const { return updates_; }
+  int local_batch() const { return local_batch_; }  // the rows update() takes: batch_size / ranks
+  // A hash of everything save() writes (networks, optimiser moments, α's, noise RNG, counters; not r_cure's
+  // running std, which each rank keeps over its own samples): equal on every rank of a data-parallel run, or the
+  // ranks have diverged.
+  uint64_t state_hash() const;
 
   size_t policy_floats() const;
   void write_policy(std::span<float> out) const;  // the actor-side block of common/policy.h
@@ -92,7 +100,8 @@ class RcacLearner {
   void pixel_update(const ipc::SampleBatch& b, UpdateStats& s);
   void state_update(const ipc::SampleBatch& b, UpdateStats& s);
   // Backward through φ from dz_, NaN guard, Adam step on φ with opt.
-  void encoder_step(nn::Adam<float>& opt, const char* what, int B);
+  // with: another gradient averaged in the same collective (the decoder's, in the RAE step).
+  void encoder_step(nn::Adam<float>& opt, const char* what, int B, std::span<float> with = {});
   // z = g_φ(o) of this batch's o, the encoder's activations kept for its backward; runs the encoder only when φ
   // changed since it last ran on this o (an actor step leaves φ alone, so the critic after it reuses that run).
   const float* encode_obs(int B);
@@ -106,6 +115,8 @@ class RcacLearner {
 
   TrainConfig c_;
   int obs_dim_, A_;
+  DataParallel dp_;
+  int local_batch_;
   int64_t updates_ = 0;
   int64_t encoder_steps_ = 0, obs_encoded_at_ = -1;  // φ's optimiser steps; the count when o was last encoded
   NumpyRandomState noise_;

@@ -51,6 +51,7 @@ double SacAgent::critic_step(const float* z, const float* action, float* dz, int
   require_finite(guard_names_.critic_loss, loss);
   q.backward(dq1_.data(), dq2_.data(), dz, nullptr, B);
   require_finite(guard_names_.critic_grad, q.arena.grads());
+  if (reducer_) reducer_->average({q.arena.grads()});
   q_opt.step(q.arena.params(), q.arena.grads());
   q.arena.zero_grad();
   return loss;
@@ -69,6 +70,11 @@ ActorStepLosses SacAgent::actor_step(const float* actor_in, const float* z, cons
   double d_log_alpha = 0;
   out.alpha = alpha_loss(&d_log_alpha, pi.log_pi(), a, target_entropy, B);
   require_finite(guard_names_.alpha_loss, out.alpha);
+  if (reducer_) {  // π's gradient and α's in one collective
+    log_alpha.grad[0] = static_cast<float>(d_log_alpha);
+    reducer_->average({pi.arena.grads(), std::span<float>(log_alpha.grad, 1)});
+    d_log_alpha = log_alpha.grad[0];
+  }
   pi_opt.step(pi.arena.params(), pi.arena.grads());
   pi.arena.zero_grad();
   q.arena.zero_grad();  // the actor loss trains only the actor

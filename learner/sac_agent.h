@@ -13,6 +13,7 @@
 #include "common/nn/networks.h"
 #include "common/numpy_random.h"
 #include "learner/finite_guard.h"
+#include "learner/gradient_reducer.h"
 
 namespace rcac::learner {
 
@@ -55,6 +56,8 @@ class SacAgent {
   void soft_update_targets(double tau);
 
   double alpha() const { return log_alpha.alpha(); }
+  // Data-parallel runs: every step averages its gradients over the ranks through this (null: one rank).
+  void set_reducer(GradientReducer* r) { reducer_ = r; }
   double last_q_mean() const { return q_mean_; }
   const float* y() const { return y_.data(); }
 
@@ -72,6 +75,7 @@ class SacAgent {
   } guard_names_;
   double gamma_;
   double q_mean_ = 0;
+  GradientReducer* reducer_ = nullptr;
   std::vector<float> y_, dq1_, dq2_, dlp_, da_;
 };
 

@@ -72,3 +72,12 @@ set_tests_properties(tools_plot_test PROPERTIES LABELS cli
 add_test(NAME tools_sweep_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/sweep_test.py)
 set_tests_properties(tools_sweep_test PROPERTIES LABELS cli
   ENVIRONMENT "RCAC_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tools;RCAC_BIN_DIR=$<TARGET_FILE_DIR:rcac-train>")
+
+# The data-parallel learner over two real MPI ranks on loopback. OpenMPI refuses to start as root unless these two
+# variables are set: set here, for this test only, never in a user's environment.
+add_executable(learner_data_parallel_test learner/data_parallel_test.cpp)
+target_link_libraries(learner_data_parallel_test PRIVATE rcac_mpi GTest::gtest)
+add_test(NAME learner_data_parallel_test
+         COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 2 $<TARGET_FILE:learner_data_parallel_test>)
+set_tests_properties(learner_data_parallel_test PROPERTIES LABELS mpi TIMEOUT 300
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0")

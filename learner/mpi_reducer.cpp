@@ -1,0 +1,82 @@
+// mpi_reducer.cpp — MpiReducer's packing and collectives, the hash comparison, MPI's start and end.
+#include "learner/mpi_reducer.h"
+
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+namespace rcac::learner {
+
+namespace {
+void check(int rc, const char* what) {
+  if (rc != MPI_SUCCESS) {
+    char msg[MPI_MAX_ERROR_STRING];
+    int len = 0;
+    MPI_Error_string(rc, msg, &len);
+    throw std::runtime_error(std::string(what) + ": " + std::string(msg, static_cast<size_t>(len)));
+  }
+}
+}  // namespace
+
+MpiReducer::MpiReducer(MPI_Comm comm) : comm_(comm) {
+  check(MPI_Comm_rank(comm_, &rank_), "MPI_Comm_rank");
+  check(MPI_Comm_size(comm_, &ranks_), "MPI_Comm_size");
+}
+
+void MpiReducer::average(std::initializer_list<std::span<float>> grads) {
+  size_t n = 0;
+  for (const auto& g : grads) n += g.size();
+  if (ranks_ == 1 || n == 0) return;
+  const size_t chunk = (n + ranks_ - 1) / ranks_, padded = chunk * ranks_;
+  if (send_.size() < padded) send_.resize(padded), all_.resize(padded);  // grows once per shape, then reused
+  if (chunk_.size() < chunk) chunk_.resize(chunk);
+  size_t at = 0;
+  for (const auto& g : grads) std::memcpy(send_.data() + at, g.data(), g.size() * sizeof(float)), at += g.size();
+  std::memset(send_.data() + n, 0, (padded - n) * sizeof(float));
+  const double t0 = MPI_Wtime();
+  check(MPI_Reduce_scatter_block(send_.data(), chunk_.data(), static_cast<int>(chunk), MPI_FLOAT, MPI_SUM, comm_),
+        "MPI_Reduce_scatter_block");
+  const float inv = 1.0f / static_cast<float>(ranks_);
+  for (size_t i = 0; i < chunk; ++i) chunk_[i] *= inv;
+  check(MPI_Allgather(chunk_.data(), static_cast<int>(chunk), MPI_FLOAT, all_.data(), static_cast<int>(chunk),
+                      MPI_FLOAT, comm_),
+        "MPI_Allgather");
+  seconds_ += MPI_Wtime() - t0;
+  bytes_ += n * sizeof(float);
+  ++calls_;
+  at = 0;
+  for (const auto& g : grads) std::memcpy(g.data(), all_.data() + at, g.size() * sizeof(float)), at += g.size();
+}
+
+std::string compare_across_ranks(MPI_Comm comm, uint64_t hash, const std::string& what) {
+  int ranks = 1;
+  check(MPI_Comm_size(comm, &ranks), "MPI_Comm_size");
+  std::vector<uint64_t> all(static_cast<size_t>(ranks));
+  check(MPI_Allgather(&hash, 1, MPI_UINT64_T, all.data(), 1, MPI_UINT64_T, comm), "MPI_Allgather");
+  std::string differ;
+  for (int r = 1; r < ranks; ++r)
+    if (all[r] != all[0]) differ += (differ.empty() ? "" : ", ") + std::to_string(r);
+  if (differ.empty()) return "";
+  return what + " differs from rank 0's on rank(s) " + differ;
+}
+
+bool started_by_mpi_launcher() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+MpiSession::MpiSession(int* argc, char*** argv) {
+  if (!started_by_mpi_launcher()) return;
+  int provided = 0;
+  check(MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
+  active_ = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks_);
+}
+
+MpiSession::~MpiSession() {
+  if (active_) MPI_Finalize();
+}
+
+}  // namespace rcac::learner

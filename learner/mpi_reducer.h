@@ -1,0 +1,60 @@
+// mpi_reducer.h — the data-parallel learner's collectives over MPI (Debian's OpenMPI): the gradient mean of every
+// optimiser step as reduce-scatter + all-gather (each chunk's sum is computed once, by the rank that owns it, so
+// every rank gets the same bits: an all-reduce does not promise that), and the cross-rank state check. Knows
+// nothing of networks: it averages the float spans it is handed.
+#pragma once
+
+#include <mpi.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "learner/gradient_reducer.h"
+
+namespace rcac::learner {
+
+class MpiReducer final : public GradientReducer {
+ public:
+  explicit MpiReducer(MPI_Comm comm);
+  void average(std::initializer_list<std::span<float>> grads) override;
+  int rank() const override { return rank_; }
+  int ranks() const override { return ranks_; }
+  // Since the last reset_stats(): seconds inside the collectives, gradient bytes averaged, collectives.
+  double seconds() const { return seconds_; }
+  uint64_t bytes() const { return bytes_; }
+  uint64_t calls() const { return calls_; }
+  void reset_stats() { seconds_ = 0, bytes_ = 0, calls_ = 0; }
+
+ private:
+  MPI_Comm comm_;
+  int rank_ = 0, ranks_ = 1;
+  std::vector<float> send_, chunk_, all_;
+  double seconds_ = 0;
+  uint64_t bytes_ = 0, calls_ = 0;
+};
+
+// Every rank's value of `hash` (gathered on every rank); "" when they are all equal, else a message naming the
+// ranks whose hash differs from rank 0's.
+std::string compare_across_ranks(MPI_Comm comm, uint64_t hash, const std::string& what);
+
+// MPI for the process's lifetime when it was started by mpirun/srun (OMPI_COMM_WORLD_SIZE, PMI_SIZE or
+// PMIX_RANK in the environment); a plain start stays a single process and never calls MPI.
+class MpiSession {
+ public:
+  MpiSession(int* argc, char*** argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  bool active() const { return active_; }
+  int rank() const { return rank_; }
+  int ranks() const { return ranks_; }
+
+ private:
+  bool active_ = false;
+  int rank_ = 0, ranks_ = 1;
+};
+
+bool started_by_mpi_launcher();
+
+}  // namespace rcac::learner
