@@ -34,13 +34,20 @@ void MpiReducer::average(std::initializer_list<std::span<float>> grads) {
   for (const auto& g : grads) std::memcpy(send_.data() + at, g.data(), g.size() * sizeof(float)), at += g.size();
   std::memset(send_.data() + n, 0, (padded - n) * sizeof(float));
   const double t0 = MPI_Wtime();
-  check(MPI_Reduce_scatter_block(send_.data(), chunk_.data(), static_cast<int>(chunk), MPI_FLOAT, MPI_SUM, comm_),
-        "MPI_Reduce_scatter_block");
   const float inv = 1.0f / static_cast<float>(ranks_);
-  for (size_t i = 0; i < chunk; ++i) chunk_[i] *= inv;
-  check(MPI_Allgather(chunk_.data(), static_cast<int>(chunk), MPI_FLOAT, all_.data(), static_cast<int>(chunk),
-                      MPI_FLOAT, comm_),
-        "MPI_Allgather");
+  if (ranks_ == 2) {
+    // Two ranks: each element's sum is one IEEE addition of the two contributions, which is commutative, so
+    // whichever rank adds it gets the same bits — and MPI_Allreduce moves half the bytes of the general path.
+    check(MPI_Allreduce(MPI_IN_PLACE, send_.data(), static_cast<int>(n), MPI_FLOAT, MPI_SUM, comm_), "MPI_Allreduce");
+    for (size_t i = 0; i < n; ++i) all_[i] = send_[i] * inv;  // × 0.5 is exact
+  } else {
+    check(MPI_Reduce_scatter_block(send_.data(), chunk_.data(), static_cast<int>(chunk), MPI_FLOAT, MPI_SUM, comm_),
+          "MPI_Reduce_scatter_block");
+    for (size_t i = 0; i < chunk; ++i) chunk_[i] *= inv;
+    check(MPI_Allgather(chunk_.data(), static_cast<int>(chunk), MPI_FLOAT, all_.data(), static_cast<int>(chunk),
+                        MPI_FLOAT, comm_),
+          "MPI_Allgather");
+  }
   seconds_ += MPI_Wtime() - t0;
   bytes_ += n * sizeof(float);
   ++calls_;

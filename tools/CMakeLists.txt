@@ -3,7 +3,7 @@ add_executable(rcac-rollout rollout_main.cpp)
 target_link_libraries(rcac-rollout PRIVATE rcac_actor CLI11::CLI11)
 
 add_executable(rcac-bench bench_main.cpp bench_env.cpp bench_nn.cpp bench_ipc.cpp bench_system.cpp child_process.cpp)
-target_link_libraries(rcac-bench PRIVATE rcac_actor rcac_ipc rcac_learner CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rcac-bench PRIVATE rcac_actor rcac_ipc rcac_learner rcac_mpi CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(rcac-train train_main.cpp train_loop.cpp)
 target_link_libraries(rcac-train PRIVATE rcac_actor rcac_learner rcac_ipc CLI11::CLI11)

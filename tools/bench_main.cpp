@@ -4,6 +4,7 @@
 
 #include <cstdio>
 
+#include "learner/mpi_reducer.h"
 #include "tools/cli_parse.h"
 
 #include "tools/bench_env.h"
@@ -12,6 +13,8 @@
 #include "tools/bench_system.h"
 
 int main(int argc, char** argv) {
+  // Under mpirun/srun `rcac-bench nn` times the data-parallel update; a plain start never touches MPI.
+  rcac::learner::MpiSession mpi(&argc, &argv);
   CLI::App app{"rcac-bench: measure rcac's stages on this machine"};
   app.require_subcommand(1);
   rcac::bench::add_env_command(app);
@@ -22,6 +25,7 @@ int main(int argc, char** argv) {
     RCAC_PARSE(app, argc, argv);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rcac-bench: error: %s\n", e.what());
+    if (mpi.active() && mpi.ranks() > 1) MPI_Abort(MPI_COMM_WORLD, 1);  // no rank left waiting in a collective
     return 1;
   }
   return 0;

@@ -19,6 +19,7 @@
 #include "common/nn/parallel.h"
 #include "common/project_paths.h"
 #include "ipc/replay.h"
+#include "learner/mpi_reducer.h"
 #include "learner/rcac_update.h"
 #include "tools/bench_common.h"
 
@@ -169,15 +170,16 @@ void layer_table(const learner::RcacLearner& L, const Options& o, const std::str
 }
 
 // The learner (the defaults' rcac settings at this batch and size) and one random batch for it.
-std::unique_ptr<learner::RcacLearner> make_learner(const Options& o, ipc::SampleBatch& batch) {
+std::unique_ptr<learner::RcacLearner> make_learner(const Options& o, ipc::SampleBatch& batch,
+                                                   learner::DataParallel dp = {}) {
   ConfigSources src;
   src.configs_dir = configs_dir();
   src.sets = {"mode=rcac", "batch_size=" + std::to_string(o.batch), "image_size=" + std::to_string(o.size),
               "threads=" + std::to_string(o.threads)};
   const TrainConfig c = load_config(src);
-  auto L = std::make_unique<learner::RcacLearner>(c, 0, o.action);
-  NumpyRandomState rng(3);
-  const int B = o.batch;
+  auto L = std::make_unique<learner::RcacLearner>(c, 0, o.action, dp);
+  NumpyRandomState rng(3 + static_cast<uint32_t>(dp.rank));
+  const int B = L->local_batch();
   batch.size = B;
   batch.obs.resize(3ull * c.frame_stack * c.image_size * c.image_size * B), batch.next_obs.resize(batch.obs.size());
   for (auto& v : batch.obs) v = static_cast<uint8_t>(rng.random_sample() * 256);
@@ -217,7 +219,68 @@ void time_inference(const Options& o, const NetConfig& c, KernelRun& r) {
   r.infer_mt = time_ms(50, infer_once);
 }
 
+// Under mpirun with several ranks: the data-parallel update. The global batch --batch is split over the ranks,
+// each with --threads; cycles start together (a barrier) and rank 0 reports the median cycle, the collectives' time
+// and the gradient bytes averaged per update.
+void run_data_parallel(const Options& o, int rank, int ranks) {
+  set_threads(o.threads);
+  if (o.precision == "both") throw std::runtime_error("--precision both is not run over MPI ranks: pick one");
+  if (o.batch % ranks != 0)
+    throw std::runtime_error("--batch " + std::to_string(o.batch) + " does not split over " + std::to_string(ranks) +
+                             " ranks");
+  learner::MpiReducer reducer(MPI_COMM_WORLD);
+  ipc::SampleBatch batch;
+  Options oo = o;
+  const auto L = make_learner(oo, batch, {rank, ranks, &reducer});
+  L->set_precision(o.precision == "bf16" ? Precision::kBf16 : Precision::kFp32);
+  L->update(batch), L->update(batch);  // warm-up, ending on an odd update
+  std::vector<double> cycles, odds, evens, comm_ms, bytes, calls;
+  for (int k = 0; k < o.cycles; ++k) {
+    MPI_Barrier(MPI_COMM_WORLD);
+    reducer.reset_stats();
+    const double t0 = now_s();
+    const learner::UpdateStats first = L->update(batch);
+    const learner::UpdateStats second = L->update(batch);
+    double cycle = (now_s() - t0) * 1e3 / 2;
+    MPI_Allreduce(MPI_IN_PLACE, &cycle, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);  // the slowest rank's
+    cycles.push_back(cycle);
+    evens.push_back(first.actor_updated ? first.update_ms : second.update_ms);
+    odds.push_back(first.actor_updated ? second.update_ms : first.update_ms);
+    comm_ms.push_back(reducer.seconds() * 1e3 / 2);
+    bytes.push_back(static_cast<double>(reducer.bytes()) / 2);
+    calls.push_back(static_cast<double>(reducer.calls()) / 2);
+  }
+  const std::string differ = learner::compare_across_ranks(MPI_COMM_WORLD, L->state_hash(), "the learner state");
+  if (rank != 0) return;
+  if (!differ.empty()) throw std::runtime_error(differ);
+  const double full = median(cycles), comm = median(comm_ms);
+  if (o.json) {
+    const nlohmann::json j{{"full_update_ms", full},          {"full_update_min_ms", *std::min_element(cycles.begin(), cycles.end())},
+                           {"critic_only_update_ms", median(odds)}, {"even_update_ms", median(evens)},
+                           {"learner_update_ms", full},        {"precision", o.precision},
+                           {"ranks", ranks},                   {"allreduce_ms", comm},
+                           {"allreduce_bytes", median(bytes)}, {"allreduce_share", comm / full},
+                           {"allreduce_calls", median(calls)},
+                           {"batch", o.batch},                 {"local_batch", L->local_batch()},
+                           {"threads", o.threads},             {"cycles", o.cycles},
+                           {"size", o.size},                   {"action_dim", o.action},
+                           {"machine", machine_line()}};
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::printf("rcac-bench nn — %s; data-parallel over %d ranks: global batch %d (%d per rank), %dx%d, %d threads per "
+              "rank, %s\n", machine_line().c_str(), ranks, o.batch, L->local_batch(), o.size, o.size, o.threads,
+              o.precision.c_str());
+  std::printf("full RCAC update (median over %d 2-update cycles, slowest rank): %.1f ms  [odd: %.1f ms, even: %.1f ms]\n"
+              "gradient averaging: %.1f ms per update (%.1f %% of it), %.1f MB per update\n",
+              o.cycles, full, median(odds), median(evens), comm, 100 * comm / full, median(bytes) / 1e6);
+}
+
 void run(const Options& o) {
+  int mpi_on = 0, ranks = 1, rank = 0;
+  MPI_Initialized(&mpi_on);
+  if (mpi_on) MPI_Comm_size(MPI_COMM_WORLD, &ranks), MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (ranks > 1) return run_data_parallel(o, rank, ranks);
   set_threads(o.threads);
   std::vector<KernelRun> runs;
   if (o.precision != "bf16") {

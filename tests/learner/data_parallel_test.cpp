@@ -2,7 +2,8 @@
 // `mpirun --oversubscribe -np 2`): two ranks each given half of every batch end, after 10 updates, with the
 // parameters of one learner given the whole batches (relative L2 difference ≤ 1e-5 per network and per α), in all
 // three modes; after 200 updates every rank holds the same state, bit for bit; a batch that
-// does not split over the ranks is refused naming both numbers. Its own main: MPI starts before the tests.
+// does not split over the ranks is refused naming both numbers. ctest runs the state check over 3 ranks too (the
+// general reduce-scatter + all-gather path; 2 ranks use an all-reduce). Its own main: MPI starts before the tests.
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -137,7 +138,8 @@ TEST(DataParallel, TwoRanksOnHalfBatchesStepAsOneLearnerOnTheWholeBatches) {
 TEST(DataParallel, AfterTwoHundredUpdatesEveryRankHoldsTheSameState) {
   nn::set_threads(1);
   const int rank = world_rank(), n = world_size();
-  const TrainConfig c = tiny("rcac");
+  TrainConfig c = tiny("rcac");
+  c.batch_size = 4 * n;  // also run over 3 ranks (the reduce-scatter + all-gather path)
   MpiReducer reducer(MPI_COMM_WORLD);
   RcacLearner dp(c, 0, kA, {rank, n, &reducer});
   for (int k = 0; k < 200; ++k) dp.update(rows_of(c, k % 17, dp.local_batch() * rank, dp.local_batch()));
