@@ -120,6 +120,19 @@ class Sweep(unittest.TestCase):
         for task in ("cartpole_swingup", "reacher_easy"):
             self.assertEqual(table[task]["state"]["seeds"], [1, 2])
 
+        # --export copies the small result files of every cell, never a checkpoint, and the copy reads the same.
+        dest = os.path.join(self.out + "-export", "grid")
+        r = self.sweep(g, "--out", self.out, "--export", dest)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for c in CELLS:
+            self.assertEqual(sorted(os.listdir(os.path.join(dest, c))), ["config.yaml", "eval.csv", "train.csv"], c)
+            with open(os.path.join(dest, c, "eval.csv")) as a, open(os.path.join(self.out, c, "eval.csv")) as b:
+                self.assertEqual(a.read(), b.read())
+        self.assertTrue(os.path.exists(os.path.join(dest, "sweep.csv")))
+        r = subprocess.run([PY, os.path.join(TOOLS, "rcac-compare"), dest, "--json"], capture_output=True, text=True)
+        self.assertEqual(json.loads(r.stdout), table)
+        shutil.rmtree(self.out + "-export")
+
     def test_dry_run_and_status_start_nothing(self):
         g = self.grid(TINY.format(steps=4000))
         r = self.sweep(g, "--out", self.out, "--dry-run")
