@@ -54,7 +54,8 @@ rcac_test(learner_rcac_update_test SOURCES learner/rcac_update_test.cpp LABEL un
 rcac_test(learner_diagnostics_test SOURCES learner/diagnostics_test.cpp LABEL unit LIBS rcac_learner)
 rcac_test(learner_checkpoint_test SOURCES learner/checkpoint_test.cpp LABEL unit LIBS rcac_learner)
 rcac_test(tools_train_test SOURCES tools/train_test.cpp LABEL cli LIBS rcac_learner)
-target_compile_definitions(tools_train_test PRIVATE RCAC_TRAIN_BIN="$<TARGET_FILE:rcac-train>")
+target_compile_definitions(tools_train_test PRIVATE RCAC_TRAIN_BIN="$<TARGET_FILE:rcac-train>"
+                                                   RCAC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(tools_train_test rcac-train)
 rcac_test(learner_process_test SOURCES learner/learner_process_test.cpp LABEL cli LIBS rcac_learner)
 target_compile_definitions(learner_process_test PRIVATE RCAC_LEARNER_BIN="$<TARGET_FILE:rcac-learner>")

@@ -6,7 +6,7 @@ add_executable(rcac-bench bench_main.cpp bench_env.cpp bench_nn.cpp bench_ipc.cp
 target_link_libraries(rcac-bench PRIVATE rcac_actor rcac_ipc rcac_learner rcac_mpi CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(rcac-train train_main.cpp train_loop.cpp)
-target_link_libraries(rcac-train PRIVATE rcac_actor rcac_learner rcac_ipc CLI11::CLI11)
+target_link_libraries(rcac-train PRIVATE rcac_actor rcac_learner rcac_mpi rcac_ipc CLI11::CLI11)
 
 add_executable(rcac-learner learner_main.cpp)
 target_link_libraries(rcac-learner PRIVATE rcac_actor rcac_learner CLI11::CLI11)

@@ -66,17 +66,28 @@ void remove_stale_train_segments(spdlog::logger& log) {
 
 void install_stop_handlers() { install_stop_signals(on_signal); }
 
-int run_training(const TrainOptions& o) {
+int run_training(const TrainOptions& opts) {
+  TrainOptions o = opts;
   const TrainConfig& c = o.config;
+  const int64_t N = o.ranks;
+  const bool lead = o.rank == 0;
+  if (o.rank > 0) o.run_dir += "/rank-" + std::to_string(o.rank), o.quiet = true;
+  // A stop is agreed by every rank at the same point of the loop: one rank leaving alone would leave the others
+  // inside a collective.
+  auto stop_now = [&] { return N > 1 ? o.any_rank(g_stop.load()) : g_stop.load(); };
+  const uint32_t seed = static_cast<uint32_t>(c.seed + 7919 * o.rank);
   fs::create_directories(o.run_dir);
   auto log = make_logger("train", o.run_dir + "/train.log", !o.quiet);
   nn::set_threads(static_cast<int>(c.threads));
   try {
     remove_stale_train_segments(*log);
-    PixelEnv env(c.task, static_cast<uint32_t>(c.seed), env_options(c));
+    if (c.batch_size % N != 0)
+      throw ConfigError("key 'batch_size': " + std::to_string(c.batch_size) + " does not split over " +
+                        std::to_string(N) + " ranks; use a multiple of " + std::to_string(N));
+    PixelEnv env(c.task, seed, env_options(c));
     const int A = env.env().action_size();
     const int obs_dim = env.env().observation_size();
-    learner::RcacLearner learner(c, obs_dim, A);
+    learner::RcacLearner learner(c, obs_dim, A, {o.rank, o.ranks, o.reducer});
     Policy policy(c, obs_dim, A);
     Evaluator evaluator(c);
     ipc::ReplayConfig rc;
@@ -91,8 +102,8 @@ int run_training(const TrainOptions& o) {
     rc.positions = c.pixels() ? static_cast<uint32_t>(coverage_spec(c.task).qpos_size) : 0;
     SegmentGuard guard{rc.run_id};
     ipc::Replay replay = ipc::Replay::create(rc);
-    ipc::ReplaySampler sampler(replay, static_cast<uint64_t>(c.seed) * 0x9E3779B97F4A7C15ULL + 7);
-    NumpyRandomState act_rng(static_cast<uint32_t>(c.seed) ^ 0xAC7AC7ACu);
+    ipc::ReplaySampler sampler(replay, static_cast<uint64_t>(seed) * 0x9E3779B97F4A7C15ULL + 7);
+    NumpyRandomState act_rng(seed ^ 0xAC7AC7ACu);
     LoopState st;
     learner::TrainCsv::Window csv_window;
     bool refilling = false;  // resumed without replay contents: no updates until init_steps transitions are back
@@ -118,23 +129,38 @@ int run_training(const TrainOptions& o) {
       csv_window = learner::get_pod<learner::TrainCsv::Window>(b, "loop.train_csv_window");
       if (b.count("loop.rcure_window")) rcure_window = learner::get_pod<learner::RcureBySource>(b, "loop.rcure_window");
       st.at_boundary = true;  // a stop mid-episode resumes with a new episode
-      log->info("resumed from {} (update {}, {} env steps)", rp.path, learner.updates(), st.agent_steps * c.action_repeat);
+      if (N > 1) {
+        if (!b.count("loop.ranks") || learner::get_pod<int64_t>(b, "loop.ranks") != N)
+          throw ConfigError("the checkpoint " + rp.path + " was made by " +
+                            (b.count("loop.ranks") ? std::to_string(learner::get_pod<int64_t>(b, "loop.ranks")) : "1") +
+                            " rank(s); resume it with as many");
+        if (o.max_rank(learner.updates()) != learner.updates() || o.max_rank(-learner.updates()) != -learner.updates())
+          throw std::runtime_error("the ranks' newest checkpoints are of different updates (one rank stopped before "
+                                   "writing its last): resume from the same update by removing the newer ones");
+      } else if (b.count("loop.ranks") && learner::get_pod<int64_t>(b, "loop.ranks") != 1) {
+        throw ConfigError("the checkpoint " + rp.path + " was made by " +
+                          std::to_string(learner::get_pod<int64_t>(b, "loop.ranks")) +
+                          " ranks; resume it under mpirun with as many");
+      }
+      log->info("resumed from {} (update {}, {} env steps)", rp.path, learner.updates(), st.agent_steps * N * c.action_repeat);
       learner::truncate_csv(o.run_dir + "/train.csv", 0, learner.updates());
       // Rows written after the checkpoint are dropped: evaluations are those before next_eval (an evaluation
       // due at the checkpoint's boundary runs again after the resume).
       learner::truncate_csv(o.run_dir + "/eval.csv", 0, st.next_eval - 1);
       learner::truncate_csv(o.run_dir + "/diagnostics.csv", 0, st.next_eval - 1);
     }
-    write_text(o.run_dir + "/config.yaml", to_yaml(c));
+    // Rank k's folder holds no config.yaml or eval.csv: it is not a run of its own (rcac-plot, rcac-sweep).
+    if (lead) write_text(o.run_dir + "/config.yaml", to_yaml(c));
 
     ipc::LaneWriter writer(replay, 0);
     learner::TrainCsv train_csv(o.run_dir + "/train.csv", c.train_log_every);
     train_csv.set_window(csv_window);
-    learner::EvalCsv eval_csv(o.run_dir + "/eval.csv", static_cast<int>(c.eval_episodes));
+    std::unique_ptr<learner::EvalCsv> eval_csv;
+    if (lead) eval_csv = std::make_unique<learner::EvalCsv>(o.run_dir + "/eval.csv", static_cast<int>(c.eval_episodes));
     // Curiosity diagnostics (pixel modes): the probe set is the same bytes for every run of the task.
     std::unique_ptr<learner::DiagnosticsCsv> diag_csv;
     std::vector<uint8_t> probe;
-    if (c.pixels()) {
+    if (c.pixels() && lead) {
       probe = make_probe_set(c);
       diag_csv = std::make_unique<learner::DiagnosticsCsv>(o.run_dir + "/diagnostics.csv");
     }
@@ -154,6 +180,7 @@ int run_training(const TrainOptions& o) {
       w.sum.update_ms = 0;  // wall time is not state: a checkpoint depends only on the seed and the config
       learner::put_pod(b, "loop.train_csv_window", w);
       learner::put_pod(b, "loop.rcure_window", rcure_window);
+      if (N > 1) learner::put_pod<int64_t>(b, "loop.ranks", N);
       b["loop.sampler_rng"] = sampler.rng_state();
       learner::put_rng(b, "loop.act_rng", act_rng);
       learner::put_rng(b, "loop.env_rng", env.env().random());
@@ -175,11 +202,13 @@ int run_training(const TrainOptions& o) {
     double ep_return = 0;
     bool episode_open = false;
     const auto t_start = std::chrono::steady_clock::now();
-    const int64_t start_env_steps = st.agent_steps * c.action_repeat;
+    // The run's agent steps over all ranks (each rank steps once per loop iteration, all in lock-step).
+    auto run_steps = [&] { return st.agent_steps * N; };
+    const int64_t start_env_steps = run_steps() * c.action_repeat;
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
 
     for (;;) {
-      const int64_t env_steps = st.agent_steps * c.action_repeat;
+      const int64_t env_steps = run_steps() * c.action_repeat;
       if (st.at_boundary) {
         if (episode_open) {
           const double rate = (env_steps - start_env_steps) / std::max(elapsed(), 1e-9);
@@ -193,16 +222,16 @@ int run_training(const TrainOptions& o) {
             save("periodic");
           }
         }
-        if (env_steps >= st.next_eval) {
+        if (env_steps >= st.next_eval && lead) {
           learner::EvalRow row;
-          row.env_steps = env_steps, row.agent_steps = st.agent_steps, row.updates = learner.updates();
+          row.env_steps = env_steps, row.agent_steps = run_steps(), row.updates = learner.updates();
           row.returns = evaluator.run(policy);
-          eval_csv.add(row);
+          eval_csv->add(row);
           log->info("eval at {} env steps: mean {:.1f} std {:.1f} min {:.1f} max {:.1f} ({} episodes)", env_steps,
                     row.mean(), row.std(), row.min(), row.max(), row.returns.size());
-          if (diag_csv) {
+          if (diag_csv) {  // the lead rank's replay: its shard of the run's
             learner::DiagnosticsRow d;
-            d.env_steps = env_steps, d.agent_steps = st.agent_steps, d.updates = learner.updates();
+            d.env_steps = env_steps, d.agent_steps = run_steps(), d.updates = learner.updates();
             const CoverageGrid g = learner::replay_coverage(replay, coverage_spec(c.task));
             d.transitions = g.states();
             d.coverage_all = g.share_all(), d.coverage_task = g.share_task(), d.coverage_cure = g.share_curious();
@@ -213,9 +242,9 @@ int run_training(const TrainOptions& o) {
             log->info("diagnostics at {} env steps: coverage {:.3f} (task {:.3f}, cure {:.3f}) | probe error {:.5f}",
                       env_steps, d.coverage_all, d.coverage_task, d.coverage_cure, d.probe_error);
           }
-          while (st.next_eval <= env_steps) st.next_eval += c.eval_every;
         }
-        if (env_steps >= c.num_env_steps || g_stop.load()) break;
+        while (st.next_eval <= env_steps) st.next_eval += c.eval_every;
+        if (env_steps >= c.num_env_steps || stop_now()) break;
         env.reset();
         writer.append(frame_now(), nullptr, 0.0f, true, positions_now());
         ep_return = 0;
@@ -223,9 +252,9 @@ int run_training(const TrainOptions& o) {
         st.at_boundary = false;
         episode_open = true;
       }
-      if (g_stop.load()) break;
+      if (stop_now()) break;
       // Act: uniform for the first init_steps agent steps, then π_cure with probability p_c, else π_task.
-      if (st.agent_steps < c.init_steps) {
+      if (run_steps() < c.init_steps) {
         for (auto& a : action_f) a = static_cast<float>(act_rng.uniform(-1.0, 1.0));
         source = ActionSource::kRandom;
       } else {
@@ -236,11 +265,13 @@ int run_training(const TrainOptions& o) {
       }
       // Update: the init burst at the first learning step, then one per agent step.
       if (refilling && sampler.candidates() >= static_cast<uint64_t>(c.init_steps)) refilling = false;
-      if (st.agent_steps >= c.init_steps && !refilling) {
+      if (N > 1) refilling = o.any_rank(refilling);  // every rank waits for the slowest refill
+      if (run_steps() >= c.init_steps && !refilling) {
         if (st.burst_left < 0) st.burst_left = c.init_steps;
-        const int64_t n = st.burst_left > 0 ? st.burst_left : 1;
-        for (int64_t k = 0; k < n && !g_stop.load(); ++k) {
-          if (!sampler.sample(batch, static_cast<int>(c.batch_size)))
+        // One update per run agent step: N per loop iteration (each rank stepped once), the burst once.
+        const int64_t n = st.burst_left > 0 ? st.burst_left : N;
+        for (int64_t k = 0; k < n && !stop_now(); ++k) {
+          if (!sampler.sample(batch, learner.local_batch()))
             throw std::runtime_error("replay holds no transition to sample");
           const learner::UpdateStats u = learner.update(batch);
           rcure_window.add(learner.last_rcure_by_source());
@@ -255,7 +286,7 @@ int run_training(const TrainOptions& o) {
           if (st.burst_left > 0 && --st.burst_left % 100 == 0)
             log->info("init burst: {}/{} updates, {:.0f} ms/update", c.init_steps - st.burst_left, c.init_steps,
                       last.update_ms);
-          train_csv.add(u, {env_steps, st.agent_steps});
+          train_csv.add(u, {env_steps, run_steps()});
         }
         refresh_policy();
       }
@@ -268,7 +299,7 @@ int run_training(const TrainOptions& o) {
     }
     save(g_stop.load() ? "stop" : "end");
     log->info("{} after {} env steps, {} updates, {:.0f} s", g_stop.load() ? "stopped" : "finished",
-              st.agent_steps * c.action_repeat, learner.updates(), elapsed());
+              run_steps() * c.action_repeat, learner.updates(), elapsed());
     return 0;
   } catch (const ConfigError& e) {
     log->error("{}", e.what());

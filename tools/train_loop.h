@@ -4,9 +4,11 @@
 // Bit-reproducible from the seed, also across a checkpoint resume. Never leaves its replay segment behind.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "common/config.h"
+#include "learner/gradient_reducer.h"
 
 namespace rcac::train {
 
@@ -15,6 +17,15 @@ struct TrainOptions {
   std::string run_dir;
   bool resume = false;
   bool quiet = false;  // no console lines (tests); the log file is still written
+  // Data-parallel over `ranks` processes (mpirun -np N rcac-train): each rank steps its own environment (seed +
+  // 7919·rank) into its own replay, all step in lock-step, every update averages the gradients of the ranks'
+  // batch_size / N samples. num_env_steps, init_steps, eval_every and the one-update-per-agent-step schedule count
+  // the run's agent steps over all ranks (each rank does N updates per agent step of its own). Rank 0 writes the
+  // run directory; rank k its own under <run dir>/rank-<k> (log, checkpoints with its replay and RNGs).
+  int rank = 0, ranks = 1;
+  learner::GradientReducer* reducer = nullptr;
+  std::function<bool(bool)> any_rank;       // true on every rank if `mine` is true on any (a collective)
+  std::function<int64_t(int64_t)> max_rank;  // the largest value over the ranks (a collective)
 };
 
 // Returns the process exit status: 0 (finished or stopped by SIGINT/SIGTERM with a final checkpoint),

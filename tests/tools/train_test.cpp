@@ -295,3 +295,55 @@ TEST(Train, CsvFilesHaveTheDocumentedColumns) {
 
 }  // namespace
 }  // namespace rcac
+
+namespace rcac {
+namespace {
+
+// rcac-train over 2 MPI ranks on loopback. OpenMPI refuses root unless these are set: set for these commands only.
+Result run_ranks(int n, const std::string& args) {
+  // ASan: OpenMPI keeps allocations past MPI_Finalize, which the leak check would count against rcac.
+  return testing::run_command("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 "
+                              "ASAN_OPTIONS=detect_leaks=0 " +
+                              std::string(RCAC_MPIEXEC) + " --oversubscribe -np " + std::to_string(n) + " " +
+                              std::string(RCAC_TRAIN_BIN) + " " + args + " 2>&1");
+}
+
+TEST(TrainRanks, TwoRanksRunOneRunAndResumeItBitIdentically) {
+  const std::string a = fresh("train_ranks_a"), b = fresh("train_ranks_b");
+  const Result ra = run_ranks(2, "--mode rcac --run-dir " + a + kTiny + " --set num_env_steps=4000 --quiet");
+  ASSERT_EQ(ra.status, 0) << ra.out;
+  // Rank 0 writes the run; rank 1 its own checkpoints (with its replay shard) and log, and is not a run itself.
+  EXPECT_TRUE(fs::exists(a + "/config.yaml") && fs::exists(a + "/diagnostics.csv"));
+  EXPECT_FALSE(fs::exists(a + "/rank-1/config.yaml") || fs::exists(a + "/rank-1/eval.csv"));
+  EXPECT_FALSE(learner::list_checkpoints(a + "/rank-1").empty());
+  // The run's env steps count both ranks, whose episodes end together: 2 × 1 000 env steps between boundaries, so
+  // the evaluations (eval_every 1 000) fall at 0, 2 000, 4 000.
+  std::stringstream ev(slurp(a + "/eval.csv"));
+  std::string line;
+  std::vector<std::string> steps;
+  std::getline(ev, line);
+  while (std::getline(ev, line)) steps.push_back(line.substr(0, line.find(',')));
+  EXPECT_EQ(steps, (std::vector<std::string>{"0", "2000", "4000"})) << slurp(a + "/eval.csv");
+
+  const Result rb1 = run_ranks(2, "--mode rcac --run-dir " + b + kTiny + " --set num_env_steps=2000 --quiet");
+  ASSERT_EQ(rb1.status, 0) << rb1.out;
+  const Result rb2 = run_ranks(2, "--resume " + b + " --set num_env_steps=4000 --quiet");
+  ASSERT_EQ(rb2.status, 0) << rb2.out;
+  EXPECT_EQ(slurp(a + "/eval.csv"), slurp(b + "/eval.csv"));
+  EXPECT_EQ(without_timing(slurp(a + "/train.csv")), without_timing(slurp(b + "/train.csv")));
+  EXPECT_EQ(slurp(a + "/diagnostics.csv"), slurp(b + "/diagnostics.csv"));
+
+  // Another number of ranks is refused, naming it.
+  const Result one = run("--resume " + b + " --set num_env_steps=4000 --quiet");
+  EXPECT_EQ(one.status, 2) << one.out;
+  EXPECT_NE(slurp(b + "/train.log").find("made by 2 ranks"), std::string::npos) << slurp(b + "/train.log");
+  // A batch that does not split over the ranks is refused before anything runs.
+  const std::string o = fresh("train_ranks_odd");
+  const Result odd = run_ranks(2, "--mode rcac --run-dir " + o + kTiny + " --set batch_size=9 --set num_env_steps=1000 --quiet");
+  EXPECT_NE(odd.status, 0);
+  EXPECT_NE(slurp(o + "/train.log").find("does not split over 2 ranks"), std::string::npos) << odd.out;
+  EXPECT_TRUE(learner::list_checkpoints(o).empty());
+}
+
+}  // namespace
+}  // namespace rcac
