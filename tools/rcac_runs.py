@@ -130,7 +130,7 @@ def group(runs, by="mode"):
     return {k: sorted(v, key=lambda r: r.seed) for k, v in sorted(groups.items())}
 
 
-def aligned(runs, metric="return"):
+def aligned(runs, metric="return", at=None):
     """(grid, curves): the grid points every run reached and each run's value of the metric there (the last value
     of a run that falls on a grid point counts). Returns sit on the evaluation grid; train.csv metrics on the env
     steps of their rows."""
@@ -141,7 +141,7 @@ def aligned(runs, metric="return"):
         for s, m in zip(*metric_series(r, metric)):
             d[int(round(s / every)) * every] = m
         per_run.append(d)
-    grid = sorted(set.intersection(*(set(d) for d in per_run)))
+    grid = sorted(g for g in set.intersection(*(set(d) for d in per_run)) if at is None or g <= at)
     return grid, [[d[g] for g in grid] for d in per_run]
 
 
@@ -151,14 +151,14 @@ def mean_std(values):
     return m, math.sqrt(sum((v - m) ** 2 for v in values) / n)
 
 
-def diagnostics_summary(runs):
+def diagnostics_summary(runs, at=None):
     """The curiosity diagnostics of a group at the last evaluation every run has a diagnostics row for: the mean over
     seeds of each column of DIAGNOSTICS, with the env steps; None when a run has no diagnostics.csv."""
     if not all(os.path.exists(os.path.join(r.path, "diagnostics.csv")) for r in runs):
         return None
     out = {}
     for m in DIAGNOSTICS:
-        grid, curves = aligned(runs, m)
+        grid, curves = aligned(runs, m, at)
         if not grid:
             return None
         out[m] = mean_std([c[-1] for c in curves])[0]
@@ -166,9 +166,10 @@ def diagnostics_summary(runs):
     return out
 
 
-def summarize(runs, threshold=None):
-    """The comparison numbers of one (task, mode) group."""
-    grid, curves = aligned(runs)
+def summarize(runs, threshold=None, at=None):
+    """The comparison numbers of one (task, mode) group (with `at`: only the evaluations up to that many env
+    steps, so that the modes of an unfinished grid are compared at the same point)."""
+    grid, curves = aligned(runs, "return", at)
     if not grid:
         raise RunError("runs " + ", ".join(r.path for r in runs) + " share no evaluation point")
     mean_curve = [mean_std([c[i] for c in curves])[0] for i in range(len(grid))]
@@ -193,5 +194,5 @@ def summarize(runs, threshold=None):
         "steps_to_threshold": reach,
         "grid": grid,
         "mean_curve": mean_curve,
-        "diagnostics": diagnostics_summary(runs),
+        "diagnostics": diagnostics_summary(runs, at),
     }

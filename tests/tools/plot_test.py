@@ -156,6 +156,13 @@ class PlotAndCompare(unittest.TestCase):
         self.assertAlmostEqual(t["sac_ae"]["diagnostics"]["rcure_task"], 0.1)
         r = run([os.path.join(TOOLS, "rcac-compare"), root])
         self.assertIn("| rcac | 1,000 | 0.400 | 0.200 | 0.100 | 0.02000 |", r.stdout)
+        # --at compares the modes at one point: at 0 env steps every diagnostic is the first row's.
+        r = run([os.path.join(TOOLS, "rcac-compare"), root, "--at", "500", "--json"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        t0 = json.loads(r.stdout)["cartpole_swingup"]
+        self.assertEqual(t0["rcac"]["final_env_steps"], 0)
+        self.assertAlmostEqual(t0["rcac"]["final_mean"], 10)
+        self.assertAlmostEqual(t0["rcac"]["diagnostics"]["coverage"], 0.15)
         # A run without diagnostics.csv (state runs) is named.
         os.remove(os.path.join(root, "s1", "diagnostics.csv"))
         r = run([os.path.join(TOOLS, "rcac-plot"), root, "--metric", "probe_error", "-o", out])
