@@ -90,8 +90,7 @@ Replay Replay::attach_any(const std::string& run_id, uint64_t config_hash, Acces
 }
 
 size_t Replay::content_bytes() const {
-  return sizeof(ReplayHeader) + header_->lanes * sizeof(LaneHeader) +
-         header_->lanes * header_->slots_per_lane * header_->slot_bytes;
+  return replay_payload_bytes(header_->lanes, header_->slots_per_lane, header_->frame_bytes + 4ull * header_->positions);
 }
 
 namespace {

@@ -38,6 +38,26 @@ CoverageGrid replay_coverage(const ipc::Replay& replay, const CoverageSpec& spec
   return grid;
 }
 
+DiagnosticsRow take_diagnostics(const ipc::Replay& replay, const std::string& task, RcacLearner& learner,
+                                const uint8_t* probe, int n_probe, RcureBySource& window) {
+  DiagnosticsRow d;
+  d.updates = learner.updates();
+  const CoverageGrid g = replay_coverage(replay, coverage_spec(task));
+  d.transitions = g.states();
+  d.coverage_all = g.share_all(), d.coverage_task = g.share_task(), d.coverage_cure = g.share_curious();
+  if (probe && n_probe > 0) d.probe_error = learner.probe_objective(probe, n_probe);
+  d.rcure = window;
+  window = {};
+  return d;
+}
+
+std::string describe(const DiagnosticsRow& r) {
+  char line[160];
+  std::snprintf(line, sizeof line, "diagnostics at %lld env steps: coverage %.3f (task %.3f, cure %.3f) | probe error %.5f",
+                static_cast<long long>(r.env_steps), r.coverage_all, r.coverage_task, r.coverage_cure, r.probe_error);
+  return line;
+}
+
 const char* DiagnosticsCsv::header() {
   return "env_steps,agent_steps,updates,transitions,coverage,coverage_task,coverage_cure,probe_error,"
          "rcure_random,rcure_task,rcure_cure,n_random,n_task,n_cure";

@@ -26,6 +26,13 @@ struct DiagnosticsRow {
   RcureBySource rcure;  // summed over the updates since the previous row
 };
 
+// The row at one evaluation point: the replay's coverage on the task's grid, the RAE's error on the probe set
+// (n_probe stacked observations; none: 0) and r_cure by source from `window`, which it empties.
+DiagnosticsRow take_diagnostics(const ipc::Replay& replay, const std::string& task, RcacLearner& learner,
+                                const uint8_t* probe, int n_probe, RcureBySource& window);
+// One log line of a row.
+std::string describe(const DiagnosticsRow& r);
+
 class DiagnosticsCsv {
  public:
   explicit DiagnosticsCsv(const std::string& path);

@@ -154,18 +154,11 @@ int run_learner_process(const LearnerProcessOptions& o) {
     int64_t next_diag = o.resume ? (diag_from / c.eval_every + 1) * c.eval_every : 0;
     RcureBySource rcure_window;
     auto diagnostics = [&](int64_t env_steps, uint64_t agent_steps) {
-      DiagnosticsRow d;
-      d.env_steps = env_steps, d.agent_steps = static_cast<int64_t>(agent_steps), d.updates = learner.updates();
-      const CoverageGrid g = replay_coverage(replay, coverage_spec(c.task));
-      d.transitions = g.states();
-      d.coverage_all = g.share_all(), d.coverage_task = g.share_task(), d.coverage_cure = g.share_curious();
-      if (!o.probe.empty()) d.probe_error = learner.probe_objective(o.probe.data(), static_cast<int>(o.probe.size() /
-                                                                     (3ull * rh.height * rh.width * rh.frame_stack)));
-      d.rcure = rcure_window;
-      rcure_window = {};
+      const int n_probe = static_cast<int>(o.probe.size() / (3ull * rh.height * rh.width * rh.frame_stack));
+      DiagnosticsRow d = take_diagnostics(replay, c.task, learner, o.probe.data(), n_probe, rcure_window);
+      d.env_steps = env_steps, d.agent_steps = static_cast<int64_t>(agent_steps);
       diag_csv->add(d);
-      log->info("diagnostics at {} env steps: coverage {:.3f} (task {:.3f}, cure {:.3f}) | probe error {:.5f}",
-                env_steps, d.coverage_all, d.coverage_task, d.coverage_cure, d.probe_error);
+      log->info("{}", describe(d));
     };
     const uint64_t base = cb.updates.load(std::memory_order_acquire);
     while (!control->stop_requested() && !g_signal) {

@@ -28,10 +28,10 @@ void MpiReducer::average(std::initializer_list<std::span<float>> grads) {
   for (const auto& g : grads) n += g.size();
   if (ranks_ == 1 || n == 0) return;
   const size_t chunk = (n + ranks_ - 1) / ranks_, padded = chunk * ranks_;
-  if (send_.size() < padded) send_.resize(padded), all_.resize(padded);  // grows once per shape, then reused
-  if (chunk_.size() < chunk) chunk_.resize(chunk);
+  if (send_.size() < padded) send_.resize(padded);  // grows to the largest step's size once, then reused
   size_t at = 0;
-  for (const auto& g : grads) std::memcpy(send_.data() + at, g.data(), g.size() * sizeof(float)), at += g.size();
+  for (const auto& g : grads)
+    if (!g.empty()) std::memcpy(send_.data() + at, g.data(), g.size() * sizeof(float)), at += g.size();
   std::memset(send_.data() + n, 0, (padded - n) * sizeof(float));
   const double t0 = MPI_Wtime();
   const float inv = 1.0f / static_cast<float>(ranks_);
@@ -39,8 +39,10 @@ void MpiReducer::average(std::initializer_list<std::span<float>> grads) {
     // Two ranks: each element's sum is one IEEE addition of the two contributions, which is commutative, so
     // whichever rank adds it gets the same bits — and MPI_Allreduce moves half the bytes of the general path.
     check(MPI_Allreduce(MPI_IN_PLACE, send_.data(), static_cast<int>(n), MPI_FLOAT, MPI_SUM, comm_), "MPI_Allreduce");
-    for (size_t i = 0; i < n; ++i) all_[i] = send_[i] * inv;  // × 0.5 is exact
+    for (size_t i = 0; i < n; ++i) send_[i] *= inv;  // × 0.5 is exact
   } else {
+    if (all_.size() < padded) all_.resize(padded);
+    if (chunk_.size() < chunk) chunk_.resize(chunk);
     check(MPI_Reduce_scatter_block(send_.data(), chunk_.data(), static_cast<int>(chunk), MPI_FLOAT, MPI_SUM, comm_),
           "MPI_Reduce_scatter_block");
     for (size_t i = 0; i < chunk; ++i) chunk_[i] *= inv;
@@ -51,8 +53,10 @@ void MpiReducer::average(std::initializer_list<std::span<float>> grads) {
   seconds_ += MPI_Wtime() - t0;
   bytes_ += n * sizeof(float);
   ++calls_;
+  const float* mean = ranks_ == 2 ? send_.data() : all_.data();
   at = 0;
-  for (const auto& g : grads) std::memcpy(g.data(), all_.data() + at, g.size() * sizeof(float)), at += g.size();
+  for (const auto& g : grads)
+    if (!g.empty()) std::memcpy(g.data(), mean + at, g.size() * sizeof(float)), at += g.size();
 }
 
 std::string compare_across_ranks(MPI_Comm comm, uint64_t hash, const std::string& what) {

@@ -116,12 +116,7 @@ void RcacLearner::fill_noise(std::vector<float>& eps, int B) {
 void RcacLearner::encoder_step(nn::Adam<float>& opt, const char* what, int B, std::span<float> with) {
   enc_->backward(dz_.data(), B);
   require_finite(what, enc_->arena.grads());
-  if (dp_.reducer) {
-    if (with.empty())
-      dp_.reducer->average({enc_->arena.grads()});
-    else
-      dp_.reducer->average({enc_->arena.grads(), with});
-  }
+  if (dp_.reducer) dp_.reducer->average({enc_->arena.grads(), with});  // `with` may be empty
   opt.step(enc_->arena.params(), enc_->arena.grads());
   enc_->arena.zero_grad();
   ++encoder_steps_;
@@ -193,17 +188,21 @@ double RcacLearner::probe_objective(const uint8_t* obs, int n) {
   const int B = local_batch_;
   const size_t P = x_.size() / static_cast<size_t>(B);
   const int F = static_cast<int>(c_.feature_dim);
-  std::vector<uint8_t> chunk(P * B);
+  std::vector<uint8_t> chunk(n % B ? P * B : 0);  // only for a short last chunk
   double sum = 0;
   for (int at = 0; at < n; at += B) {
     const int m = std::min(B, n - at);
     // The networks run at the batch size their workspaces have: a short last chunk is padded with its first row.
-    std::memcpy(chunk.data(), obs + at * P, P * m);
-    for (int i = m; i < B; ++i) std::memcpy(chunk.data() + i * P, obs + at * P, P);
-    nn::pixels_to_input(x_.data(), chunk.data(), x_.size());
+    const uint8_t* rows = obs + at * P;
+    if (m < B) {
+      std::memcpy(chunk.data(), rows, P * m);
+      for (int i = m; i < B; ++i) std::memcpy(chunk.data() + i * P, rows, P);
+      rows = chunk.data();
+    }
+    nn::pixels_to_input(x_.data(), rows, x_.size());
     const float* z = enc_->forward(x_.data(), B);
     const float* rec = dec_->forward(z, B);
-    rae_target(target_.data(), chunk.data(), P * B, static_cast<int>(c_.rae_bits), static_cast<uint64_t>(c_.seed),
+    rae_target(target_.data(), rows, P * B, static_cast<int>(c_.rae_bits), static_cast<uint64_t>(c_.seed),
                ~0ull);  // one fixed dither for every probe
     rae_loss(J_.data(), drec_.data(), dz_.data(), rec, target_.data(), z, B, P, F, c_.decoder_latent_lambda);
     for (int i = 0; i < m; ++i) sum += J_[i];

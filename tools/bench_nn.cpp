@@ -230,8 +230,7 @@ void run_data_parallel(const Options& o, int rank, int ranks) {
                              " ranks");
   learner::MpiReducer reducer(MPI_COMM_WORLD);
   ipc::SampleBatch batch;
-  Options oo = o;
-  const auto L = make_learner(oo, batch, {rank, ranks, &reducer});
+  const auto L = make_learner(o, batch, {rank, ranks, &reducer});
   L->set_precision(o.precision == "bf16" ? Precision::kBf16 : Precision::kFp32);
   L->update(batch), L->update(batch);  // warm-up, ending on an odd update
   std::vector<double> cycles, odds, evens, comm_ms, bytes, calls;

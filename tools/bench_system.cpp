@@ -18,10 +18,10 @@
 #include <sstream>
 #include <thread>
 
-#include "common/coverage.h"
 #include "actor/environment.h"
 #include "actor/evaluate.h"
 #include "common/config.h"
+#include "common/coverage.h"
 #include "common/nn/parallel.h"
 #include "common/numpy_random.h"
 #include "common/policy.h"

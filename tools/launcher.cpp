@@ -19,8 +19,8 @@
 #include <set>
 #include <thread>
 
-#include "common/coverage.h"
 #include "actor/environment.h"
+#include "common/coverage.h"
 #include "common/eval_csv.h"
 #include "common/logging.h"
 #include "common/stop_signals.h"

@@ -13,10 +13,10 @@
 #include <fstream>
 #include <memory>
 
-#include "common/coverage.h"
 #include "actor/evaluate.h"
 #include "actor/pixel_env.h"
 #include "actor/probe_set.h"
+#include "common/coverage.h"
 #include "common/logging.h"
 #include "common/stop_signals.h"
 #include "common/nn/parallel.h"
@@ -129,19 +129,15 @@ int run_training(const TrainOptions& opts) {
       csv_window = learner::get_pod<learner::TrainCsv::Window>(b, "loop.train_csv_window");
       if (b.count("loop.rcure_window")) rcure_window = learner::get_pod<learner::RcureBySource>(b, "loop.rcure_window");
       st.at_boundary = true;  // a stop mid-episode resumes with a new episode
-      if (N > 1) {
-        if (!b.count("loop.ranks") || learner::get_pod<int64_t>(b, "loop.ranks") != N)
-          throw ConfigError("the checkpoint " + rp.path + " was made by " +
-                            (b.count("loop.ranks") ? std::to_string(learner::get_pod<int64_t>(b, "loop.ranks")) : "1") +
-                            " rank(s); resume it with as many");
-        if (o.max_rank(learner.updates()) != learner.updates() || o.max_rank(-learner.updates()) != -learner.updates())
-          throw std::runtime_error("the ranks' newest checkpoints are of different updates (one rank stopped before "
-                                   "writing its last): resume from the same update by removing the newer ones");
-      } else if (b.count("loop.ranks") && learner::get_pod<int64_t>(b, "loop.ranks") != 1) {
-        throw ConfigError("the checkpoint " + rp.path + " was made by " +
-                          std::to_string(learner::get_pod<int64_t>(b, "loop.ranks")) +
-                          " ranks; resume it under mpirun with as many");
-      }
+      const int64_t saved_ranks = b.count("loop.ranks") ? learner::get_pod<int64_t>(b, "loop.ranks") : 1;
+      if (saved_ranks != N)
+        throw ConfigError("the checkpoint " + rp.path + " was made by " + std::to_string(saved_ranks) +
+                          (saved_ranks == 1 ? " rank" : " ranks") + "; resume it with as many" +
+                          (saved_ranks > 1 ? " under mpirun" : ""));
+      if (N > 1 && (o.max_rank(learner.updates()) != learner.updates() ||
+                    o.max_rank(-learner.updates()) != -learner.updates()))
+        throw std::runtime_error("the ranks' newest checkpoints are of different updates (one rank stopped before "
+                                 "writing its last): resume from the same update by removing the newer ones");
       log->info("resumed from {} (update {}, {} env steps)", rp.path, learner.updates(), st.agent_steps * N * c.action_repeat);
       learner::truncate_csv(o.run_dir + "/train.csv", 0, learner.updates());
       // Rows written after the checkpoint are dropped: evaluations are those before next_eval (an evaluation
@@ -230,17 +226,11 @@ int run_training(const TrainOptions& opts) {
           log->info("eval at {} env steps: mean {:.1f} std {:.1f} min {:.1f} max {:.1f} ({} episodes)", env_steps,
                     row.mean(), row.std(), row.min(), row.max(), row.returns.size());
           if (diag_csv) {  // the lead rank's replay: its shard of the run's
-            learner::DiagnosticsRow d;
-            d.env_steps = env_steps, d.agent_steps = run_steps(), d.updates = learner.updates();
-            const CoverageGrid g = learner::replay_coverage(replay, coverage_spec(c.task));
-            d.transitions = g.states();
-            d.coverage_all = g.share_all(), d.coverage_task = g.share_task(), d.coverage_cure = g.share_curious();
-            d.probe_error = learner.probe_objective(probe.data(), kProbeSize);
-            d.rcure = rcure_window;
-            rcure_window = {};
+            learner::DiagnosticsRow d =
+                learner::take_diagnostics(replay, c.task, learner, probe.data(), kProbeSize, rcure_window);
+            d.env_steps = env_steps, d.agent_steps = run_steps();
             diag_csv->add(d);
-            log->info("diagnostics at {} env steps: coverage {:.3f} (task {:.3f}, cure {:.3f}) | probe error {:.5f}",
-                      env_steps, d.coverage_all, d.coverage_task, d.coverage_cure, d.probe_error);
+            log->info("{}", learner::describe(d));
           }
         }
         while (st.next_eval <= env_steps) st.next_eval += c.eval_every;

@@ -16,6 +16,7 @@
 #include "common/numpy_random.h"
 #include "learner/mpi_reducer.h"
 #include "learner/rcac_update.h"
+#include "tests/learner/tiny_learner.h"
 
 namespace rcac::learner {
 namespace {
@@ -32,19 +33,15 @@ int world_size() {
 }
 
 TrainConfig tiny(const std::string& mode) {
-  TrainConfig c;
-  c.mode = mode;
+  TrainConfig c = test_shapes::tiny(mode);
   c.seed = 5;
-  // 24 → 11 → 9 → 7 → 5. Not the 16-pixel, 4-filter net of rcac_update_test: there a whole decoder channel is dead
-  // with inputs of exactly 0, and the ranks' rounding makes it 1e-9 on one side only — a ReLU then passes a gradient
-  // there, and Adam (scale-free) turns it into a full lr step. Real nets have no exactly-zero channel.
+  // 24 → 11 → 9 → 7 → 5. Not the 16-pixel, 4-filter net of the other learner tests: there a whole decoder channel is
+  // dead with inputs of exactly 0, and the ranks' rounding makes it 1e-9 on one side only — a ReLU then passes a
+  // gradient there, and Adam (scale-free) turns it into a full lr step. Real nets have no exactly-zero channel.
   c.image_size = 24;
-  c.frame_stack = 3;
   c.num_filters = 8;
   c.feature_dim = 8;
-  c.hidden_dim = 16;
   c.batch_size = 8;
-  c.replay_capacity = 100;
   return c;
 }
 

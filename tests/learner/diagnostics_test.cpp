@@ -12,31 +12,34 @@
 #include <vector>
 
 #include "common/numpy_random.h"
+#include "tests/learner/tiny_learner.h"
 
 namespace rcac::learner {
 namespace {
 
-ipc::ReplayConfig replay_config(const std::string& name, uint64_t capacity) {
-  ipc::ReplayConfig rc;
-  rc.run_id = name + "-" + std::to_string(::getpid());
-  rc.capacity = capacity;
-  rc.height = rc.width = 8;
-  rc.frame_stack = 3;
-  rc.action_dim = 1;
-  rc.positions = 2;
-  return rc;
-}
-
-struct Removed {
+// A fresh replay of 8×8 frames that keeps cartpole's 2 positions (positions 0: none), removed with the test.
+struct TestReplay {
+  explicit TestReplay(const std::string& name, uint64_t capacity, uint32_t positions = 2)
+      : id(name + "-" + std::to_string(::getpid())), replay(make(id, capacity, positions)) {}
+  ~TestReplay() { ipc::Segment::remove(id, ipc::SegmentKind::kReplay); }
+  static ipc::Replay make(const std::string& id, uint64_t capacity, uint32_t positions) {
+    ipc::ReplayConfig rc;
+    rc.run_id = id;
+    rc.capacity = capacity;
+    rc.height = rc.width = 8;
+    rc.frame_stack = 3;
+    rc.action_dim = 1;
+    rc.positions = positions;
+    ipc::Segment::remove(id, ipc::SegmentKind::kReplay);
+    return ipc::Replay::create(rc);
+  }
   std::string id;
-  ~Removed() { ipc::Segment::remove(id, ipc::SegmentKind::kReplay); }
+  ipc::Replay replay;
 };
 
 TEST(Diagnostics, ReplayCoverageCountsTheSlotsPositionsBySource) {
-  const ipc::ReplayConfig rc = replay_config("diag-cov", 100);
-  Removed guard{rc.run_id};
-  ipc::Segment::remove(rc.run_id, ipc::SegmentKind::kReplay);
-  ipc::Replay replay = ipc::Replay::create(rc);
+  TestReplay t("diag-cov", 100);
+  ipc::Replay& replay = t.replay;
   ipc::LaneWriter w(replay, 0);
   std::vector<uint8_t> frame(3 * 8 * 8, 7);
   const float a = 0.5f;
@@ -62,10 +65,8 @@ TEST(Diagnostics, ReplayCoverageCountsTheSlotsPositionsBySource) {
 }
 
 TEST(Diagnostics, AWrappedRingCountsOnlyTheTransitionsItHolds) {
-  const ipc::ReplayConfig rc = replay_config("diag-wrap", 10);
-  Removed guard{rc.run_id};
-  ipc::Segment::remove(rc.run_id, ipc::SegmentKind::kReplay);
-  ipc::Replay replay = ipc::Replay::create(rc);
+  TestReplay t("diag-wrap", 10);
+  ipc::Replay& replay = t.replay;
   ipc::LaneWriter w(replay, 0);
   std::vector<uint8_t> frame(3 * 8 * 8, 1);
   const float a = 0.1f;
@@ -80,47 +81,25 @@ TEST(Diagnostics, AWrappedRingCountsOnlyTheTransitionsItHolds) {
 }
 
 TEST(Diagnostics, AReplayWithoutPositionsIsRefusedNamingBoth) {
-  ipc::ReplayConfig rc = replay_config("diag-none", 100);
-  rc.positions = 0;
-  Removed guard{rc.run_id};
-  ipc::Segment::remove(rc.run_id, ipc::SegmentKind::kReplay);
-  ipc::Replay replay = ipc::Replay::create(rc);
-  EXPECT_THROW(replay_coverage(replay, coverage_spec("cartpole_swingup")), std::invalid_argument);
+  TestReplay t("diag-none", 100, 0);
+  EXPECT_THROW(replay_coverage(t.replay, coverage_spec("cartpole_swingup")), std::invalid_argument);
 }
 
-TrainConfig tiny(const std::string& mode) {
-  TrainConfig c;
-  c.mode = mode;
-  c.seed = 3;
-  c.image_size = 16;
-  c.frame_stack = 3;
-  c.num_filters = 4;
-  c.feature_dim = 4;
-  c.hidden_dim = 16;
-  c.batch_size = 4;
-  c.replay_capacity = 100;
+TrainConfig tiny_scaled(const std::string& mode) {
+  TrainConfig c = test_shapes::tiny(mode);
   c.cure_reward_scale = 2.0;
   return c;
 }
 
 ipc::SampleBatch pixel_batch(const TrainConfig& c, uint32_t seed) {
-  NumpyRandomState r(seed);
-  ipc::SampleBatch b;
-  const int B = static_cast<int>(c.batch_size);
-  b.size = B;
-  const size_t row = 3 * c.frame_stack * c.image_size * c.image_size;
-  b.obs.resize(row * B), b.next_obs.resize(row * B);
-  for (auto& v : b.obs) v = static_cast<uint8_t>(r.random_sample() * 256);
-  for (auto& v : b.next_obs) v = static_cast<uint8_t>(r.random_sample() * 256);
-  for (int i = 0; i < B; ++i) b.action.push_back(static_cast<float>(r.uniform(-1, 1)));
-  for (int i = 0; i < B; ++i) b.reward.push_back(static_cast<float>(r.random_sample()));
+  ipc::SampleBatch b = test_shapes::batch_for(c, 0, 1, seed);
   b.source = {ActionSource::kTask, ActionSource::kCurious, ActionSource::kTask, ActionSource::kRandom};
   return b;
 }
 
 TEST(Diagnostics, RcureBySourceSplitsTheBatchsObjectiveByWhoActed) {
   for (const char* mode : {"rcac", "sac_ae"}) {
-    const TrainConfig c = tiny(mode);
+    const TrainConfig c = tiny_scaled(mode);
     RcacLearner L(c, 0, 1);
     L.update(pixel_batch(c, 1));
     const auto J = L.last_rae_objective();
@@ -136,7 +115,7 @@ TEST(Diagnostics, RcureBySourceSplitsTheBatchsObjectiveByWhoActed) {
 }
 
 TEST(Diagnostics, TheProbeObjectiveIsTheBatchObjectiveAndChangesNothingAnUpdateReads) {
-  const TrainConfig c = tiny("rcac");
+  const TrainConfig c = tiny_scaled("rcac");
   RcacLearner A(c, 0, 1), B(c, 0, 1);
   const auto b1 = pixel_batch(c, 1), b2 = pixel_batch(c, 2);
   A.update(b1), B.update(b1);
