@@ -241,7 +241,8 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
     int64_t next_eval = last < 0 ? 0 : last + c.eval_every - last % c.eval_every;
     EvalCsv eval_csv(csv, static_cast<int>(c.eval_episodes));
     const int64_t R = c.action_repeat;
-    const int64_t end_env_steps = static_cast<int64_t>(cb.target_agent_steps) * R;
+    // The run's env steps (over several ranks: this node's × ranks, tools/launcher.h).
+    const int64_t end_env_steps = static_cast<int64_t>(cb.target_agent_steps * std::max<uint64_t>(1, cb.ranks)) * R;
     const bool video = c.eval_video && c.pixels();
     const bool ffmpeg = video && have_ffmpeg();
     log->info("evaluator of run {}: {} episodes every {} env steps, next at {}{}", o.run_id, c.eval_episodes,
@@ -254,7 +255,7 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
     while (!stop()) {
       control.heartbeat(guard.slot);
       if (end_env_steps > 0 && next_eval > end_env_steps) break;  // the final evaluation is done
-      const int64_t agent_steps = static_cast<int64_t>(cb.agent_steps.load(std::memory_order_acquire));
+      const int64_t agent_steps = static_cast<int64_t>(control.run_agent_steps());
       if (agent_steps * R < next_eval || (snapshot.refresh(), snapshot.version() == 0)) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
         continue;

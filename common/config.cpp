@@ -75,6 +75,8 @@ std::vector<ConfigField> make_fields() {
       {"checkpoint_keep", &C::checkpoint_keep, 1, 1000, {}, true, "checkpoints kept in the run directory"},
       {"checkpoint_replay", &C::checkpoint_replay, 0, 0, {}, true, "the replay saved beside the newest checkpoint"},
       {"publish_every", &C::publish_every, 1, 1e6, {}, true, "updates between weight publications"},
+      {"sync_check_every", &C::sync_check_every, 0, 1e9, {}, true,
+       "updates between the comparisons of the learner's state hash across MPI ranks (0: never)"},
       {"actors", &C::actors, 1, 60, {}, true, "actor processes of rcac-launch (the control block has 64 process slots)"},
       {"actor_restarts", &C::actor_restarts, 0, 1000, {}, true,
        "times rcac-launch restarts a dead actor (per lane) before it stops the run"},

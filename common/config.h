@@ -74,6 +74,7 @@ struct TrainConfig {
   int64_t checkpoint_keep = 2;
   bool checkpoint_replay = true;
   int64_t publish_every = 1;  // updates between weight publications (multi-process runs)
+  int64_t sync_check_every = 100;  // updates between the ranks' state-hash comparisons (mpirun rcac-launch)
   int64_t actors = 2;         // rcac-launch
   int64_t actor_restarts = 5;  // per lane, with back-off
   bool eval_video = false;

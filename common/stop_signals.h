@@ -1,5 +1,6 @@
-// stop_signals.h — how every long-running rcac process hears "stop" and outlives its terminal: SIGINT, SIGTERM and
-// SIGHUP (a closed terminal, a dropped ssh connection) call a handler that only sets a flag the process's loop
+// stop_signals.h — how every long-running rcac process hears "stop" and outlives its terminal: SIGINT, SIGTERM,
+// SIGHUP (a closed terminal, a dropped ssh connection) and SIGUSR1 (what mpirun forwards to every rank: the clean
+// stop of a run over MPI) call a handler that only sets a flag the process's loop
 // polls; SIGPIPE is ignored, so a closed stdout/stderr pipe (`… | tee log` with tee gone) makes console writes fail
 // instead of killing the process, and the log file keeps everything. Never does any work inside a signal handler.
 #pragma once
@@ -32,6 +33,7 @@ inline void install_stop_signals(void (*handler)(int)) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGHUP, &sa, nullptr);
+  sigaction(SIGUSR1, &sa, nullptr);
   struct sigaction ignore {};
   ignore.sa_handler = SIG_IGN;
   sigemptyset(&ignore.sa_mask);

@@ -64,6 +64,7 @@ checkpoint_every: 10000       # updates; 0 = only at stop
 checkpoint_keep: 2
 checkpoint_replay: true       # replay saved beside the newest checkpoint (ckpt-<update>.replay)
 publish_every: 1
+sync_check_every: 100         # mpirun rcac-launch: updates between the ranks' state-hash comparisons
 actors: 2
 actor_restarts: 5             # rcac-launch restarts a dead actor this many times per lane
 eval_video: false             # episode 0 of each evaluation as PNG frames (+ mp4 with ffmpeg)

@@ -3,6 +3,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 
@@ -54,12 +55,14 @@ Control Control::create(const ControlConfig& c) {
     b->refill_steps = c.limiter.refill_steps, b->burst_updates = 0;
   } else {
     b->origin_steps = b->origin_updates = 0;
-    b->refill_steps = b->burst_updates = c.limiter.init_steps;
+    b->refill_steps = c.limiter.init_steps;
+    b->burst_updates = c.limiter.burst_updates ? c.limiter.burst_updates : c.limiter.init_steps;
   }
   b->agent_steps.store(b->origin_steps, std::memory_order_relaxed);
   b->updates.store(b->origin_updates, std::memory_order_relaxed);
   b->action_repeat = c.action_repeat;
   b->target_agent_steps = c.target_agent_steps;
+  b->rank = c.rank, b->ranks = std::max<uint64_t>(1, c.ranks);
   auto put = [](char* dst, size_t n, const std::string& v) { std::snprintf(dst, n, "%s", v.c_str()); };
   put(b->task, sizeof b->task, c.task), put(b->mode, sizeof b->mode, c.mode), put(b->run_dir, sizeof b->run_dir, c.run_dir);
   seg.mark_ready();
@@ -129,6 +132,38 @@ std::vector<EvalResult> Control::evals() const {
     if (!(s1 & 1) && r.seq.load(std::memory_order_relaxed) == s1) out.push_back(e);
   }
   return out;
+}
+
+void Control::write_ranks(const std::vector<RankRow>& rows) {
+  RanksSnapshot snap;
+  snap.gathered_ns = monotonic_ns();
+  snap.count = std::min<uint64_t>(rows.size(), kMaxRanks);
+  for (uint64_t i = 0; i < snap.count; ++i) snap.rows[i] = rows[i];
+  RanksTable& t = block_->ranks_table;
+  const uint64_t seq = (t.seq.load(std::memory_order_relaxed) + 1) & ~uint64_t{1};
+  t.seq.store(seq + 1, std::memory_order_relaxed);
+  std::atomic_thread_fence(std::memory_order_release);
+  shm_store(&t.snapshot, &snap, sizeof snap);
+  t.seq.store(seq + 2, std::memory_order_release);
+}
+
+std::vector<RankRow> Control::ranks(uint64_t* gathered_ns) const {
+  const RanksTable& t = block_->ranks_table;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const uint64_t s1 = t.seq.load(std::memory_order_acquire);
+    if (s1 & 1) continue;
+    RanksSnapshot snap;
+    shm_load(&snap, &t.snapshot, sizeof snap);
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (t.seq.load(std::memory_order_relaxed) != s1) continue;
+    if (gathered_ns) *gathered_ns = snap.gathered_ns;
+    return {snap.rows, snap.rows + std::min<uint64_t>(snap.count, kMaxRanks)};
+  }
+  return {};
+}
+
+uint64_t Control::run_agent_steps() const {
+  return block_->agent_steps.load(std::memory_order_acquire) * std::max<uint64_t>(1, block_->ranks);
 }
 
 }  // namespace rcac::ipc

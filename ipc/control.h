@@ -13,10 +13,11 @@
 
 namespace rcac::ipc {
 
-inline constexpr uint32_t kControlLayoutVersion = 2;
+inline constexpr uint32_t kControlLayoutVersion = 3;
 inline constexpr int kMaxProcesses = 64;
 inline constexpr int kEvalHistory = 16;
 inline constexpr int kEvalEpisodes = 10;
+inline constexpr int kMaxRanks = 64;  // rows of the ranks table (a run over more ranks shows the first 64)
 
 enum class RunState : uint32_t { kStarting = 0, kCollecting, kTraining, kStopping, kStopped, kFailed };
 enum class Role : uint32_t { kNone = 0, kLauncher, kLearner, kActor, kEvaluator };
@@ -74,8 +75,31 @@ struct LimiterParams {
   double ratio = 1.0;          // updates per agent step; 0 = no limit
   uint64_t init_steps = 1000;  // random steps before learning; the learner then does this many updates at once
   uint64_t slack = 8;          // how far actors may run ahead of the ratio, in agent steps
+  // The init burst of a fresh run; 0: init_steps. A node of a run over N ranks collects init_steps / N agent steps
+  // and its learner joins the run's burst of init_steps updates.
+  uint64_t burst_updates = 0;
   bool resumed = false;
   uint64_t origin_steps = 0, origin_updates = 0, refill_steps = 0;
+};
+
+// One rank's row of a run over several ranks, as rank 0's learner gathered it (every few seconds).
+struct RankRow {
+  int64_t rank = 0, pid = 0;
+  char host[64] = {};
+  uint64_t updates = 0, agent_steps = 0;  // the rank's own: its learner's updates, its node's agent steps
+  double agent_steps_per_s = 0;
+  uint64_t param_hash = 0;  // the learner's state hash (equal on every rank)
+};
+// The ranks table (rank 0's control block only): a sequence word (odd while being written), the gather's time.
+struct RanksSnapshot {
+  uint64_t gathered_ns = 0;  // CLOCK_MONOTONIC of rank 0's machine
+  uint64_t count = 0;        // rows valid
+  RankRow rows[kMaxRanks];
+};
+struct alignas(64) RanksTable {
+  std::atomic<uint64_t> seq;
+  char pad[56];
+  RanksSnapshot snapshot;  // copied in and out under seq (shm_copy.h)
 };
 
 struct alignas(64) ControlBlock {
@@ -89,8 +113,9 @@ struct alignas(64) ControlBlock {
   uint64_t refill_steps;                  // agent steps after the origin before the learner may update
   uint64_t burst_updates;                 // updates allowed at once when the refill is complete
   uint64_t action_repeat;                 // env steps per agent step (for inspectors)
-  uint64_t target_agent_steps;            // the run's length in agent steps; 0 = unbounded
-  char pad0[48];
+  uint64_t target_agent_steps;            // this node's share of the run's length in agent steps; 0 = unbounded
+  uint64_t rank, ranks;                   // this node's rank of a run over `ranks` (mpirun rcac-launch); 0 of 1
+  char pad0[32];
   char task[32], mode[16], run_dir[208];  // for inspectors; NUL-terminated, fixed at creation
   alignas(64) std::atomic<uint64_t> agent_steps;  // all actors together
   alignas(64) std::atomic<uint64_t> updates;      // the learner's
@@ -100,6 +125,7 @@ struct alignas(64) ControlBlock {
   alignas(64) std::atomic<uint64_t> evals_written;
   EvalRecord evals[kEvalHistory];
   ProcessSlot procs[kMaxProcesses];
+  RanksTable ranks_table;
 };
 static_assert(offsetof(ControlBlock, agent_steps) % 64 == 0 && offsetof(ControlBlock, updates) % 64 == 0);
 static_assert(offsetof(ControlBlock, updates) - offsetof(ControlBlock, agent_steps) >= 64,
@@ -111,6 +137,7 @@ struct ControlConfig {
   LimiterParams limiter;
   uint64_t action_repeat = 1;
   uint64_t target_agent_steps = 0;
+  uint64_t rank = 0, ranks = 1;
   std::string task, mode, run_dir;  // truncated to the block's fields
 };
 
@@ -129,6 +156,11 @@ class Control {
   void release_slot(int slot, ProcStatus final_status);
   void heartbeat(int slot);
   void push_eval(const EvalResult& e);  // one writer (the evaluator)
+  void write_ranks(const std::vector<RankRow>& rows);  // one writer (rank 0's learner)
+  std::vector<RankRow> ranks(uint64_t* gathered_ns = nullptr) const;  // empty until the first gather
+  // The run's agent steps: this node's × ranks (every node's limiter holds its share, the learners move in
+  // lock-step, so the nodes stay within the limiter's slack of each other).
+  uint64_t run_agent_steps() const;
   std::vector<EvalResult> evals() const;  // oldest first, only complete records
   bool stop_requested() const { return block_->stop_requested.load(std::memory_order_acquire) != 0; }
   void request_stop();

@@ -44,8 +44,12 @@ uint64_t process_start_ticks(int64_t pid) {
   if (close == std::string::npos) return 0;
   std::istringstream rest(line.substr(close + 2));
   std::string field;
-  for (int i = 3; i <= 22 && rest >> field; ++i)
+  for (int i = 3; i <= 22 && rest >> field; ++i) {
+    // A zombie (exited, not yet reaped: a container without an init that reaps, a parent that is itself ending)
+    // holds no mapping any more: its segments are as stale as a vanished process's.
+    if (i == 3 && (field == "Z" || field == "X")) return 0;
     if (i == 22) return std::stoull(field);
+  }
   return 0;
 }
 

@@ -88,7 +88,7 @@ class Segment {
 };
 
 // Process helpers shared by the liveness checks.
-uint64_t process_start_ticks(int64_t pid);  // 0 if the process does not exist
+uint64_t process_start_ticks(int64_t pid);  // 0 if the process does not exist or is a zombie
 bool process_alive(int64_t pid, uint64_t start_ticks);
 
 // Runs with at least one rcac segment in /dev/shm (for rcac-inspect --list and stale clean-up).

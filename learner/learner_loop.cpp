@@ -1,6 +1,6 @@
 // learner_loop.cpp — the learner process's loop over the shared segments. Stops when the control block asks (or
-// on SIGINT/SIGTERM/SIGHUP, which only set the stop request), always through one exit path that writes the
-// checkpoint.
+// on SIGINT/SIGTERM/SIGHUP/SIGUSR1, which only set the stop request), always through one exit path that writes the
+// checkpoint; over several ranks every rank leaves the loop after the same update.
 #include "learner/learner_loop.h"
 
 #include <unistd.h>
@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "common/logging.h"
 #include "common/nn/parallel.h"
@@ -57,6 +59,23 @@ ipc::Gallery make_gallery(const RcacLearner& learner, const ipc::SampleBatch& b,
   for (int r = 0; r < std::min(half, b.size); ++r) add(order[r], r + 1);
   return g;
 }
+
+// What every rank of a run must agree on before the first update: the configuration, key by key, and the
+// layouts of the segments and checkpoints this build writes.
+std::string start_up_lines(const TrainConfig& c) {
+  std::string s;
+  for (const auto& f : config_fields()) s += std::string(f.key) + "=" + value_text(c, f) + "\n";
+  s += "layout.control=" + std::to_string(ipc::kControlLayoutVersion) + "\n";
+  s += "layout.replay=" + std::to_string(ipc::kReplayLayoutVersion) + "\n";
+  s += "layout.weights=" + std::to_string(ipc::kWeightsLayoutVersion) + "\n";
+  return s;
+}
+
+std::string host_name() {
+  char h[64] = {};
+  ::gethostname(h, sizeof h - 1);
+  return h;
+}
 }  // namespace
 
 int run_learner_process(const LearnerProcessOptions& o) {
@@ -75,7 +94,20 @@ int run_learner_process(const LearnerProcessOptions& o) {
     ipc::Replay replay = ipc::Replay::attach_any(o.run_id, cc.config_hash, ipc::Access::kReadOnly);
     control = std::make_unique<ipc::Control>(ipc::Control::attach(cc, ipc::Access::kReadWrite));
     const ipc::ReplayHeader& rh = replay.header();
-    RcacLearner learner(c, static_cast<int>(rh.state_dim), static_cast<int>(rh.action_dim));
+    RankGroup* const group = o.group;
+    const int64_t N = group ? group->ranks() : 1;
+    const bool lead = !group || group->rank() == 0;
+    if (group) {
+      if (const std::string why = group->compare_lines(start_up_lines(c), "the configuration"); !why.empty()) {
+        log->error("refused: {} (every rank must run the same build with the same configuration)", why);
+        return 2;
+      }
+      if (static_cast<int64_t>(control->block().ranks) != N)
+        throw std::runtime_error("the control block is of a run over " + std::to_string(control->block().ranks) +
+                                 " ranks, MPI has " + std::to_string(N));
+    }
+    RcacLearner learner(c, static_cast<int>(rh.state_dim), static_cast<int>(rh.action_dim),
+                        group ? DataParallel{group->rank(), static_cast<int>(N), &group->reducer()} : DataParallel{});
     ipc::BoardConfig bc{o.run_id, cc.config_hash, learner.policy_floats(), 3};
     ipc::WeightBoard board = ipc::WeightBoard::attach(bc, ipc::Access::kReadWrite);
     std::unique_ptr<ipc::WeightBoard> gallery;  // optional: made by rcac-launch for pixel runs
@@ -110,8 +142,14 @@ int run_learner_process(const LearnerProcessOptions& o) {
         throw std::runtime_error("the control block counts " + std::to_string(counted) + " updates, the checkpoint " +
                                  std::to_string(learner.updates()) + ": resume a run with rcac-launch --resume");
       truncate_csv(o.run_dir + "/train.csv", 0, learner.updates());
-      if (b.count("run.agent_steps")) diag_from = static_cast<int64_t>(get_pod<uint64_t>(b, "run.agent_steps")) * c.action_repeat;
+      if (b.count("run.agent_steps"))  // the node's agent steps: the run's are N times as many
+        diag_from = static_cast<int64_t>(get_pod<uint64_t>(b, "run.agent_steps")) * c.action_repeat * N;
       truncate_csv(o.run_dir + "/diagnostics.csv", 0, diag_from);
+    }
+    if (group) {
+      const std::string why = group->compare_value(static_cast<uint64_t>(learner.updates()), "the resume point");
+      if (!why.empty()) throw std::runtime_error(why + " (each rank resumed from its newest checkpoint; a rank stopped "
+                                                 "before writing its last one)");
     }
     std::vector<float> weights(learner.policy_floats());
     uint64_t version = board.latest_version();
@@ -125,7 +163,8 @@ int run_learner_process(const LearnerProcessOptions& o) {
     ipc::ReplayRatioLimiter limiter(cb);
     ipc::ReplaySampler sampler(replay, static_cast<uint64_t>(c.seed) * 0x9E3779B97F4A7C15ULL + 11);
     if (!sampler_rng.empty()) sampler.set_rng_state(sampler_rng);
-    TrainCsv train_csv(o.run_dir + "/train.csv", c.train_log_every);
+    std::optional<TrainCsv> train_csv;  // rank 0's (the run's) only
+    if (lead) train_csv.emplace(o.run_dir + "/train.csv", c.train_log_every);
     ipc::SampleBatch batch;
     std::vector<float> gallery_block(gallery ? gallery->floats() : 0);
     uint64_t gallery_version = 0;
@@ -142,6 +181,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
       b["config"] = to_yaml(c);
       put_pod(b, "run.agent_steps", cb.agent_steps.load(std::memory_order_acquire));
       put_pod(b, "run.lanes", rh.lanes);
+      if (N > 1) put_pod<int64_t>(b, "run.ranks", N);
       b["run.sampler_rng"] = sampler.rng_state();
       // The replay is copied slot by slot while the actors go on writing (a slot caught mid-write is left out).
       const auto p = write_checkpoint_and_replay(o.run_dir, learner.updates(), b, static_cast<int>(c.checkpoint_keep),
@@ -150,7 +190,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
     };
     // Diagnostics at every eval_every env steps (the evaluator's schedule), pixel runs whose replay keeps positions.
     std::unique_ptr<DiagnosticsCsv> diag_csv;
-    if (c.pixels() && rh.positions) diag_csv = std::make_unique<DiagnosticsCsv>(o.run_dir + "/diagnostics.csv");
+    if (lead && c.pixels() && rh.positions) diag_csv = std::make_unique<DiagnosticsCsv>(o.run_dir + "/diagnostics.csv");
     int64_t next_diag = o.resume ? (diag_from / c.eval_every + 1) * c.eval_every : 0;
     RcureBySource rcure_window;
     auto diagnostics = [&](int64_t env_steps, uint64_t agent_steps) {
@@ -160,11 +200,31 @@ int run_learner_process(const LearnerProcessOptions& o) {
       diag_csv->add(d);
       log->info("{}", describe(d));
     };
+    // The ranks table (rank 0 asks every kGatherSeconds; every rank sends its row) and the state-hash check.
+    constexpr double kGatherSeconds = 3.0;
+    auto last_gather = std::chrono::steady_clock::now() - std::chrono::seconds(60);
+    uint64_t gather_steps = cb.agent_steps.load(std::memory_order_acquire);
+    auto gather_ranks = [&] {
+      const auto now = std::chrono::steady_clock::now();
+      const double dt = std::chrono::duration<double>(now - last_gather).count();
+      ipc::RankRow row;
+      row.rank = group->rank(), row.pid = ::getpid();
+      std::snprintf(row.host, sizeof row.host, "%s", host_name().c_str());
+      row.updates = static_cast<uint64_t>(learner.updates());
+      row.agent_steps = cb.agent_steps.load(std::memory_order_acquire);
+      row.agent_steps_per_s = dt < 30 ? static_cast<double>(row.agent_steps - gather_steps) / dt : 0;
+      row.param_hash = learner.state_hash();
+      gather_steps = row.agent_steps, last_gather = now;
+      const std::vector<ipc::RankRow> rows = group->gather(row);
+      if (lead) control->write_ranks(rows);
+    };
+    bool diverged = false;
     const uint64_t base = cb.updates.load(std::memory_order_acquire);
-    while (!control->stop_requested() && !g_signal) {
+    for (;;) {
+      if (!group && (control->stop_requested() || g_signal)) break;
       control->heartbeat(slot);
       if (diag_csv) {
-        const uint64_t agent_now = cb.agent_steps.load(std::memory_order_acquire);
+        const uint64_t agent_now = control->run_agent_steps();
         const int64_t env_now = static_cast<int64_t>(agent_now) * c.action_repeat;
         if (env_now >= next_diag) {
           diagnostics(env_now, agent_now);
@@ -172,19 +232,32 @@ int run_learner_process(const LearnerProcessOptions& o) {
         }
       }
       const uint64_t done = cb.updates.load(std::memory_order_acquire);
-      if (!limiter.wait_for_update(done + 1, 100000)) continue;
+      const bool allowed = limiter.wait_for_update(done + 1, 100000);
+      if (group) {
+        // Every rank makes the same collectives in the same order: one agreement per iteration, then (all ready)
+        // the update's gradient means. A rank that stopped or sampled alone would leave the others waiting.
+        const bool ready = allowed && sampler.sample(batch, learner.local_batch());
+        const bool gather_due = lead && std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                                      last_gather).count() >= kGatherSeconds;
+        const Agreement a = group->agree(control->stop_requested() || g_signal, ready, gather_due);
+        if (a.gather) gather_ranks();
+        if (a.stop) break;
+        if (!a.all_ready) continue;
+      } else if (!allowed) {
+        continue;
+      }
       if (done == base) {
         me.status.store(static_cast<uint32_t>(ipc::ProcStatus::kRunning), std::memory_order_relaxed);
         cb.run_state.store(static_cast<uint32_t>(ipc::RunState::kTraining), std::memory_order_release);
       }
-      if (!sampler.sample(batch, static_cast<int>(c.batch_size))) continue;
+      if (!group && !sampler.sample(batch, static_cast<int>(c.batch_size))) continue;
       const UpdateStats s = learner.update(batch);
       rcure_window.add(learner.last_rcure_by_source());
       cb.learner.update_ms.store(s.update_ms, std::memory_order_relaxed);  // before the count names this update
       limiter.update_done();
       if (learner.updates() % c.publish_every == 0) publish();
-      const uint64_t agent_steps = cb.agent_steps.load(std::memory_order_relaxed);
-      train_csv.add(s, {static_cast<int64_t>(agent_steps) * c.action_repeat, static_cast<int64_t>(agent_steps)});
+      const uint64_t agent_steps = control->run_agent_steps();
+      if (train_csv) train_csv->add(s, {static_cast<int64_t>(agent_steps) * c.action_repeat, static_cast<int64_t>(agent_steps)});
       ipc::LearnerStats& ls = cb.learner;
       ls.critic_loss.store(s.critic_loss, std::memory_order_relaxed);
       ls.rae_loss.store(s.rae_loss, std::memory_order_relaxed);
@@ -218,11 +291,27 @@ int run_learner_process(const LearnerProcessOptions& o) {
         log->info("update {} | agent steps {} | critic {:.4f} rae {:.5f} alpha {:.4f} | {:.2f} updates/s",
                   learner.updates(), agent_steps, s.critic_loss, s.rae_loss, s.alpha, rate);
       }
+      if (group && c.sync_check_every > 0 && learner.updates() % c.sync_check_every == 0) {
+        const std::string why = group->compare_value(learner.state_hash(), "the learner's state hash");
+        if (!why.empty()) {
+          log->error("stopping: {} after update {} — the ranks' networks diverged; the last checkpoint (before it) "
+                     "is kept", why, learner.updates());
+          diverged = true;
+          break;
+        }
+      }
       if (c.checkpoint_every > 0 && learner.updates() - last_ckpt >= c.checkpoint_every) {
         last_ckpt = learner.updates();
         save("periodic");
       }
     }
+    if (diverged) {
+      control->block().run_state.store(static_cast<uint32_t>(ipc::RunState::kFailed), std::memory_order_release);
+      control->request_stop();
+      control->release_slot(slot, ipc::ProcStatus::kFailed);
+      return 1;
+    }
+    if (group) gather_ranks();  // the table's last rows: every rank's final counts
     save("stop");
     control->release_slot(slot, ipc::ProcStatus::kStopped);
     log->info("learner stopped after {} updates", learner.updates());

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/config.h"
+#include "learner/rank_group.h"
 
 namespace rcac::learner {
 
@@ -21,10 +22,15 @@ struct LearnerProcessOptions {
   // Pixel runs: the probe set of the diagnostics (actor/probe_set.h; made by the caller, which can render). Empty:
   // diagnostics.csv has no probe error (0).
   std::vector<uint8_t> probe;
+  // A run over several ranks (mpirun rcac-launch): this node's learner is one data-parallel rank of the group.
+  // Every loop iteration agrees with the other ranks (stop, ready, ranks table); rank 0 alone writes train.csv and
+  // diagnostics.csv and the ranks table; every rank checkpoints into its own run directory. Null: one node.
+  RankGroup* group = nullptr;
 };
 
 // Exit status: 0 stopped on request (final checkpoint written), 3 non-finite loss (no checkpoint after it; the run
-// is marked failed), 4 the segments are missing or do not match, 1 other errors. All are logged to
+// is marked failed), 4 the segments are missing or do not match, 2 the ranks' configurations or layouts differ,
+// 1 other errors (the ranks' states diverged, their resume points differ). All are logged to
 // <run_dir>/learner.log.
 int run_learner_process(const LearnerProcessOptions& o);
 

@@ -64,6 +64,12 @@ rcac_test(tools_launch_test SOURCES tools/launch_test.cpp LABEL cli LIBS rcac_le
 target_compile_definitions(tools_launch_test PRIVATE RCAC_LAUNCH_BIN="$<TARGET_FILE:rcac-launch>"
                                                     RCAC_INSPECT_BIN="$<TARGET_FILE:rcac-inspect>")
 add_dependencies(tools_launch_test rcac-launch rcac-inspect rcac-learner rcac-actor)
+# mpirun -np 2 rcac-launch on loopback (the test sets OpenMPI's allow-run-as-root variables for its children).
+rcac_test(tools_launch_ranks_test SOURCES tools/launch_ranks_test.cpp LABEL mpi LIBS rcac_learner nlohmann_json::nlohmann_json)
+target_compile_definitions(tools_launch_ranks_test PRIVATE RCAC_LAUNCH_BIN="$<TARGET_FILE:rcac-launch>"
+                                                          RCAC_INSPECT_BIN="$<TARGET_FILE:rcac-inspect>"
+                                                          RCAC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+add_dependencies(tools_launch_ranks_test rcac-launch rcac-inspect rcac-learner rcac-actor)
 
 # The plotting tools (Python + Debian's python3-matplotlib), on runs the test generates and one rcac-train makes.
 add_test(NAME tools_plot_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_test.py)

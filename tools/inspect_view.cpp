@@ -1,6 +1,7 @@
 // inspect_view.cpp — read-only snapshots of a run's segments and their text rendering.
 #include "tools/inspect_view.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
@@ -40,6 +41,12 @@ std::string live_runs_text() {
 }
 
 double ratio_or_zero(double a, double b) { return b > 0 ? a / b : 0.0; }
+
+std::string fmt_hash(uint64_t h) {
+  char b[24];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
 }  // namespace
 
 RunView::RunView(const std::string& run_id) : run_id_(run_id) {
@@ -81,6 +88,19 @@ json RunView::snapshot() {
   s["env_steps"] = steps * b.action_repeat;
   s["target_env_steps"] = b.target_agent_steps * b.action_repeat;
   s["updates"] = updates;
+  // A run over several ranks (mpirun rcac-launch): this node's rank, the run's counts, and (rank 0) the ranks
+  // table its learner gathers every few seconds.
+  s["rank"] = b.rank, s["num_ranks"] = std::max<uint64_t>(1, b.ranks);
+  s["run_env_steps"] = control_->run_agent_steps() * b.action_repeat;
+  s["run_target_env_steps"] = b.target_agent_steps * std::max<uint64_t>(1, b.ranks) * b.action_repeat;
+  uint64_t gathered_ns = 0;
+  json ranks = json::array();
+  for (const ipc::RankRow& r : control_->ranks(&gathered_ns))
+    ranks.push_back({{"rank", r.rank}, {"host", field(r.host, sizeof r.host)}, {"pid", r.pid}, {"updates", r.updates},
+                     {"agent_steps", r.agent_steps}, {"agent_steps_per_s", r.agent_steps_per_s},
+                     {"param_hash", fmt_hash(r.param_hash)},
+                     {"heartbeat_s", now_ns > gathered_ns ? static_cast<double>(now_ns - gathered_ns) * 1e-9 : 0.0}});
+  s["ranks"] = ranks;
   s["limiter"] = {{"ratio", b.ratio}, {"init_steps", b.init_steps}, {"slack", b.slack}, {"origin_steps", b.origin_steps},
                   {"origin_updates", b.origin_updates}, {"refill_steps", b.refill_steps}};
   // The replay ratio achieved after the burst: updates per agent step since learning began.
@@ -205,6 +225,10 @@ std::string render_text(const json& s) {
   add("run %s  [%s]  %s %s  %s\n", s["run_id"].get<std::string>().c_str(), s["state"].get<std::string>().c_str(),
       s["task"].get<std::string>().c_str(), s["mode"].get<std::string>().c_str(), s["run_dir"].get<std::string>().c_str());
   const auto& r = s["rates"];
+  if (s["num_ranks"].get<uint64_t>() > 1)
+    add("rank %llu of a run over %llu ranks: run env steps %llu / %llu\n", s["rank"].get<unsigned long long>(),
+        s["num_ranks"].get<unsigned long long>(), s["run_env_steps"].get<unsigned long long>(),
+        s["run_target_env_steps"].get<unsigned long long>());
   add("env steps %llu / %llu   agent steps %llu   updates %llu\n", s["env_steps"].get<unsigned long long>(),
       s["target_env_steps"].get<unsigned long long>(), s["agent_steps"].get<unsigned long long>(),
       s["updates"].get<unsigned long long>());
@@ -220,6 +244,14 @@ std::string render_text(const json& s) {
     if (p.contains("lane"))
       add(" %4u  %7.2f  %8u", p["lane"].get<unsigned>(), p["curious_share"].get<double>(), p["restarts"].get<unsigned>());
     o += "\n";
+  }
+  if (!s["ranks"].empty()) {
+    o += "\nranks (gathered by rank 0's learner)\n  rank  host                 pid      updates      agent steps  steps/s  param hash        heartbeat\n";
+    for (const auto& k : s["ranks"])
+      add("  %-5lld %-20s %-8lld %-12llu %-12llu %7.1f  %-16s %6.1f s\n", k["rank"].get<long long>(),
+          k["host"].get<std::string>().c_str(), k["pid"].get<long long>(), k["updates"].get<unsigned long long>(),
+          k["agent_steps"].get<unsigned long long>(), k["agent_steps_per_s"].get<double>(),
+          k["param_hash"].get<std::string>().c_str(), k["heartbeat_s"].get<double>());
   }
   o += "\nreplay lanes\n  lane  committed    fill    writes/s  episodes  torn restarts\n";
   for (const auto& l : s["lanes"])

@@ -1,6 +1,7 @@
 // launch_main.cpp — rcac-launch: a multi-process run (tools/launcher.h).
 //   rcac-launch [--task T] [--actors N] [--mode M] [--seed S] [--config F] [--set k=v ...] [--run-dir D] [--seconds S]
 //   rcac-launch --resume D [--set k=v ...] [--seconds S]
+//   mpirun -np N rcac-launch --run-dir D ...   one run over N ranks (docs/cluster.md)
 // Exit status: 0 finished or stopped cleanly, 1 the learner died or an actor kept dying, 2 refused, 3 non-finite loss.
 #include <CLI/CLI.hpp>
 
@@ -12,6 +13,7 @@
 #include "common/config.h"
 #include "tools/cli_parse.h"
 #include "tools/launcher.h"
+#include "tools/rank_env.h"
 #include "tools/run_args.h"
 
 int main(int argc, char** argv) {
@@ -29,12 +31,17 @@ int main(int argc, char** argv) {
   app.add_flag("--print-config", print_config, "print the resolved configuration and exit");
   RCAC_PARSE(app, argc, argv);
   o.eval = !no_eval;
+  // Under mpirun/srun this process is one node of a run over several ranks (tools/launcher.h).
+  const rcac::tools::RankEnv re = rcac::tools::rank_from_environment();
+  o.rank = re.rank, o.ranks = re.ranks;
   try {
     std::vector<std::string> extra;
     if (actors > 0) extra.push_back("actors=" + std::to_string(actors));
     o.config = args.resolve(extra);
     o.run_dir = args.directory();
     o.resume = args.resuming();
+    if (o.run_dir.empty() && o.ranks > 1)  // a time stamp could differ between the ranks
+      throw rcac::ConfigError("a run over " + std::to_string(o.ranks) + " ranks needs --run-dir (the same on every rank)");
     if (o.run_dir.empty()) {
       char stamp[32];
       const std::time_t t = std::time(nullptr);

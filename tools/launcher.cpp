@@ -34,6 +34,7 @@
 #include "tools/child_process.h"
 #include "tools/format.h"
 #include "tools/run_files.h"
+#include "tools/segment_guard.h"
 
 namespace rcac::tools {
 
@@ -58,16 +59,20 @@ struct Child {
 // The console: log lines, and one status line refreshed in place on a terminal (a line every 10 s otherwise).
 class Console {
  public:
-  Console(bool on, spdlog::logger& log) : on_(on), tty_(isatty(STDOUT_FILENO)), log_(log) {}
+  // rank > 0 of a run over MPI: only warnings and errors reach the console (prefixed with the rank), no status
+  // line — mpirun merges every rank's output into one terminal.
+  Console(bool on, spdlog::logger& log, int rank = 0)
+      : on_(on), tty_(isatty(STDOUT_FILENO)), rank_(rank), log_(log),
+        prefix_(rank > 0 ? "rcac-launch (rank " + std::to_string(rank) + "): " : "rcac-launch: ") {}
   void say(spdlog::level::level_enum lvl, const std::string& msg) {
     log_.log(lvl, msg);
-    if (!on_) return;
+    if (!on_ || (rank_ > 0 && lvl < spdlog::level::warn)) return;
     close_status();
-    std::fprintf(lvl >= spdlog::level::warn ? stderr : stdout, "rcac-launch: %s\n", msg.c_str());
+    std::fprintf(lvl >= spdlog::level::warn ? stderr : stdout, "%s%s\n", prefix_.c_str(), msg.c_str());
     std::fflush(stdout);
   }
   void status(const std::string& s, double now) {
-    if (!on_) return;
+    if (!on_ || rank_ > 0) return;
     if (tty_) {
       std::printf("\r\033[K%s", s.c_str());
       std::fflush(stdout);
@@ -85,8 +90,10 @@ class Console {
 
  private:
   bool on_, tty_, open_ = false;
+  int rank_;
   double last_ = -1e9;
   spdlog::logger& log_;
+  std::string prefix_;
 };
 
 // The segments of one run, removed when the launcher ends however it ends (short of SIGKILL: then the next
@@ -121,12 +128,18 @@ struct ResumeState {
   std::string path;
 };
 
-ResumeState read_resume_state(const TrainConfig& c, const std::string& run_dir, Console& con) {
+ResumeState read_resume_state(const TrainConfig& c, const std::string& run_dir, int ranks, Console& con) {
   learner::ResumePoint rp = learner::load_resume_point(run_dir, c);
   for (const auto& why : rp.skipped) con.say(spdlog::level::warn, "skipping checkpoint: " + why);
   if (!rp.blobs.count("run.agent_steps"))
     throw ConfigError(rp.path + " was written by rcac-train, not by a launched run: continue it with rcac-train --resume " +
                       run_dir);
+  const int64_t saved_ranks = rp.blobs.count("run.ranks") ? learner::get_pod<int64_t>(rp.blobs, "run.ranks") : 1;
+  if (saved_ranks != ranks)
+    throw ConfigError("the checkpoint " + rp.path + " was made by a run over " + std::to_string(saved_ranks) +
+                      (saved_ranks == 1 ? " rank" : " ranks") + ", this one has " + std::to_string(ranks) +
+                      ": resume it with " + (saved_ranks == 1 ? "a plain rcac-launch" : "mpirun -np " +
+                      std::to_string(saved_ranks)) + " (each rank's replay shard and counters are its own)");
   ResumeState r;
   r.path = rp.path;
   r.agent_steps = learner::get_pod<uint64_t>(rp.blobs, "run.agent_steps");
@@ -171,6 +184,10 @@ std::string run_id_for(const std::string& run_dir) {
   return base + "-" + hex;
 }
 
+std::string node_run_id(const std::string& run_dir, int rank, int ranks) {
+  return ranks > 1 ? run_id_for(run_dir) + "-r" + std::to_string(rank) : run_id_for(run_dir);
+}
+
 namespace {
 
 // 1. Check. Refuses a fresh run over an existing one, missing sibling binaries and a live run of this directory;
@@ -211,7 +228,7 @@ int check_launch(const LaunchOptions& o, const std::string& run_id, const std::s
 // it holds one that fits), weight board and, for pixel runs, the gallery. Throws ConfigError (not enough shared
 // memory) or ipc::SegmentError; whatever was created is removed by `seg`'s destructor.
 void create_segments(RunSegments& seg, const TrainConfig& c, const std::string& dir, bool resume, ResumeState& rs,
-                     int A, int obs_dim, Console& con) {
+                     int A, int obs_dim, int rank, int ranks, Console& con) {
   const uint64_t hash = config_hash(c);
   ipc::ReplayConfig rc;
   rc.run_id = seg.run_id, rc.config_hash = hash;
@@ -226,16 +243,21 @@ void create_segments(RunSegments& seg, const TrainConfig& c, const std::string& 
   check_shm_space(ipc::Replay::bytes_for(rc));
   ipc::ControlConfig cc;
   cc.run_id = seg.run_id, cc.config_hash = hash;
-  cc.limiter.ratio = c.replay_ratio;
-  cc.limiter.init_steps = static_cast<uint64_t>(c.init_steps);
+  // Over N ranks every node collects 1/N of the run's agent steps (init_steps and the length too) while its learner
+  // does every update of the run: its limiter's ratio is the run's × N, and its init burst the run's init_steps.
+  const uint64_t N = static_cast<uint64_t>(ranks);
+  cc.limiter.ratio = c.replay_ratio * static_cast<double>(N);
+  cc.limiter.init_steps = (static_cast<uint64_t>(c.init_steps) + N - 1) / N;
+  cc.limiter.burst_updates = static_cast<uint64_t>(c.init_steps);
   cc.limiter.slack = static_cast<uint64_t>(c.replay_slack);
   cc.action_repeat = static_cast<uint64_t>(c.action_repeat);
-  cc.target_agent_steps = static_cast<uint64_t>(c.num_env_steps / c.action_repeat);
+  cc.target_agent_steps = (static_cast<uint64_t>(c.num_env_steps / c.action_repeat) + N - 1) / N;
+  cc.rank = static_cast<uint64_t>(rank), cc.ranks = N;
   cc.task = c.task, cc.mode = c.mode, cc.run_dir = fs::absolute(dir).string();
   if (resume) {
     cc.limiter.resumed = true;
     cc.limiter.origin_steps = rs.agent_steps, cc.limiter.origin_updates = rs.updates;
-    cc.limiter.refill_steps = rs.replay.empty() ? static_cast<uint64_t>(c.init_steps) : 0;
+    cc.limiter.refill_steps = rs.replay.empty() ? cc.limiter.init_steps : 0;
   }
   seg.control = std::make_unique<ipc::Control>(ipc::Control::create(cc));
   seg.replay = std::make_unique<ipc::Replay>(ipc::Replay::create(rc));
@@ -243,7 +265,7 @@ void create_segments(RunSegments& seg, const TrainConfig& c, const std::string& 
     seg.replay->copy_in(rs.replay);
     con.say(spdlog::level::info, "replay restored from the checkpoint");
   } else if (resume) {
-    con.say(spdlog::level::warn, "the actors refill the replay with " + std::to_string(c.init_steps) +
+    con.say(spdlog::level::warn, "the actors refill the replay with " + std::to_string(cc.limiter.init_steps) +
                                      " agent steps of the current policy before updates resume");
   }
   rs.replay.clear(), rs.replay.shrink_to_fit();
@@ -263,7 +285,7 @@ class Supervisor {
   Supervisor(const LaunchOptions& o, const std::string& run_id, const std::string& bin, RunSegments& seg,
              Console& con, spdlog::logger& log, const std::string& resumed_from)
       : o_(o), c_(o.config), dir_(o.run_dir), run_id_(run_id), bin_(bin), control_(*seg.control),
-        cb_(seg.control->block()), con_(con), log_(log), limiter_(cb_), target_(cb_.target_agent_steps) {
+        cb_(seg.control->block()), con_(con), log_(log), limiter_(cb_), target_(cb_.target_agent_steps * cb_.ranks) {
     cb_.launcher_pid.store(::getpid(), std::memory_order_relaxed);
     my_slot_ = control_.claim_slot(ipc::Role::kLauncher, ::getpid());
     cb_.procs[my_slot_].status.store(static_cast<uint32_t>(ipc::ProcStatus::kRunning), std::memory_order_relaxed);
@@ -282,6 +304,7 @@ class Supervisor {
     for (const auto& ch : children_) logs += ", " + dir_ + "/" + ch.name + ".log";
     con_.say(spdlog::level::info, "run " + run_id_ + " (" + c_.task + ", " + c_.mode + ", " +
                                       std::to_string(c_.actors) + " actors" +
+                                      (cb_.ranks > 1 ? " on each of " + std::to_string(cb_.ranks) + " ranks" : "") +
                                       (o_.resume ? ", resumed from " + resumed_from_ : "") + ") in " + dir_);
     con_.say(spdlog::level::info, "logs: " + logs + " (each process's own output: <name>.out)");
     con_.say(spdlog::level::info, "watch it with: rcac-inspect " + run_id_);
@@ -328,7 +351,7 @@ class Supervisor {
     control_.release_slot(my_slot_, exit_code_ ? ipc::ProcStatus::kFailed : ipc::ProcStatus::kStopped);
     con_.say(exit_code_ ? spdlog::level::err : spdlog::level::info,
              fmt::format("{}: {} env steps, {} updates{}{}; segments removed", exit_code_ ? "run failed" : "run stopped",
-                         with_commas(cb_.agent_steps.load() * c_.action_repeat), with_commas(cb_.updates.load()),
+                         with_commas(control_.run_agent_steps() * c_.action_repeat), with_commas(cb_.updates.load()),
                          evals.empty() ? "" : fmt::format(", last evaluation {:.1f}", evals.back().mean),
                          ckpts.empty() ? "" : ", checkpoint " + ckpts.front()));
   }
@@ -348,6 +371,13 @@ class Supervisor {
     ch.pid = spawn(argv, dir_ + "/" + ch.name + ".out");
     ch.running = true, ch.restart_at = -1;
     log_.info("started {} (pid {})", ch.name, ch.pid);
+  }
+
+  // How the user continues this run: over several ranks, under mpirun from the run's directory (rank 0's).
+  std::string resume_command() const {
+    if (cb_.ranks <= 1) return "rcac-launch --resume " + dir_;
+    const std::string run_dir = cb_.rank > 0 ? fs::path(dir_).parent_path().string() : dir_;
+    return "mpirun -np " + std::to_string(cb_.ranks) + " rcac-launch --resume " + run_dir;
   }
 
   // The one stop path: every child is asked to stop through the control block; a failure code sticks.
@@ -385,16 +415,20 @@ class Supervisor {
           begin_stop("the learner stopped on a non-finite loss (see " + dir_ +
                          "/learner.log); the last good checkpoint is kept", 3, spdlog::level::err);
           exit_code_ = 3;
+        } else if (!stopping_ && e.status == 0 && cb_.ranks > 1) {
+          // The ranks' learners leave their loop together: another rank's launcher asked (its time limit, the
+          // end of its share, a signal), and this rank's learner checkpointed and ended with it.
+          begin_stop("the run was stopped on another rank", 0, spdlog::level::info);
         } else if (!stopping_ || e.status != 0) {
           const bool resumable = !learner::list_checkpoints(dir_).empty();
           begin_stop("the learner " + describe(e) + " (see " + dir_ + "/learner.log and learner.out)" +
-                         (resumable ? "; continue the run with: rcac-launch --resume " + dir_ : ""),
+                         (resumable ? "; continue the run with: " + resume_command() : ""),
                      1, spdlog::level::err);
           exit_code_ = exit_code_ ? exit_code_ : 1;
         }
         continue;
       }
-      const bool finished = e.status == 0 && target_ > 0 && cb_.agent_steps.load() >= target_;
+      const bool finished = e.status == 0 && target_ > 0 && control_.run_agent_steps() >= target_;
       if (stopping_ || finished || (ch->role == ipc::Role::kEvaluator && e.status == 0)) {
         ch->done = true;
         continue;
@@ -445,7 +479,7 @@ class Supervisor {
   // env steps, rates, policy lag, the last evaluation and the ETA: the slower of the actors (steps left) and the
   // learner (updates the ratio still asks for).
   void status_line(double now) {
-    const uint64_t steps = cb_.agent_steps.load(), updates = cb_.updates.load();
+    const uint64_t steps = control_.run_agent_steps(), updates = cb_.updates.load();
     // Rates over the last kRateWindow seconds (sampled every 2 s): at about one update per second a 2-s window
     // holds one or two updates, and its rate (and the ETA) jumped between 0.5, 1.0 and 1.5 updates/s.
     if (now - rate_window_.back().t >= 2.0) {
@@ -471,7 +505,7 @@ class Supervisor {
     if (target_ > steps) {
       double eta = steps_rate_ > 0 ? static_cast<double>(target_ - steps) / steps_rate_ : -1;
       if (c_.replay_ratio > 0) {
-        const uint64_t need = limiter_.allowed_updates(target_);
+        const uint64_t need = limiter_.allowed_updates(target_ / cb_.ranks);
         eta = need <= updates ? eta
               : upd_rate_ > 0 ? std::max(eta, static_cast<double>(need - updates) / upd_rate_)
                               : -1;
@@ -507,19 +541,35 @@ class Supervisor {
 
 }  // namespace
 
-int run_launch(const LaunchOptions& o) {
+int run_launch(const LaunchOptions& opts) {
+  // A node of a run over several ranks works in its own directory (rank 0: the run's) on its own segments.
+  LaunchOptions o = opts;
+  const int N = std::max(1, opts.ranks), rank = N > 1 ? opts.rank : 0;
+  if (N > 1) {
+    if (rank > 0) o.run_dir = opts.run_dir + "/rank-" + std::to_string(rank);
+    o.eval = opts.eval && rank == 0;
+  }
   const TrainConfig& c = o.config;
   const std::string& dir = o.run_dir;
-  if (!o.resume && fs::exists(dir + "/config.yaml")) {
-    std::fprintf(stderr,
-                 "rcac-launch: %s already holds a run; continue it with --resume %s or choose another --run-dir\n",
-                 dir.c_str(), dir.c_str());
+  const std::string who = N > 1 ? "rcac-launch (rank " + std::to_string(rank) + "): " : "rcac-launch: ";
+  if (c.batch_size % N != 0) {
+    std::fprintf(stderr, "%skey 'batch_size': %lld does not split over %d ranks; use a multiple of %d\n", who.c_str(),
+                 static_cast<long long>(c.batch_size), N, N);
     return 2;
   }
+  if (!o.resume && fs::exists(dir + "/config.yaml")) {
+    std::fprintf(stderr, "%s%s already holds a run; continue it with --resume %s or choose another --run-dir\n",
+                 who.c_str(), dir.c_str(), opts.run_dir.c_str());
+    return 2;
+  }
+  const std::string run_id = node_run_id(opts.run_dir, rank, N);
+  // mpirun ends an aborted job by SIGKILLing every rank's process group: the guard removes this node's segments
+  // then. Started first, while this process has no threads.
+  if (N > 1 && !start_segment_guard(run_id))
+    std::fprintf(stderr, "%scould not start the segment guard: a killed rank leaves its segments\n", who.c_str());
   fs::create_directories(dir);
   auto log = make_logger("launch", dir + "/launch.log", false);
-  Console con(!o.quiet, *log);
-  const std::string run_id = run_id_for(dir);
+  Console con(!o.quiet, *log, rank);
   const std::string bin = o.bin_dir.empty() ? own_bin_dir() : o.bin_dir;
   if (const int refused = check_launch(o, run_id, bin, con)) return refused;
 
@@ -532,8 +582,8 @@ int run_launch(const LaunchOptions& o) {
   ResumeState rs;
   try {
     if (o.resume) {
-      rs = read_resume_state(c, dir, con);
-      truncate_csv(dir + "/eval.csv", 0, static_cast<int64_t>(rs.agent_steps) * c.action_repeat);
+      rs = read_resume_state(c, dir, N, con);
+      truncate_csv(dir + "/eval.csv", 0, static_cast<int64_t>(rs.agent_steps) * N * c.action_repeat);
     }
     write_text(dir + "/config.yaml", to_yaml(c));
   } catch (const std::exception& e) {
@@ -541,10 +591,10 @@ int run_launch(const LaunchOptions& o) {
     return 2;
   }
 
-  RunSegments seg;  // removed however the launcher ends (short of SIGKILL)
+  RunSegments seg;  // removed however the launcher ends (short of SIGKILL: then by the guard, over MPI)
   seg.run_id = run_id;
   try {
-    create_segments(seg, c, dir, o.resume, rs, A, obs_dim, con);
+    create_segments(seg, c, dir, o.resume, rs, A, obs_dim, rank, N, con);
   } catch (const ConfigError& e) {
     con.say(spdlog::level::err, e.what());
     return 2;

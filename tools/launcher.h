@@ -18,11 +18,17 @@ struct LaunchOptions {
   bool quiet = false;       // no status line and no log lines on the console
   bool eval = true;         // false: no evaluator process (benchmarks)
   std::string bin_dir;      // where rcac-learner and rcac-actor are; empty: beside this executable
+  // One node of a run over `ranks` (mpirun -np N rcac-launch; tools/rank_env.h): its own segments
+  // (<run id>-r<rank>), actors, replay shard and learner rank; the evaluator and the run's files on rank 0 only,
+  // rank k's logs and checkpoints in <run_dir>/rank-<k>. Its limiter holds the node's share of the replay ratio.
+  int rank = 0, ranks = 1;
 };
 
 // The run's segment name for a run directory: its base name (letters, digits, '-', '_'; ≤ 24) + '-' + 8 hex digits
-// of the absolute path, so one directory always maps to one run id and two directories never share one.
+// of the absolute path, so one directory always maps to one run id and two directories never share one. A run
+// over several ranks: rank k's segments are named run_id_for(run_dir) + "-r<k>".
 std::string run_id_for(const std::string& run_dir);
+std::string node_run_id(const std::string& run_dir, int rank, int ranks);
 
 // Exit status: 0 finished or stopped cleanly (final checkpoint written, segments removed), 1 the learner died or
 // an actor exceeded its restarts (resumable with --resume), 2 refused (bad config, run directory or live

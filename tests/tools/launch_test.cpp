@@ -18,6 +18,7 @@
 #include "ipc/control.h"
 #include "ipc/replay.h"
 #include "learner/checkpoint.h"
+#include "tests/tools/live_run.h"
 #include "tests/tools/run_command.h"
 
 namespace rcac {
@@ -28,20 +29,15 @@ using testing::run_command;
 using testing::spawn_process;
 using testing::wait_exit;
 using testing::wait_until;
+using testing::attach_live;
+using testing::csv_rows;
+using testing::find_run;
+using testing::kTiny;
+using testing::LiveRun;
+using testing::run_segments_gone;
+using testing::slurp;
 
-const std::vector<std::string> kTiny = {
-    "--set", "image_size=16",     "--set", "num_filters=4",       "--set", "feature_dim=4",
-    "--set", "hidden_dim=16",     "--set", "batch_size=8",        "--set", "init_steps=100",
-    "--set", "eval_every=1000",   "--set", "eval_episodes=2",     "--set", "render_quality=fast",
-    "--set", "replay_capacity=2000", "--set", "checkpoint_every=100", "--set", "threads=1",
-    "--set", "train_log_every=10"};
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string fresh_dir(const std::string& name) {
   const std::string d = ::testing::TempDir() + "/launch_" + name + "_" + std::to_string(::getpid());
@@ -56,48 +52,9 @@ pid_t launch(const std::string& dir, std::vector<std::string> extra, const std::
   return spawn_process(argv, out, own_group);
 }
 
-// The live run whose control block names this directory.
-std::optional<std::string> find_run(const std::string& dir) {
-  const std::string abs = fs::absolute(dir).string();
-  for (const auto& r : ipc::list_runs()) {
-    try {
-      ipc::Control c = ipc::Control::attach_any(r, ipc::Access::kReadOnly);
-      if (std::string(c.block().run_dir) == abs) return r;
-    } catch (const ipc::SegmentError&) {
-    }
-  }
-  return std::nullopt;
-}
 
-bool run_segments_gone(const std::string& run_id) {
-  for (const auto& r : ipc::list_runs())
-    if (r == run_id) return false;
-  return true;
-}
 
-struct LiveRun {
-  std::string id;
-  std::unique_ptr<ipc::Control> control;
-  const ipc::ControlBlock& b() const { return control->block(); }
-  // The process slot of a role (and lane), or null.
-  const ipc::ProcessSlot* proc(ipc::Role role, int lane = -1) const {
-    for (const auto& p : b().procs)
-      if (p.pid.load() != 0 && p.role.load() == static_cast<uint32_t>(role) &&
-          (lane < 0 || p.lane.load() == static_cast<uint32_t>(lane)))
-        return &p;
-    return nullptr;
-  }
-};
 
-LiveRun attach_live(const std::string& dir) {
-  LiveRun r;
-  std::optional<std::string> id;
-  EXPECT_TRUE(wait_until([&] { return (id = find_run(dir)).has_value(); }, 60)) << "the run never appeared";
-  if (!id) return r;
-  r.id = *id;
-  r.control = std::make_unique<ipc::Control>(ipc::Control::attach_any(r.id, ipc::Access::kReadOnly));
-  return r;
-}
 
 int64_t parent_pid(int64_t pid) {
   const std::string s = slurp("/proc/" + std::to_string(pid) + "/stat");
@@ -108,10 +65,6 @@ int64_t parent_pid(int64_t pid) {
   return ppid;
 }
 
-int csv_rows(const std::string& path) {
-  const std::string s = slurp(path);
-  return static_cast<int>(std::count(s.begin(), s.end(), '\n')) - 1;
-}
 
 TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   const std::string dir = fresh_dir("e2e");

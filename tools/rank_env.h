@@ -1,0 +1,30 @@
+// rank_env.h — which rank of how many this process is, read from the variables mpirun and srun set (OpenMPI's
+// OMPI_COMM_WORLD_RANK/SIZE, PMI_RANK/SIZE of MPICH-style launchers, Slurm's SLURM_PROCID/NTASKS under srun),
+// without initialising MPI: rcac-launch forks its children and must never be an MPI process itself. Never
+// guesses: a plain start is rank 0 of 1.
+#pragma once
+
+#include <cstdlib>
+#include <string>
+
+namespace rcac::tools {
+
+struct RankEnv {
+  int rank = 0, ranks = 1;
+};
+
+inline RankEnv rank_from_environment() {
+  auto num = [](const char* v) { return v && *v ? std::atoi(v) : -1; };
+  const char* pairs[][2] = {{"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE"},
+                            {"PMI_RANK", "PMI_SIZE"},
+                            {"SLURM_PROCID", "SLURM_NTASKS"}};
+  for (const auto& p : pairs) {
+    const int r = num(std::getenv(p[0])), n = num(std::getenv(p[1]));
+    // Slurm's variables also exist in a batch script outside srun: only a job step's count.
+    if (std::string(p[0]) == "SLURM_PROCID" && !std::getenv("SLURM_STEP_ID")) continue;
+    if (r >= 0 && n >= 1 && r < n) return {r, n};
+  }
+  return {};
+}
+
+}  // namespace rcac::tools
