@@ -82,7 +82,7 @@ struct LimiterParams {
   uint64_t origin_steps = 0, origin_updates = 0, refill_steps = 0;
 };
 
-// One rank's row of a run over several ranks, as rank 0's learner gathered it (every few seconds).
+// One rank's row of a run over several ranks, as the learners gathered it (every few seconds, when rank 0 asks).
 struct RankRow {
   int64_t rank = 0, pid = 0;
   char host[64] = {};
@@ -90,7 +90,7 @@ struct RankRow {
   double agent_steps_per_s = 0;
   uint64_t param_hash = 0;  // the learner's state hash (equal on every rank)
 };
-// The ranks table (rank 0's control block only): a sequence word (odd while being written), the gather's time.
+// The ranks table (every node's control block holds the whole run's): a sequence word (odd while being written).
 struct RanksSnapshot {
   uint64_t gathered_ns = 0;  // CLOCK_MONOTONIC of rank 0's machine
   uint64_t count = 0;        // rows valid
@@ -156,7 +156,7 @@ class Control {
   void release_slot(int slot, ProcStatus final_status);
   void heartbeat(int slot);
   void push_eval(const EvalResult& e);  // one writer (the evaluator)
-  void write_ranks(const std::vector<RankRow>& rows);  // one writer (rank 0's learner)
+  void write_ranks(const std::vector<RankRow>& rows);  // one writer (the node's learner)
   std::vector<RankRow> ranks(uint64_t* gathered_ns = nullptr) const;  // empty until the first gather
   // The run's agent steps: this node's × ranks (every node's limiter holds its share, the learners move in
   // lock-step, so the nodes stay within the limiter's slack of each other).

@@ -200,7 +200,8 @@ int run_learner_process(const LearnerProcessOptions& o) {
       diag_csv->add(d);
       log->info("{}", describe(d));
     };
-    // The ranks table (rank 0 asks every kGatherSeconds; every rank sends its row) and the state-hash check.
+    // The ranks table (rank 0 asks every kGatherSeconds; every rank's row goes to every rank's control block) and
+    // the state-hash check.
     constexpr double kGatherSeconds = 3.0;
     auto last_gather = std::chrono::steady_clock::now() - std::chrono::seconds(60);
     uint64_t gather_steps = cb.agent_steps.load(std::memory_order_acquire);
@@ -215,8 +216,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
       row.agent_steps_per_s = dt < 30 ? static_cast<double>(row.agent_steps - gather_steps) / dt : 0;
       row.param_hash = learner.state_hash();
       gather_steps = row.agent_steps, last_gather = now;
-      const std::vector<ipc::RankRow> rows = group->gather(row);
-      if (lead) control->write_ranks(rows);
+      control->write_ranks(group->gather(row));  // every node's inspector shows the run's ranks
     };
     bool diverged = false;
     const uint64_t base = cb.updates.load(std::memory_order_acquire);

@@ -24,7 +24,8 @@ struct LearnerProcessOptions {
   std::vector<uint8_t> probe;
   // A run over several ranks (mpirun rcac-launch): this node's learner is one data-parallel rank of the group.
   // Every loop iteration agrees with the other ranks (stop, ready, ranks table); rank 0 alone writes train.csv and
-  // diagnostics.csv and the ranks table; every rank checkpoints into its own run directory. Null: one node.
+  // diagnostics.csv; every rank writes the ranks table into its control block and checkpoints into its own run
+  // directory. Null: one node.
   RankGroup* group = nullptr;
 };
 

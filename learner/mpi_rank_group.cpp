@@ -71,8 +71,8 @@ std::string MpiRankGroup::compare_value(uint64_t value, const std::string& what)
 }
 
 std::vector<ipc::RankRow> MpiRankGroup::gather(const ipc::RankRow& mine) {
-  std::vector<ipc::RankRow> all(rank() == 0 ? static_cast<size_t>(ranks()) : 0);
-  check(MPI_Gather(&mine, sizeof mine, MPI_BYTE, all.data(), sizeof mine, MPI_BYTE, 0, comm_), "MPI_Gather");
+  std::vector<ipc::RankRow> all(static_cast<size_t>(ranks()));
+  check(MPI_Allgather(&mine, sizeof mine, MPI_BYTE, all.data(), sizeof mine, MPI_BYTE, comm_), "MPI_Allgather");
   return all;
 }
 

@@ -32,7 +32,7 @@ class RankGroup {
   virtual std::string compare_lines(const std::string& lines, const std::string& what) = 0;
   // "" when `value` is the same on every rank, else a message naming the ranks whose value differs from rank 0's.
   virtual std::string compare_value(uint64_t value, const std::string& what) = 0;
-  // Every rank's row, on rank 0 (other ranks get an empty vector).
+  // Every rank's row, on every rank.
   virtual std::vector<ipc::RankRow> gather(const ipc::RankRow& mine) = 0;
 };
 

@@ -88,8 +88,8 @@ json RunView::snapshot() {
   s["env_steps"] = steps * b.action_repeat;
   s["target_env_steps"] = b.target_agent_steps * b.action_repeat;
   s["updates"] = updates;
-  // A run over several ranks (mpirun rcac-launch): this node's rank, the run's counts, and (rank 0) the ranks
-  // table its learner gathers every few seconds.
+  // A run over several ranks (mpirun rcac-launch): this node's rank, the run's counts, and the ranks table the
+  // learners gather every few seconds.
   s["rank"] = b.rank, s["num_ranks"] = std::max<uint64_t>(1, b.ranks);
   s["run_env_steps"] = control_->run_agent_steps() * b.action_repeat;
   s["run_target_env_steps"] = b.target_agent_steps * std::max<uint64_t>(1, b.ranks) * b.action_repeat;
@@ -232,9 +232,10 @@ std::string render_text(const json& s) {
   add("env steps %llu / %llu   agent steps %llu   updates %llu\n", s["env_steps"].get<unsigned long long>(),
       s["target_env_steps"].get<unsigned long long>(), s["agent_steps"].get<unsigned long long>(),
       s["updates"].get<unsigned long long>());
-  add("%.1f agent steps/s   %.2f updates/s   replay ratio %.3f (target %.3f)   policy lag %llu versions\n",
+  add("%.1f agent steps/s   %.2f updates/s   replay ratio %.3f (target %.3f%s)   policy lag %llu versions\n",
       r["agent_steps_per_s"].get<double>(), r["updates_per_s"].get<double>(), s["replay_ratio_achieved"].get<double>(),
-      s["limiter"]["ratio"].get<double>(), s["policy_lag_versions"].get<unsigned long long>());
+      s["limiter"]["ratio"].get<double>(), s["num_ranks"].get<uint64_t>() > 1 ? ": this node's, the run's × ranks" : "",
+      s["policy_lag_versions"].get<unsigned long long>());
   o += "\nprocesses\n  role       pid      status    heartbeat  steps        rate      episodes  last return  weights  lane  curious  restarts\n";
   for (const auto& p : s["processes"]) {
     add("  %-10s %-8lld %-9s %7.1f s  %-12llu %8.1f  %-9llu %11.1f  v%-7llu", p["role"].get<std::string>().c_str(),
@@ -246,7 +247,7 @@ std::string render_text(const json& s) {
     o += "\n";
   }
   if (!s["ranks"].empty()) {
-    o += "\nranks (gathered by rank 0's learner)\n  rank  host                 pid      updates      agent steps  steps/s  param hash        heartbeat\n";
+    o += "\nranks of the run\n  rank  host                 pid      updates      agent steps  steps/s  param hash        heartbeat\n";
     for (const auto& k : s["ranks"])
       add("  %-5lld %-20s %-8lld %-12llu %-12llu %7.1f  %-16s %6.1f s\n", k["rank"].get<long long>(),
           k["host"].get<std::string>().c_str(), k["pid"].get<long long>(), k["updates"].get<unsigned long long>(),

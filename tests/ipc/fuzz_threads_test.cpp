@@ -1,7 +1,8 @@
 // fuzz_threads_test.cpp — threads sharing one mapping (run under ThreadSanitizer with `tools/test.sh --tsan`):
 // writers and samplers on small rings that are overwritten constantly, every sampled transition checked against
 // its pattern; a publisher and readers on the weight board, every snapshot checked to hold one version; the
-// replay-ratio limiter's invariant held by a learner thread and two actor threads.
+// replay-ratio limiter's invariant held by a learner thread and two actor threads; the ranks table's readers never
+// seeing a half-written gather.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -205,6 +206,44 @@ TEST(WeightBoardFuzz, ReadersOnlyEverHoldOneCompleteVersion) {
   Segment::remove(c.run_id, SegmentKind::kWeights);
   EXPECT_EQ(bad.load(), 0);
   EXPECT_GT(snapshots.load(), 10);
+}
+
+TEST(RanksTableFuzz, ReadersOnlyEverSeeOneWholeGather) {
+  ControlConfig c;
+  c.run_id = testing::unique_run("fuzzranks");
+  Control control = Control::create(c);
+  std::atomic<bool> stop{false};
+  std::thread writer([&] {  // rank 0's learner: every gather's rows all carry its number
+    for (uint64_t g = 1; !stop.load(std::memory_order_relaxed); ++g) {
+      std::vector<RankRow> rows(1 + g % 5);
+      for (size_t r = 0; r < rows.size(); ++r)
+        rows[r].rank = static_cast<int64_t>(r), rows[r].updates = g, rows[r].param_hash = g * 7919 + rows.size();
+      control.write_ranks(rows);
+    }
+  });
+  std::atomic<long> seen{0}, bad{0};
+  std::vector<std::thread> readers;
+  for (int k = 0; k < 2; ++k)
+    readers.emplace_back([&] {
+      while (!stop.load(std::memory_order_relaxed)) {
+        const std::vector<RankRow> rows = control.ranks();
+        if (rows.empty()) continue;
+        const uint64_t g = rows[0].updates;
+        if (rows.size() != 1 + g % 5) bad.fetch_add(1);
+        for (size_t r = 0; r < rows.size(); ++r)
+          if (rows[r].updates != g || rows[r].rank != static_cast<int64_t>(r) ||
+              rows[r].param_hash != g * 7919 + rows.size())
+            bad.fetch_add(1);
+        seen.fetch_add(1);
+      }
+    });
+  std::this_thread::sleep_for(500ms);
+  stop = true;
+  writer.join();
+  for (auto& t : readers) t.join();
+  Segment::remove(c.run_id, SegmentKind::kControl);
+  EXPECT_EQ(bad.load(), 0);
+  EXPECT_GT(seen.load(), 10);
 }
 
 TEST(LimiterThreads, LearnerAndActorsKeepTheReplayRatio) {

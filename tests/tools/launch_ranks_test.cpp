@@ -95,8 +95,13 @@ TEST_F(LaunchRanks, TwoRanksLearnTogetherShowTheRanksTableAndStopCleanlyOnSigusr
   EXPECT_NE(rows[0].pid, rows[1].pid);
   EXPECT_GT(rows[1].agent_steps, 0u);
   EXPECT_EQ(control->block().ranks, 2u);
-  // The inspector shows it as `ranks` in --json.
+  // Rank 1's control block (its segments: the run id with -r1) holds the run's table too.
   const std::string id = *testing::find_run(dir);
+  auto r1 = std::make_unique<ipc::Control>(
+      ipc::Control::attach_any(id.substr(0, id.size() - 1) + "1", ipc::Access::kReadOnly));
+  EXPECT_TRUE(wait_until([&] { return r1->ranks().size() == 2; }, 10));
+  EXPECT_EQ(r1->block().rank, 1u);
+  // The inspector shows it as `ranks` in --json.
   const auto r = testing::run_command(std::string(RCAC_INSPECT_BIN) + " " + id + " --json --interval 0.2");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
@@ -109,6 +114,7 @@ TEST_F(LaunchRanks, TwoRanksLearnTogetherShowTheRanksTableAndStopCleanlyOnSigusr
   // An evaluation first, then the clean stop that mpirun forwards to every rank.
   ASSERT_TRUE(wait_until([&] { return !control->evals().empty(); }, 120)) << slurp(dir + ".out");
   control.reset();
+  r1.reset();
   kill(mp, SIGUSR1);
   EXPECT_EQ(wait_exit(mp, 60), 0) << slurp(dir + ".out");
   EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 10));
@@ -148,9 +154,16 @@ TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
   EXPECT_EQ(before, newest_update(dir + "/rank-1"));
 
   const pid_t again = testing::spawn_process(
-      {RCAC_MPIEXEC, "--oversubscribe", "-np", "2", RCAC_LAUNCH_BIN, "--resume", dir, "--seconds", "10"},
-      dir + ".out2");
-  EXPECT_EQ(wait_exit(again, 120), 0) << slurp(dir + ".out2");
+      {RCAC_MPIEXEC, "--oversubscribe", "-np", "2", RCAC_LAUNCH_BIN, "--resume", dir}, dir + ".out2");
+  control = attach_rank0(dir);
+  ASSERT_TRUE(control);
+  EXPECT_TRUE(wait_until([&] {
+    rows = control->ranks();
+    return rows.size() == 2 && rows[0].updates > static_cast<uint64_t>(before) + 30;
+  }, 120)) << slurp(dir + ".out2");
+  control.reset();
+  kill(again, SIGUSR1);
+  EXPECT_EQ(wait_exit(again, 60), 0) << slurp(dir + ".out2");
   EXPECT_GT(newest_update(dir), before);
   EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));
   // The run's evaluations stay one ordered series across the resume.
