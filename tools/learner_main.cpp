@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "rcac-learner: %s\n", e.what());
     return 2;
   }
-  if (o.config.pixels()) {
+  if (o.config.pixels() && mpi.rank() == 0) {  // over several ranks only rank 0 writes diagnostics.csv
     try {
       o.probe = rcac::make_probe_set(o.config);
     } catch (const std::exception& e) {  // no GL context here: the run goes on without the probe error

@@ -1,0 +1,54 @@
+// rank_env_test.cpp — which rank rcac-launch believes it is, from the launchers' variables: none (a plain start),
+// OpenMPI's, Slurm's only with srun's PMIx beside them, and nonsense refused.
+#include "tools/rank_env.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+namespace rcac::tools {
+namespace {
+
+class RankEnvTest : public ::testing::Test {
+ protected:
+  void SetUp() override { clear(); }
+  void TearDown() override { clear(); }
+  static void clear() {
+    for (const char* v : {"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE", "PMI_RANK", "PMI_SIZE", "SLURM_PROCID",
+                          "SLURM_NTASKS", "PMIX_RANK"})
+      unsetenv(v);
+  }
+};
+
+TEST_F(RankEnvTest, APlainStartIsRankZeroOfOne) {
+  const RankEnv r = rank_from_environment();
+  EXPECT_EQ(r.rank, 0);
+  EXPECT_EQ(r.ranks, 1);
+}
+
+TEST_F(RankEnvTest, OpenMpisVariablesNameTheRank) {
+  setenv("OMPI_COMM_WORLD_RANK", "2", 1);
+  setenv("OMPI_COMM_WORLD_SIZE", "4", 1);
+  const RankEnv r = rank_from_environment();
+  EXPECT_EQ(r.rank, 2);
+  EXPECT_EQ(r.ranks, 4);
+}
+
+TEST_F(RankEnvTest, SlurmsVariablesCountOnlyUnderSrunWithPmix) {
+  setenv("SLURM_PROCID", "1", 1);
+  setenv("SLURM_NTASKS", "3", 1);
+  EXPECT_EQ(rank_from_environment().ranks, 1);  // a batch script's own shell
+  setenv("PMIX_RANK", "1", 1);
+  const RankEnv r = rank_from_environment();
+  EXPECT_EQ(r.rank, 1);
+  EXPECT_EQ(r.ranks, 3);
+}
+
+TEST_F(RankEnvTest, ARankOutsideItsSizeIsIgnored) {
+  setenv("OMPI_COMM_WORLD_RANK", "4", 1);
+  setenv("OMPI_COMM_WORLD_SIZE", "4", 1);
+  EXPECT_EQ(rank_from_environment().ranks, 1);
+}
+
+}  // namespace
+}  // namespace rcac::tools
