@@ -148,8 +148,11 @@ int run_learner_process(const LearnerProcessOptions& o) {
     }
     if (group) {
       const std::string why = group->compare_value(static_cast<uint64_t>(learner.updates()), "the resume point");
-      if (!why.empty()) throw std::runtime_error(why + " (each rank resumed from its newest checkpoint; a rank stopped "
-                                                 "before writing its last one)");
+      if (!why.empty())
+        throw std::runtime_error(why + " (update " + std::to_string(learner.updates()) + " here): each rank resumes "
+                                 "from its newest intact checkpoint, and a rank ended before writing its last one; "
+                                 "move the newer ckpt-*.rcac (and .replay) of the ranks ahead out of their "
+                                 "directories and resume again from the update they all have");
     }
     std::vector<float> weights(learner.policy_floats());
     uint64_t version = board.latest_version();
