@@ -259,10 +259,12 @@ void create_segments(RunSegments& seg, const TrainConfig& c, const std::string& 
     cc.limiter.origin_steps = rs.agent_steps, cc.limiter.origin_updates = rs.updates;
     cc.limiter.refill_steps = rs.replay.empty() ? cc.limiter.init_steps : 0;
   }
-  seg.control = std::make_unique<ipc::Control>(ipc::Control::create(cc));
+  // The replay first, restored, then the control segment: inspectors (and tests) find a run by its control
+  // segment, and must never see a resumed run's replay before its contents are back.
   seg.replay = std::make_unique<ipc::Replay>(ipc::Replay::create(rc));
+  if (!rs.replay.empty()) seg.replay->copy_in(rs.replay);
+  seg.control = std::make_unique<ipc::Control>(ipc::Control::create(cc));
   if (!rs.replay.empty()) {
-    seg.replay->copy_in(rs.replay);
     con.say(spdlog::level::info, "replay restored from the checkpoint");
   } else if (resume) {
     con.say(spdlog::level::warn, "the actors refill the replay with " + std::to_string(cc.limiter.init_steps) +
