@@ -208,6 +208,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
     constexpr double kGatherSeconds = 3.0;
     auto last_gather = std::chrono::steady_clock::now() - std::chrono::seconds(60);
     uint64_t gather_steps = cb.agent_steps.load(std::memory_order_acquire);
+    uint64_t checked_hash = group && c.sync_check_every > 0 ? learner.state_hash() : 0;
     auto gather_ranks = [&] {
       const auto now = std::chrono::steady_clock::now();
       const double dt = std::chrono::duration<double>(now - last_gather).count();
@@ -217,7 +218,8 @@ int run_learner_process(const LearnerProcessOptions& o) {
       row.updates = static_cast<uint64_t>(learner.updates());
       row.agent_steps = cb.agent_steps.load(std::memory_order_acquire);
       row.agent_steps_per_s = dt < 30 ? static_cast<double>(row.agent_steps - gather_steps) / dt : 0;
-      row.param_hash = learner.state_hash();
+      // The hash of the newest state check (a full pass over the state: not repeated every few seconds).
+      row.param_hash = c.sync_check_every > 0 ? checked_hash : learner.state_hash();
       gather_steps = row.agent_steps, last_gather = now;
       control->write_ranks(group->gather(row));  // every node's inspector shows the run's ranks
     };
@@ -295,7 +297,8 @@ int run_learner_process(const LearnerProcessOptions& o) {
                   learner.updates(), agent_steps, s.critic_loss, s.rae_loss, s.alpha, rate);
       }
       if (group && c.sync_check_every > 0 && learner.updates() % c.sync_check_every == 0) {
-        const std::string why = group->compare_value(learner.state_hash(), "the learner's state hash");
+        checked_hash = learner.state_hash();
+        const std::string why = group->compare_value(checked_hash, "the learner's state hash");
         if (!why.empty()) {
           log->error("stopping: {} after update {} — the ranks' networks diverged; the last checkpoint (before it) "
                      "is kept", why, learner.updates());

@@ -7,9 +7,7 @@
 namespace rcac::learner {
 
 namespace {
-void check(int rc, const char* what) {
-  if (rc != MPI_SUCCESS) throw std::runtime_error(std::string(what) + " failed (MPI error " + std::to_string(rc) + ")");
-}
+void check(int rc, const char* what) { check_mpi(rc, what); }
 
 // Rank `root`'s string on every rank.
 std::string broadcast(MPI_Comm comm, int root, const std::string& mine, int me) {

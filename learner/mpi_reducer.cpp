@@ -7,8 +7,7 @@
 
 namespace rcac::learner {
 
-namespace {
-void check(int rc, const char* what) {
+void check_mpi(int rc, const char* what) {
   if (rc != MPI_SUCCESS) {
     char msg[MPI_MAX_ERROR_STRING];
     int len = 0;
@@ -16,6 +15,9 @@ void check(int rc, const char* what) {
     throw std::runtime_error(std::string(what) + ": " + std::string(msg, static_cast<size_t>(len)));
   }
 }
+
+namespace {
+void check(int rc, const char* what) { check_mpi(rc, what); }
 }  // namespace
 
 MpiReducer::MpiReducer(MPI_Comm comm) : comm_(comm) {

@@ -58,4 +58,7 @@ class MpiSession {
 
 bool started_by_mpi_launcher();
 
+// Throws std::runtime_error naming `what` and MPI's message unless rc is MPI_SUCCESS.
+void check_mpi(int rc, const char* what);
+
 }  // namespace rcac::learner
