@@ -2,8 +2,9 @@
 """sweep_test.py — rcac-sweep as a user runs it, on a 2 × 2 grid of tiny state-SAC runs made by the real rcac-train:
 interrupted by SIGINT while its cells run and started again, every cell completes with each run's train.csv unique
 and in order; a finished grid started again runs nothing; --status reads the index without running; --dry-run
-starts nothing; bad grid files are refused before anything starts, naming the key, task, mode or value; rcac-compare
-reads the sweep folder as it is. Run by ctest."""
+starts nothing and lists the cells in the order they start (interrupted ones first); bad grid files are refused
+before anything starts, naming the key, task, mode or value; rcac-compare reads the sweep folder as it is. Run by
+ctest."""
 
 import csv
 import json
@@ -144,6 +145,31 @@ class Sweep(unittest.TestCase):
         r = self.sweep(g, "--out", self.out, "--status")
         self.assertEqual(r.returncode, 2)
         self.assertIn("no sweep.csv", r.stderr)
+
+    def test_a_continued_grid_resumes_its_interrupted_cells_before_it_starts_new_ones(self):
+        # Seed 2 alone, stopped by SIGINT once it has checkpointed; then the grid of seeds 1 and 2 on the same folder.
+        one = self.grid(TINY.format(steps=40000).replace("tasks: [cartpole_swingup, reacher_easy]",
+                                                         "tasks: [cartpole_swingup]").replace("seeds: [1, 2]",
+                                                                                              "seeds: [2]"), "s2.yaml")
+        cell = os.path.join(self.out, "cartpole_swingup-state-s2")
+        p = subprocess.Popen([PY, SWEEP, one, "--out", self.out], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                             text=True)
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not (
+                os.path.isdir(cell) and any(f.endswith(".rcac") for f in os.listdir(cell))):
+            time.sleep(0.05)
+        p.send_signal(signal.SIGINT)
+        out, _ = p.communicate(timeout=120)
+        self.assertEqual(p.returncode, 0, out)
+        self.assertEqual(index(self.out)["cartpole_swingup-state-s2"]["state"], "interrupted")
+
+        both = self.grid(TINY.format(steps=40000).replace("tasks: [cartpole_swingup, reacher_easy]",
+                                                          "tasks: [cartpole_swingup]"), "both.yaml")
+        r = self.sweep(both, "--out", self.out, "--dry-run")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        lines = [l.split()[:2] for l in r.stdout.splitlines() if l.startswith("cartpole_swingup-")]
+        self.assertEqual(lines, [["cartpole_swingup-state-s2", "interrupted"],
+                                 ["cartpole_swingup-state-s1", "pending"]], r.stdout)
 
     def test_bad_grid_files_are_refused_naming_what_is_wrong(self):
         cases = [
