@@ -58,18 +58,20 @@ class Sweep(unittest.TestCase):
     def sweep(self, *args):
         return subprocess.run([PY, SWEEP, *args], capture_output=True, text=True, timeout=600)
 
+    def wait_for_checkpoints(self, cells, n, timeout=120):
+        """Until n of the cells' run directories hold a checkpoint file (or the timeout passes)."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if sum(os.path.isdir(os.path.join(self.out, c)) and
+                   any(f.endswith(".rcac") for f in os.listdir(os.path.join(self.out, c))) for c in cells) >= n:
+                return
+            time.sleep(0.05)
+
     def test_an_interrupted_grid_resumes_to_completion_and_a_finished_one_does_nothing(self):
         g = self.grid(TINY.format(steps=40000))
         p = subprocess.Popen([PY, SWEEP, g, "--out", self.out, "--jobs", "2"], stdout=subprocess.PIPE,
                              stderr=subprocess.STDOUT, text=True)
-        # Interrupt once both running cells have checkpointed (their run directories hold a ckpt file).
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline:
-            started = [c for c in CELLS if os.path.isdir(os.path.join(self.out, c)) and
-                       any(f.endswith(".rcac") for f in os.listdir(os.path.join(self.out, c)))]
-            if len(started) >= 2:
-                break
-            time.sleep(0.05)
+        self.wait_for_checkpoints(CELLS, 2)  # interrupt once both running cells have checkpointed
         # A second sweep on the same folder while this one runs is refused (it could restart a live cell).
         r = self.sweep(g, "--out", self.out)
         self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
@@ -148,23 +150,18 @@ class Sweep(unittest.TestCase):
 
     def test_a_continued_grid_resumes_its_interrupted_cells_before_it_starts_new_ones(self):
         # Seed 2 alone, stopped by SIGINT once it has checkpointed; then the grid of seeds 1 and 2 on the same folder.
-        one = self.grid(TINY.format(steps=40000).replace("tasks: [cartpole_swingup, reacher_easy]",
-                                                         "tasks: [cartpole_swingup]").replace("seeds: [1, 2]",
-                                                                                              "seeds: [2]"), "s2.yaml")
-        cell = os.path.join(self.out, "cartpole_swingup-state-s2")
+        cartpole = TINY.format(steps=40000).replace("tasks: [cartpole_swingup, reacher_easy]",
+                                                    "tasks: [cartpole_swingup]")
+        one = self.grid(cartpole.replace("seeds: [1, 2]", "seeds: [2]"), "s2.yaml")
         p = subprocess.Popen([PY, SWEEP, one, "--out", self.out], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                              text=True)
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and not (
-                os.path.isdir(cell) and any(f.endswith(".rcac") for f in os.listdir(cell))):
-            time.sleep(0.05)
+        self.wait_for_checkpoints(["cartpole_swingup-state-s2"], 1)
         p.send_signal(signal.SIGINT)
         out, _ = p.communicate(timeout=120)
         self.assertEqual(p.returncode, 0, out)
         self.assertEqual(index(self.out)["cartpole_swingup-state-s2"]["state"], "interrupted")
 
-        both = self.grid(TINY.format(steps=40000).replace("tasks: [cartpole_swingup, reacher_easy]",
-                                                          "tasks: [cartpole_swingup]"), "both.yaml")
+        both = self.grid(cartpole, "both.yaml")
         r = self.sweep(both, "--out", self.out, "--dry-run")
         self.assertEqual(r.returncode, 0, r.stderr)
         lines = [l.split()[:2] for l in r.stdout.splitlines() if l.startswith("cartpole_swingup-")]
