@@ -4,6 +4,7 @@
 #include "actor/environment.h"
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "actor/tasks/registry.h"
@@ -38,6 +39,7 @@ TimeStep Environment::reset() {
   mjModel* m = model_.get();
   mjData* d = data_.get();
   // Physics.reset_context(): reset, forward without actuation, initialize_episode, forward without actuation.
+  episode_random_ = random_.state();
   mj_resetData(m, d);
   forward_without_actuation(m, d);
   task_->initialize_episode(m, d, random_);
@@ -70,6 +72,91 @@ TimeStep Environment::step(std::span<const double> action) {
   ts.last = step_count_ >= step_limit_;
   needs_reset_ = ts.last;
   return ts;
+}
+
+namespace {
+// Snapshot layout: this header, then the data's state arrays of state_arrays() in order. The model's per-episode
+// edits are not stored (the model holds megabytes of textures): restore() redoes the episode's reset from the
+// random state it started with, which makes the same edits.
+struct SnapshotHeader {
+  char magic[8] = {'R', 'C', 'A', 'C', 'E', 'N', 'V', '1'};
+  char task[32] = {};  // the task's name, NUL-padded (reacher_easy and reacher_hard share a model)
+  int32_t mujoco_version = 0;
+  int32_t state_doubles = 0;
+  int32_t step_count = 0;
+  int32_t needs_reset = 0;
+  double time = 0;
+  NumpyRandomState::State episode_random;  // the random state the episode's reset started from
+};
+static_assert(sizeof(SnapshotHeader) == 8 + 32 + 4 * 4 + 8 + sizeof(NumpyRandomState::State),
+              "SnapshotHeader must have no implicit padding");
+
+struct StateArray {
+  mjtNum* p;
+  int n;
+};
+// What the next steps depend on beyond qpos and qvel — the solver's warm start, the controls, the applied forces,
+// mocap and user data — and the sensor values, whose acceleration-stage ones (touch) lag one sub-step and cannot
+// be recomputed. Everything else of mjData is derived: mj_step1 rebuilds it from these.
+std::vector<StateArray> state_arrays(const mjModel* m, mjData* d) {
+  return {{d->qpos, m->nq},           {d->qvel, m->nv},          {d->act, m->na},
+          {d->qacc_warmstart, m->nv}, {d->ctrl, m->nu},          {d->qfrc_applied, m->nv},
+          {d->xfrc_applied, 6 * m->nbody}, {d->mocap_pos, 3 * m->nmocap}, {d->mocap_quat, 4 * m->nmocap},
+          {d->userdata, m->nuserdata}, {d->sensordata, m->nsensordata}};
+}
+int state_doubles(const std::vector<StateArray>& arrays) {
+  int n = 0;
+  for (const auto& a : arrays) n += a.n;
+  return n;
+}
+}  // namespace
+
+std::string Environment::snapshot() const {
+  const mjModel* m = model_.get();
+  const auto arrays = state_arrays(m, data_.get());
+  SnapshotHeader h;
+  task_->info().name.copy(h.task, sizeof h.task - 1);
+  h.mujoco_version = mj_version();
+  h.state_doubles = state_doubles(arrays);
+  h.step_count = step_count_, h.needs_reset = needs_reset_ ? 1 : 0;
+  h.time = data_->time;
+  h.episode_random = episode_random_;
+  std::string out(sizeof h + sizeof(mjtNum) * h.state_doubles, '\0');
+  char* w = out.data();
+  std::memcpy(w, &h, sizeof h), w += sizeof h;
+  for (const auto& a : arrays) std::memcpy(w, a.p, sizeof(mjtNum) * a.n), w += sizeof(mjtNum) * a.n;
+  return out;
+}
+
+void Environment::restore(std::string_view bytes) {
+  mjModel* m = model_.get();
+  mjData* d = data_.get();
+  const auto arrays = state_arrays(m, d);
+  SnapshotHeader h;
+  const SnapshotHeader expect;
+  const std::string what = "a simulation snapshot for " + task_->info().name;
+  if (bytes.size() < sizeof h) throw std::invalid_argument(what + " is truncated");
+  std::memcpy(&h, bytes.data(), sizeof h);
+  if (std::memcmp(h.magic, expect.magic, sizeof h.magic) != 0) throw std::invalid_argument(what + " is not one");
+  const std::string task(h.task, strnlen(h.task, sizeof h.task));
+  if (task != task_->info().name) throw std::invalid_argument(what + " was made on " + task);
+  if (h.mujoco_version != mj_version())
+    throw std::invalid_argument(what + " was made by MuJoCo " + std::to_string(h.mujoco_version) + ", this is " +
+                                std::to_string(mj_version()));
+  if (h.state_doubles != state_doubles(arrays) || bytes.size() != sizeof h + sizeof(mjtNum) * h.state_doubles)
+    throw std::invalid_argument(what + " holds another model (made from another model file)");
+  // The episode's reset again, from its own random state: the model's edits, and the random state after it.
+  random_.set_state(h.episode_random);
+  reset();
+  const char* r = bytes.data() + sizeof h;
+  for (const auto& a : arrays) std::memcpy(a.p, r, sizeof(mjtNum) * a.n), r += sizeof(mjtNum) * a.n;
+  d->time = h.time;
+  // The step left mjData as mj_step1 made it (positions, velocities and their sensors); the acceleration-stage
+  // sensors just restored are not touched by it.
+  mj_step1(m, d);
+  step_count_ = h.step_count;
+  needs_reset_ = h.needs_reset != 0;
+  refresh_observation();
 }
 
 void Environment::refresh_observation() { task_->observation(model_.get(), data_.get(), obs_.data()); }

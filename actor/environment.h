@@ -44,6 +44,14 @@ class Environment {
   int step_count() const { return step_count_; }
   bool episode_over() const { return needs_reset_; }
 
+  // The simulation's state mid-episode as bytes: the data's state arrays (qpos, qvel, act, the solver's warm start,
+  // controls, applied forces, sensors), time, the episode's step count and the random state its reset began from.
+  // restore() continues the episode bit-identically, in this object or in another one of the same task: it redoes
+  // that reset (the task's edits of the model, and random() as it was after the reset), then overwrites the state.
+  // Throws std::invalid_argument on a snapshot of another task or MuJoCo build, leaving this object as it was.
+  std::string snapshot() const;
+  void restore(std::string_view bytes);
+
   mjModel* model() { return model_.get(); }
   mjData* data() { return data_.get(); }
   const mjModel* model() const { return model_.get(); }
@@ -56,6 +64,7 @@ class Environment {
   ModelPtr model_;
   DataPtr data_;
   NumpyRandomState random_;
+  NumpyRandomState::State episode_random_{};  // random_ as the last reset() began
   std::vector<double> obs_;
   int n_sub_steps_ = 1;
   double step_limit_ = 0.0;

@@ -58,6 +58,26 @@ AgentStep PixelEnv::step(std::span<const double> action) {
   return out;
 }
 
+std::string PixelEnv::snapshot() const {
+  const std::string sim = env_.snapshot();
+  const uint64_t n = sim.size();
+  std::string out(sizeof n, '\0');
+  std::memcpy(out.data(), &n, sizeof n);
+  out += sim;
+  out.append(reinterpret_cast<const char*>(stacked_.data()), stacked_.size());
+  return out;
+}
+
+void PixelEnv::restore(std::string_view bytes) {
+  uint64_t n = 0;
+  if (bytes.size() >= sizeof n) std::memcpy(&n, bytes.data(), sizeof n);
+  if (bytes.size() < sizeof n || n > bytes.size() - sizeof n || bytes.size() - sizeof n - n != stacked_.size())
+    throw std::invalid_argument("an episode snapshot for " + env_.info().name +
+                                " does not fit this environment's frame stack (another frame_stack or image_size?)");
+  env_.restore(bytes.substr(sizeof n, n));  // checks the task; throws before anything changed
+  std::memcpy(stacked_.data(), bytes.data() + sizeof n + n, stacked_.size());
+}
+
 const uint8_t* replay_payload(const PixelEnv& env, std::vector<uint8_t>& scratch) {
   if (env.options().pixels) return env.frame().data();
   const auto st = env.state();

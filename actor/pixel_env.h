@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -44,6 +45,11 @@ class PixelEnv {
   int frame_bytes() const { return 3 * options_.size * options_.size; }
   const PixelEnvOptions& options() const { return options_; }
   Environment& env() { return env_; }
+  // Environment::snapshot() and the frame stack: restore() continues the episode bit-identically, frames
+  // included (the next frame renders from the restored state). Throws std::invalid_argument on a snapshot made
+  // with other options or another task, leaving this object as it was.
+  std::string snapshot() const;
+  void restore(std::string_view bytes);
   const Environment& env() const { return env_; }
 
  private:

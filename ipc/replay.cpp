@@ -188,6 +188,16 @@ LaneWriter::LaneWriter(Replay& replay, uint32_t lane) : replay_(replay), lane_(l
   h.writer_pid.store(::getpid(), std::memory_order_relaxed);
 }
 
+bool LaneWriter::continue_episode() {
+  if (next_ == 0) return false;
+  SlotMeta last{};
+  shm_load_after_seq(last, replay_.slot(lane_, next_ - 1));
+  episode_ = last.episode;
+  step_ = last.step;
+  started_ = true;
+  return true;
+}
+
 bool LaneWriter::append(const uint8_t* frame, const float* action, float reward, bool first, const float* positions,
                         ActionSource source) {
   if (!started_ && !first) return false;  // a lane's history resumes only at an episode boundary

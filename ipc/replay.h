@@ -82,6 +82,10 @@ class LaneWriter {
   // an episode. Returns false (writing nothing) on a misuse, never throws.
   bool append(const uint8_t* frame, const float* action, float reward, bool first, const float* positions = nullptr,
               ActionSource source = ActionSource::kRandom);
+  // Continues the episode of the lane's last committed slot instead (a run resumed mid-episode with its replay
+  // restored): the next append may be a step of that episode, numbered after it. False, changing nothing, when
+  // the lane holds no slot.
+  bool continue_episode();
   uint64_t next_index() const { return next_; }
   uint32_t lane() const { return lane_; }
 

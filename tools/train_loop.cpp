@@ -1,6 +1,8 @@
 // train_loop.cpp — rcac-train's loop (SAC-AE train.py order: at an episode boundary log, checkpoint, evaluate,
-// reset; then act, update, step, store). Checkpoints are taken at episode boundaries (and at a stop), so a
-// resumed run continues bit-identically. Never writes a checkpoint after a non-finite loss.
+// reset; then act, update, step, store). Periodic checkpoints are taken at episode boundaries; a stop checkpoints
+// where it lands, mid-episode included (the simulation, the frame stack and an action chosen before a stop inside
+// the init burst go with it), so a resumed run continues bit-identically either way. Never writes a checkpoint
+// after a non-finite loss.
 #include "tools/train_loop.h"
 
 #include <unistd.h>
@@ -49,6 +51,15 @@ struct LoopState {
   char pad_[7] = {};  // explicit and zero: checkpoints store this struct's bytes (no indeterminate padding)
 };
 static_assert(sizeof(LoopState) == 6 * 8, "LoopState must have no implicit padding (checkpointed)");
+
+// What a stop mid-episode keeps beside the simulation snapshot ("loop.episode"): the episode's return so far and
+// whether the step's action was already chosen (a stop inside the init burst, between acting and stepping).
+struct OpenEpisode {
+  double ep_return = 0;
+  int32_t action_pending = 0;
+  int32_t source = 0;  // ActionSource of the pending action
+};
+static_assert(sizeof(OpenEpisode) == 16, "OpenEpisode must have no implicit padding (checkpointed)");
 
 // Removes the process-private replay segment however the loop ends.
 struct SegmentGuard {
@@ -107,6 +118,9 @@ int run_training(const TrainOptions& opts) {
     LoopState st;
     learner::TrainCsv::Window csv_window;
     bool refilling = false;  // resumed without replay contents: no updates until init_steps transitions are back
+    std::string open_episode;  // resumed mid-episode: the simulation snapshot to continue from
+    OpenEpisode open{};
+    std::vector<float> action_f(A), eps(A);
     learner::RcureBySource rcure_window;  // r_cure by source since the last diagnostics row
 
     if (o.resume) {
@@ -128,7 +142,18 @@ int run_training(const TrainOptions& opts) {
       st = learner::get_pod<LoopState>(b, "loop.state");
       csv_window = learner::get_pod<learner::TrainCsv::Window>(b, "loop.train_csv_window");
       if (b.count("loop.rcure_window")) rcure_window = learner::get_pod<learner::RcureBySource>(b, "loop.rcure_window");
-      st.at_boundary = true;  // a stop mid-episode resumes with a new episode
+      if (!st.at_boundary) {  // a stop mid-episode: continue that episode where the replay still holds it
+        if (!b.count("loop.episode"))
+          log->warn("{} was written mid-episode by an older rcac-train: the run resumes with a new episode", rp.path);
+        else if (refilling)
+          log->warn("the replay of the open episode is gone: the run resumes with a new episode");
+        else {
+          open_episode = b.at("loop.episode");
+          open = learner::get_pod<OpenEpisode>(b, "loop.open_episode");
+          if (open.action_pending) learner::get_floats(b, "loop.pending_action", action_f);
+        }
+        st.at_boundary = open_episode.empty();
+      }
       const int64_t saved_ranks = b.count("loop.ranks") ? learner::get_pod<int64_t>(b, "loop.ranks") : 1;
       if (saved_ranks != N)
         throw ConfigError("the checkpoint " + rp.path + " was made by " + std::to_string(saved_ranks) +
@@ -180,6 +205,11 @@ int run_training(const TrainOptions& opts) {
       b["loop.sampler_rng"] = sampler.rng_state();
       learner::put_rng(b, "loop.act_rng", act_rng);
       learner::put_rng(b, "loop.env_rng", env.env().random());
+      if (!st.at_boundary) {  // mid-episode (a stop): the episode continues after a resume
+        b["loop.episode"] = env.snapshot();
+        learner::put_pod(b, "loop.open_episode", open);
+        if (open.action_pending) learner::put_floats(b, "loop.pending_action", action_f);
+      }
       const std::string p = learner::write_checkpoint_and_replay(o.run_dir, learner.updates(), b,
                                                                  static_cast<int>(c.checkpoint_keep),
                                                                  c.checkpoint_replay ? &replay : nullptr);
@@ -187,16 +217,21 @@ int run_training(const TrainOptions& opts) {
     };
 
     ipc::SampleBatch batch;
-    std::vector<float> action_f(A), eps(A);
     std::vector<double> action(A);
     std::vector<uint8_t> state_bytes;
     std::vector<float> positions;
     auto frame_now = [&] { return replay_payload(env, state_bytes); };
     auto positions_now = [&] { return replay_positions(env, positions); };
-    ActionSource source = ActionSource::kRandom;
+    ActionSource source = static_cast<ActionSource>(open.source);
     learner::UpdateStats last{};
-    double ep_return = 0;
+    double& ep_return = open.ep_return;
     bool episode_open = false;
+    if (!open_episode.empty()) {
+      env.restore(open_episode);
+      if (!writer.continue_episode()) throw std::runtime_error("the restored replay holds no open episode");
+      episode_open = true;
+      log->info("continuing episode {} from its control step {}", st.episode, env.env().step_count());
+    }
     const auto t_start = std::chrono::steady_clock::now();
     // The run's agent steps over all ranks (each rank steps once per loop iteration, all in lock-step).
     auto run_steps = [&] { return st.agent_steps * N; };
@@ -244,7 +279,9 @@ int run_training(const TrainOptions& opts) {
       }
       if (stop_now()) break;
       // Act: uniform for the first init_steps agent steps, then π_cure with probability p_c, else π_task.
-      if (run_steps() < c.init_steps) {
+      if (open.action_pending) {
+        // chosen before a stop inside the init burst (restored with the checkpoint): the burst goes on first
+      } else if (run_steps() < c.init_steps) {
         for (auto& a : action_f) a = static_cast<float>(act_rng.uniform(-1.0, 1.0));
         source = ActionSource::kRandom;
       } else {
@@ -260,7 +297,8 @@ int run_training(const TrainOptions& opts) {
         if (st.burst_left < 0) st.burst_left = c.init_steps;
         // One update per run agent step: N per loop iteration (each rank stepped once), the burst once.
         const int64_t n = st.burst_left > 0 ? st.burst_left : N;
-        for (int64_t k = 0; k < n && !stop_now(); ++k) {
+        // Only the burst (init_steps updates, minutes) listens for a stop between its updates.
+        for (int64_t k = 0; k < n && !(st.burst_left > 0 && stop_now()); ++k) {
           if (!sampler.sample(batch, learner.local_batch()))
             throw std::runtime_error("replay holds no transition to sample");
           const learner::UpdateStats u = learner.update(batch);
@@ -278,6 +316,10 @@ int run_training(const TrainOptions& opts) {
                       last.update_ms);
           train_csv.add(u, {env_steps, run_steps()});
         }
+        // Stopped inside the burst: the action is chosen but not taken; the checkpoint keeps it for the resume.
+        open.action_pending = st.burst_left > 0;
+        open.source = static_cast<int32_t>(source);
+        if (open.action_pending) break;
         refresh_policy();
       }
       for (int i = 0; i < A; ++i) action[i] = action_f[i];

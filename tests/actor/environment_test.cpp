@@ -43,6 +43,55 @@ TEST(Environment, SameSeedGivesTheSameTrajectoryBitForBit) {
   }
 }
 
+// Steps `n` random actions from `policy`, appending each reward and observation to `out`.
+void run_steps(Environment& env, NumpyRandomState& policy, int n, std::vector<double>& out) {
+  std::vector<double> a(env.action_size());
+  for (int i = 0; i < n && !env.episode_over(); ++i) {
+    for (auto& v : a) v = policy.uniform(-1, 1);
+    out.push_back(env.step(a).reward);
+    for (double v : env.observation()) out.push_back(v);
+  }
+}
+
+TEST(Environment, ASnapshotMidEpisodeContinuesBitForBitInAnotherEnvironment) {
+  for (const auto& task : task_names()) {
+    Environment env(task, 21);
+    NumpyRandomState policy(5);
+    std::vector<double> before;
+    env.reset();
+    env.reset();  // the second episode: the task's per-episode model edits (reacher's target, finger's) are in place
+    run_steps(env, policy, 337, before);
+    const std::string snap = env.snapshot();
+    NumpyRandomState policy_copy = policy;
+    std::vector<double> uninterrupted, restored;
+    run_steps(env, policy, 1000, uninterrupted);  // to the episode's end
+    Environment other(task, 99);                   // another seed: another episode in its model, unless restored
+    other.reset();
+    other.restore(snap);
+    EXPECT_EQ(other.step_count(), 337) << task;
+    run_steps(other, policy_copy, 1000, restored);
+    ASSERT_EQ(uninterrupted.size(), restored.size()) << task;
+    EXPECT_EQ(0, std::memcmp(uninterrupted.data(), restored.data(), restored.size() * sizeof(double))) << task;
+    EXPECT_TRUE(other.episode_over()) << task;
+  }
+}
+
+TEST(Environment, ASnapshotOfAnotherTaskIsRefusedAndChangesNothing) {
+  Environment hard("reacher_hard", 1), easy("reacher_easy", 2), cart("cartpole_swingup", 3);
+  hard.reset(), easy.reset(), cart.reset();
+  const std::vector<double> obs(easy.observation().begin(), easy.observation().end());
+  for (const std::string& snap : {hard.snapshot(), cart.snapshot(), std::string("RCACENV1"), std::string(200, 'x')}) {
+    try {
+      easy.restore(snap);
+      ADD_FAILURE() << "a foreign snapshot was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("reacher_easy"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NE(std::string(hard.snapshot()).find("reacher_hard"), std::string::npos);
+  EXPECT_EQ(std::vector<double>(easy.observation().begin(), easy.observation().end()), obs);
+}
+
 TEST(Environment, EveryEpisodeLastsOneThousandControlSteps) {
   for (const auto& task : task_names()) {
     Environment env(task, 0);

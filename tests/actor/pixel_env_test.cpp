@@ -2,7 +2,10 @@
 // per agent step rendered after the last sub-step, the first frame repeated after a reset, oldest frame first.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "actor/environment.h"
@@ -91,6 +94,36 @@ TEST(PixelEnv, StopsRepeatingAtTheEpisodesLastPhysicsStep) {
   while (!env.step(a).last) ++n;
   EXPECT_EQ(n + 1, 334);
   EXPECT_EQ(env.env().step_count(), 1000);
+}
+
+TEST(PixelEnv, ASnapshotMidEpisodeContinuesFramesAndRewardsBitForBit) {
+  PixelEnvOptions o;
+  o.action_repeat = 4;
+  o.size = 32;
+  o.quality = RenderQuality::kFast;
+  PixelEnv a("reacher_hard", 3, o), b("reacher_hard", 8, o);
+  a.reset();
+  b.reset();
+  std::vector<double> act = {0.7, -0.4};
+  for (int i = 0; i < 10; ++i) a.step(act);
+  const std::string snap = a.snapshot();
+  const std::vector<uint8_t> stack_at_snap(a.stacked().begin(), a.stacked().end());
+  ASSERT_NE(std::vector<uint8_t>(b.stacked().begin(), b.stacked().end()), stack_at_snap);
+  b.restore(snap);
+  EXPECT_EQ(std::vector<uint8_t>(b.stacked().begin(), b.stacked().end()), stack_at_snap);
+  for (int i = 0; i < 20; ++i) {
+    act = {std::sin(i * 0.7), std::cos(i * 0.3)};
+    const AgentStep sa = a.step(act), sb = b.step(act);
+    ASSERT_EQ(sa.reward, sb.reward) << i;
+    ASSERT_EQ(std::vector<uint8_t>(a.stacked().begin(), a.stacked().end()),
+              std::vector<uint8_t>(b.stacked().begin(), b.stacked().end()))
+        << "step " << i << ": the frames after a restore differ";
+  }
+  PixelEnvOptions two = o;
+  two.frame_stack = 2;
+  PixelEnv c("reacher_hard", 3, two);
+  c.reset();
+  EXPECT_THROW(c.restore(snap), std::invalid_argument);
 }
 
 }  // namespace

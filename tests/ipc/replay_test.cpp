@@ -154,6 +154,34 @@ TEST_F(ReplayTest, AResumedWriterContinuesTheLanesEpisodeNumbers) {
   EXPECT_EQ(replay.slot(0, 20)->episode, 4) << "a restarted writer must not reuse episode ids";
 }
 
+TEST_F(ReplayTest, AWriterThatContinuesTheOpenEpisodeWritesItsNextStep) {
+  Replay replay = Replay::create(config(1, 64));
+  std::vector<uint8_t> buf;
+  const size_t fb = replay.header().frame_bytes;
+  float a[kMaxActionDim] = {};
+  {
+    LaneWriter empty(replay, 0);
+    EXPECT_FALSE(empty.continue_episode()) << "an empty lane has no episode to continue";
+    EXPECT_FALSE(empty.append(buf.data(), a, 0.f, false));
+  }
+  {
+    LaneWriter w(replay, 0);
+    for (int i = 0; i < 12; ++i) append_patterned(w, fb, i % 10 == 0, buf);  // episode 0: 10 slots; 1: 2 so far
+  }
+  LaneWriter resumed(replay, 0);
+  ASSERT_TRUE(resumed.continue_episode());
+  append_patterned(resumed, fb, false, buf);
+  EXPECT_EQ(replay.slot(0, 12)->episode, 1);
+  EXPECT_EQ(replay.slot(0, 12)->step, 2) << "numbered after the lane's last step";
+  ReplaySampler sampler(replay, 5);
+  SampleBatch b;
+  sampler.prepare(b, 1);
+  ASSERT_TRUE(sampler.read(0, 12, b, 0)) << "the transition across the resume is a valid one";
+  std::string why;
+  EXPECT_TRUE(transition_ok(b, 0, replay.header(), &why)) << why;
+  EXPECT_EQ(b.step[0], 2);
+}
+
 TEST_F(ReplayTest, StateVectorSlotsRoundTripAndContentCopiesAreDeterministic) {
   ReplayConfig c = config(1, 32);
   c.state_dim = 5;

@@ -194,14 +194,12 @@ TEST(Train, ExistingRunDirectoryIsNotOverwritten) {
   EXPECT_NE(r.out.find("--resume"), std::string::npos) << r.out;
 }
 
-// Starts a long tiny rcac run of rcac-train in the background; out_fd (≥ 0) becomes its stdout and stderr.
-pid_t start_long_run(const std::string& dir, bool quiet, int out_fd = -1) {
+// Starts rcac-train in the background with `args`; out_fd (≥ 0) becomes its stdout and stderr.
+pid_t start_run(const std::string& args, int out_fd = -1) {
   const pid_t pid = fork();
   if (pid == 0) {
     setenv("OMP_NUM_THREADS", "1", 1);
     if (out_fd >= 0) dup2(out_fd, 1), dup2(out_fd, 2);
-    const std::string args =
-        "--mode rcac --run-dir " + dir + kTiny + " --set num_env_steps=100000" + (quiet ? " --quiet" : "");
     std::vector<std::string> parts;
     std::stringstream ss(args);
     std::string w;
@@ -213,6 +211,12 @@ pid_t start_long_run(const std::string& dir, bool quiet, int out_fd = -1) {
     _exit(127);
   }
   return pid;
+}
+
+// A long tiny rcac run.
+pid_t start_long_run(const std::string& dir, bool quiet, int out_fd = -1) {
+  return start_run("--mode rcac --run-dir " + dir + kTiny + " --set num_env_steps=100000" + (quiet ? " --quiet" : ""),
+                   out_fd);
 }
 
 // The number of train.csv rows (updates logged) so far.
@@ -262,6 +266,65 @@ INSTANTIATE_TEST_SUITE_P(Signals, TrainStopSignal, ::testing::Values(SIGINT, SIG
 
 // `rcac-train … | tee log` with tee gone: the console pipe closes mid-run. The run goes on (the log file keeps
 // everything), and still stops cleanly.
+// A stop checkpoints wherever the signal finds the loop: mid-episode (the simulation, the frame stack and the
+// episode's place in the replay go with it) or inside the init burst (the action chosen before the burst too).
+// Either way the resumed run's files equal those of a run never stopped. Where the signal lands is up to timing,
+// so a case whose stop fell on an episode boundary (one agent step in 125) is tried again.
+TEST(Train, AStopMidEpisodeOrInsideTheInitBurstResumesBitIdentically) {
+  struct Case {
+    std::string name, args;
+    int stop_at_rows;  // SIGINT once train.csv has this many rows (train_log_every 10: updates / 10)
+    bool in_burst;
+  };
+  const std::vector<Case> cases = {
+      {"episode", kTiny + " --set num_env_steps=3000", 10, false},  // after the 40-update burst, mid-episode
+      {"burst", kTiny + " --set init_steps=300 --set num_env_steps=4000", 5, true},  // 50 updates into 300
+  };
+  for (const Case& k : cases) {
+    const std::string a = fresh("train_mid_a_" + k.name);
+    const Result ra = run("--mode rcac --run-dir " + a + k.args + " --quiet");
+    ASSERT_EQ(ra.status, 0) << ra.out;
+    bool mid_episode = false;
+    for (int attempt = 0; attempt < 3 && !mid_episode; ++attempt) {
+      const std::string b = fresh("train_mid_b_" + k.name);
+      const pid_t pid = start_run("--mode rcac --run-dir " + b + k.args + " --quiet");
+      ASSERT_TRUE(testing::wait_until([&] { return fs::exists(b + "/train.csv") && train_rows(b) >= k.stop_at_rows; },
+                                      120));
+      kill(pid, SIGINT);
+      int st = 0;
+      waitpid(pid, &st, 0);
+      ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << k.name;
+      const auto stops = learner::list_checkpoints(b);
+      ASSERT_FALSE(stops.empty());
+      const int64_t stop_update = std::stoll(fs::path(stops[0]).stem().string().substr(5));
+      if (k.in_burst) {
+        ASSERT_LT(stop_update, 300) << "the stop came after the burst: a slower poll than expected";
+      }
+      // Cartpole's episodes are 1 000 env steps: a stop at any other multiple of 8 (the action repeat) is inside one.
+      const std::string stop_log = slurp(b + "/train.log");
+      const size_t at = stop_log.rfind("stopped after ");
+      ASSERT_NE(at, std::string::npos) << stop_log;
+      mid_episode = std::stoll(stop_log.substr(at + 14)) % 1000 != 0;
+      if (!mid_episode) continue;  // the stop fell on a boundary: that case is the test above's
+      const Result rb = run("--resume " + b + " --quiet");
+      ASSERT_EQ(rb.status, 0) << rb.out;
+      const std::string log = slurp(b + "/train.log");
+      EXPECT_NE(log.find("continuing episode"), std::string::npos) << log;
+      EXPECT_EQ(slurp(a + "/eval.csv"), slurp(b + "/eval.csv")) << k.name;
+      EXPECT_EQ(without_timing(slurp(a + "/train.csv")), without_timing(slurp(b + "/train.csv"))) << k.name;
+      EXPECT_EQ(slurp(a + "/diagnostics.csv"), slurp(b + "/diagnostics.csv")) << k.name;
+      const auto ca = learner::list_checkpoints(a), cb = learner::list_checkpoints(b);
+      ASSERT_FALSE(ca.empty() || cb.empty());
+      EXPECT_EQ(fs::path(ca[0]).filename(), fs::path(cb[0]).filename()) << k.name;
+      EXPECT_TRUE(slurp(ca[0]) == slurp(cb[0])) << k.name << ": final checkpoints differ";
+      EXPECT_TRUE(slurp(fs::path(ca[0]).replace_extension(".replay")) ==
+                  slurp(fs::path(cb[0]).replace_extension(".replay")))
+          << k.name << ": final replays differ";
+    }
+    EXPECT_TRUE(mid_episode) << k.name << ": three stops in a row fell on an episode boundary";
+  }
+}
+
 TEST(Train, AClosedConsolePipeDoesNotStopTheRun) {
   const std::string d = fresh("train_closed_pipe");
   int fds[2];
