@@ -277,8 +277,8 @@ TEST(Train, AStopMidEpisodeOrInsideTheInitBurstResumesBitIdentically) {
     bool in_burst;
   };
   const std::vector<Case> cases = {
-      {"episode", kTiny + " --set num_env_steps=3000", 10, false},  // after the 40-update burst, mid-episode
-      {"burst", kTiny + " --set init_steps=300 --set num_env_steps=4000", 5, true},  // 50 updates into 300
+      {"episode", kTiny + " --set num_env_steps=2000", 10, false},  // after the 40-update burst, mid-episode
+      {"burst", kTiny + " --set init_steps=200 --set num_env_steps=2000", 5, true},  // 50 updates into 200
   };
   for (const Case& k : cases) {
     const std::string a = fresh("train_mid_a_" + k.name);
@@ -298,7 +298,7 @@ TEST(Train, AStopMidEpisodeOrInsideTheInitBurstResumesBitIdentically) {
       ASSERT_FALSE(stops.empty());
       const int64_t stop_update = std::stoll(fs::path(stops[0]).stem().string().substr(5));
       if (k.in_burst) {
-        ASSERT_LT(stop_update, 300) << "the stop came after the burst: a slower poll than expected";
+        ASSERT_LT(stop_update, 200) << "the stop came after the burst: a slower poll than expected";
       }
       // Cartpole's episodes are 1 000 env steps: a stop at any other multiple of 8 (the action repeat) is inside one.
       const std::string stop_log = slurp(b + "/train.log");
