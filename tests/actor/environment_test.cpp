@@ -14,19 +14,25 @@
 namespace rcac {
 namespace {
 
+// Steps up to `n` random actions from `policy` (stopping at the episode's end), appending each reward and
+// observation to `out`.
+void run_steps(Environment& env, NumpyRandomState& policy, int n, std::vector<double>& out) {
+  std::vector<double> a(env.action_size());
+  for (int i = 0; i < n && !env.episode_over(); ++i) {
+    for (auto& v : a) v = policy.uniform(-1, 1);
+    out.push_back(env.step(a).reward);
+    for (double v : env.observation()) out.push_back(v);
+  }
+}
+
 std::vector<double> trajectory(const std::string& task, uint32_t seed, int episodes) {
   Environment env(task, seed);
   NumpyRandomState policy(1234);
   std::vector<double> out;
-  std::vector<double> a(env.action_size());
   for (int e = 0; e < episodes; ++e) {
     env.reset();
     for (double v : env.observation()) out.push_back(v);
-    while (!env.episode_over()) {
-      for (auto& v : a) v = policy.uniform(-1, 1);
-      out.push_back(env.step(a).reward);
-      for (double v : env.observation()) out.push_back(v);
-    }
+    run_steps(env, policy, std::numeric_limits<int>::max(), out);
   }
   return out;
 }
@@ -40,16 +46,6 @@ TEST(Environment, SameSeedGivesTheSameTrajectoryBitForBit) {
     const size_t n_obs = Environment(task, 0).observation_size();
     EXPECT_NE(std::vector<double>(other.begin(), other.begin() + n_obs), std::vector<double>(a.begin(), a.begin() + n_obs))
         << task << ": the seed does not change the initial state";
-  }
-}
-
-// Steps `n` random actions from `policy`, appending each reward and observation to `out`.
-void run_steps(Environment& env, NumpyRandomState& policy, int n, std::vector<double>& out) {
-  std::vector<double> a(env.action_size());
-  for (int i = 0; i < n && !env.episode_over(); ++i) {
-    for (auto& v : a) v = policy.uniform(-1, 1);
-    out.push_back(env.step(a).reward);
-    for (double v : env.observation()) out.push_back(v);
   }
 }
 
