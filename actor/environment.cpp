@@ -124,7 +124,8 @@ std::string Environment::snapshot() const {
   std::string out(sizeof h + sizeof(mjtNum) * h.state_doubles, '\0');
   char* w = out.data();
   std::memcpy(w, &h, sizeof h), w += sizeof h;
-  for (const auto& a : arrays) std::memcpy(w, a.p, sizeof(mjtNum) * a.n), w += sizeof(mjtNum) * a.n;
+  for (const auto& a : arrays)  // an empty array (no mocap bodies, no userdata) may have no pointer
+    if (a.n > 0) std::memcpy(w, a.p, sizeof(mjtNum) * a.n), w += sizeof(mjtNum) * a.n;
   return out;
 }
 
@@ -149,7 +150,8 @@ void Environment::restore(std::string_view bytes) {
   random_.set_state(h.episode_random);
   reset();
   const char* r = bytes.data() + sizeof h;
-  for (const auto& a : arrays) std::memcpy(a.p, r, sizeof(mjtNum) * a.n), r += sizeof(mjtNum) * a.n;
+  for (const auto& a : arrays)
+    if (a.n > 0) std::memcpy(a.p, r, sizeof(mjtNum) * a.n), r += sizeof(mjtNum) * a.n;
   d->time = h.time;
   // The step left mjData as mj_step1 made it (positions, velocities and their sensors); the acceleration-stage
   // sensors just restored are not touched by it.

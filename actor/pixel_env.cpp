@@ -64,7 +64,7 @@ std::string PixelEnv::snapshot() const {
   std::string out(sizeof n, '\0');
   std::memcpy(out.data(), &n, sizeof n);
   out += sim;
-  out.append(reinterpret_cast<const char*>(stacked_.data()), stacked_.size());
+  if (!stacked_.empty()) out.append(reinterpret_cast<const char*>(stacked_.data()), stacked_.size());
   return out;
 }
 
@@ -75,7 +75,7 @@ void PixelEnv::restore(std::string_view bytes) {
     throw std::invalid_argument("an episode snapshot for " + env_.info().name +
                                 " does not fit this environment's frame stack (another frame_stack or image_size?)");
   env_.restore(bytes.substr(sizeof n, n));  // checks the task; throws before anything changed
-  std::memcpy(stacked_.data(), bytes.data() + sizeof n + n, stacked_.size());
+  if (!stacked_.empty()) std::memcpy(stacked_.data(), bytes.data() + sizeof n + n, stacked_.size());  // state mode: none
 }
 
 const uint8_t* replay_payload(const PixelEnv& env, std::vector<uint8_t>& scratch) {

@@ -126,5 +126,27 @@ TEST(PixelEnv, ASnapshotMidEpisodeContinuesFramesAndRewardsBitForBit) {
   EXPECT_THROW(c.restore(snap), std::invalid_argument);
 }
 
+// State mode keeps no frames: the snapshot is the simulation's alone (an empty frame stack is copied as nothing;
+// the sanitizer build caught a null pointer handed to memcpy here).
+TEST(PixelEnv, AStateModeSnapshotMidEpisodeContinuesStatesAndRewardsBitForBit) {
+  PixelEnvOptions o;
+  o.action_repeat = 8;
+  o.pixels = false;
+  PixelEnv a("cartpole_swingup", 3, o), b("cartpole_swingup", 8, o);
+  a.reset();
+  b.reset();
+  ASSERT_TRUE(a.stacked().empty());
+  std::vector<double> act = {0.7};
+  for (int i = 0; i < 10; ++i) a.step(act);
+  b.restore(a.snapshot());
+  for (int i = 0; i < 20; ++i) {
+    act = {std::sin(i * 0.7)};
+    const AgentStep sa = a.step(act), sb = b.step(act);
+    ASSERT_EQ(sa.reward, sb.reward) << i;
+    const auto xa = a.state(), xb = b.state();
+    ASSERT_EQ(std::vector<double>(xa.begin(), xa.end()), std::vector<double>(xb.begin(), xb.end())) << i;
+  }
+}
+
 }  // namespace
 }  // namespace rcac
