@@ -75,7 +75,7 @@ void PixelEnv::restore(std::string_view bytes) {
     throw std::invalid_argument("an episode snapshot for " + env_.info().name +
                                 " does not fit this environment's frame stack (another frame_stack or image_size?)");
   env_.restore(bytes.substr(sizeof n, n));  // checks the task; throws before anything changed
-  if (!stacked_.empty()) std::memcpy(stacked_.data(), bytes.data() + sizeof n + n, stacked_.size());  // state mode: none
+  if (!stacked_.empty()) std::memcpy(stacked_.data(), bytes.data() + sizeof n + n, stacked_.size());  // none: state
 }
 
 const uint8_t* replay_payload(const PixelEnv& env, std::vector<uint8_t>& scratch) {

@@ -113,7 +113,9 @@ TEST_F(ReplayTest, WrapAroundInvalidatesExactlyTheOverwrittenTransitions) {
   for (uint64_t k = 20; k < 35; ++k) {
     const bool ok = sampler.read(0, k, b, 0);
     EXPECT_EQ(ok, k >= 28) << k;
-    if (ok) EXPECT_TRUE(transition_ok(b, 0, replay.header(), &why)) << why;
+    if (ok) {
+      EXPECT_TRUE(transition_ok(b, 0, replay.header(), &why)) << why;
+    }
   }
   EXPECT_EQ(sampler.candidates(), 35u - 26 - 3);
   ASSERT_TRUE(sampler.sample(b, 200));

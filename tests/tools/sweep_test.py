@@ -36,6 +36,11 @@ set:
 CELLS = ["cartpole_swingup-state-s1", "cartpole_swingup-state-s2", "reacher_easy-state-s1", "reacher_easy-state-s2"]
 
 
+def read(path):
+    with open(path) as f:
+        return f.read()
+
+
 def index(out):
     with open(os.path.join(out, "sweep.csv"), newline="") as f:
         return {r["cell"]: r for r in csv.DictReader(f)}
@@ -86,7 +91,7 @@ class Sweep(unittest.TestCase):
         self.assertTrue(any(s != "done" for s in states.values()), f"nothing was left to resume: {states}")
         for c, s in states.items():
             if s == "interrupted":
-                log = open(os.path.join(self.out, c, "train.log")).read()
+                log = read(os.path.join(self.out, c, "train.log"))
                 self.assertIn("checkpoint (stop)", log, c)
 
         r = self.sweep(g, "--out", self.out, "--jobs", "2")
@@ -101,7 +106,7 @@ class Sweep(unittest.TestCase):
             self.assertEqual(updates, sorted(set(updates)), f"{c}: train.csv rows repeated or out of order")
         resumed = [c for c, s in states.items() if s == "interrupted"]
         for c in resumed:
-            self.assertIn("resumed from", open(os.path.join(self.out, c, "train.log")).read(), c)
+            self.assertIn("resumed from", read(os.path.join(self.out, c, "train.log")), c)
 
         stamps = {c: os.path.getmtime(os.path.join(self.out, c, "train.log")) for c in CELLS}
         r = self.sweep(g, "--out", self.out)

@@ -264,30 +264,30 @@ TEST_P(TrainStopSignal, StopsWithACheckpointAndLeavesNoSegment) {
 INSTANTIATE_TEST_SUITE_P(Signals, TrainStopSignal, ::testing::Values(SIGINT, SIGTERM, SIGHUP),
                          [](const auto& info) { return std::string(sigabbrev_np(info.param)); });
 
-// `rcac-train … | tee log` with tee gone: the console pipe closes mid-run. The run goes on (the log file keeps
-// everything), and still stops cleanly.
 // A stop checkpoints wherever the signal finds the loop: mid-episode (the simulation, the frame stack and the
 // episode's place in the replay go with it) or inside the init burst (the action chosen before the burst too).
 // Either way the resumed run's files equal those of a run never stopped. Where the signal lands is up to timing,
-// so a case whose stop fell on an episode boundary (one agent step in 125) is tried again.
+// so a case whose stop fell on an episode boundary (one agent step in 125) is tried again. State mode has no frame
+// stack to keep, only the simulation.
 TEST(Train, AStopMidEpisodeOrInsideTheInitBurstResumesBitIdentically) {
   struct Case {
-    std::string name, args;
+    std::string name, mode, args;
     int stop_at_rows;  // SIGINT once train.csv has this many rows (train_log_every 10: updates / 10)
     bool in_burst;
   };
   const std::vector<Case> cases = {
-      {"episode", kTiny + " --set num_env_steps=2000", 10, false},  // after the 40-update burst, mid-episode
-      {"burst", kTiny + " --set init_steps=200 --set num_env_steps=2000", 5, true},  // 50 updates into 200
+      {"episode", "rcac", kTiny + " --set num_env_steps=2000", 10, false},  // after the 40-update burst, mid-episode
+      {"burst", "rcac", kTiny + " --set init_steps=200 --set num_env_steps=2000", 5, true},  // 50 updates into 200
+      {"state_episode", "state", kTiny + " --set num_env_steps=40000", 10, false},  // updates of ms: a longer run
   };
   for (const Case& k : cases) {
     const std::string a = fresh("train_mid_a_" + k.name);
-    const Result ra = run("--mode rcac --run-dir " + a + k.args + " --quiet");
+    const Result ra = run("--mode " + k.mode + " --run-dir " + a + k.args + " --quiet");
     ASSERT_EQ(ra.status, 0) << ra.out;
     bool mid_episode = false;
     for (int attempt = 0; attempt < 3 && !mid_episode; ++attempt) {
       const std::string b = fresh("train_mid_b_" + k.name);
-      const pid_t pid = start_run("--mode rcac --run-dir " + b + k.args + " --quiet");
+      const pid_t pid = start_run("--mode " + k.mode + " --run-dir " + b + k.args + " --quiet");
       ASSERT_TRUE(testing::wait_until([&] { return fs::exists(b + "/train.csv") && train_rows(b) >= k.stop_at_rows; },
                                       120));
       kill(pid, SIGINT);
@@ -325,6 +325,8 @@ TEST(Train, AStopMidEpisodeOrInsideTheInitBurstResumesBitIdentically) {
   }
 }
 
+// `rcac-train … | tee log` with tee gone: the console pipe closes mid-run. The run goes on (the log file keeps
+// everything), and still stops cleanly.
 TEST(Train, AClosedConsolePipeDoesNotStopTheRun) {
   const std::string d = fresh("train_closed_pipe");
   int fds[2];
