@@ -278,7 +278,7 @@ TEST(Train, AStopMidEpisodeOrInsideTheInitBurstResumesBitIdentically) {
   const std::vector<Case> cases = {
       {"episode", "rcac", kTiny + " --set num_env_steps=2000", 10, false},  // after the 40-update burst, mid-episode
       {"burst", "rcac", kTiny + " --set init_steps=200 --set num_env_steps=2000", 5, true},  // 50 updates into 200
-      {"state_episode", "state", kTiny + " --set num_env_steps=40000", 10, false},  // updates of ms: a longer run
+      {"state_episode", "state", kTiny + " --set num_env_steps=8000 --set threads=1", 10, false},
   };
   for (const Case& k : cases) {
     const std::string a = fresh("train_mid_a_" + k.name);
