@@ -153,7 +153,8 @@ def mean_std(values):
 
 def diagnostics_summary(runs, at=None):
     """The curiosity diagnostics of a group at the last evaluation every run has a diagnostics row for: the mean over
-    seeds of each column of DIAGNOSTICS, with the env steps; None when a run has no diagnostics.csv."""
+    seeds of each column of DIAGNOSTICS, with the env steps; None when a run has no diagnostics.csv. A group none of
+    whose runs sampled a π_cure transition up to there (sac_ae: no curious policy) has None for π_cure's columns, not 0."""
     if not all(os.path.exists(os.path.join(r.path, "diagnostics.csv")) for r in runs):
         return None
     out = {}
@@ -163,6 +164,16 @@ def diagnostics_summary(runs, at=None):
             return None
         out[m] = mean_std([c[-1] for c in curves])[0]
         out["env_steps"] = grid[-1]
+    sampled = 0
+    for r in runs:
+        try:
+            steps, counts = csv_series(os.path.join(r.path, "diagnostics.csv"), "n_cure", "diagnostics.csv")
+        except RunError:  # a file older than the counts
+            return out
+        every = r.eval_every
+        sampled += sum(n for s, n in zip(steps, counts) if int(round(s / every)) * every <= out["env_steps"])
+    if sampled == 0:
+        out["coverage_cure"] = out["rcure_cure"] = None
     return out
 
 

@@ -140,7 +140,7 @@ class PlotAndCompare(unittest.TestCase):
                 f.write(head)
                 for k in range(2):
                     f.write(f"{1000 * k},{125 * k},{125 * k},{125 * k},{cov[k]},{cov[k] / 2},{cov[k] / 4},"
-                            f"{probe[k]},0.3,0.1,0.2,1,2,3\n")
+                            f"{probe[k]},0.3,0.1,0.2,1,2,{0 if mode == 'sac_ae' else 3}\n")
         out, summ = os.path.join(self.root, "cov.png"), os.path.join(self.root, "cov.json")
         r = run([os.path.join(TOOLS, "rcac-plot"), root, "--metric", "coverage", "-o", out, "--summary", summ])
         self.assertEqual(r.returncode, 0, r.stderr)
@@ -156,6 +156,9 @@ class PlotAndCompare(unittest.TestCase):
         self.assertAlmostEqual(t["sac_ae"]["diagnostics"]["rcure_task"], 0.1)
         r = run([os.path.join(TOOLS, "rcac-compare"), root])
         self.assertIn("| rcac | 1,000 | 0.400 | 0.200 | 0.100 | 0.02000 |", r.stdout)
+        # sac_ae sampled no π_cure transition: its π_cure columns are empty, not 0.
+        self.assertIn("| sac_ae | 1,000 | 0.200 | 0.100 | — | 0.04000 | 0.10000 | — | 0.30000 |", r.stdout)
+        self.assertIsNone(t["sac_ae"]["diagnostics"]["rcure_cure"])
         # --at compares the modes at one point: at 0 env steps every diagnostic is the first row's.
         r = run([os.path.join(TOOLS, "rcac-compare"), root, "--at", "500", "--json"])
         self.assertEqual(r.returncode, 0, r.stderr)
