@@ -151,10 +151,27 @@ def mean_std(values):
     return m, math.sqrt(sum((v - m) ** 2 for v in values) / n)
 
 
+CURE_COLUMNS = ("coverage_cure", "rcure_cure")  # about π_cure's transitions: empty for a mode without π_cure
+
+
+def sampled_cure(runs, at=None):
+    """Whether any of the runs sampled a π_cure transition (diagnostics.csv's n_cure) up to `at` env steps; True
+    for files older than the counts. sac_ae has no curious policy: its π_cure columns are 0, meaning none."""
+    for r in runs:
+        try:
+            steps, counts = csv_series(os.path.join(r.path, "diagnostics.csv"), "n_cure", "diagnostics.csv")
+        except RunError:
+            return True
+        every = r.eval_every
+        if any(n > 0 for s, n in zip(steps, counts) if at is None or int(round(s / every)) * every <= at):
+            return True
+    return False
+
+
 def diagnostics_summary(runs, at=None):
     """The curiosity diagnostics of a group at the last evaluation every run has a diagnostics row for: the mean over
-    seeds of each column of DIAGNOSTICS, with the env steps; None when a run has no diagnostics.csv. A group none of
-    whose runs sampled a π_cure transition up to there (sac_ae: no curious policy) has None for π_cure's columns, not 0."""
+    seeds of each column of DIAGNOSTICS, with the env steps; None when a run has no diagnostics.csv. π_cure's
+    columns are None for a group that sampled no π_cure transition (sac_ae), not 0."""
     if not all(os.path.exists(os.path.join(r.path, "diagnostics.csv")) for r in runs):
         return None
     out = {}
@@ -164,16 +181,9 @@ def diagnostics_summary(runs, at=None):
             return None
         out[m] = mean_std([c[-1] for c in curves])[0]
         out["env_steps"] = grid[-1]
-    sampled = 0
-    for r in runs:
-        try:
-            steps, counts = csv_series(os.path.join(r.path, "diagnostics.csv"), "n_cure", "diagnostics.csv")
-        except RunError:  # a file older than the counts
-            return out
-        every = r.eval_every
-        sampled += sum(n for s, n in zip(steps, counts) if int(round(s / every)) * every <= out["env_steps"])
-    if sampled == 0:
-        out["coverage_cure"] = out["rcure_cure"] = None
+    if not sampled_cure(runs, out["env_steps"]):
+        for m in CURE_COLUMNS:
+            out[m] = None
     return out
 
 

@@ -149,6 +149,11 @@ class PlotAndCompare(unittest.TestCase):
         self.assertEqual(series["rcac"]["env_steps"], [0, 1000])
         self.assertEqual([round(v, 6) for v in series["rcac"]["mean"]], [0.15, 0.4])
         self.assertEqual(series["sac_ae"]["mean"], [0.1, 0.2])
+        # π_cure's coverage: no line for sac_ae, which sampled no π_cure transition.
+        r = run([os.path.join(TOOLS, "rcac-plot"), root, "--metric", "coverage_cure", "-o", out, "--summary", summ])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(summ) as f:
+            self.assertEqual([x["mode"] for x in json.load(f)["panels"][0]["series"]], ["rcac"])
         t = self.compare_at(root)["cartpole_swingup"]
         self.assertAlmostEqual(t["rcac"]["diagnostics"]["coverage"], 0.4)
         self.assertAlmostEqual(t["rcac"]["diagnostics"]["coverage_cure"], 0.1)
