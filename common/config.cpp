@@ -70,6 +70,8 @@ std::vector<ConfigField> make_fields() {
       {"cure_reward_scale", &C::cure_reward_scale, 0, 1e6, {}, false, "r_cure multiplier (paper: 1)"},
       {"cure_reward_normalize", &C::cure_reward_normalize, 0, 0, {}, false,
        "divide r_cure by a running std (paper: off)"},
+      {"cure_critic_encoder_grad", &C::cure_critic_encoder_grad, 0, 0, {}, false,
+       "the curious critic's gradient also trains the encoder (paper: on; off detaches it)"},
       {"train_log_every", &C::train_log_every, 1, 1e9, {}, true, "updates per train.csv row"},
       {"checkpoint_every", &C::checkpoint_every, 0, 1e12, {}, true, "updates between checkpoints; 0 = only at stop"},
       {"checkpoint_keep", &C::checkpoint_keep, 1, 1000, {}, true, "checkpoints kept in the run directory"},

@@ -68,6 +68,7 @@ struct TrainConfig {
   double p_curious = 0.2;
   double cure_reward_scale = 1.0;
   bool cure_reward_normalize = false;
+  bool cure_critic_encoder_grad = true;  // false: the curious critic's step leaves the encoder alone
   // output
   int64_t train_log_every = 100;  // updates per train.csv row (means over the window)
   int64_t checkpoint_every = 10000;  // updates; 0 = only at stop

@@ -57,6 +57,7 @@ rae_bits: 5
 p_curious: 0.2
 cure_reward_scale: 1.0
 cure_reward_normalize: false
+cure_critic_encoder_grad: true   # the curious critic's gradient also trains the encoder (false: detached)
 
 # output
 train_log_every: 100          # updates per train.csv row

@@ -241,13 +241,13 @@ const float* RcacLearner::encode_obs(int B) {
 }
 
 double RcacLearner::critic_update(SacAgent& agent, const float* reward, const float* z_target_next,
-                                  const ipc::SampleBatch& b, nn::Adam<float>& encoder_opt, const char* what) {
+                                  const ipc::SampleBatch& b, nn::Adam<float>* encoder_opt, const char* what) {
   const int B = b.size;
   // a′ from the current conv features (tied weights, detached), Q̄ on the target encoder's ḡ(o′).
   fill_noise(eps_, B);
   agent.targets(enc_->forward_conv_detached(x_next_.data(), B), z_target_next, reward, eps_.data(), B);
   const double loss = agent.critic_step(encode_obs(B), b.action.data(), dz_.data(), B);
-  encoder_step(encoder_opt, what, B);
+  if (encoder_opt) encoder_step(*encoder_opt, what, B);  // null: the critic's gradient stops at z
   return loss;
 }
 
@@ -273,7 +273,8 @@ void RcacLearner::pixel_update(const ipc::SampleBatch& b, UpdateStats& s) {
   if (cure_) curious_reward(B, s);
   const float* z_target_next = enc_target_->forward(x_next_.data(), B);  // ḡ(o′): both critics' targets
   // 2. Task critic on the task reward; its gradient reaches φ.
-  s.critic_loss = critic_update(*task_, reward_.data(), z_target_next, b, *enc_task_opt_, "encoder_grad_task_critic");
+  s.critic_loss =
+      critic_update(*task_, reward_.data(), z_target_next, b, enc_task_opt_.get(), "encoder_grad_task_critic");
   s.q_mean = task_->last_q_mean();
   // 3. Task actor + α.
   if (s.actor_updated) {
@@ -281,9 +282,10 @@ void RcacLearner::pixel_update(const ipc::SampleBatch& b, UpdateStats& s) {
     s.actor_loss = l.actor, s.alpha_loss = l.alpha, s.neg_log_pi = l.neg_log_pi;
   }
   if (cure_) {
-    // 4. Curious critic on r_cure, on the encoder as step 2 left it; its gradient reaches φ too.
-    s.cure_critic_loss =
-        critic_update(*cure_, r_cure_.data(), z_target_next, b, *enc_cure_opt_, "encoder_grad_cure_critic");
+    // 4. Curious critic on r_cure, on the encoder as step 2 left it; its gradient reaches φ too, unless
+    // cure_critic_encoder_grad is off (a run that separates the curious critic's pull on φ from π_cure's data).
+    nn::Adam<float>* to_phi = c_.cure_critic_encoder_grad ? enc_cure_opt_.get() : nullptr;
+    s.cure_critic_loss = critic_update(*cure_, r_cure_.data(), z_target_next, b, to_phi, "encoder_grad_cure_critic");
     // 5. Curious actor + α_cure.
     if (s.actor_updated) {
       const ActorStepLosses l = actor_update(*cure_, B);

@@ -105,9 +105,10 @@ class RcacLearner {
   // z = g_φ(o) of this batch's o, the encoder's activations kept for its backward; runs the encoder only when φ
   // changed since it last ran on this o (an actor step leaves φ alone, so the critic after it reuses that run).
   const float* encode_obs(int B);
-  // Steps 2 and 4: targets from (reward, ḡ(o′), a′ ~ π(o′)), the critic step on g_φ(o), then φ by encoder_opt.
+  // Steps 2 and 4: targets from (reward, ḡ(o′), a′ ~ π(o′)), the critic step on g_φ(o), then φ by encoder_opt
+  // (null: φ stays as it is, the critic's gradient stops at z).
   double critic_update(SacAgent& agent, const float* reward, const float* z_target_next, const ipc::SampleBatch& b,
-                       nn::Adam<float>& encoder_opt, const char* what);
+                       nn::Adam<float>* encoder_opt, const char* what);
   // Steps 3 and 5: actor and α on the detached conv output and z = g_φ(o).
   ActorStepLosses actor_update(SacAgent& agent, int B);
   void fill_noise(std::vector<float>& eps, int B);

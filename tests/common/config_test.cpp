@@ -41,6 +41,7 @@ TEST(Config, DefaultsFileSetsEveryKeyToThePapersValue) {
   EXPECT_EQ(c.init_steps, 1000);
   EXPECT_EQ(c.eval_every, 10000);
   EXPECT_FALSE(c.cure_reward_normalize);
+  EXPECT_TRUE(c.cure_critic_encoder_grad);
 }
 
 TEST(Config, MissingKeyInTheDefaultsIsAnError) {

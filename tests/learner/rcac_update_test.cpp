@@ -118,6 +118,24 @@ TEST(RcacUpdate, CuriousCriticTargetsDifferFromUnrewardedOnesByExactlyTheScaledO
     EXPECT_NEAR(scaled.cure()->y()[i] - zero.cure()->y()[i], 2.5 * scaled.last_rae_objective()[i], 1e-5) << i;
 }
 
+// cure_critic_encoder_grad: false stops the curious critic's gradient at z. The RAE, the task critic and the task
+// actor come before the curious agent in update 0 and draw the same noise in both modes (the networks are built
+// in the same order from the same seed), so φ after it must be bit-identical to sac_ae's; with the gradient on
+// it must not be.
+TEST(RcacUpdate, ADetachedCuriousCriticLeavesTheEncoderAsSacAeDoes) {
+  const TrainConfig base = tiny("sac_ae");
+  TrainConfig on = tiny("rcac"), off = tiny("rcac");
+  off.cure_critic_encoder_grad = false;
+  RcacLearner sac_ae(base, 0, 2), with(on, 0, 2), without(off, 0, 2);
+  const auto b = batch_for(on, 0, 2, 23);
+  sac_ae.update(b), with.update(b);
+  const UpdateStats s = without.update(b);
+  EXPECT_GT(s.cure_critic_loss, 0) << "the curious critic still trains";
+  EXPECT_EQ(copy(without.encoder()->arena.params()), copy(sac_ae.encoder()->arena.params()));
+  EXPECT_NE(copy(with.encoder()->arena.params()), copy(sac_ae.encoder()->arena.params()));
+  for (float g : without.encoder()->arena.grads()) ASSERT_EQ(g, 0.0f) << "gradient left in φ";
+}
+
 TEST(RcacUpdate, SacAeModeHasNoCuriousAgent) {
   const TrainConfig c = tiny("sac_ae");
   RcacLearner L(c, 0, 2);
