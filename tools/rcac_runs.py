@@ -130,6 +130,11 @@ def group(runs, by="mode"):
     return {k: sorted(v, key=lambda r: r.seed) for k, v in sorted(groups.items())}
 
 
+def grid_point(env_steps, every):
+    """The evaluation-grid point an evaluation counts at: the nearest multiple of eval_every."""
+    return int(round(env_steps / every)) * every
+
+
 def aligned(runs, metric="return", at=None):
     """(grid, curves): the grid points every run reached and each run's value of the metric there (the last value
     of a run that falls on a grid point counts). Returns sit on the evaluation grid; train.csv metrics on the env
@@ -139,7 +144,7 @@ def aligned(runs, metric="return", at=None):
     for r in runs:
         d = {}
         for s, m in zip(*metric_series(r, metric)):
-            d[int(round(s / every)) * every] = m
+            d[grid_point(s, every)] = m
         per_run.append(d)
     grid = sorted(g for g in set.intersection(*(set(d) for d in per_run)) if at is None or g <= at)
     return grid, [[d[g] for g in grid] for d in per_run]
@@ -162,8 +167,7 @@ def sampled_cure(runs, at=None):
             steps, counts = csv_series(os.path.join(r.path, "diagnostics.csv"), "n_cure", "diagnostics.csv")
         except RunError:
             return True
-        every = r.eval_every
-        if any(n > 0 for s, n in zip(steps, counts) if at is None or int(round(s / every)) * every <= at):
+        if any(n > 0 for s, n in zip(steps, counts) if at is None or grid_point(s, r.eval_every) <= at):
             return True
     return False
 
