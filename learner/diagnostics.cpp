@@ -51,10 +51,16 @@ DiagnosticsRow take_diagnostics(const ipc::Replay& replay, const std::string& ta
   return d;
 }
 
+bool curious_acted(const DiagnosticsRow& r) {
+  return r.coverage_cure > 0 || r.rcure.n[static_cast<int>(ActionSource::kCurious)] > 0;
+}
+
 std::string describe(const DiagnosticsRow& r) {
+  char cure[16] = "—";
+  if (curious_acted(r)) std::snprintf(cure, sizeof cure, "%.3f", r.coverage_cure);
   char line[160];
-  std::snprintf(line, sizeof line, "diagnostics at %lld env steps: coverage %.3f (task %.3f, cure %.3f) | probe error %.5f",
-                static_cast<long long>(r.env_steps), r.coverage_all, r.coverage_task, r.coverage_cure, r.probe_error);
+  std::snprintf(line, sizeof line, "diagnostics at %lld env steps: coverage %.3f (task %.3f, cure %s) | probe error %.5f",
+                static_cast<long long>(r.env_steps), r.coverage_all, r.coverage_task, cure, r.probe_error);
   return line;
 }
 

@@ -30,7 +30,10 @@ struct DiagnosticsRow {
 // (n_probe stacked observations; none: 0) and r_cure by source from `window`, which it empties.
 DiagnosticsRow take_diagnostics(const ipc::Replay& replay, const std::string& task, RcacLearner& learner,
                                 const uint8_t* probe, int n_probe, RcureBySource& window);
-// One log line of a row.
+// Whether π_cure took any transition the row counts (its coverage or r_cure samples); never in sac_ae, whose π_cure
+// columns are 0 meaning "none", not "covers nothing".
+bool curious_acted(const DiagnosticsRow& r);
+// One log line of a row; π_cure's coverage is "—" where it took no transition.
 std::string describe(const DiagnosticsRow& r);
 
 class DiagnosticsCsv {

@@ -215,6 +215,26 @@ std::vector<std::string> describe_runs() {
   return out;
 }
 
+std::string render_diagnostics(const json& d) {
+  if (!d.is_object() || !d.contains("coverage")) return "";
+  auto num = [&](const char* k) { return d[k].get<double>(); };
+  // π_cure took nothing (sac_ae, or rcac inside its init burst): its columns are 0 meaning none, shown as a dash.
+  // Files older than the sample counts have no n_cure: shown as they are.
+  const bool cure = num("coverage_cure") > 0 || !d.contains("n_cure") || num("n_cure") > 0;
+  auto cell = [&](const char* k, const char* fmt) {
+    char b[32] = "—";
+    if (cure) std::snprintf(b, sizeof b, fmt, num(k));
+    return std::string(b);
+  };
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "\ndiagnostics at %.0f env steps: replay coverage %.3f (π_task %.3f, π_cure %s)   probe error %.5f\n"
+                "  r_cure by who acted: π_task %.5f  π_cure %s  random %.5f\n",
+                num("env_steps"), num("coverage"), num("coverage_task"), cell("coverage_cure", "%.3f").c_str(),
+                num("probe_error"), num("rcure_task"), cell("rcure_cure", "%.5f").c_str(), num("rcure_random"));
+  return buf;
+}
+
 std::string render_text(const json& s) {
   std::string o;
   char buf[512];
@@ -274,13 +294,7 @@ std::string render_text(const json& s) {
     add("  %10llu: %8.1f ± %.1f\n", ev[i]["env_steps"].get<unsigned long long>(), ev[i]["mean"].get<double>(),
         ev[i]["std"].get<double>());
   if (ev.empty()) o += "  none yet\n";
-  const auto& d = s["diagnostics"];
-  if (d.is_object() && d.contains("coverage"))
-    add("\ndiagnostics at %.0f env steps: replay coverage %.3f (π_task %.3f, π_cure %.3f)   probe error %.5f\n"
-        "  r_cure by who acted: π_task %.5f  π_cure %.5f  random %.5f\n",
-        d["env_steps"].get<double>(), d["coverage"].get<double>(), d["coverage_task"].get<double>(),
-        d["coverage_cure"].get<double>(), d["probe_error"].get<double>(), d["rcure_task"].get<double>(),
-        d["rcure_cure"].get<double>(), d["rcure_random"].get<double>());
+  o += render_diagnostics(s["diagnostics"]);
   return o;
 }
 

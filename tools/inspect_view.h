@@ -38,5 +38,8 @@ class RunView {
 // One line per live run: id, state, task, mode, env steps, launcher pid, run directory (or why it is not live).
 std::vector<std::string> describe_runs();
 std::string render_text(const nlohmann::json& snap);
+// The diagnostics part of render_text from the latest diagnostics.csv row (null or no coverage: nothing); π_cure's
+// columns are a dash where π_cure took no transition.
+std::string render_diagnostics(const nlohmann::json& row);
 
 }  // namespace rcac::tools

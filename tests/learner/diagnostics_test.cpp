@@ -1,6 +1,7 @@
 // diagnostics_test.cpp — the diagnostics' pieces on real segments and networks: the coverage of a replay whose
 // slots were written by hand (positions and sources) counted as by hand, a wrapped ring counting only what it
-// holds, r_cure by source on a hand-built batch, and the probe objective changing nothing an update reads.
+// holds, r_cure by source on a hand-built batch, the probe objective changing nothing an update reads, and the log line
+// leaving out π_cure's coverage where π_cure took nothing.
 #include "learner/diagnostics.h"
 
 #include <gtest/gtest.h>
@@ -134,6 +135,19 @@ TEST(Diagnostics, TheProbeObjectiveIsTheBatchObjectiveAndChangesNothingAnUpdateR
   const auto pa = A.encoder()->arena.params(), pb = B.encoder()->arena.params();
   ASSERT_EQ(pa.size(), pb.size());
   EXPECT_EQ(std::memcmp(pa.data(), pb.data(), pa.size() * 4), 0);
+}
+
+TEST(Diagnostics, TheLogLineDashesPiCuresCoverageWherePiCureTookNothing) {
+  DiagnosticsRow r;  // sac_ae's rows: π_cure's columns are 0 because there is no π_cure
+  r.env_steps = 2500, r.coverage_all = 0.5, r.coverage_task = 0.25;
+  EXPECT_FALSE(curious_acted(r));
+  EXPECT_NE(describe(r).find("(task 0.250, cure —)"), std::string::npos) << describe(r);
+  r.coverage_cure = 0.125;  // rcac: π_cure's transitions are in the replay
+  EXPECT_TRUE(curious_acted(r));
+  EXPECT_NE(describe(r).find("cure 0.125)"), std::string::npos) << describe(r);
+  r.coverage_cure = 0, r.rcure.n[static_cast<int>(ActionSource::kCurious)] = 3;  // sampled, none in the replay now
+  EXPECT_TRUE(curious_acted(r));
+  EXPECT_NE(describe(r).find("cure 0.000)"), std::string::npos) << describe(r);
 }
 
 }  // namespace
