@@ -136,7 +136,12 @@ class Sweep(unittest.TestCase):
             self.assertEqual(sorted(os.listdir(os.path.join(dest, c))), ["config.yaml", "eval.csv", "train.csv"], c)
             with open(os.path.join(dest, c, "eval.csv")) as a, open(os.path.join(self.out, c, "eval.csv")) as b:
                 self.assertEqual(a.read(), b.read())
-        self.assertTrue(os.path.exists(os.path.join(dest, "sweep.csv")))
+        with open(os.path.join(dest, "sweep.csv")) as f:  # the copy's index names the folders beside it
+            exported = list(csv.DictReader(f))
+        self.assertEqual(sorted(r["cell"] for r in exported), sorted(CELLS))
+        for r in exported:
+            self.assertEqual(r["run_dir"], r["cell"])
+            self.assertEqual(r["state"], "done")
         r = subprocess.run([PY, os.path.join(TOOLS, "rcac-compare"), dest, "--json"], capture_output=True, text=True)
         self.assertEqual(json.loads(r.stdout), table)
         shutil.rmtree(self.out + "-export")
