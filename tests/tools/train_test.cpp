@@ -278,14 +278,18 @@ TEST(Train, AStopMidEpisodeOrInsideTheInitBurstResumesBitIdentically) {
   const std::vector<Case> cases = {
       {"episode", "rcac", kTiny + " --set num_env_steps=2000", 10, false},  // after the 40-update burst, mid-episode
       {"burst", "rcac", kTiny + " --set init_steps=200 --set num_env_steps=2000", 5, true},  // 50 updates into 200
-      {"state_episode", "state", kTiny + " --set num_env_steps=8000 --set threads=1", 10, false},
+      // State mode with kTiny's networks runs ≈ 2 000 agent steps/s, so a stop aimed anywhere lands on the next
+      // boundary's evaluation as often as not: wider networks (≈ 400 steps/s here) and a stop at update 170,
+      // 45 agent steps into the second episode and 80 before its end.
+      {"state_episode", "state",
+       kTiny + " --set num_env_steps=8000 --set threads=1 --set hidden_dim=256 --set batch_size=128", 17, false},
   };
   for (const Case& k : cases) {
     const std::string a = fresh("train_mid_a_" + k.name);
     const Result ra = run("--mode " + k.mode + " --run-dir " + a + k.args + " --quiet");
     ASSERT_EQ(ra.status, 0) << ra.out;
     bool mid_episode = false;
-    for (int attempt = 0; attempt < 3 && !mid_episode; ++attempt) {
+    for (int attempt = 0; attempt < 5 && !mid_episode; ++attempt) {
       const std::string b = fresh("train_mid_b_" + k.name);
       const pid_t pid = start_run("--mode " + k.mode + " --run-dir " + b + k.args + " --quiet");
       ASSERT_TRUE(testing::wait_until([&] { return fs::exists(b + "/train.csv") && train_rows(b) >= k.stop_at_rows; },
@@ -321,7 +325,7 @@ TEST(Train, AStopMidEpisodeOrInsideTheInitBurstResumesBitIdentically) {
                   slurp(fs::path(cb[0]).replace_extension(".replay")))
           << k.name << ": final replays differ";
     }
-    EXPECT_TRUE(mid_episode) << k.name << ": three stops in a row fell on an episode boundary";
+    EXPECT_TRUE(mid_episode) << k.name << ": five stops in a row fell on an episode boundary";
   }
 }
 
