@@ -2,6 +2,7 @@
 // here may feed a computation.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -13,6 +14,17 @@ inline std::string fmt_duration(double s) {
   char b[32];
   std::snprintf(b, sizeof b, "%ldh%02ldm%02lds", t / 3600, t / 60 % 60, t % 60);
   return b;
+}
+
+// 1234567 → "1,234,567". Built digit by digit: std::string::insert here trips GCC 12's -Wrestrict false positive.
+inline std::string with_commas(uint64_t v) {
+  const std::string d = std::to_string(v);
+  std::string s;
+  for (size_t i = 0; i < d.size(); ++i) {
+    if (i > 0 && (d.size() - i) % 3 == 0) s += ',';
+    s += d[i];
+  }
+  return s;
 }
 
 }  // namespace rcac::tools

@@ -115,12 +115,6 @@ uint64_t fnv1a(const std::string& s) {
   return h;
 }
 
-std::string with_commas(uint64_t v) {
-  std::string s = std::to_string(v);
-  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<size_t>(i), ",");
-  return s;
-}
-
 // What a resumed run starts from.
 struct ResumeState {
   uint64_t agent_steps = 0, updates = 0;

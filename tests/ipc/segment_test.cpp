@@ -75,7 +75,9 @@ TEST_F(SegmentTest, AReadOnlyAttachCannotWrite) {
   };
   const int ro = store_in_child(Access::kReadOnly);
   EXPECT_FALSE(WIFEXITED(ro) && WEXITSTATUS(ro) == 0) << "a store through a read-only attach went through";
-  if (WIFSIGNALED(ro)) EXPECT_EQ(WTERMSIG(ro), SIGSEGV);  // under ASan the child reports the SEGV and exits 1
+  if (WIFSIGNALED(ro)) {
+    EXPECT_EQ(WTERMSIG(ro), SIGSEGV);  // under ASan the child reports the SEGV and exits 1
+  }
   EXPECT_EQ(static_cast<char*>(s.payload())[100], 42);
   const int rw = store_in_child(Access::kReadWrite);
   EXPECT_TRUE(WIFEXITED(rw) && WEXITSTATUS(rw) == 0);

@@ -106,8 +106,11 @@ TEST(Init, EncoderConvsAreDeltaOrthogonalWithReluGainAndZeroBiases) {
       Eigen::MatrixXd centre(out, in);
       for (int o = 0; o < out; ++o)
         for (int i = 0; i < in; ++i) {
-          for (int k = 0; k < 9; ++k)
-            if (k != 4) ASSERT_EQ(p[(o * in + i) * 9 + k], 0.0) << t.name << ": only the centre tap may be non-zero";
+          for (int k = 0; k < 9; ++k) {
+            if (k != 4) {
+              ASSERT_EQ(p[(o * in + i) * 9 + k], 0.0) << t.name << ": only the centre tap may be non-zero";
+            }
+          }
           centre(o, i) = p[(o * in + i) * 9 + 4];
         }
       // out ≥ in (32×9 for conv0, 32×32 after): columns orthonormal times √2, so CᵀC = 2I.

@@ -182,7 +182,9 @@ TEST_P(FullSize, Float32ForwardMatchesDoubleAndShapesFollowTheConvArithmetic) {
   const int h1 = (c.image_size - 3) / 2 + 1, h4 = h1 - 6;
   EXPECT_EQ(ed.trunk.out_shape().height, h4);
   EXPECT_EQ(ed.conv_out_size(), static_cast<size_t>(32) * h4 * h4);
-  if (c.image_size == 84) EXPECT_EQ(ed.conv_out_size(), 39200u);  // docs/design.md §1: 84→41→39→37→35, 39 200
+  if (c.image_size == 84) {
+    EXPECT_EQ(ed.conv_out_size(), 39200u);  // docs/design.md §1: 84→41→39→37→35, 39 200
+  }
   Decoder<double> dd(c, ed.trunk.shapes());
   Decoder<float> df(c, ef.trunk.shapes());
   Actor<double> ad(c, ed.conv_out_size());
