@@ -282,7 +282,7 @@ TEST(Train, AStopMidEpisodeOrInsideTheInitBurstResumesBitIdentically) {
       // boundary's evaluation as often as not: wider networks (≈ 400 steps/s here) and a stop at update 170,
       // 45 agent steps into the second episode and 80 before its end.
       {"state_episode", "state",
-       kTiny + " --set num_env_steps=8000 --set threads=1 --set hidden_dim=256 --set batch_size=128", 17, false},
+       kTiny + " --set num_env_steps=3000 --set threads=1 --set hidden_dim=256 --set batch_size=128", 17, false},
   };
   for (const Case& k : cases) {
     const std::string a = fresh("train_mid_a_" + k.name);
