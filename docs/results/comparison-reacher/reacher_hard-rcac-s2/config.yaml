@@ -40,11 +40,13 @@ rae_bits: 5  # bit depth of the RAE's reconstruction target
 p_curious: 0.20000000000000001  # probability that an actor step follows the curious policy
 cure_reward_scale: 1.0  # r_cure multiplier (paper: 1)
 cure_reward_normalize: false  # divide r_cure by a running std (paper: off)
+cure_critic_encoder_grad: true  # the curious critic's gradient also trains the encoder (paper: on; off detaches it)
 train_log_every: 100  # updates per train.csv row
 checkpoint_every: 250  # updates between checkpoints; 0 = only at stop
 checkpoint_keep: 2  # checkpoints kept in the run directory
 checkpoint_replay: true  # the replay saved beside the newest checkpoint
 publish_every: 1  # updates between weight publications
+sync_check_every: 100  # updates between the comparisons of the learner's state hash across MPI ranks (0: never)
 actors: 2  # actor processes of rcac-launch (the control block has 64 process slots)
 actor_restarts: 5  # times rcac-launch restarts a dead actor (per lane) before it stops the run
 eval_video: false  # save episode 0 of every evaluation as PNG frames (and mp4 when ffmpeg is installed)
