@@ -241,7 +241,7 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
     int64_t next_eval = last < 0 ? 0 : last + c.eval_every - last % c.eval_every;
     EvalCsv eval_csv(csv, static_cast<int>(c.eval_episodes));
     const int64_t R = c.action_repeat;
-    // The run's env steps (over several ranks: this node's × ranks, tools/launcher.h).
+    // The run's env steps (over several ranks: this node's × ranks, tools/launch/launcher.h).
     const int64_t end_env_steps = static_cast<int64_t>(cb.target_agent_steps * std::max<uint64_t>(1, cb.ranks)) * R;
     const bool video = c.eval_video && c.pixels();
     const bool ffmpeg = video && have_ffmpeg();

@@ -12,9 +12,9 @@ add_library(rcac_common
   nn/linear.cpp
   nn/conv2d.cpp
   nn/conv_transpose2d.cpp
-  nn/conv3x3_avx512.cpp
-  nn/conv3x3_bf16.cpp
-  nn/winograd_avx512.cpp
+  nn/kernels/conv3x3_avx512.cpp
+  nn/kernels/conv3x3_bf16.cpp
+  nn/kernels/winograd_avx512.cpp
   nn/layer_norm.cpp
   nn/tanh_gaussian.cpp
   nn/init.cpp
@@ -35,14 +35,14 @@ target_compile_options(rcac_common PUBLIC -Wno-maybe-uninitialized)  # GCC 12 fa
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-mavx512bf16 RCAC_HAVE_MAVX512BF16)
 if(RCAC_HAVE_MAVX512BF16)
-  target_sources(rcac_common PRIVATE nn/conv3x3_bf16_native.cpp)
-  set_source_files_properties(nn/conv3x3_bf16_native.cpp PROPERTIES COMPILE_OPTIONS -mavx512bf16)
+  target_sources(rcac_common PRIVATE nn/kernels/conv3x3_bf16_native.cpp)
+  set_source_files_properties(nn/kernels/conv3x3_bf16_native.cpp PROPERTIES COMPILE_OPTIONS -mavx512bf16)
   target_compile_definitions(rcac_common PRIVATE RCAC_BF16_NATIVE_TU)
 endif()
 # The AMX tile kernel (stride-1 bf16 passes), likewise in one file of its own.
 check_cxx_compiler_flag("-mamx-tile -mamx-bf16" RCAC_HAVE_MAMX)
 if(RCAC_HAVE_MAVX512BF16 AND RCAC_HAVE_MAMX)
-  target_sources(rcac_common PRIVATE nn/conv3x3_amx.cpp)
-  set_source_files_properties(nn/conv3x3_amx.cpp PROPERTIES COMPILE_OPTIONS "-mavx512bf16;-mamx-tile;-mamx-bf16")
+  target_sources(rcac_common PRIVATE nn/kernels/conv3x3_amx.cpp)
+  set_source_files_properties(nn/kernels/conv3x3_amx.cpp PROPERTIES COMPILE_OPTIONS "-mavx512bf16;-mamx-tile;-mamx-bf16")
   target_compile_definitions(rcac_common PRIVATE RCAC_BF16_AMX_TU)
 endif()

@@ -25,7 +25,7 @@ rcac_test(actor_task_defaults_test SOURCES actor/task_defaults_test.cpp LABEL un
 rcac_test(actor_renderer_test SOURCES actor/renderer_test.cpp LABEL render)
 rcac_test(actor_pixel_env_test SOURCES actor/pixel_env_test.cpp LABEL render)
 rcac_test(actor_probe_set_test SOURCES actor/probe_set_test.cpp LABEL render)
-rcac_test(tools_rollout_test SOURCES tools/rollout_test.cpp LABEL cli)
+rcac_test(tools_rollout_test SOURCES tools/rollout/rollout_test.cpp LABEL cli)
 target_compile_definitions(tools_rollout_test PRIVATE RCAC_ROLLOUT_BIN="$<TARGET_FILE:rcac-rollout>")
 add_dependencies(tools_rollout_test rcac-rollout)
 
@@ -34,8 +34,8 @@ rcac_test(common_nn_networks_test SOURCES common/nn/networks_test.cpp LABEL unit
 rcac_test(common_nn_adam_init_test SOURCES common/nn/adam_init_test.cpp LABEL unit)
 rcac_test(common_nn_serialize_test SOURCES common/nn/serialize_test.cpp LABEL unit)
 rcac_test(common_nn_determinism_test SOURCES common/nn/determinism_test.cpp LABEL unit)
-rcac_test(common_nn_conv_direct_test SOURCES common/nn/conv_direct_test.cpp LABEL unit)
-rcac_test(common_nn_bf16_test SOURCES common/nn/bf16_test.cpp LABEL unit)
+rcac_test(common_nn_conv_direct_test SOURCES common/nn/kernels/conv_direct_test.cpp LABEL unit)
+rcac_test(common_nn_bf16_test SOURCES common/nn/kernels/bf16_test.cpp LABEL unit)
 
 rcac_test(ipc_segment_test SOURCES ipc/segment_test.cpp LABEL unit LIBS rcac_ipc)
 rcac_test(ipc_replay_test SOURCES ipc/replay_test.cpp LABEL unit LIBS rcac_ipc)
@@ -53,34 +53,34 @@ rcac_test(learner_rae_loss_test SOURCES learner/rae_loss_test.cpp LABEL unit LIB
 rcac_test(learner_rcac_update_test SOURCES learner/rcac_update_test.cpp LABEL unit LIBS rcac_learner)
 rcac_test(learner_diagnostics_test SOURCES learner/diagnostics_test.cpp LABEL unit LIBS rcac_learner)
 rcac_test(learner_checkpoint_test SOURCES learner/checkpoint_test.cpp LABEL unit LIBS rcac_learner)
-rcac_test(tools_train_test SOURCES tools/train_test.cpp LABEL cli LIBS rcac_learner)
+rcac_test(tools_train_test SOURCES tools/train/train_test.cpp LABEL cli LIBS rcac_learner)
 target_compile_definitions(tools_train_test PRIVATE RCAC_TRAIN_BIN="$<TARGET_FILE:rcac-train>"
                                                    RCAC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(tools_train_test rcac-train)
 rcac_test(learner_process_test SOURCES learner/learner_process_test.cpp LABEL cli LIBS rcac_learner)
 target_compile_definitions(learner_process_test PRIVATE RCAC_LEARNER_BIN="$<TARGET_FILE:rcac-learner>")
 add_dependencies(learner_process_test rcac-learner)
-rcac_test(tools_launch_test SOURCES tools/launch_test.cpp LABEL cli LIBS rcac_learner nlohmann_json::nlohmann_json)
+rcac_test(tools_launch_test SOURCES tools/launch/launch_test.cpp LABEL cli LIBS rcac_learner nlohmann_json::nlohmann_json)
 target_compile_definitions(tools_launch_test PRIVATE RCAC_LAUNCH_BIN="$<TARGET_FILE:rcac-launch>"
                                                     RCAC_INSPECT_BIN="$<TARGET_FILE:rcac-inspect>")
 add_dependencies(tools_launch_test rcac-launch rcac-inspect rcac-learner rcac-actor)
-rcac_test(tools_rank_env_test SOURCES tools/rank_env_test.cpp LABEL unit)
-rcac_test(tools_format_test SOURCES tools/format_test.cpp LABEL unit)
-rcac_test(tools_inspect_view_test SOURCES tools/inspect_view_test.cpp ${PROJECT_SOURCE_DIR}/tools/inspect_view.cpp LABEL unit
+rcac_test(tools_rank_env_test SOURCES tools/launch/rank_env_test.cpp LABEL unit)
+rcac_test(tools_format_test SOURCES tools/cli/format_test.cpp LABEL unit)
+rcac_test(tools_inspect_view_test SOURCES tools/inspect/inspect_view_test.cpp ${PROJECT_SOURCE_DIR}/tools/inspect/inspect_view.cpp LABEL unit
           LIBS rcac_ipc nlohmann_json::nlohmann_json)
 # mpirun -np 2 rcac-launch on loopback (the test sets OpenMPI's allow-run-as-root variables for its children).
-rcac_test(tools_launch_ranks_test SOURCES tools/launch_ranks_test.cpp LABEL mpi LIBS rcac_learner nlohmann_json::nlohmann_json)
+rcac_test(tools_launch_ranks_test SOURCES tools/launch/launch_ranks_test.cpp LABEL mpi LIBS rcac_learner nlohmann_json::nlohmann_json)
 target_compile_definitions(tools_launch_ranks_test PRIVATE RCAC_LAUNCH_BIN="$<TARGET_FILE:rcac-launch>"
                                                           RCAC_INSPECT_BIN="$<TARGET_FILE:rcac-inspect>"
                                                           RCAC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(tools_launch_ranks_test rcac-launch rcac-inspect rcac-learner rcac-actor)
 
 # The plotting tools (Python + Debian's python3-matplotlib), on runs the test generates and one rcac-train makes.
-add_test(NAME tools_plot_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_test.py)
+add_test(NAME tools_plot_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/analysis/plot_test.py)
 set_tests_properties(tools_plot_test PROPERTIES LABELS cli
   ENVIRONMENT "RCAC_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tools;RCAC_TRAIN_BIN=$<TARGET_FILE:rcac-train>")
 # rcac-sweep (Python + Debian's python3-yaml) on a grid of tiny runs of the real rcac-train.
-add_test(NAME tools_sweep_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/sweep_test.py)
+add_test(NAME tools_sweep_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/analysis/sweep_test.py)
 set_tests_properties(tools_sweep_test PROPERTIES LABELS cli
   ENVIRONMENT "RCAC_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tools;RCAC_BIN_DIR=$<TARGET_FILE_DIR:rcac-train>")
 

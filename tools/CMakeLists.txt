@@ -1,23 +1,11 @@
-# tools: the rcac-* executables (and the set-up script beside them).
-add_executable(rcac-rollout rollout_main.cpp)
-target_link_libraries(rcac-rollout PRIVATE rcac_actor CLI11::CLI11)
-
-add_executable(rcac-bench bench_main.cpp bench_env.cpp bench_nn.cpp bench_ipc.cpp bench_system.cpp child_process.cpp)
-target_link_libraries(rcac-bench PRIVATE rcac_actor rcac_ipc rcac_learner rcac_mpi CLI11::CLI11 nlohmann_json::nlohmann_json)
-
-add_executable(rcac-train train_main.cpp train_loop.cpp)
-target_link_libraries(rcac-train PRIVATE rcac_actor rcac_learner rcac_mpi rcac_ipc CLI11::CLI11)
-
-add_executable(rcac-learner learner_main.cpp)
-target_link_libraries(rcac-learner PRIVATE rcac_actor rcac_learner rcac_mpi CLI11::CLI11)
-
-add_executable(rcac-actor actor_main.cpp)
-target_link_libraries(rcac-actor PRIVATE rcac_actor CLI11::CLI11)
-
-add_executable(rcac-launch launch_main.cpp launcher.cpp child_process.cpp segment_guard.cpp)
-target_link_libraries(rcac-launch PRIVATE rcac_actor rcac_learner rcac_ipc CLI11::CLI11)
-add_dependencies(rcac-launch rcac-learner rcac-actor rcac-inspect)
-
-add_executable(rcac-inspect inspect_main.cpp inspect_view.cpp inspect_frames.cpp)
-target_link_libraries(rcac-inspect PRIVATE rcac_ipc rcac_common CLI11::CLI11 nlohmann_json::nlohmann_json)
-add_dependencies(rcac-bench rcac-launch)
+# tools: the rcac-* executables, one folder per program family (launch/, train/, rollout/, inspect/, bench/), the
+# shared CLI helpers (cli/), the Python analysis modules (analysis/) behind the rcac-sweep / rcac-plot /
+# rcac-compare entry points, and the user scripts. Every executable lands in this folder's build directory
+# (build/<preset>/tools/rcac-*): rcac-launch starts rcac-learner and rcac-actor from beside itself, and rcac-sweep
+# looks for rcac-train there.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_subdirectory(rollout)
+add_subdirectory(train)
+add_subdirectory(launch)
+add_subdirectory(inspect)
+add_subdirectory(bench)

@@ -9,10 +9,10 @@
 #include <type_traits>
 #include <utility>
 
-#include "common/nn/conv3x3_avx512.h"
-#include "common/nn/conv_common.h"
-#include "common/nn/gemm.h"
-#include "common/nn/im2col.h"
+#include "common/nn/kernels/conv3x3_avx512.h"
+#include "common/nn/kernels/conv_kernels.h"
+#include "common/nn/kernels/gemm.h"
+#include "common/nn/kernels/im2col.h"
 #include "common/nn/parallel.h"
 
 namespace rcac::nn {

@@ -1,5 +1,5 @@
 // conv2d.h — 3×3 convolution, stride s, no padding, PyTorch layout: in [B, Cin, H, W], w [Cout, Cin, 3, 3],
-// b [Cout], out [B, Cout, (H−3)/s+1, (W−3)/s+1]. AVX-512 kernels for float (conv_common.h), im2col + GEMM otherwise;
+// b [Cout], out [B, Cout, (H−3)/s+1, (W−3)/s+1]. AVX-512 kernels for float (kernels/conv_kernels.h), im2col + GEMM otherwise;
 // samples split across threads.
 // Backward accumulates into dw/db and overwrites din (din may be null: the first layer needs no input gradient).
 #pragma once

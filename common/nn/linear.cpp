@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-#include "common/nn/gemm.h"
+#include "common/nn/kernels/gemm.h"
 #include "common/nn/parallel.h"
 
 namespace rcac::nn {

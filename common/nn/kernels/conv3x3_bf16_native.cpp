@@ -1,0 +1,26 @@
+// conv3x3_bf16_native.cpp — the bf16 kernels on the CPU's own dot product (vdpbf16ps). Built with -mavx512bf16
+// where the compiler has it; conv3x3_bf16.cpp calls these only after bf16::impl() said the CPU runs them. Nothing
+// else may be compiled into this file: every instruction in it may be one an older CPU lacks.
+#include "common/nn/kernels/conv3x3_bf16_kernels.h"
+
+#if !defined(__AVX512BF16__)
+#error "conv3x3_bf16_native.cpp must be built with -mavx512bf16"
+#endif
+
+#if defined(__AVX512F__)
+namespace rcac::nn::bf16::native {
+
+void valid(float* out, const uint32_t* in, size_t chan_stride, const int* off, int pitch, int OH, int OW,
+           const uint32_t* packed, const float* bias, int I2, int O, float* temp, int block_begin, int block_end,
+           bool relu, const float* gate) {
+  valid_core<NativeDot>(out, in, chan_stride, off, pitch, OH, OW, packed, bias, I2, O, temp, block_begin, block_end,
+                        relu, gate);
+}
+
+void wgrad(float* dK, const uint32_t* at2, int na, const uint16_t* B, int nb, int OH, int XP, size_t bplane, int W,
+           const int* off) {
+  wgrad_core<NativeDot>(dK, at2, na, B, nb, OH, XP, bplane, W, off);
+}
+
+}  // namespace rcac::nn::bf16::native
+#endif

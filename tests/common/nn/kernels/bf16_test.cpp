@@ -1,0 +1,256 @@
+// bf16_test.cpp — the bf16 mode of the conv layers (common/nn/bf16.h, conv3x3_bf16.h): rounding to nearest even
+// on hand-worked bit patterns (scalar and the kernels' vector conversion), and every bf16 layer — conv stride 1
+// and 2, transposed conv stride 1, forward, input gradient and weight gradient — against the double layers
+// verified by finite differences in layers_test.cpp: forward error ≤ 1e-2 of the output's RMS at every output,
+// every gradient's cosine similarity to the double gradient ≥ 0.999. Run with each implementation the CPU has
+// (native vdpbf16ps, emulated FMAs); the two must agree with each other to float rounding.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "common/nn/bf16.h"
+#include "common/nn/conv2d.h"
+#include "common/nn/kernels/conv3x3_avx512.h"
+#include "common/nn/kernels/conv3x3_bf16.h"
+#include "common/nn/conv_transpose2d.h"
+#include "common/numpy_random.h"
+
+namespace rcac::nn {
+namespace {
+
+float from_bits(uint32_t u) {
+  float f;
+  std::memcpy(&f, &u, sizeof f);
+  return f;
+}
+
+// Bit patterns worked by hand: bf16 keeps the upper 16 bits of a float; the lower 16 decide the rounding.
+TEST(Bf16Round, RoundsToNearestWithTiesToEven) {
+  EXPECT_EQ(bf16::round_bits(1.0f), 0x3f80);
+  EXPECT_EQ(bf16::round_bits(from_bits(0x3f807fffu)), 0x3f80) << "below half an ulp: down";
+  EXPECT_EQ(bf16::round_bits(from_bits(0x3f808001u)), 0x3f81) << "above half an ulp: up (truncation gives 3f80)";
+  EXPECT_EQ(bf16::round_bits(from_bits(0x3f808000u)), 0x3f80) << "a tie goes to the even neighbour (down)";
+  EXPECT_EQ(bf16::round_bits(from_bits(0x3f818000u)), 0x3f82) << "a tie goes to the even neighbour (up)";
+  EXPECT_EQ(bf16::round_bits(from_bits(0xbf81c000u)), 0xbf82) << "negative numbers round by magnitude";
+  EXPECT_EQ(bf16::round_bits(from_bits(0x3f7fffffu)), 0x3f80) << "the carry moves into the exponent";
+  EXPECT_EQ(bf16::round_bits(from_bits(0x7f7fffffu)), 0x7f80) << "the largest float rounds to +Inf";
+  EXPECT_EQ(bf16::round_bits(from_bits(0x7f800000u)), 0x7f80) << "+Inf stays +Inf";
+  EXPECT_TRUE(std::isnan(bf16::round(std::nanf(""))));
+  EXPECT_TRUE(std::isnan(bf16::round(from_bits(0x7f800001u)))) << "a NaN whose payload is all low bits stays NaN";
+  EXPECT_EQ(bf16::round(0.0f), 0.0f);
+  EXPECT_EQ(bf16::widen(0x4049), 3.140625f);
+}
+
+// The kernels' vector conversion (to_pairs) gives the scalar rounding's bits, channel 2c in the low half.
+TEST(Bf16Round, TheKernelsConversionMatchesTheScalarRounding) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  const int C = 3;
+  const size_t plane = 37;  // not a multiple of 16: the masked tail
+  NumpyRandomState rng(3);
+  std::vector<float> src(C * plane);
+  for (auto& v : src) v = static_cast<float>(rng.randn());
+  src[5] = from_bits(0x3f818000u), src[6] = from_bits(0x3f808001u), src[7] = std::nanf("");
+  std::vector<float> pairs(bf16::pairs_size(C, plane));
+  bf16::to_pairs(pairs.data(), src.data(), C, plane, plane);
+  for (int c2 = 0; c2 < 2; ++c2)
+    for (size_t p = 0; p < plane; ++p) {
+      uint32_t word;
+      std::memcpy(&word, &pairs[c2 * plane + p], sizeof word);
+      const uint16_t lo = word & 0xffffu, hi = word >> 16;
+      const float a = src[2 * c2 * plane + p];
+      if (std::isnan(a))
+        EXPECT_TRUE(std::isnan(bf16::widen(lo)));
+      else
+        EXPECT_EQ(lo, bf16::round_bits(a)) << "channel " << 2 * c2 << " position " << p;
+      EXPECT_EQ(hi, 2 * c2 + 1 < C ? bf16::round_bits(src[(2 * c2 + 1) * plane + p]) : 0) << "position " << p;
+    }
+}
+
+struct Pair {
+  std::vector<double> d;
+  std::vector<float> f;
+};
+Pair random_pair(size_t n, NumpyRandomState& rng, bool relu = false) {
+  Pair p{std::vector<double>(n), std::vector<float>(n)};
+  for (size_t i = 0; i < n; ++i) {
+    double v = rng.randn();
+    if (relu) v = std::max(v, 0.0);  // activations out of a ReLU, as the trunk's inputs are
+    p.f[i] = static_cast<float>(v), p.d[i] = v;
+  }
+  return p;
+}
+// max |f − d| over the RMS of d.
+double err_over_rms(const std::vector<float>& f, const std::vector<double>& d) {
+  double ss = 0, worst = 0;
+  for (double v : d) ss += v * v;
+  const double rms = std::sqrt(ss / d.size());
+  for (size_t i = 0; i < d.size(); ++i) worst = std::max(worst, std::abs(f[i] - d[i]));
+  return worst / rms;
+}
+double cosine(const std::vector<float>& f, const std::vector<double>& d) {
+  double fd = 0, ff = 0, dd = 0;
+  for (size_t i = 0; i < d.size(); ++i) fd += f[i] * d[i], ff += double(f[i]) * f[i], dd += d[i] * d[i];
+  return fd / std::sqrt(ff * dd);
+}
+
+struct ImplScope {
+  explicit ImplScope(bf16::Impl i) : saved(bf16::impl()) { bf16::set_impl(i); }
+  ~ImplScope() { bf16::set_impl(saved); }
+  bf16::Impl saved;
+};
+std::vector<bf16::Impl> impls() {
+  std::vector<bf16::Impl> v{bf16::Impl::kEmulated};
+  if (bf16::missing_isa().empty()) v.push_back(bf16::Impl::kNative);
+  if (bf16::cpu_has_amx()) v.push_back(bf16::Impl::kAmx);
+  return v;
+}
+
+struct Case {
+  const char* name;
+  int batch, in_c, h, w, out_c, stride;
+};
+class Bf16Layer : public ::testing::TestWithParam<Case> {};
+
+// One layer's bf16 results and the double reference, with the bounds of the bf16 mode.
+struct Errors {
+  std::vector<std::string> what;
+  std::vector<double> value;
+  void forward(const std::string& w, const std::vector<float>& f, const std::vector<double>& d) {
+    what.push_back(w + " forward err/rms"), value.push_back(err_over_rms(f, d));
+    EXPECT_LE(value.back(), 1e-2) << w << " forward";
+  }
+  void grad(const std::string& w, const std::vector<float>& f, const std::vector<double>& d) {
+    what.push_back(w + " cosine"), value.push_back(cosine(f, d));
+    EXPECT_GE(value.back(), 0.999) << w;
+  }
+};
+
+TEST_P(Bf16Layer, EveryBf16PassStaysWithinItsBoundsOfTheDoubleLayer) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  const Case c = GetParam();
+  for (const bf16::Impl impl : impls()) {
+    SCOPED_TRACE(bf16::impl_name(impl));
+    ImplScope scope(impl);
+    Conv2dShape s{c.batch, c.in_c, c.h, c.w, c.out_c, c.stride};
+    s.bf16 = true;
+    Conv2dShape sd = s;
+    sd.bf16 = false;
+    NumpyRandomState rng(31);
+    const size_t nx = static_cast<size_t>(c.batch) * c.in_c * c.h * c.w;
+    const size_t ny = static_cast<size_t>(c.batch) * c.out_c * s.out_h() * s.out_w();
+    auto x = random_pair(nx, rng, true), w = random_pair(static_cast<size_t>(c.out_c) * c.in_c * 9, rng),
+         b = random_pair(c.out_c, rng), g = random_pair(ny, rng);
+    for (auto* t : {&w}) {  // weights at the scale of the networks' initialisation (≈ 1/sqrt(fan-in))
+      const double k = 1.0 / std::sqrt(9.0 * c.in_c);
+      for (size_t i = 0; i < t->d.size(); ++i) t->d[i] *= k, t->f[i] = static_cast<float>(t->d[i]);
+    }
+    Scratch<float> wsf;
+    Scratch<double> wsd;
+    Errors e;
+    std::vector<float> yf(ny), dxf(nx), dwf(w.f.size(), 0.f), dbf(c.out_c, 0.f);
+    std::vector<double> yd(ny), dxd(nx), dwd(w.d.size(), 0.0), dbd(c.out_c, 0.0);
+    conv2d_forward(yf.data(), x.f.data(), w.f.data(), b.f.data(), s, wsf);
+    conv2d_forward(yd.data(), x.d.data(), w.d.data(), b.d.data(), sd, wsd);
+    e.forward("conv", yf, yd);
+    float* dx = c.stride == 1 ? dxf.data() : nullptr;
+    conv2d_backward(dx, dwf.data(), dbf.data(), g.f.data(), x.f.data(), w.f.data(), s, wsf);
+    conv2d_backward(c.stride == 1 ? dxd.data() : nullptr, dwd.data(), dbd.data(), g.d.data(), x.d.data(), w.d.data(),
+                    sd, wsd);
+    if (dx) e.grad("conv input gradient", dxf, dxd);
+    e.grad("conv weight gradient", dwf, dwd);
+    e.grad("conv bias gradient", dbf, dbd);
+    if (c.stride == 1) {  // the transposed conv from the conv's output shape back to its input shape
+      ConvTranspose2dShape t{c.batch, c.out_c, s.out_h(), s.out_w(), c.in_c, 1, 0};
+      t.bf16 = true;
+      ConvTranspose2dShape td = t;
+      td.bf16 = false;
+      auto wt = random_pair(static_cast<size_t>(c.out_c) * c.in_c * 9, rng), bt = random_pair(c.in_c, rng);
+      const double k = 1.0 / std::sqrt(9.0 * c.out_c);
+      for (size_t i = 0; i < wt.d.size(); ++i) wt.d[i] *= k, wt.f[i] = static_cast<float>(wt.d[i]);
+      auto gt = random_pair(nx, rng);
+      auto gin = random_pair(ny, rng, true);
+      std::vector<float> of(nx), dinf(ny), dwtf(wt.f.size(), 0.f), dbtf(c.in_c, 0.f);
+      std::vector<double> od(nx), dind(ny), dwtd(wt.d.size(), 0.0), dbtd(c.in_c, 0.0);
+      conv_transpose2d_forward(of.data(), gin.f.data(), wt.f.data(), bt.f.data(), t, wsf);
+      conv_transpose2d_forward(od.data(), gin.d.data(), wt.d.data(), bt.d.data(), td, wsd);
+      e.forward("deconv", of, od);
+      conv_transpose2d_backward(dinf.data(), dwtf.data(), dbtf.data(), gt.f.data(), gin.f.data(), wt.f.data(), t, wsf);
+      conv_transpose2d_backward(dind.data(), dwtd.data(), dbtd.data(), gt.d.data(), gin.d.data(), wt.d.data(), td,
+                                wsd);
+      e.grad("deconv input gradient", dinf, dind);
+      e.grad("deconv weight gradient", dwtf, dwtd);
+      // The fused ReLU gate of the input gradient works in bf16 as in fp32.
+      Conv2dShape sr = s, srd = sd;
+      sr.input_relu = srd.input_relu = true;
+      conv2d_backward(dxf.data(), dwf.data(), dbf.data(), g.f.data(), x.f.data(), w.f.data(), sr, wsf);
+      conv2d_backward(dxd.data(), dwd.data(), dbd.data(), g.d.data(), x.d.data(), w.d.data(), srd, wsd);
+      e.grad("conv input gradient through the input's ReLU", dxf, dxd);
+    }
+    for (size_t i = 0; i < e.what.size(); ++i) RecordProperty(e.what[i], std::to_string(e.value[i]));
+    std::string line;
+    for (size_t i = 0; i < e.what.size(); ++i) line += e.what[i] + " " + std::to_string(e.value[i]) + "; ";
+    std::printf("[%s, %s] %s\n", c.name, bf16::impl_name(impl), line.c_str());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, Bf16Layer,
+                         ::testing::Values(Case{"sac_ae_conv1", 2, 32, 41, 41, 32, 1},
+                                           Case{"odd_tails", 3, 5, 15, 17, 12, 1},  // odd channels, masked tails
+                                           Case{"wide", 1, 40, 12, 13, 36, 1},      // more than 32 channels: K-chunks
+                                           Case{"sac_ae_conv0", 2, 9, 84, 84, 32, 2},
+                                           Case{"odd_stride2", 2, 3, 15, 17, 9, 2}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+// The implementations multiply the same rounded operands: native and emulated in the same order, AMX in its own
+// (tile) order, so all agree to float rounding of the sums.
+TEST(Bf16Impl, EveryImplementationComputesTheSameProducts) {
+  if (!bf16::missing_isa().empty()) GTEST_SKIP() << "no native bf16 here: " << bf16::missing_isa();
+  Conv2dShape s{2, 32, 23, 23, 32, 1};
+  s.bf16 = true;
+  NumpyRandomState rng(9);
+  const size_t nx = 2 * 32 * 23 * 23, ny = 2 * 32 * 21 * 21;
+  auto x = random_pair(nx, rng), w = random_pair(32 * 32 * 9, rng), b = random_pair(32, rng), g = random_pair(ny, rng);
+  Scratch<float> ws;
+  std::vector<std::vector<float>> y(3), dx(3), dw(3), db(3);
+  const std::vector<bf16::Impl> which = impls();
+  for (size_t k = 0; k < which.size(); ++k) {
+    ImplScope scope(which[k]);
+    y[k].resize(ny), dx[k].resize(nx), dw[k].assign(w.f.size(), 0.f), db[k].assign(32, 0.f);
+    conv2d_forward(y[k].data(), x.f.data(), w.f.data(), b.f.data(), s, ws);
+    conv2d_backward(dx[k].data(), dw[k].data(), db[k].data(), g.f.data(), x.f.data(), w.f.data(), s, ws);
+  }
+  auto worst = [](const std::vector<float>& a, const std::vector<float>& c) {
+    double m = 0, scale = 1e-30;
+    for (size_t i = 0; i < a.size(); ++i)
+      m = std::max(m, double(std::abs(a[i] - c[i]))), scale = std::max(scale, double(std::abs(c[i])));
+    return m / scale;
+  };
+  for (size_t k = 1; k < which.size(); ++k) {
+    SCOPED_TRACE(bf16::impl_name(which[k]));
+    EXPECT_LT(worst(y[k], y[0]), 1e-5);
+    EXPECT_LT(worst(dx[k], dx[0]), 1e-5);
+    EXPECT_LT(worst(dw[k], dw[0]), 1e-5);
+  }
+  if (which.back() == bf16::Impl::kAmx) {  // summed in another order: the switch really changed the kernels
+    EXPECT_NE(y[0], y[which.size() - 1]) << "forward";
+    EXPECT_NE(dx[0], dx[which.size() - 1]) << "input gradient";
+    EXPECT_NE(dw[0], dw[which.size() - 1]) << "weight gradient";
+  }
+}
+
+TEST(Bf16Impl, TheNativeImplementationIsRefusedWhereTheCpuLacksIt) {
+  if (bf16::missing_isa().empty()) {
+    EXPECT_EQ(bf16::impl(), bf16::cpu_has_amx() ? bf16::Impl::kAmx : bf16::Impl::kNative)
+        << "the fastest implementation is the default";
+    EXPECT_TRUE(bf16::cpu_has_native());
+  } else {
+    EXPECT_THROW(bf16::set_impl(bf16::Impl::kNative), std::runtime_error);
+    EXPECT_EQ(bf16::impl(), bf16::Impl::kEmulated);
+  }
+}
+
+}  // namespace
+}  // namespace rcac::nn

@@ -1,0 +1,208 @@
+// launch_ranks_test.cpp — `mpirun -np 2 rcac-launch` on loopback, as real processes on real segments, with the tiny
+// pixel configuration: a run over two ranks that acts, learns, evaluates on rank 0, fills the ranks table (equal
+// state hashes), and stops cleanly with exit 0 on SIGUSR1 to mpirun; a SIGKILLed learner of rank 1 that stops the
+// whole run within 60 s with exit ≠ 0, a message naming rank 1 and no segment left, then a --resume that continues;
+// the refusals (a batch that does not split, a rank with another config, a resume with another rank count).
+// OpenMPI refuses root unless its allow-run-as-root variables are set: this test sets them for its own children.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+
+#include "ipc/control.h"
+#include "learner/checkpoint.h"
+#include "tests/tools/launch/live_run.h"
+#include "tests/tools/run_command.h"
+
+namespace rcac {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::kTiny;
+using testing::slurp;
+using testing::wait_exit;
+using testing::wait_until;
+
+class LaunchRanks : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+    setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+    setenv("ASAN_OPTIONS", "detect_leaks=0", 1);  // OpenMPI keeps allocations past MPI_Finalize
+  }
+  static std::string fresh(const std::string& name) {
+    const std::string d = ::testing::TempDir() + "/ranks_" + name + "_" + std::to_string(::getpid());
+    fs::remove_all(d);
+    return d;
+  }
+  // mpirun -np 2 rcac-launch --actors 1 --run-dir dir <tiny> <extra>, in the background.
+  static pid_t start(const std::string& dir, std::vector<std::string> extra, const std::string& out) {
+    std::vector<std::string> argv = {RCAC_MPIEXEC, "--oversubscribe", "-np", "2", RCAC_LAUNCH_BIN, "--actors", "1",
+                                     "--run-dir", dir};
+    argv.insert(argv.end(), kTiny.begin(), kTiny.end());
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return testing::spawn_process(argv, out);
+  }
+  // Rank 0's live control block (its run directory is the run's).
+  static std::unique_ptr<ipc::Control> attach_rank0(const std::string& dir) {
+    std::optional<std::string> id;
+    EXPECT_TRUE(wait_until([&] { return (id = testing::find_run(dir)).has_value(); }, 90)) << "rank 0 never appeared";
+    if (!id) return nullptr;
+    EXPECT_EQ(id->substr(id->size() - 3), "-r0");
+    return std::make_unique<ipc::Control>(ipc::Control::attach_any(*id, ipc::Access::kReadOnly));
+  }
+  // No segment of this run (any rank) is left in /dev/shm.
+  static bool no_segments(const std::string& dir) {
+    const std::string base = fs::path(dir).filename().string().substr(0, 24);
+    for (const auto& r : ipc::list_runs())
+      if (r.rfind(base, 0) == 0) return false;
+    return true;
+  }
+  // The update of a directory's newest checkpoint (ckpt-<update>.rcac), -1 if none.
+  static int64_t newest_update(const std::string& dir) {
+    const auto c = learner::list_checkpoints(dir);
+    return c.empty() ? -1 : std::stoll(fs::path(c.front()).stem().string().substr(5));
+  }
+  static std::vector<std::string> first_column(const std::string& csv) {
+    std::stringstream in(slurp(csv));
+    std::string line;
+    std::vector<std::string> out;
+    std::getline(in, line);
+    while (std::getline(in, line)) out.push_back(line.substr(0, line.find(',')));
+    return out;
+  }
+};
+
+TEST_F(LaunchRanks, TwoRanksLearnTogetherShowTheRanksTableAndStopCleanlyOnSigusr1) {
+  const std::string dir = fresh("run");
+  const pid_t mp = start(dir, {"--set", "sync_check_every=10"}, dir + ".out");
+  auto control = attach_rank0(dir);
+  ASSERT_TRUE(control);
+  // The ranks table: both ranks, past the init burst, with one state hash.
+  std::vector<ipc::RankRow> rows;
+  ASSERT_TRUE(wait_until([&] {
+    rows = control->ranks();
+    return rows.size() == 2 && rows[0].updates > 150 && rows[1].updates == rows[0].updates;
+  }, 120)) << slurp(dir + ".out");
+  EXPECT_EQ(rows[0].rank, 0);
+  EXPECT_EQ(rows[1].rank, 1);
+  EXPECT_EQ(rows[0].param_hash, rows[1].param_hash);
+  EXPECT_NE(rows[0].pid, rows[1].pid);
+  EXPECT_GT(rows[1].agent_steps, 0u);
+  EXPECT_EQ(control->block().ranks, 2u);
+  // Rank 1's control block (its segments: the run id with -r1) holds the run's table too.
+  const std::string id = *testing::find_run(dir);
+  auto r1 = std::make_unique<ipc::Control>(
+      ipc::Control::attach_any(id.substr(0, id.size() - 1) + "1", ipc::Access::kReadOnly));
+  EXPECT_TRUE(wait_until([&] { return r1->ranks().size() == 2; }, 10));
+  EXPECT_EQ(r1->block().rank, 1u);
+  // The inspector shows it as `ranks` in --json.
+  const auto r = testing::run_command(std::string(RCAC_INSPECT_BIN) + " " + id + " --json --interval 0.2");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["ranks"].size(), 2u) << r.out;
+  EXPECT_EQ(j["num_ranks"], 2);
+  EXPECT_EQ(j["ranks"][0]["param_hash"], j["ranks"][1]["param_hash"]);
+  EXPECT_TRUE(j["ranks"][1].contains("heartbeat_s") && j["ranks"][1].contains("host"));
+  // Every node counts its share of the run's agent steps: the run's is the node's × 2.
+  EXPECT_EQ(j["run_env_steps"].get<uint64_t>(), 2 * j["env_steps"].get<uint64_t>());
+  // An evaluation first, then the clean stop that mpirun forwards to every rank.
+  ASSERT_TRUE(wait_until([&] { return !control->evals().empty(); }, 120)) << slurp(dir + ".out");
+  control.reset();
+  r1.reset();
+  kill(mp, SIGUSR1);
+  EXPECT_EQ(wait_exit(mp, 60), 0) << slurp(dir + ".out");
+  EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 10));
+  // Rank 0 writes the run; rank 1 its logs and checkpoints, and no eval.csv or train.csv.
+  for (const char* f : {"config.yaml", "eval.csv", "train.csv", "diagnostics.csv", "learner.log", "launch.log"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  EXPECT_TRUE(fs::exists(dir + "/rank-1/learner.log"));
+  EXPECT_FALSE(fs::exists(dir + "/rank-1/eval.csv") || fs::exists(dir + "/rank-1/train.csv") ||
+               fs::exists(dir + "/rank-1/evaluator.log"));
+  EXPECT_GT(newest_update(dir), 150);
+  EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));  // both stopped after the same update
+  EXPECT_NE(slurp(dir + "/learner.log").find("stopped after"), std::string::npos);
+}
+
+TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
+  const std::string dir = fresh("kill");
+  const pid_t mp = start(dir, {}, dir + ".out");
+  auto control = attach_rank0(dir);
+  ASSERT_TRUE(control);
+  std::vector<ipc::RankRow> rows;
+  // Past the checkpoint at update 100 on both ranks.
+  ASSERT_TRUE(wait_until([&] { return (rows = control->ranks()).size() == 2 && rows[1].updates > 130; }, 120))
+      << slurp(dir + ".out");
+  control.reset();
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(kill(static_cast<pid_t>(rows[1].pid), SIGKILL), 0);  // rank 1's learner
+  const int status = wait_exit(mp, 60);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_NE(status, 0);
+  EXPECT_NE(status, -1) << "mpirun did not end within 60 s";
+  EXPECT_LT(took, 60.0);
+  const std::string out = slurp(dir + ".out");
+  EXPECT_NE(out.find("rcac-launch (rank 1): the learner killed by signal SIGKILL"), std::string::npos) << out;
+  EXPECT_NE(out.find("mpirun -np 2 rcac-launch --resume " + dir), std::string::npos) << out;
+  EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 40)) << "a rank's segments were left";
+  const int64_t before = newest_update(dir);
+  EXPECT_EQ(before, newest_update(dir + "/rank-1"));
+
+  const pid_t again = testing::spawn_process(
+      {RCAC_MPIEXEC, "--oversubscribe", "-np", "2", RCAC_LAUNCH_BIN, "--resume", dir}, dir + ".out2");
+  control = attach_rank0(dir);
+  ASSERT_TRUE(control);
+  EXPECT_TRUE(wait_until([&] {
+    rows = control->ranks();
+    return rows.size() == 2 && rows[0].updates > static_cast<uint64_t>(before) + 30;
+  }, 120)) << slurp(dir + ".out2");
+  control.reset();
+  kill(again, SIGUSR1);
+  EXPECT_EQ(wait_exit(again, 60), 0) << slurp(dir + ".out2");
+  EXPECT_GT(newest_update(dir), before);
+  EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));
+  // The run's evaluations stay one ordered series across the resume.
+  const auto steps = first_column(dir + "/eval.csv");
+  for (size_t i = 1; i < steps.size(); ++i) EXPECT_LT(std::stoll(steps[i - 1]), std::stoll(steps[i])) << i;
+  EXPECT_TRUE(no_segments(dir));
+}
+
+TEST_F(LaunchRanks, RefusesABatchThatDoesNotSplitAnotherConfigOnARankAndAnotherRankCount) {
+  const std::string a = fresh("batch");
+  const pid_t p = start(a, {"--set", "batch_size=7"}, a + ".out");
+  EXPECT_NE(wait_exit(p, 60), 0);
+  EXPECT_NE(slurp(a + ".out").find("key 'batch_size': 7 does not split over 2 ranks"), std::string::npos)
+      << slurp(a + ".out");
+
+  // Rank 1 with another learning rate (MPMD: one rank per program).
+  const std::string b = fresh("config");
+  std::vector<std::string> argv = {RCAC_MPIEXEC, "--oversubscribe", "-np", "1", RCAC_LAUNCH_BIN, "--actors", "1",
+                                   "--run-dir", b};
+  argv.insert(argv.end(), kTiny.begin(), kTiny.end());
+  argv.insert(argv.end(), {":", "-np", "1", RCAC_LAUNCH_BIN, "--actors", "1", "--run-dir", b});
+  argv.insert(argv.end(), kTiny.begin(), kTiny.end());
+  argv.insert(argv.end(), {"--set", "critic_lr=0.002"});
+  const pid_t q = testing::spawn_process(argv, b + ".out");
+  EXPECT_NE(wait_exit(q, 120), 0);
+  const std::string why = slurp(b + "/learner.log") + slurp(b + "/rank-1/learner.log");
+  EXPECT_NE(why.find("the configuration differs from rank 0's on rank(s) 1: 'critic_lr' is 0.002 on rank 1, 0.001 "
+                     "on rank 0"), std::string::npos) << why << slurp(b + ".out");
+  EXPECT_TRUE(wait_until([&] { return no_segments(b); }, 40));
+
+  // A finished 2-rank run resumed by a plain rcac-launch.
+  const std::string c = fresh("count");
+  const pid_t r = start(c, {"--seconds", "6"}, c + ".out");
+  ASSERT_EQ(wait_exit(r, 120), 0) << slurp(c + ".out");
+  const auto plain = testing::run_command(std::string(RCAC_LAUNCH_BIN) + " --resume " + c + " --seconds 5 2>&1");
+  EXPECT_EQ(plain.status, 2) << plain.out;
+  EXPECT_NE(plain.out.find("was made by a run over 2 ranks, this one has 1: resume it with mpirun -np 2"),
+            std::string::npos) << plain.out;
+}
+
+}  // namespace
+}  // namespace rcac

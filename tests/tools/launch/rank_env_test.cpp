@@ -1,0 +1,54 @@
+// rank_env_test.cpp — which rank rcac-launch believes it is, from the launchers' variables: none (a plain start),
+// OpenMPI's, Slurm's only with srun's PMIx beside them, and nonsense refused.
+#include "tools/launch/rank_env.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <initializer_list>
+#include <utility>
+
+namespace rcac::tools {
+namespace {
+
+class RankEnvTest : public ::testing::Test {
+ protected:
+  void SetUp() override { clear(); }
+  void TearDown() override { clear(); }
+  // The rank read after setting `vars`.
+  static RankEnv with(std::initializer_list<std::pair<const char*, const char*>> vars) {
+    for (const auto& [k, v] : vars) setenv(k, v, 1);
+    return rank_from_environment();
+  }
+  static void clear() {
+    for (const char* v : {"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE", "PMI_RANK", "PMI_SIZE", "SLURM_PROCID",
+                          "SLURM_NTASKS", "PMIX_RANK"})
+      unsetenv(v);
+  }
+};
+
+TEST_F(RankEnvTest, APlainStartIsRankZeroOfOne) {
+  const RankEnv r = rank_from_environment();
+  EXPECT_EQ(r.rank, 0);
+  EXPECT_EQ(r.ranks, 1);
+}
+
+TEST_F(RankEnvTest, OpenMpisVariablesNameTheRank) {
+  const RankEnv r = with({{"OMPI_COMM_WORLD_RANK", "2"}, {"OMPI_COMM_WORLD_SIZE", "4"}});
+  EXPECT_EQ(r.rank, 2);
+  EXPECT_EQ(r.ranks, 4);
+}
+
+TEST_F(RankEnvTest, SlurmsVariablesCountOnlyUnderSrunWithPmix) {
+  EXPECT_EQ(with({{"SLURM_PROCID", "1"}, {"SLURM_NTASKS", "3"}}).ranks, 1);  // a batch script's own shell
+  const RankEnv r = with({{"PMIX_RANK", "1"}});
+  EXPECT_EQ(r.rank, 1);
+  EXPECT_EQ(r.ranks, 3);
+}
+
+TEST_F(RankEnvTest, ARankOutsideItsSizeIsIgnored) {
+  EXPECT_EQ(with({{"OMPI_COMM_WORLD_RANK", "4"}, {"OMPI_COMM_WORLD_SIZE", "4"}}).ranks, 1);
+}
+
+}  // namespace
+}  // namespace rcac::tools

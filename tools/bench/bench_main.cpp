@@ -1,0 +1,32 @@
+// rcac-bench — throughput benchmarks, one subcommand per stage (env, nn, ipc) and the whole pipeline (system).
+// Benchmarks print tables and JSON; they never pass or fail on a timing.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "learner/mpi_reducer.h"
+#include "tools/cli/cli_parse.h"
+
+#include "tools/bench/bench_env.h"
+#include "tools/bench/bench_ipc.h"
+#include "tools/bench/bench_nn.h"
+#include "tools/bench/bench_system.h"
+
+int main(int argc, char** argv) {
+  // Under mpirun/srun `rcac-bench nn` times the data-parallel update; a plain start never touches MPI.
+  rcac::learner::MpiSession mpi(&argc, &argv);
+  CLI::App app{"rcac-bench: measure rcac's stages on this machine"};
+  app.require_subcommand(1);
+  rcac::bench::add_env_command(app);
+  rcac::bench::add_nn_command(app);
+  rcac::bench::add_ipc_command(app);
+  rcac::bench::add_system_command(app);
+  try {
+    RCAC_PARSE(app, argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rcac-bench: error: %s\n", e.what());
+    if (mpi.active() && mpi.ranks() > 1) MPI_Abort(MPI_COMM_WORLD, 1);  // no rank left waiting in a collective
+    return 1;
+  }
+  return 0;
+}

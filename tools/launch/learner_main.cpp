@@ -1,0 +1,49 @@
+// learner_main.cpp — rcac-learner: the learner process of a multi-process run (learner/learner_loop.h).
+//   rcac-learner --run-dir D --run-id R [--resume]
+// Reads D/config.yaml (written by rcac-launch); attaches to the run's segments, never creates them. Under mpirun
+// (its launcher started by it) it is its node's rank of a data-parallel learner (learner/rank_group.h).
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "actor/probe_set.h"
+#include "common/config.h"
+#include "learner/learner_loop.h"
+#include "learner/mpi_rank_group.h"
+#include "tools/cli/cli_parse.h"
+
+int main(int argc, char** argv) {
+  // Started by an rcac-launch that mpirun (or srun) started: this process is the MPI rank of its node.
+  rcac::learner::MpiSession mpi(&argc, &argv);
+  CLI::App app{"rcac-learner: RAE + task SAC + curious SAC updates over a run's shared replay"};
+  rcac::learner::LearnerProcessOptions o;
+  app.add_option("--run-dir", o.run_dir, "the run directory (holds config.yaml)")->required();
+  app.add_option("--run-id", o.run_id, "the run's segment name")->required();
+  app.add_flag("--resume", o.resume, "continue from the newest intact checkpoint in the run directory");
+  app.add_flag("--quiet", o.quiet, "log to <run-dir>/learner.log only (rcac-launch shows the progress)");
+  RCAC_PARSE(app, argc, argv);
+  try {
+    const std::string cfg = o.run_dir + "/config.yaml";
+    if (!std::filesystem::exists(cfg)) throw rcac::ConfigError(cfg + " does not exist");
+    rcac::apply_file(o.config, cfg, true);
+    rcac::validate(o.config);
+  } catch (const rcac::ConfigError& e) {
+    std::fprintf(stderr, "rcac-learner: %s\n", e.what());
+    return 2;
+  }
+  if (o.config.pixels() && mpi.rank() == 0) {  // over several ranks only rank 0 writes diagnostics.csv
+    try {
+      o.probe = rcac::make_probe_set(o.config);
+    } catch (const std::exception& e) {  // no GL context here: the run goes on without the probe error
+      std::fprintf(stderr, "rcac-learner: no probe set (%s); diagnostics.csv gets no probe error\n", e.what());
+    }
+  }
+  std::unique_ptr<rcac::learner::MpiRankGroup> group;
+  if (mpi.active() && mpi.ranks() > 1) {
+    group = std::make_unique<rcac::learner::MpiRankGroup>(MPI_COMM_WORLD);
+    o.group = group.get();
+  }
+  return rcac::learner::run_learner_process(o);
+}

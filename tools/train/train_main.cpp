@@ -1,0 +1,72 @@
+// train_main.cpp — rcac-train: the synchronous single-process training loop (tools/train/train_loop.h).
+//   rcac-train --task T --mode rcac|sac_ae|state --seed S --run-dir D [--config F] [--set k=v ...]
+//   rcac-train --resume D [--set k=v ...]
+// Exit status: 0 done or stopped cleanly, 2 bad command line or config, 3 non-finite loss, 1 other failure.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "common/config.h"
+#include "learner/mpi_reducer.h"
+#include "tools/cli/cli_parse.h"
+#include "tools/cli/run_args.h"
+#include "tools/train/train_loop.h"
+
+int main(int argc, char** argv) {
+  // Under mpirun/srun with several ranks: one data-parallel run (tools/train/train_loop.h); a plain start never uses MPI.
+  rcac::learner::MpiSession mpi(&argc, &argv);
+  CLI::App app{"rcac-train: one environment, one learner, one process (SAC-AE's loop) for RCAC, SAC-AE or state SAC"};
+  rcac::tools::RunArgs args;
+  bool print_config = false, quiet = false;
+  args.add_to(app);
+  app.add_flag("--print-config", print_config, "print the resolved configuration and exit");
+  app.add_flag("--quiet", quiet, "no console output (the log file is still written)");
+  RCAC_PARSE(app, argc, argv);
+
+  rcac::train::TrainOptions o;
+  try {
+    o.config = args.resolve();
+    o.run_dir = args.directory();
+    o.resume = args.resuming();
+  } catch (const rcac::ConfigError& e) {
+    std::fprintf(stderr, "rcac-train: %s\n", e.what());
+    return 2;
+  }
+  if (print_config) {
+    std::cout << rcac::to_yaml(o.config);
+    return 0;
+  }
+  if (o.run_dir.empty()) {
+    std::fprintf(stderr, "rcac-train: --run-dir is required\n");
+    return 2;
+  }
+  std::unique_ptr<rcac::learner::MpiReducer> reducer;
+  if (mpi.active() && mpi.ranks() > 1) {
+    reducer = std::make_unique<rcac::learner::MpiReducer>(MPI_COMM_WORLD);
+    o.rank = mpi.rank(), o.ranks = mpi.ranks(), o.reducer = reducer.get();
+    o.any_rank = [](bool mine) {
+      int v = mine ? 1 : 0;
+      MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+      return v != 0;
+    };
+    o.max_rank = [](int64_t mine) {
+      MPI_Allreduce(MPI_IN_PLACE, &mine, 1, MPI_INT64_T, MPI_MAX, MPI_COMM_WORLD);
+      return mine;
+    };
+  }
+  // Every rank looks before any writes (rank 0 writes the directory's config.yaml).
+  bool taken = !o.resume && std::filesystem::exists(o.run_dir + "/config.yaml");
+  if (o.any_rank) taken = o.any_rank(taken);
+  if (taken) {
+    if (o.rank == 0)
+      std::fprintf(stderr, "rcac-train: %s already holds a run; use --resume %s or another --run-dir\n",
+                   o.run_dir.c_str(), o.run_dir.c_str());
+    return 2;
+  }
+  o.quiet = quiet;
+  rcac::train::install_stop_handlers();
+  return rcac::train::run_training(o);
+}
