@@ -238,6 +238,7 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
     ipc::WeightSnapshot snapshot(run.board);
     const std::string csv = o.run_dir + "/eval.csv";
     const int64_t last = last_csv_value(csv, 0, -1);
+    int64_t last_eval = last;
     int64_t next_eval = last < 0 ? 0 : last + c.eval_every - last % c.eval_every;
     EvalCsv eval_csv(csv, static_cast<int>(c.eval_episodes));
     const int64_t R = c.action_repeat;
@@ -254,9 +255,11 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
     auto stop = [&] { return g_stop.load(std::memory_order_relaxed) || control.stop_requested(); };
     while (!stop()) {
       control.heartbeat(guard.slot);
-      if (end_env_steps > 0 && next_eval > end_env_steps) break;  // the final evaluation is done
+      if (end_env_steps > 0 && last_eval >= end_env_steps) break;  // the final evaluation is done
+      // Every eval_every env steps, and at the run's end whatever eval_every is: eval.csv's last row is the end.
+      const int64_t due = end_env_steps > 0 ? std::min(next_eval, end_env_steps) : next_eval;
       const int64_t agent_steps = static_cast<int64_t>(control.run_agent_steps());
-      if (agent_steps * R < next_eval || (snapshot.refresh(), snapshot.version() == 0)) {
+      if (agent_steps * R < due || (snapshot.refresh(), snapshot.version() == 0)) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
         continue;
       }
@@ -299,6 +302,7 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
                                 "-pix_fmt yuv420p -vf 'scale=trunc(iw/2)*2:trunc(ih/2)*2' '" + frames_dir + ".mp4'";
         if (std::system(cmd.c_str()) != 0) log->warn("ffmpeg failed for {}", frames_dir);
       }
+      last_eval = row.env_steps;
       while (next_eval <= row.env_steps) next_eval += c.eval_every;
       me.status.store(static_cast<uint32_t>(ipc::ProcStatus::kWaiting), std::memory_order_relaxed);
     }

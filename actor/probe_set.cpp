@@ -1,5 +1,6 @@
 // probe_set.cpp — the probe draws: an episode start of the task (its model-side randomisation: targets, sizes),
-// then the coverage coordinates set to uniform draws, velocities zero, positions propagated (mj_forward), rendered.
+// then the coverage coordinates set to uniform draws of reachable states, velocities zero, positions propagated
+// (mj_forward), rendered.
 #include "actor/probe_set.h"
 
 #include <cstring>
@@ -20,6 +21,20 @@ uint32_t probe_seed(std::string_view task) {
   return h;
 }
 
+std::vector<std::vector<double>> probe_coordinates(std::string_view task, int n) {
+  const CoverageSpec& spec = coverage_spec(task);
+  NumpyRandomState draws(probe_seed(task) ^ 0x9B0BEu);
+  std::vector<std::vector<double>> out(static_cast<size_t>(n), std::vector<double>(spec.axes.size()));
+  for (auto& v : out) {
+    for (int attempt = 0;; ++attempt) {  // a unit disc in its square: 79 % of draws land inside
+      if (attempt == 1000) throw std::logic_error(spec.task + ": no reachable probe state in 1000 draws");
+      for (size_t k = 0; k < spec.axes.size(); ++k) v[k] = draws.uniform(spec.axes[k].lo, spec.axes[k].hi);
+      if (coverage_reachable(spec, v.data())) break;
+    }
+  }
+  return out;
+}
+
 std::vector<uint8_t> make_probe_set(const TrainConfig& c, int n) {
   if (!c.pixels()) throw std::invalid_argument("a probe set is made of pixel observations; mode " + c.mode + " has none");
   const PixelEnvOptions o = env_options(c);
@@ -27,7 +42,7 @@ std::vector<uint8_t> make_probe_set(const TrainConfig& c, int n) {
   const uint32_t seed = probe_seed(c.task);
   Environment env(c.task, seed);
   Renderer renderer(env.model(), o.size, o.size, o.quality, o.camera_id);
-  NumpyRandomState draws(seed ^ 0x9B0BEu);
+  const std::vector<std::vector<double>> coords = probe_coordinates(c.task, n);
   const size_t fb = 3ull * o.size * o.size, P = fb * static_cast<size_t>(o.frame_stack);
   std::vector<uint8_t> out(P * static_cast<size_t>(n));
   mjModel* m = env.model();
@@ -38,9 +53,9 @@ std::vector<uint8_t> make_probe_set(const TrainConfig& c, int n) {
   std::vector<float> q(static_cast<size_t>(m->nq));
   for (int i = 0; i < n; ++i) {
     env.reset();
-    for (const auto& a : spec.axes) {
-      const double v = draws.uniform(a.lo, a.hi);
-      d->qpos[a.qpos] = v - a.offset + (a.minus >= 0 ? d->qpos[a.minus] : 0.0);
+    for (size_t k = 0; k < spec.axes.size(); ++k) {
+      const CoverageAxis& a = spec.axes[k];
+      d->qpos[a.qpos] = coords[static_cast<size_t>(i)][k] - a.offset + (a.minus >= 0 ? d->qpos[a.minus] : 0.0);
     }
     for (int k = 0; k < m->nv; ++k) d->qvel[k] = 0;
     mj_forward(m, d);

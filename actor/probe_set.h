@@ -1,5 +1,5 @@
 // probe_set.h — the held-out observations of the curiosity diagnostics: kProbeSize stacked observations rendered
-// from states drawn uniformly over the task's coverage ranges (common/coverage.h), with the task's own seed, so
+// from reachable states drawn uniformly over the task's coverage ranges (common/coverage.h), with the task's own seed, so
 // every run of a task (any mode, any run seed) gets the same bytes. Renders with its own environment; never steps
 // physics and never touches a run's environment or replay.
 #pragma once
@@ -18,5 +18,8 @@ uint32_t probe_seed(std::string_view task);  // a fixed function of the task's n
 // [n][frame_stack·3][H][W] uint8 (the frame repeated frame_stack times, as after a reset), at the config's image
 // size, render quality and camera. Pixel configs only (throws std::invalid_argument otherwise).
 std::vector<uint8_t> make_probe_set(const TrainConfig& c, int n = kProbeSize);
+// The coverage coordinates of the probe states (n rows of one value per axis of coverage_spec(task)): uniform over
+// the axes' ranges, drawn again where coverage_reachable says no episode gets there. make_probe_set renders these.
+std::vector<std::vector<double>> probe_coordinates(std::string_view task, int n = kProbeSize);
 
 }  // namespace rcac

@@ -6,6 +6,9 @@
 
 namespace rcac {
 
-enum class ActionSource : uint8_t { kRandom = 0, kTask = 1, kCurious = 2 };  // kRandom: the init_steps warm-up
+// kRandom: the init_steps warm-up. kReset is no action: the class the diagnostics give an observation that is an
+// episode's first state (no policy led to it); a replay slot never stores it.
+enum class ActionSource : uint8_t { kRandom = 0, kTask = 1, kCurious = 2, kReset = 3 };
+inline constexpr int kActionSources = 4;
 
 }  // namespace rcac

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 
 namespace rcac {
@@ -28,7 +29,7 @@ std::vector<CoverageSpec> make_specs() {
   return {{"cartpole_swingup", 2, {cart, pole}},
           {"reacher_easy", 2, {shoulder, wrist}},
           {"reacher_hard", 2, {shoulder, wrist}},
-          {"ball_in_cup_catch", 4, {ball_x, ball_z}},
+          {"ball_in_cup_catch", 4, {ball_x, ball_z}, 0.3},
           {"finger_spin", 3, {proximal, distal, spinner}},
           {"finger_turn_easy", 3, {proximal, distal, spinner}},
           {"finger_turn_hard", 3, {proximal, distal, spinner}}};
@@ -56,6 +57,15 @@ double coverage_coordinate(const CoverageAxis& a, const float* qpos) {
   return v;
 }
 
+bool coverage_reachable(const CoverageSpec& s, const double* coords) {
+  double norm2 = 0;
+  for (size_t i = 0; i < s.axes.size(); ++i) {
+    if (coords[i] < s.axes[i].lo || coords[i] > s.axes[i].hi) return false;
+    norm2 += coords[i] * coords[i];
+  }
+  return s.max_norm <= 0 || norm2 <= s.max_norm * s.max_norm;
+}
+
 int coverage_cell(const CoverageSpec& s, const float* qpos) {
   int cell = 0;
   for (const auto& a : s.axes) {
@@ -69,11 +79,55 @@ int coverage_cell(const CoverageSpec& s, const float* qpos) {
 CoverageGrid::CoverageGrid(const CoverageSpec& s) : spec_(s), seen_(static_cast<size_t>(s.cells()), 0) {}
 
 void CoverageGrid::add(const float* qpos, ActionSource source) {
-  uint8_t& c = seen_[static_cast<size_t>(coverage_cell(spec_, qpos))];
+  const int cell = coverage_cell(spec_, qpos);
+  uint8_t& c = seen_[static_cast<size_t>(cell)];
   ++states_;
   if (!(c & 1)) c |= 1, ++all_;
-  if (source == ActionSource::kTask && !(c & 2)) c |= 2, ++task_;
-  if (source == ActionSource::kCurious && !(c & 4)) c |= 4, ++cure_;
+  if (source == ActionSource::kTask) {
+    task_cells_.push_back(cell);
+    if (!(c & 2)) c |= 2, ++task_;
+  }
+  if (source == ActionSource::kCurious) {
+    cure_cells_.push_back(cell);
+    if (!(c & 4)) c |= 4, ++cure_;
+  }
+}
+
+int CoverageGrid::visited_task_only() const {
+  return static_cast<int>(std::count_if(seen_.begin(), seen_.end(), [](uint8_t c) { return (c & 6) == 2; }));
+}
+
+int CoverageGrid::visited_curious_only() const {
+  return static_cast<int>(std::count_if(seen_.begin(), seen_.end(), [](uint8_t c) { return (c & 6) == 4; }));
+}
+
+double CoverageGrid::share_of(const std::vector<int>& of, uint64_t n, uint64_t seed) const {
+  std::vector<uint8_t> hit(seen_.size(), 0);
+  int visited = 0;
+  auto mark = [&](int cell) {
+    if (!hit[static_cast<size_t>(cell)]) hit[static_cast<size_t>(cell)] = 1, ++visited;
+  };
+  if (n >= of.size()) {
+    for (int cell : of) mark(cell);
+  } else {
+    std::vector<int> pool(of);
+    std::mt19937_64 rng(seed);
+    for (uint64_t i = 0; i < n; ++i) {  // the first n places of a Fisher–Yates shuffle
+      const uint64_t j = i + rng() % (pool.size() - i);
+      std::swap(pool[i], pool[j]);
+      mark(pool[i]);
+    }
+  }
+  return static_cast<double>(visited) / cells();
+}
+
+CoverageGrid::Matched CoverageGrid::matched(uint64_t seed) const {
+  Matched m;
+  m.n = std::min(task_cells_.size(), cure_cells_.size());
+  if (m.n == 0) return m;
+  m.task = share_of(task_cells_, m.n, seed);
+  m.cure = share_of(cure_cells_, m.n, seed);
+  return m;
 }
 
 }  // namespace rcac

@@ -27,6 +27,9 @@ struct CoverageSpec {
   std::string task;
   int qpos_size = 0;  // the task's nq: how many positions a replay slot keeps
   std::vector<CoverageAxis> axes;
+  // > 0: no episode reaches coordinates whose Euclidean norm exceeds it (ball_in_cup's 0.3 m string); the grid
+  // still spans the square around it, but the probe set draws only inside.
+  double max_norm = 0;
   int cells() const;
 };
 
@@ -34,10 +37,14 @@ struct CoverageSpec {
 const CoverageSpec& coverage_spec(std::string_view task);
 
 double coverage_coordinate(const CoverageAxis& a, const float* qpos);
+// Whether coordinates (one per axis, in the axes' order) are a state some episode of the task can reach: inside
+// every axis's range (which the tests check against the model's joint limits) and inside max_norm.
+bool coverage_reachable(const CoverageSpec& s, const double* coords);
 // The grid cell of a state (row-major over the axes, the first axis slowest).
 int coverage_cell(const CoverageSpec& s, const float* qpos);
 
-// Cells visited by all the states added, and by those whose action came from π_task and from π_cure.
+// Cells visited by all the states added, and by those whose action came from π_task and from π_cure; the cells
+// only one of the two policies visited; and both policies' coverage at an equal number of transitions.
 class CoverageGrid {
  public:
   explicit CoverageGrid(const CoverageSpec& s);
@@ -46,14 +53,31 @@ class CoverageGrid {
   int visited_all() const { return all_; }
   int visited_task() const { return task_; }
   int visited_curious() const { return cure_; }
+  int visited_task_only() const;     // cells π_task's transitions visited and π_cure's did not
+  int visited_curious_only() const;  // and the other way round
   uint64_t states() const { return states_; }
+  uint64_t states_task() const { return task_cells_.size(); }
+  uint64_t states_curious() const { return cure_cells_.size(); }
   double share_all() const { return static_cast<double>(all_) / cells(); }
   double share_task() const { return static_cast<double>(task_) / cells(); }
   double share_curious() const { return static_cast<double>(cure_) / cells(); }
+  double share_task_only() const { return static_cast<double>(visited_task_only()) / cells(); }
+  double share_curious_only() const { return static_cast<double>(visited_curious_only()) / cells(); }
+
+  // Both policies' shares at an equal number of transitions n = min(states_task, states_curious): the larger set is
+  // subsampled to n without replacement (a partial Fisher–Yates shuffle from `seed`, the same draw on every
+  // machine), the smaller taken whole. n = 0: both shares 0.
+  struct Matched {
+    uint64_t n = 0;
+    double task = 0, cure = 0;
+  };
+  Matched matched(uint64_t seed) const;
 
  private:
+  double share_of(const std::vector<int>& of, uint64_t n, uint64_t seed) const;
   const CoverageSpec& spec_;
   std::vector<uint8_t> seen_;  // bit 0: any, bit 1: π_task, bit 2: π_cure
+  std::vector<int> task_cells_, cure_cells_;  // the cell of every transition of each policy, in the order added
   int all_ = 0, task_ = 0, cure_ = 0;
   uint64_t states_ = 0;
 };

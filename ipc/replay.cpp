@@ -264,6 +264,7 @@ void ReplaySampler::prepare(SampleBatch& out, int batch) const {
   out.obs.resize(stacked * batch), out.next_obs.resize(stacked * batch);
   out.action.resize(static_cast<size_t>(batch) * h.action_dim), out.reward.resize(batch);
   out.lane.resize(batch), out.index.resize(batch), out.step.resize(batch), out.source.resize(batch);
+  out.obs_source.resize(batch);
 }
 
 std::string ReplaySampler::rng_state() const {
@@ -349,6 +350,9 @@ bool ReplaySampler::read(uint32_t l, uint64_t k, SampleBatch& out, int i) {
     used_.push_back(obs_idx);
     if (check) load_meta(next_idx), load_meta(obs_idx);
   }
+  // Who led to o: the source of o's newest slot (k − 1, validated with the others below); its first step: a reset.
+  SlotMeta prev{};
+  shm_load_after_seq(prev, replay_.slot(l, k - 1));
   std::atomic_thread_fence(std::memory_order_acquire);
   used_.push_back(k);
   for (uint64_t idx : used_)
@@ -369,6 +373,8 @@ bool ReplaySampler::read(uint32_t l, uint64_t k, SampleBatch& out, int i) {
   out.index[i] = k;
   out.step[i] = static_cast<int32_t>(step);
   out.source[i] = static_cast<ActionSource>((meta.flags & kSourceMask) >> kSourceShift);
+  out.obs_source[i] = step == 1 ? ActionSource::kReset
+                                : static_cast<ActionSource>((prev.flags & kSourceMask) >> kSourceShift);
   return true;
 }
 

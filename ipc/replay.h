@@ -107,6 +107,9 @@ struct SampleBatch {
   std::vector<uint64_t> index;  // the global slot index of o′'s newest frame
   std::vector<int32_t> step;    // o′'s step in its episode (≥ 1)
   std::vector<ActionSource> source;  // who chose the action a
+  // Who chose the action that led to o (the source kept in o's newest slot, k − 1); kReset where o is its
+  // episode's first state. The diagnostics book J(o) under it.
+  std::vector<ActionSource> obs_source;
 };
 
 class ReplaySampler {

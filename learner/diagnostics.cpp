@@ -8,6 +8,7 @@
 
 #include "common/eval_csv.h"
 #include "ipc/shm_copy.h"
+#include "learner/rae_loss.h"
 
 namespace rcac::learner {
 
@@ -44,29 +45,40 @@ DiagnosticsRow take_diagnostics(const ipc::Replay& replay, const std::string& ta
   d.updates = learner.updates();
   const CoverageGrid g = replay_coverage(replay, coverage_spec(task));
   d.transitions = g.states();
+  d.states_task = g.states_task(), d.states_cure = g.states_curious();
   d.coverage_all = g.share_all(), d.coverage_task = g.share_task(), d.coverage_cure = g.share_curious();
+  d.coverage_task_only = g.share_task_only(), d.coverage_cure_only = g.share_curious_only();
+  d.matched = g.matched(kMatchedSeed);
   if (probe && n_probe > 0) d.probe_error = learner.probe_objective(probe, n_probe);
+  d.probe_floor = rae_dither_floor(static_cast<int>(learner.config().rae_bits));
   d.rcure = window;
   window = {};
   return d;
 }
 
 bool curious_acted(const DiagnosticsRow& r) {
-  return r.coverage_cure > 0 || r.rcure.n[static_cast<int>(ActionSource::kCurious)] > 0;
+  return r.states_cure > 0 || r.rcure.count(ActionSource::kCurious) > 0;
 }
 
 std::string describe(const DiagnosticsRow& r) {
-  char cure[16] = "—";
-  if (curious_acted(r)) std::snprintf(cure, sizeof cure, "%.3f", r.coverage_cure);
-  char line[160];
-  std::snprintf(line, sizeof line, "diagnostics at %lld env steps: coverage %.3f (task %.3f, cure %s) | probe error %.5f",
-                static_cast<long long>(r.env_steps), r.coverage_all, r.coverage_task, cure, r.probe_error);
+  char cure[64] = "—";
+  if (curious_acted(r))
+    std::snprintf(cure, sizeof cure, "%.3f, only π_cure %.3f, only π_task %.3f", r.coverage_cure, r.coverage_cure_only,
+                  r.coverage_task_only);
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "diagnostics at %lld env steps: coverage %.3f (task %.3f, cure %s) | probe error %.5f (floor %.1e)",
+                static_cast<long long>(r.env_steps), r.coverage_all, r.coverage_task, cure, r.probe_error,
+                r.probe_floor);
   return line;
 }
 
+// Columns are only ever appended (readers go by name; files written before a column existed still read).
 const char* DiagnosticsCsv::header() {
   return "env_steps,agent_steps,updates,transitions,coverage,coverage_task,coverage_cure,probe_error,"
-         "rcure_random,rcure_task,rcure_cure,n_random,n_task,n_cure";
+         "rcure_random,rcure_task,rcure_cure,n_random,n_task,n_cure,"
+         "rcure_reset,n_reset,states_task,states_cure,coverage_task_only,coverage_cure_only,"
+         "coverage_task_matched,coverage_cure_matched,states_matched,cure_acted,probe_floor";
 }
 
 DiagnosticsCsv::DiagnosticsCsv(const std::string& path) : f_(open_append(path, std::string(header()) + "\n")) {}
@@ -75,13 +87,19 @@ DiagnosticsCsv::~DiagnosticsCsv() {
 }
 
 void DiagnosticsCsv::add(const DiagnosticsRow& r) {
-  std::fprintf(f_, "%lld,%lld,%lld,%llu,%.6f,%.6f,%.6f,%.8f,%.8f,%.8f,%.8f,%lld,%lld,%lld\n",
+  using S = ActionSource;
+  const RcureBySource& q = r.rcure;
+  std::fprintf(f_, "%lld,%lld,%lld,%llu,%.6f,%.6f,%.6f,%.8f,%.8f,%.8f,%.8f,%lld,%lld,%lld,",
                static_cast<long long>(r.env_steps), static_cast<long long>(r.agent_steps),
                static_cast<long long>(r.updates), static_cast<unsigned long long>(r.transitions), r.coverage_all,
-               r.coverage_task, r.coverage_cure, r.probe_error, r.rcure.mean(ActionSource::kRandom),
-               r.rcure.mean(ActionSource::kTask), r.rcure.mean(ActionSource::kCurious),
-               static_cast<long long>(r.rcure.n[0]), static_cast<long long>(r.rcure.n[1]),
-               static_cast<long long>(r.rcure.n[2]));
+               r.coverage_task, r.coverage_cure, r.probe_error, q.mean(S::kRandom), q.mean(S::kTask),
+               q.mean(S::kCurious), static_cast<long long>(q.count(S::kRandom)),
+               static_cast<long long>(q.count(S::kTask)), static_cast<long long>(q.count(S::kCurious)));
+  std::fprintf(f_, "%.8f,%lld,%llu,%llu,%.6f,%.6f,%.6f,%.6f,%llu,%d,%.8f\n", q.mean(S::kReset),
+               static_cast<long long>(q.count(S::kReset)), static_cast<unsigned long long>(r.states_task),
+               static_cast<unsigned long long>(r.states_cure), r.coverage_task_only, r.coverage_cure_only,
+               r.matched.task, r.matched.cure, static_cast<unsigned long long>(r.matched.n),
+               curious_acted(r) ? 1 : 0, r.probe_floor);
   std::fflush(f_);
 }
 

@@ -195,6 +195,10 @@ int run_learner_process(const LearnerProcessOptions& o) {
     std::unique_ptr<DiagnosticsCsv> diag_csv;
     if (lead && c.pixels() && rh.positions) diag_csv = std::make_unique<DiagnosticsCsv>(o.run_dir + "/diagnostics.csv");
     int64_t next_diag = o.resume ? (diag_from / c.eval_every + 1) * c.eval_every : 0;
+    // The run's end (the evaluator's final evaluation is there too): one row at it, whatever eval_every is.
+    const int64_t end_env_steps = static_cast<int64_t>(cb.target_agent_steps * std::max<uint64_t>(1, cb.ranks)) *
+                                  c.action_repeat;
+    int64_t last_diag = diag_csv && o.resume ? last_csv_value(o.run_dir + "/diagnostics.csv", 0, -1) : -1;
     RcureBySource rcure_window;
     auto diagnostics = [&](int64_t env_steps, uint64_t agent_steps) {
       const int n_probe = static_cast<int>(o.probe.size() / (3ull * rh.height * rh.width * rh.frame_stack));
@@ -231,8 +235,10 @@ int run_learner_process(const LearnerProcessOptions& o) {
       if (diag_csv) {
         const uint64_t agent_now = control->run_agent_steps();
         const int64_t env_now = static_cast<int64_t>(agent_now) * c.action_repeat;
-        if (env_now >= next_diag) {
+        const bool final_due = end_env_steps > 0 && env_now >= end_env_steps && last_diag < end_env_steps;
+        if (env_now >= next_diag || final_due) {
           diagnostics(env_now, agent_now);
+          last_diag = env_now;
           while (next_diag <= env_now) next_diag += c.eval_every;
         }
       }

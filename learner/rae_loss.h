@@ -15,6 +15,10 @@ namespace rcac::learner {
 void rae_target(float* target, const uint8_t* obs, size_t n, int bits, uint64_t seed, uint64_t update,
                 size_t first = 0);
 
+// The least mean-pixel error any reconstruction can reach on dithered targets: the variance of U[0,1) / 2^bits,
+// 1 / (12 · 4^bits) (8.1e-5 at the paper's 5 bits): the expected J and the probe error never go below it.
+inline double rae_dither_floor(int bits) { return 1.0 / (12.0 * static_cast<double>(1ull << (2 * bits))); }
+
 // rec, target: B×P; z: B×F. Writes J (B), drec = ∂loss/∂rec (B×P) and dz = ∂loss/∂z from the latent term (B×F).
 // Returns mean_i J_i.
 double rae_loss(float* J, float* drec, float* dz, const float* rec, const float* target, const float* z, int B,

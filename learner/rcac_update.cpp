@@ -267,7 +267,9 @@ void RcacLearner::pixel_update(const ipc::SampleBatch& b, UpdateStats& s) {
   rae_step(b, s);
   by_source_ = {};
   for (int i = 0; i < B; ++i) {
-    const int k = b.source.size() == static_cast<size_t>(B) ? static_cast<int>(b.source[i]) : 0;
+    // J(o) under who led to o: the source of the action taken at o is a fresh coin independent of o (it could
+    // never show that π_cure's states are reconstructed worse).
+    const int k = b.obs_source.size() == static_cast<size_t>(B) ? static_cast<int>(b.obs_source[i]) : 0;
     by_source_.sum[k] += c_.cure_reward_scale * J_[i], ++by_source_.n[k];
   }
   if (cure_) curious_reward(B, s);

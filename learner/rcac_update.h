@@ -38,20 +38,24 @@ struct UpdateStats {
 };
 static_assert(sizeof(UpdateStats) == 8 + 8 + 14 * 8, "UpdateStats must have no implicit padding (checkpointed)");
 
-// r_cure (cure_reward_scale · J, before any normalisation) of one batch's transitions, summed by who chose the
-// action (ActionSource: random warm-up, π_task, π_cure). Pixel modes, sac_ae included; zeros in state mode.
+// r_cure (cure_reward_scale · J(o), before any normalisation) of one batch's transitions, summed by who chose the
+// action that led to o (ActionSource: random warm-up, π_task, π_cure, or kReset for an episode's first state:
+// SampleBatch::obs_source). Pixel modes, sac_ae included; zeros in state mode.
 struct RcureBySource {
-  double sum[3] = {0, 0, 0};
-  int64_t n[3] = {0, 0, 0};
+  double sum[kActionSources] = {0, 0, 0, 0};
+  int64_t n[kActionSources] = {0, 0, 0, 0};
   double mean(ActionSource s) const {
     const int i = static_cast<int>(s);
     return n[i] ? sum[i] / static_cast<double>(n[i]) : 0.0;
   }
+  int64_t count(ActionSource s) const { return n[static_cast<int>(s)]; }
   void add(const RcureBySource& o) {
-    for (int i = 0; i < 3; ++i) sum[i] += o.sum[i], n[i] += o.n[i];
+    for (int i = 0; i < kActionSources; ++i) sum[i] += o.sum[i], n[i] += o.n[i];
   }
 };
-static_assert(sizeof(RcureBySource) == 48, "RcureBySource is checkpointed as bytes");
+// Checkpointed as bytes (rcac-train's "loop.rcure_window.v2"; v1 was the 48-byte block of three classes booked by
+// the action taken at o, which is not read back).
+static_assert(sizeof(RcureBySource) == 64, "RcureBySource is checkpointed as bytes");
 
 class RcacLearner {
  public:

@@ -1,12 +1,18 @@
 // probe_set_test.cpp — the probe set is a function of the task alone (same bytes for two runs of a task whatever
-// their seed or mode), differs between tasks, and holds distinct rendered states, each stacked as after a reset.
+// their seed or mode), differs between tasks, holds distinct rendered states, each stacked as after a reset, and
+// only states an episode can reach: inside every limited joint's range, and ball_in_cup's ball within its string.
 #include "actor/probe_set.h"
 
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
+#include <cmath>
 #include <cstring>
 #include <set>
 #include <string>
+
+#include "actor/environment.h"
+#include "common/coverage.h"
 
 namespace rcac {
 namespace {
@@ -39,6 +45,50 @@ TEST(ProbeSet, HoldsDistinctStatesEachStackedAsAfterAReset) {
     frames.insert(std::string(reinterpret_cast<const char*>(o), fb));
   }
   EXPECT_EQ(frames.size(), static_cast<size_t>(n));
+}
+
+// Every task's coverage range of a joint coordinate lies inside the joint's limits where the model limits it, and
+// every probe state is reachable (coverage_reachable).
+TEST(ProbeSet, EveryTasksRangesLieInsideItsJointLimits) {
+  for (const char* task : {"cartpole_swingup", "reacher_easy", "reacher_hard", "ball_in_cup_catch", "finger_spin",
+                           "finger_turn_easy", "finger_turn_hard"}) {
+    const CoverageSpec& spec = coverage_spec(task);
+    Environment env(task, 1);
+    const mjModel* m = env.model();
+    for (const CoverageAxis& a : spec.axes) {
+      if (a.minus >= 0) continue;  // a relative coordinate: no one joint's limit (ball_in_cup: below)
+      for (int j = 0; j < m->njnt; ++j)
+        if (m->jnt_qposadr[j] == a.qpos && m->jnt_limited[j]) {
+          EXPECT_GE(a.lo, m->jnt_range[2 * j] - 1e-9) << task << " " << a.name;
+          EXPECT_LE(a.hi, m->jnt_range[2 * j + 1] + 1e-9) << task << " " << a.name;
+        }
+    }
+    for (const auto& v : probe_coordinates(task, 64)) EXPECT_TRUE(coverage_reachable(spec, v.data())) << task;
+  }
+}
+
+// ball_in_cup: the ball hangs on a 0.3 m string from the cup's anchor, so the square of ball positions the grid spans
+// is 21 % out of reach (1 − π/4). Every probe state, set in the model, keeps the string no longer than its length.
+TEST(ProbeSet, BallInCupsProbeStatesKeepTheBallWithinItsString) {
+  const CoverageSpec& spec = coverage_spec("ball_in_cup_catch");
+  Environment env("ball_in_cup_catch", 1);
+  mjModel* m = env.model();
+  mjData* d = env.data();
+  ASSERT_EQ(m->ntendon, 1);
+  const double length = m->tendon_range[1];
+  EXPECT_DOUBLE_EQ(length, 0.3);
+  const auto coords = probe_coordinates("ball_in_cup_catch", 256);
+  ASSERT_EQ(coords.size(), 256u);
+  double longest = 0;
+  for (const auto& v : coords) {
+    env.reset();
+    for (size_t k = 0; k < spec.axes.size(); ++k)
+      d->qpos[spec.axes[k].qpos] = v[k] - spec.axes[k].offset + d->qpos[spec.axes[k].minus];
+    mj_forward(m, d);
+    longest = std::max(longest, d->ten_length[0]);
+  }
+  EXPECT_LE(longest, length + 1e-6);
+  EXPECT_GT(longest, 0.9 * length);  // the draws reach out to the string's length
 }
 
 TEST(ProbeSet, AStateModeConfigIsRefused) {

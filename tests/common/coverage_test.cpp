@@ -1,9 +1,11 @@
 // coverage_test.cpp — the coverage grid on hand-made states: cells counted by hand for cartpole (edges, angle
-// wrap, clamping), ball_in_cup's relative coordinates, finger's 3-D grid, and the per-policy counts.
+// wrap, clamping), ball_in_cup's relative coordinates, finger's 3-D grid, the per-policy counts, the cells only one
+// policy visited and both policies' coverage at an equal number of transitions.
 #include "common/coverage.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -60,6 +62,42 @@ TEST(Coverage, FingerHasAThreeDimensionalGrid) {
   // proximal −110° → bin 0; distal +110° → bin 9 (clamped upper edge); spinner −π/2 → bin 2 (0.25 · 10 = 2.5).
   const float q[3] = {-110.0f * kPi / 180, 110.0f * kPi / 180, -kPi / 2};
   EXPECT_EQ(coverage_cell(s, q), 0 * 100 + 9 * 10 + 2);
+}
+
+// Cells (cart bin, pole bin 10): π_task visits 0, 0, 0, 0, 1; π_cure visits 1, 2 — only π_task: cell 0; only π_cure:
+// cell 2; at 2 transitions each π_cure covers 2 cells and π_task at most 2 (1 or 2, by the fixed draw).
+TEST(Coverage, ExclusiveAndMatchedCoverageAreCountedAsByHand) {
+  const CoverageSpec& s = coverage_spec("cartpole_swingup");
+  auto at_cart_bin = [](int bin) { return std::array<float, 2>{-1.8f + 0.18f * static_cast<float>(bin) + 0.09f, 0}; };
+  CoverageGrid g(s);
+  for (int bin : {0, 0, 0, 0, 1}) g.add(at_cart_bin(bin).data(), ActionSource::kTask);
+  for (int bin : {1, 2}) g.add(at_cart_bin(bin).data(), ActionSource::kCurious);
+  g.add(at_cart_bin(3).data(), ActionSource::kRandom);  // neither policy's
+  EXPECT_EQ(g.states(), 8u);
+  EXPECT_EQ(g.states_task(), 5u);
+  EXPECT_EQ(g.states_curious(), 2u);
+  EXPECT_EQ(g.visited_task_only(), 1);
+  EXPECT_EQ(g.visited_curious_only(), 1);
+  EXPECT_DOUBLE_EQ(g.share_curious_only(), 1.0 / 400);
+  const CoverageGrid::Matched m = g.matched(7);
+  EXPECT_EQ(m.n, 2u);
+  EXPECT_DOUBLE_EQ(m.cure, 2.0 / 400);  // the smaller set, whole
+  EXPECT_TRUE(m.task == 1.0 / 400 || m.task == 2.0 / 400) << m.task;
+  EXPECT_LE(m.task, g.share_task());
+  // The draw depends only on the seed: the same twice.
+  EXPECT_EQ(g.matched(7).task, m.task);
+  // Over seeds, π_task's subsample of 2 lands in both its cells only when it draws the one transition in cell 1
+  // (1 − C(4,2)/C(5,2) = 40 % of draws): both outcomes occur.
+  int both = 0;
+  for (uint64_t seed = 0; seed < 200; ++seed) both += g.matched(seed).task == 2.0 / 400;
+  EXPECT_GT(both, 40);
+  EXPECT_LT(both, 120);
+  // No π_cure transition: nothing to match.
+  CoverageGrid none(s);
+  none.add(at_cart_bin(0).data(), ActionSource::kTask);
+  EXPECT_EQ(none.matched(7).n, 0u);
+  EXPECT_EQ(none.matched(7).task, 0.0);
+  EXPECT_EQ(none.visited_task_only(), 1);
 }
 
 TEST(Coverage, AnUnknownTaskIsRefusedNamingTheValidOnes) {

@@ -1,12 +1,14 @@
 // diagnostics_test.cpp — the diagnostics' pieces on real segments and networks: the coverage of a replay whose
 // slots were written by hand (positions and sources) counted as by hand, a wrapped ring counting only what it
-// holds, r_cure by source on a hand-built batch, the probe objective changing nothing an update reads, and the log line
-// leaving out π_cure's coverage where π_cure took nothing.
+// holds, r_cure by who led to o on a hand-built batch and on a replay where π_cure's states are noise, the reset
+// class, the probe objective changing nothing an update reads, and the log line leaving out π_cure's coverage where
+// π_cure took nothing.
 #include "learner/diagnostics.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -61,8 +63,10 @@ TEST(Diagnostics, ReplayCoverageCountsTheSlotsPositionsBySource) {
   ipc::ReplaySampler sampler(replay, 5);
   ipc::SampleBatch b;
   ASSERT_TRUE(sampler.sample(b, 16));
-  for (int i = 0; i < b.size; ++i)
+  for (int i = 0; i < b.size; ++i) {
     EXPECT_EQ(b.source[i], b.index[i] == 3 ? ActionSource::kTask : ActionSource::kCurious) << b.index[i];
+    EXPECT_EQ(b.obs_source[i], ActionSource::kTask) << b.index[i];  // o's newest slot (2 or 3) was π_task's
+  }
 }
 
 TEST(Diagnostics, AWrappedRingCountsOnlyTheTransitionsItHolds) {
@@ -94,26 +98,92 @@ TrainConfig tiny_scaled(const std::string& mode) {
 
 ipc::SampleBatch pixel_batch(const TrainConfig& c, uint32_t seed) {
   ipc::SampleBatch b = test_shapes::batch_for(c, 0, 1, seed);
-  b.source = {ActionSource::kTask, ActionSource::kCurious, ActionSource::kTask, ActionSource::kRandom};
+  b.source = {ActionSource::kCurious, ActionSource::kTask, ActionSource::kRandom, ActionSource::kTask};  // not read
+  b.obs_source = {ActionSource::kTask, ActionSource::kCurious, ActionSource::kTask, ActionSource::kReset};
   return b;
 }
 
-TEST(Diagnostics, RcureBySourceSplitsTheBatchsObjectiveByWhoActed) {
+TEST(Diagnostics, RcureBySourceSplitsTheBatchsObjectiveByWhoLedToO) {
   for (const char* mode : {"rcac", "sac_ae"}) {
     const TrainConfig c = tiny_scaled(mode);
     RcacLearner L(c, 0, 1);
     L.update(pixel_batch(c, 1));
     const auto J = L.last_rae_objective();
     const RcureBySource& r = L.last_rcure_by_source();
-    EXPECT_EQ(r.n[0], 1);
-    EXPECT_EQ(r.n[1], 2);
-    EXPECT_EQ(r.n[2], 1);
+    EXPECT_EQ(r.count(ActionSource::kRandom), 0);
+    EXPECT_EQ(r.count(ActionSource::kTask), 2);
+    EXPECT_EQ(r.count(ActionSource::kCurious), 1);
+    EXPECT_EQ(r.count(ActionSource::kReset), 1);
     EXPECT_NEAR(r.mean(ActionSource::kTask), 2.0 * (J[0] + J[2]) / 2, 1e-6) << mode;
     EXPECT_NEAR(r.mean(ActionSource::kCurious), 2.0 * J[1], 1e-6) << mode;
-    EXPECT_NEAR(r.mean(ActionSource::kRandom), 2.0 * J[3], 1e-6) << mode;
+    EXPECT_NEAR(r.mean(ActionSource::kReset), 2.0 * J[3], 1e-6) << mode;
     EXPECT_GT(J[1], 0.0f);
   }
 }
+
+// A replay in which every state π_cure led to is noise (badly reconstructed: J ≈ 1/12 more) and every state π_task
+// led to is flat grey, the policy of each step a fair coin. Booked under who led to o, r_cure of π_cure's states is
+// far above π_task's; booked under the action taken at o (a fresh coin, independent of o) the two would be equal.
+TEST(Diagnostics, RcureBySourceShowsThatTheStatesPiCureLedToAreReconstructedWorse) {
+  TrainConfig c = test_shapes::tiny("sac_ae");
+  c.frame_stack = 1;
+  c.batch_size = 32;
+  const std::string id = "diag-led-" + std::to_string(::getpid());
+  ipc::ReplayConfig rc;
+  rc.run_id = id, rc.capacity = 400, rc.height = rc.width = 16, rc.frame_stack = 1, rc.action_dim = 1;
+  ipc::Segment::remove(id, ipc::SegmentKind::kReplay);
+  ipc::Replay replay = ipc::Replay::create(rc);
+  ipc::LaneWriter w(replay, 0);
+  NumpyRandomState rng(11);
+  std::vector<uint8_t> grey(3 * 16 * 16, 128), noise(grey.size());
+  const float a = 0.25f;
+  for (int episode = 0; episode < 2; ++episode) {
+    w.append(grey.data(), nullptr, 0, true);
+    for (int t = 0; t < 150; ++t) {
+      const bool cure = rng.random_sample() < 0.5;
+      for (auto& v : noise) v = static_cast<uint8_t>(rng.random_sample() * 256);
+      w.append(cure ? noise.data() : grey.data(), &a, 0, false, nullptr,
+               cure ? ActionSource::kCurious : ActionSource::kTask);
+    }
+  }
+  ipc::ReplaySampler sampler(replay, 3);
+  RcacLearner L(c, 0, 1);
+  RcureBySource window;
+  ipc::SampleBatch b;
+  for (int u = 0; u < 8; ++u) {
+    ASSERT_TRUE(sampler.sample(b, 32));
+    L.update(b);
+    window.add(L.last_rcure_by_source());
+  }
+  ipc::Segment::remove(id, ipc::SegmentKind::kReplay);
+  const double cure = window.mean(ActionSource::kCurious), task = window.mean(ActionSource::kTask);
+  ASSERT_GT(window.count(ActionSource::kCurious), 60);
+  ASSERT_GT(window.count(ActionSource::kTask), 60);
+  EXPECT_GT(cure - task, 0.5 / 12) << "π_cure " << cure << ", π_task " << task;
+}
+
+// An episode of one step: its only transition's o is the reset state, booked as kReset (not as the random warm-up,
+// whose source value a reset slot's flags share).
+TEST(Diagnostics, AnEpisodesFirstStateIsItsOwnClass) {
+  TestReplay t("diag-reset", 100);
+  ipc::LaneWriter w(t.replay, 0);
+  std::vector<uint8_t> frame(3 * 8 * 8, 9);
+  const float a = 0.5f, q[2] = {0, 0};
+  for (int e = 0; e < 6; ++e) {
+    w.append(frame.data(), nullptr, 0, true, q);
+    w.append(frame.data(), &a, 1, false, q, ActionSource::kCurious);
+  }
+  ipc::ReplaySampler sampler(t.replay, 5);
+  ipc::SampleBatch b;
+  ASSERT_TRUE(sampler.sample(b, 16));
+  for (int i = 0; i < b.size; ++i) {
+    EXPECT_EQ(b.step[i], 1);
+    EXPECT_EQ(b.obs_source[i], ActionSource::kReset);
+    EXPECT_EQ(b.source[i], ActionSource::kCurious);
+  }
+}
+
+constexpr double kDitherTolerance = 0.01;  // two dither draws of 4 × 2 304 pixels: their means differ by well under 1 %
 
 TEST(Diagnostics, TheProbeObjectiveIsTheBatchObjectiveAndChangesNothingAnUpdateReads) {
   const TrainConfig c = tiny_scaled("rcac");
@@ -128,8 +198,17 @@ TEST(Diagnostics, TheProbeObjectiveIsTheBatchObjectiveAndChangesNothingAnUpdateR
   EXPECT_GT(p1, 0.0);
   const double single = B.probe_objective(probe.data() + 4 * (probe.size() / 6), 1);
   EXPECT_GT(single, 0.0);
+  // On the batch's own observations the probe objective is the batch objective under the same networks: the mean J
+  // the next update books (its RAE step comes first), up to the dither draw (the probe's is fixed, the update's
+  // follows the update count). On other observations it is not.
+  const double own = B.probe_objective(b2.obs.data(), 4), other = B.probe_objective(b1.obs.data(), 4);
   // The next update is bit-identical with and without the probes in between.
   const UpdateStats sa = A.update(b2), sb = B.update(b2);
+  double batch = 0;
+  for (float j : B.last_rae_objective()) batch += j / 4;
+  EXPECT_EQ(batch, sb.rae_loss);
+  EXPECT_NEAR(own, batch, kDitherTolerance * batch) << "probe " << own << ", batch " << batch << ", other " << other;
+  EXPECT_GT(std::abs(other - batch), 4 * std::abs(own - batch)) << "probe " << own << ", batch " << batch;
   EXPECT_EQ(sa.rae_loss, sb.rae_loss);
   EXPECT_EQ(sa.critic_loss, sb.critic_loss);
   const auto pa = A.encoder()->arena.params(), pb = B.encoder()->arena.params();
@@ -142,12 +221,14 @@ TEST(Diagnostics, TheLogLineDashesPiCuresCoverageWherePiCureTookNothing) {
   r.env_steps = 2500, r.coverage_all = 0.5, r.coverage_task = 0.25;
   EXPECT_FALSE(curious_acted(r));
   EXPECT_NE(describe(r).find("(task 0.250, cure —)"), std::string::npos) << describe(r);
-  r.coverage_cure = 0.125;  // rcac: π_cure's transitions are in the replay
+  r.coverage_cure = 0.125, r.states_cure = 40;  // rcac: π_cure's transitions are in the replay
+  r.coverage_cure_only = 0.05, r.coverage_task_only = 0.075;
   EXPECT_TRUE(curious_acted(r));
-  EXPECT_NE(describe(r).find("cure 0.125)"), std::string::npos) << describe(r);
-  r.coverage_cure = 0, r.rcure.n[static_cast<int>(ActionSource::kCurious)] = 3;  // sampled, none in the replay now
+  EXPECT_NE(describe(r).find("cure 0.125, only π_cure 0.050, only π_task 0.075)"), std::string::npos) << describe(r);
+  r.coverage_cure = 0, r.states_cure = 0, r.coverage_cure_only = 0;
+  r.rcure.n[static_cast<int>(ActionSource::kCurious)] = 3;  // sampled, none in the replay now
   EXPECT_TRUE(curious_acted(r));
-  EXPECT_NE(describe(r).find("cure 0.000)"), std::string::npos) << describe(r);
+  EXPECT_NE(describe(r).find("cure 0.000,"), std::string::npos) << describe(r);
 }
 
 }  // namespace

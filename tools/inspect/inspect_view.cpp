@@ -217,21 +217,44 @@ std::vector<std::string> describe_runs() {
 
 std::string render_diagnostics(const json& d) {
   if (!d.is_object() || !d.contains("coverage")) return "";
-  auto num = [&](const char* k) { return d[k].get<double>(); };
-  // π_cure took nothing (sac_ae, or rcac inside its init burst): its columns are 0 meaning none, shown as a dash.
-  // Files older than the sample counts have no n_cure: shown as they are.
-  const bool cure = num("coverage_cure") > 0 || !d.contains("n_cure") || num("n_cure") > 0;
+  auto num = [&](const char* k) { return d.contains(k) ? d[k].get<double>() : 0.0; };
+  // Whether π_cure acted is the learner's one rule, written as cure_acted (learner/diagnostics.h); where it is 0
+  // (sac_ae, or rcac inside its init burst) π_cure's columns mean none and show as a dash. Files older than that
+  // column: π_cure's coverage or samples, and shown as they are where even the sample counts are missing.
+  const bool cure = d.contains("cure_acted")
+                        ? num("cure_acted") > 0
+                        : num("coverage_cure") > 0 || !d.contains("n_cure") || num("n_cure") > 0;
   auto cell = [&](const char* k, const char* fmt) {
     char b[32] = "—";
-    if (cure) std::snprintf(b, sizeof b, fmt, num(k));
+    if (cure && d.contains(k)) std::snprintf(b, sizeof b, fmt, num(k));
     return std::string(b);
   };
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "\ndiagnostics at %.0f env steps: replay coverage %.3f (π_task %.3f, π_cure %s)   probe error %.5f\n"
-                "  r_cure by who acted: π_task %.5f  π_cure %s  random %.5f\n",
-                num("env_steps"), num("coverage"), num("coverage_task"), cell("coverage_cure", "%.3f").c_str(),
-                num("probe_error"), num("rcure_task"), cell("rcure_cure", "%.5f").c_str(), num("rcure_random"));
+  const bool v2 = d.contains("rcure_reset");
+  std::string floor_note;  // the dither floor of J, where the file states it
+  if (d.contains("probe_floor")) {
+    char f[48];
+    std::snprintf(f, sizeof f, " (dither floor %.1e)", num("probe_floor"));
+    floor_note = f;
+  }  // r_cure booked under who led to o (older files: the action at o)
+  char buf[768];
+  int n = std::snprintf(buf, sizeof buf,
+                        "\ndiagnostics at %.0f env steps: replay coverage %.3f (π_task %.3f, π_cure %s)   probe error "
+                        "%.5f%s\n",
+                        num("env_steps"), num("coverage"), num("coverage_task"), cell("coverage_cure", "%.3f").c_str(),
+                        num("probe_error"), floor_note.c_str());
+  if (d.contains("coverage_cure_only"))
+    n += std::snprintf(buf + n, sizeof buf - n,
+                       "  cells only π_cure visited %s, only π_task %.3f; at %.0f transitions each: π_task %s, "
+                       "π_cure %s\n",
+                       cell("coverage_cure_only", "%.3f").c_str(), num("coverage_task_only"), num("states_matched"),
+                       cell("coverage_task_matched", "%.3f").c_str(), cell("coverage_cure_matched", "%.3f").c_str());
+  if (v2)
+    std::snprintf(buf + n, sizeof buf - n, "  r_cure by who led to o: π_task %.5f  π_cure %s  random %.5f  reset %.5f\n",
+                  num("rcure_task"), cell("rcure_cure", "%.5f").c_str(), num("rcure_random"), num("rcure_reset"));
+  else
+    std::snprintf(buf + n, sizeof buf - n,
+                  "  r_cure by the action taken at o (older labelling): π_task %.5f  π_cure %s  random %.5f\n",
+                  num("rcure_task"), cell("rcure_cure", "%.5f").c_str(), num("rcure_random"));
   return buf;
 }
 

@@ -122,6 +122,7 @@ int run_training(const TrainOptions& opts) {
     OpenEpisode open{};
     std::vector<float> action_f(A), eps(A);
     learner::RcureBySource rcure_window;  // r_cure by source since the last diagnostics row
+    int64_t evaluated_at = -1;            // the env steps of the newest evaluation (the final one is never repeated)
 
     if (o.resume) {
       const learner::ResumePoint rp = learner::load_resume_point(o.run_dir, c);
@@ -141,7 +142,12 @@ int run_training(const TrainOptions& opts) {
       learner::get_rng(b, "loop.env_rng", env.env().random());
       st = learner::get_pod<LoopState>(b, "loop.state");
       csv_window = learner::get_pod<learner::TrainCsv::Window>(b, "loop.train_csv_window");
-      if (b.count("loop.rcure_window")) rcure_window = learner::get_pod<learner::RcureBySource>(b, "loop.rcure_window");
+      if (b.count("loop.rcure_window.v2"))
+        rcure_window = learner::get_pod<learner::RcureBySource>(b, "loop.rcure_window.v2");
+      else if (b.count("loop.rcure_window"))
+        log->warn("{} holds r_cure by source in the older labelling (by the action taken at o): the next diagnostics "
+                  "row counts only the updates after the resume", rp.path);
+      if (b.count("loop.evaluated_at")) evaluated_at = learner::get_pod<int64_t>(b, "loop.evaluated_at");
       if (!st.at_boundary) {  // a stop mid-episode: continue that episode where the replay still holds it
         if (!b.count("loop.episode"))
           log->warn("{} was written mid-episode by an older rcac-train: the run resumes with a new episode", rp.path);
@@ -200,7 +206,8 @@ int run_training(const TrainOptions& opts) {
       learner::TrainCsv::Window w = train_csv.window();
       w.sum.update_ms = 0;  // wall time is not state: a checkpoint depends only on the seed and the config
       learner::put_pod(b, "loop.train_csv_window", w);
-      learner::put_pod(b, "loop.rcure_window", rcure_window);
+      learner::put_pod(b, "loop.rcure_window.v2", rcure_window);
+      learner::put_pod(b, "loop.evaluated_at", evaluated_at);
       if (N > 1) learner::put_pod<int64_t>(b, "loop.ranks", N);
       b["loop.sampler_rng"] = sampler.rng_state();
       learner::put_rng(b, "loop.act_rng", act_rng);
@@ -253,7 +260,10 @@ int run_training(const TrainOptions& opts) {
             save("periodic");
           }
         }
-        if (env_steps >= st.next_eval && lead) {
+        // Every eval_every env steps, and at the run's end whatever eval_every is: eval.csv's last row is the end.
+        const bool final_due = env_steps >= c.num_env_steps && evaluated_at != env_steps;
+        if ((env_steps >= st.next_eval || final_due) && lead) {
+          evaluated_at = env_steps;
           learner::EvalRow row;
           row.env_steps = env_steps, row.agent_steps = run_steps(), row.updates = learner.updates();
           row.returns = evaluator.run(policy);

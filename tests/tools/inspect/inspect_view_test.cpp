@@ -1,5 +1,6 @@
-// inspect_view_test.cpp — rcac-inspect's text of a diagnostics.csv row: π_cure's columns shown where π_cure took
-// transitions, a dash where it took none (sac_ae), and as they are for files older than the sample counts.
+// inspect_view_test.cpp — rcac-inspect's text of a diagnostics.csv row: π_cure's columns shown where the learner's
+// cure_acted says π_cure acted, a dash where it did not (sac_ae), the older files' rules where that column is
+// missing; the exclusive and matched coverage, r_cure by who led to o, the reset class and the dither floor.
 #include "tools/inspect/inspect_view.h"
 
 #include <gtest/gtest.h>
@@ -25,6 +26,29 @@ TEST(InspectView, DiagnosticsShowPiCureOnlyWhereItTookTransitions) {
   nlohmann::json old = row(0, 0);
   old.erase("n_cure");  // written before the counts existed: no way to tell, so the numbers
   EXPECT_NE(render_diagnostics(old).find("π_cure 0.000)"), std::string::npos) << render_diagnostics(old);
+}
+
+// A row of today's columns: whether π_cure acted is the file's cure_acted, never decided again here.
+TEST(InspectView, TheRowsCureActedDecidesAndTheNewColumnsShow) {
+  nlohmann::json r = row(0.125, 7);
+  r.update({{"rcure_reset", 0.005}, {"n_reset", 2.0}, {"states_task", 900.0}, {"states_cure", 300.0},
+            {"coverage_task_only", 0.2}, {"coverage_cure_only", 0.0625}, {"coverage_task_matched", 0.15},
+            {"coverage_cure_matched", 0.125}, {"states_matched", 300.0}, {"cure_acted", 1.0},
+            {"probe_floor", 8.138e-5}});
+  const std::string rcac = render_diagnostics(r);
+  EXPECT_NE(rcac.find("probe error 0.00100 (dither floor 8.1e-05)"), std::string::npos) << rcac;
+  EXPECT_NE(rcac.find("cells only π_cure visited 0.062, only π_task 0.200; at 300 transitions each: π_task 0.150, "
+                      "π_cure 0.125"), std::string::npos) << rcac;
+  EXPECT_NE(rcac.find("r_cure by who led to o: π_task 0.00200  π_cure 0.00300  random 0.00400  reset 0.00500"),
+            std::string::npos) << rcac;
+  r["cure_acted"] = 0.0;  // the learner's rule said no: every π_cure number is a dash, whatever the others hold
+  const std::string none = render_diagnostics(r);
+  EXPECT_NE(none.find("(π_task 0.250, π_cure —)"), std::string::npos) << none;
+  EXPECT_NE(none.find("cells only π_cure visited —"), std::string::npos) << none;
+  EXPECT_NE(none.find("π_task —, π_cure —"), std::string::npos) << none;
+  EXPECT_NE(none.find("π_cure —  random"), std::string::npos) << none;
+  // A file of the older labelling says so.
+  EXPECT_NE(render_diagnostics(row(0.125, 7)).find("by the action taken at o (older labelling)"), std::string::npos);
 }
 
 TEST(InspectView, NoDiagnosticsRowRendersNothing) {

@@ -188,6 +188,32 @@ TEST_P(LaunchGroupSignal, StopsTheRunCleanly) {
 INSTANTIATE_TEST_SUITE_P(Signals, LaunchGroupSignal, ::testing::Values(SIGINT, SIGHUP),
                          [](const auto& info) { return std::string(sigabbrev_np(info.param)); });
 
+// The env steps (first column) of every row of a CSV file.
+std::vector<int64_t> steps_column(const std::string& path) {
+  std::istringstream in(slurp(path));
+  std::string line;
+  std::vector<int64_t> v;
+  std::getline(in, line);
+  while (std::getline(in, line)) v.push_back(std::stoll(line.substr(0, line.find(','))));
+  return v;
+}
+
+// A run whose length (2 600 env steps) is not a multiple of eval_every (1 000) ends with an evaluation and a
+// diagnostics row at its end (the actors may overshoot it by a step each: 8 env steps), and the launcher waits for
+// them. Before it, rows are on the grid as the evaluator caught up with it (a fast run may skip a point).
+TEST(Launch, ARunEndsWithAnEvaluationAtItsEnd) {
+  const std::string dir = fresh_dir("end");
+  const pid_t pid = launch(dir, {"--set", "num_env_steps=2600"}, dir + ".out");
+  ASSERT_EQ(wait_exit(pid, 180), 0) << slurp(dir + ".out") << slurp(dir + "/evaluator.log");
+  for (const char* f : {"/eval.csv", "/diagnostics.csv"}) {
+    const std::vector<int64_t> v = steps_column(dir + f);
+    ASSERT_GE(v.size(), 2u) << f << "\n" << slurp(dir + f);
+    EXPECT_GE(v.back(), 2600) << f << "\n" << slurp(dir + f);
+    EXPECT_LE(v.back(), 2616) << f << "\n" << slurp(dir + f);
+    EXPECT_LT(v[v.size() - 2], 2600) << f << "\n" << slurp(dir + f);  // one row at the end, not two
+  }
+}
+
 TEST(Launch, AKilledActorIsRestartedAndNoTornSampleReachesTheLearner) {
   const std::string dir = fresh_dir("killactor");
   const pid_t pid = launch(dir, {"--set", "replay_checksums=true", "--set", "eval_every=100000"}, dir + ".out");

@@ -125,6 +125,33 @@ TEST(Train, AResumeWithoutItsReplaySaysSoAndRefills) {
   EXPECT_NE(log.find("refills with the current policy"), std::string::npos) << log;
 }
 
+// The env steps column of a CSV file (its first), row by row.
+std::vector<int64_t> first_column(const std::string& path) {
+  std::stringstream in(slurp(path));
+  std::string line;
+  std::vector<int64_t> v;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) v.push_back(std::stoll(line.substr(0, line.find(','))));
+  return v;
+}
+
+// A run whose length is not a multiple of eval_every still ends with an evaluation (and a diagnostics row) at its
+// end; resuming the finished run adds none twice; a longer resume goes on on the grid and ends at its own end.
+TEST(Train, EveryRunEndsWithAnEvaluationAtItsEnd) {
+  const std::string d = fresh("train_final_eval");
+  const std::string grid = " --set eval_every=2000 --set eval_episodes=1";
+  ASSERT_EQ(run("--mode sac_ae --run-dir " + d + kTiny + grid + " --set num_env_steps=3000 --quiet").status, 0);
+  EXPECT_EQ(first_column(d + "/eval.csv"), (std::vector<int64_t>{0, 2000, 3000}));
+  EXPECT_EQ(first_column(d + "/diagnostics.csv"), (std::vector<int64_t>{0, 2000, 3000}));
+  const Result again = run("--resume " + d + " --quiet");
+  EXPECT_EQ(again.status, 0) << again.out;
+  EXPECT_EQ(first_column(d + "/eval.csv"), (std::vector<int64_t>{0, 2000, 3000}));
+  const Result longer = run("--resume " + d + " --set num_env_steps=5000 --quiet");
+  EXPECT_EQ(longer.status, 0) << longer.out;
+  EXPECT_EQ(first_column(d + "/eval.csv"), (std::vector<int64_t>{0, 2000, 3000, 4000, 5000}));
+  EXPECT_EQ(first_column(d + "/diagnostics.csv"), (std::vector<int64_t>{0, 2000, 3000, 4000, 5000}));
+}
+
 TEST(Train, ResumeRefusesAConfigThatChangesTheRun) {
   const std::string d = fresh("train_conflict");
   ASSERT_EQ(run("--mode state --run-dir " + d + kTiny + " --set num_env_steps=1000 --quiet").status, 0);
