@@ -60,6 +60,9 @@ bool cpu_has_amx();
 void set_impl(Impl i);
 Impl impl();
 const char* impl_name(Impl i);
+// How many product-kernel calls (a bf16 pass over one image's block of outputs or gradients) each implementation
+// has run in this process, counted where the call is handed to it: a test sees which kernels really ran.
+uint64_t kernel_calls(Impl i);
 
 }  // namespace bf16
 }  // namespace rcac::nn

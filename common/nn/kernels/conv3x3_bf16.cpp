@@ -68,6 +68,8 @@ std::string missing_isa() {
 
 namespace {
 std::atomic<int> g_impl{-1};  // -1: not chosen yet
+std::atomic<uint64_t> g_calls[3];  // product-kernel calls each implementation ran (kernel_calls)
+inline void ran(Impl i) { g_calls[static_cast<int>(i)].fetch_add(1, std::memory_order_relaxed); }
 Impl default_impl() {
   static const Impl best = !missing_isa().empty() ? Impl::kEmulated : cpu_has_amx() ? Impl::kAmx : Impl::kNative;
   return best;
@@ -93,6 +95,7 @@ Impl impl() {
   const int v = g_impl.load(std::memory_order_relaxed);
   return v < 0 ? default_impl() : static_cast<Impl>(v);
 }
+uint64_t kernel_calls(Impl i) { return g_calls[static_cast<int>(i)].load(std::memory_order_relaxed); }
 const char* impl_name(Impl i) {
   return i == Impl::kAmx ? "amx" : i == Impl::kNative ? "avx512-bf16" : "emulated";
 }
@@ -145,10 +148,13 @@ void valid_any(float* out, const uint32_t* in, size_t chan_stride, const int* of
                const uint32_t* packed, const float* bias, int I2, int O, float* temp, int block_begin, int block_end,
                bool relu, const float* gate) {
 #if defined(RCAC_BF16_NATIVE_TU)
-  if (impl() != Impl::kEmulated)
+  if (impl() != Impl::kEmulated) {
+    ran(Impl::kNative);
     return native::valid(out, in, chan_stride, off, pitch, OH, OW, packed, bias, I2, O, temp, block_begin, block_end,
                          relu, gate);
+  }
 #endif
+  ran(Impl::kEmulated);
   valid_core<EmulatedDot>(out, in, chan_stride, off, pitch, OH, OW, packed, bias, I2, O, temp, block_begin, block_end,
                           relu, gate);
 }
@@ -156,8 +162,12 @@ void valid_any(float* out, const uint32_t* in, size_t chan_stride, const int* of
 void wgrad_any(float* dK, const uint32_t* at2, int na, const uint16_t* B, int nb, int OH, int XP, size_t bplane,
                int W, const int* off) {
 #if defined(RCAC_BF16_NATIVE_TU)
-  if (impl() != Impl::kEmulated) return native::wgrad(dK, at2, na, B, nb, OH, XP, bplane, W, off);
+  if (impl() != Impl::kEmulated) {
+    ran(Impl::kNative);
+    return native::wgrad(dK, at2, na, B, nb, OH, XP, bplane, W, off);
+  }
 #endif
+  ran(Impl::kEmulated);
   wgrad_core<EmulatedDot>(dK, at2, na, B, nb, OH, XP, bplane, W, off);
 }
 
@@ -211,11 +221,18 @@ void pad2_pairs(float* pairs, const float* src, int C, int H, int W) {
 }
 
 // AMX is chosen only where conv3x3_amx.cpp was built (cpu_has_amx() is false otherwise).
+// RCAC_RUN_AMX: the same for a product kernel, counted in kernel_calls.
 #if defined(RCAC_BF16_AMX_TU)
 #define RCAC_IF_AMX(call) \
   if (impl() == Impl::kAmx) return call
+#define RCAC_RUN_AMX(call)      \
+  if (impl() == Impl::kAmx) {   \
+    ran(Impl::kAmx);            \
+    return call;                \
+  }
 #else
 #define RCAC_IF_AMX(call)
+#define RCAC_RUN_AMX(call)
 #endif
 
 size_t valid_packed_size(int O, int I) {
@@ -233,7 +250,7 @@ size_t valid_work_size(int I, int H, int W, int pad, int O) {
 }
 void valid(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int pad, int O,
            float* work, int block_begin, int block_end, bool relu, const float* gate) {
-  RCAC_IF_AMX(amx::conv3x3_valid(out, in, packed, bias, I, H, W, pad, O, work, block_begin, block_end, relu, gate));
+  RCAC_RUN_AMX(amx::conv3x3_valid(out, in, packed, bias, I, H, W, pad, O, work, block_begin, block_end, relu, gate));
   const int Hp = H + 2 * pad, Wp = W + 2 * pad;
   float* temp = work + pairs_size(I, static_cast<size_t>(Hp) * Wp);
   temp += (2 - (reinterpret_cast<uintptr_t>(temp) / sizeof(float)) % 2) % 2;  // the lane map's 8-byte entries
@@ -252,7 +269,7 @@ size_t s2_work_size(int I, int H, int W, int O) {
 }
 void s2(float* out, const float* phases, const float* packed, const float* bias, int I, int H, int W, int O,
         float* work, int block_begin, int block_end, bool relu) {
-  RCAC_IF_AMX(amx::conv3x3_s2(out, phases, packed, bias, I, H, W, O, work, block_begin, block_end, relu));
+  RCAC_RUN_AMX(amx::conv3x3_s2(out, phases, packed, bias, I, H, W, O, work, block_begin, block_end, relu));
   const size_t block = avx512::phases_size(1, H, W);  // one channel's 4 phase planes
   float* temp = work + pairs_size(I, block);
   temp += (2 - (reinterpret_cast<uintptr_t>(temp) / sizeof(float)) % 2) % 2;
@@ -264,7 +281,7 @@ size_t wgrad_work_size(int na, int nb, int OH, int OW) {
   return wgrad_temp_size(na, OH, OW) + b16_size(nb, static_cast<size_t>(OH + 2) * (OW + 2));
 }
 void wgrad(float* dK, const float* A, const float* B, int na, int nb, int OH, int OW, float* work) {
-  RCAC_IF_AMX(amx::corr3x3_wgrad(dK, A, B, na, nb, OH, OW, work));
+  RCAC_RUN_AMX(amx::corr3x3_wgrad(dK, A, B, na, nb, OH, OW, work));
   corr3x3_wgrad(dK, A, B, na, nb, OH, OW, work, work + wgrad_temp_size(na, OH, OW));
 }
 size_t s2_wgrad_work_size(int na, int nb, int H, int W) {
@@ -273,7 +290,7 @@ size_t s2_wgrad_work_size(int na, int nb, int H, int W) {
   return wgrad_temp_size(na, OH, OW) + b16_size(nb, avx512::phases_size(1, H, W));
 }
 void s2_wgrad(float* dK, const float* A, const float* phases, int na, int nb, int H, int W, float* work) {
-  RCAC_IF_AMX(amx::corr3x3_s2_wgrad(dK, A, phases, na, nb, H, W, work));
+  RCAC_RUN_AMX(amx::corr3x3_s2_wgrad(dK, A, phases, na, nb, H, W, work));
   const int OH = (H - 3) / 2 + 1, OW = (W - 3) / 2 + 1;
   corr3x3_s2_wgrad(dK, A, phases, na, nb, H, W, work, work + wgrad_temp_size(na, OH, OW));
 }

@@ -241,6 +241,93 @@ TEST(Bf16Impl, EveryImplementationComputesTheSameProducts) {
   }
 }
 
+// The bf16 mode really rounds its operands: every pass of a bf16 layer matches the double layer run on the
+// bf16-rounded operands of that pass (forward: x and w; input gradient: dY and w; weight gradient: dY and x) to
+// float summation error, and is far from the double layer on the unrounded operands — which an fp32 fallback would
+// match instead (its error against the rounded reference is the bf16 rounding, ≈ 1e-3, not ≈ 1e-6).
+TEST(Bf16Impl, EveryPassRoundsItsOperandsToBf16) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  auto rounded = [](Pair p) {
+    for (size_t i = 0; i < p.f.size(); ++i) p.f[i] = bf16::round(p.f[i]), p.d[i] = p.f[i];
+    return p;
+  };
+  for (const bf16::Impl impl : impls()) {
+    SCOPED_TRACE(bf16::impl_name(impl));
+    for (const int stride : {1, 2}) {
+      SCOPED_TRACE("stride " + std::to_string(stride));
+      ImplScope scope(impl);
+      Conv2dShape s{2, 6, 15, 17, 10, stride};
+      s.bf16 = true;
+      Conv2dShape sd = s;
+      sd.bf16 = false;
+      NumpyRandomState rng(5);
+      const size_t nx = 2 * 6 * 15 * 17, ny = 2 * 10 * static_cast<size_t>(s.out_h()) * s.out_w();
+      const Pair x = random_pair(nx, rng), w = random_pair(10 * 6 * 9, rng), b = random_pair(10, rng),
+                 g = random_pair(ny, rng);
+      const Pair xr = rounded(x), wr = rounded(w), gr = rounded(g);
+      Scratch<float> wsf;
+      Scratch<double> wsd;
+      std::vector<float> y(ny), dx(nx), dw(w.f.size(), 0.f), db(10, 0.f);
+      conv2d_forward(y.data(), x.f.data(), w.f.data(), b.f.data(), s, wsf);
+      conv2d_backward(stride == 1 ? dx.data() : nullptr, dw.data(), db.data(), g.f.data(), x.f.data(), w.f.data(), s,
+                      wsf);
+      // The references: double layers on the rounded operands of each pass, and on the unrounded ones.
+      std::vector<double> y_r(ny), y_u(ny), dx_r(nx), dx_u(nx), dw_r(w.d.size(), 0.0), dw_u(w.d.size(), 0.0),
+          db_r(10, 0.0), scratch_dw(w.d.size(), 0.0), scratch_db(10, 0.0);
+      conv2d_forward(y_r.data(), xr.d.data(), wr.d.data(), b.d.data(), sd, wsd);
+      conv2d_forward(y_u.data(), x.d.data(), w.d.data(), b.d.data(), sd, wsd);
+      if (stride == 1) {  // the input gradient reads dY and w
+        conv2d_backward(dx_r.data(), scratch_dw.data(), scratch_db.data(), gr.d.data(), x.d.data(), wr.d.data(), sd,
+                        wsd);
+        conv2d_backward(dx_u.data(), scratch_dw.data(), scratch_db.data(), g.d.data(), x.d.data(), w.d.data(), sd, wsd);
+      }
+      // the weight gradient reads dY and x
+      conv2d_backward(static_cast<double*>(nullptr), dw_r.data(), db_r.data(), gr.d.data(), xr.d.data(), w.d.data(), sd,
+                      wsd);
+      conv2d_backward(static_cast<double*>(nullptr), dw_u.data(), scratch_db.data(), g.d.data(), x.d.data(), w.d.data(),
+                      sd, wsd);
+      EXPECT_LT(err_over_rms(y, y_r), 1e-5) << "forward";
+      EXPECT_GT(err_over_rms(y, y_u), 1e-4) << "forward: the operands were not rounded";
+      EXPECT_LT(err_over_rms(dw, dw_r), 1e-5) << "weight gradient";
+      EXPECT_GT(err_over_rms(dw, dw_u), 1e-4) << "weight gradient: the operands were not rounded";
+      if (stride == 1) {
+        EXPECT_LT(err_over_rms(dx, dx_r), 1e-5) << "input gradient";
+        EXPECT_GT(err_over_rms(dx, dx_u), 1e-4) << "input gradient: the operands were not rounded";
+      }
+    }
+  }
+}
+
+// Switching the implementation switches the kernels that run (native and emulated give the same bits, so only the
+// calls show it): for each implementation this CPU has, a bf16 layer's passes are counted under it and no other.
+TEST(Bf16Impl, TheImplementationAskedForIsTheOneThatRuns) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  Conv2dShape s{1, 4, 9, 9, 4, 1};
+  s.bf16 = true;
+  NumpyRandomState rng(3);
+  const Pair x = random_pair(4 * 81, rng), w = random_pair(4 * 4 * 9, rng), b = random_pair(4, rng),
+             g = random_pair(4 * 49, rng);
+  Scratch<float> ws;
+  std::vector<float> y(4 * 49), dx(4 * 81), dw(w.f.size(), 0.f), db(4, 0.f);
+  const std::vector<bf16::Impl> all{bf16::Impl::kAmx, bf16::Impl::kNative, bf16::Impl::kEmulated};
+  for (const bf16::Impl impl : impls()) {
+    SCOPED_TRACE(bf16::impl_name(impl));
+    ImplScope scope(impl);
+    std::vector<uint64_t> before;
+    for (const bf16::Impl i : all) before.push_back(bf16::kernel_calls(i));
+    conv2d_forward(y.data(), x.f.data(), w.f.data(), b.f.data(), s, ws);
+    conv2d_backward(dx.data(), dw.data(), db.data(), g.f.data(), x.f.data(), w.f.data(), s, ws);
+    for (size_t k = 0; k < all.size(); ++k) {
+      const uint64_t calls = bf16::kernel_calls(all[k]) - before[k];
+      if (all[k] == impl)
+        EXPECT_GE(calls, 3u) << bf16::impl_name(all[k]);  // forward, input gradient, weight gradient
+      else
+        EXPECT_EQ(calls, 0u) << bf16::impl_name(all[k]);
+    }
+  }
+  EXPECT_GE(impls().size(), bf16::missing_isa().empty() ? 2u : 1u);  // native bf16 here: both switch positions ran
+}
+
 TEST(Bf16Impl, TheNativeImplementationIsRefusedWhereTheCpuLacksIt) {
   if (bf16::missing_isa().empty()) {
     EXPECT_EQ(bf16::impl(), bf16::cpu_has_amx() ? bf16::Impl::kAmx : bf16::Impl::kNative)
