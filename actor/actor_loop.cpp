@@ -102,9 +102,11 @@ int guarded(spdlog::logger& log, const std::string& run_id, Body body) {
 }
 }  // namespace
 
-uint32_t actor_seed(const TrainConfig& c, int lane, int restart) {
+uint32_t actor_seed(const TrainConfig& c, int lane, int restart, int rank) {
+  // Rank 0 adds nothing: a one-node run's seeds are unchanged.
+  const uint64_t by_rank = rank > 0 ? splitmix(static_cast<uint64_t>(rank) * 0xD1B54A32D192ED03ull) : 0;
   const uint64_t h = splitmix(splitmix(static_cast<uint64_t>(c.seed)) ^ (static_cast<uint64_t>(lane) << 32) ^
-                              static_cast<uint64_t>(restart) * 0x632BE59BD9B4E019ull);
+                              static_cast<uint64_t>(restart) * 0x632BE59BD9B4E019ull ^ by_rank);
   uint32_t s = static_cast<uint32_t>(h & 0x7FFFFFFF);
   if (s >= static_cast<uint64_t>(c.seed) + 1000 && s < static_cast<uint64_t>(c.seed) + 1000 + c.eval_episodes) s += 100000;
   return s;
@@ -117,7 +119,7 @@ int run_actor_process(const ActorProcessOptions& o) {
   install_handlers();
   nn::set_threads(1);  // batch-1 inference: one thread per actor, the cores belong to the learner
   return guarded(*log, o.run_id, [&] {
-    const uint32_t seed = actor_seed(c, o.lane, o.restart);
+    const uint32_t seed = actor_seed(c, o.lane, o.restart, o.rank);
     PixelEnv env(c.task, seed, env_options(c));
     const int A = env.env().action_size(), obs_dim = env.env().observation_size();
     RunSegments run = attach_run(c, o.run_id, obs_dim, A);
@@ -133,13 +135,17 @@ int run_actor_process(const ActorProcessOptions& o) {
                                std::to_string(rh.lanes) + ")");
     ipc::Control& control = run.control;
     ipc::ControlBlock& cb = control.block();
+    if (cb.rank != static_cast<uint64_t>(o.rank))
+      throw std::runtime_error("this actor was started as rank " + std::to_string(o.rank) + "'s, the run's control block is rank " +
+                               std::to_string(cb.rank) + "'s");
     SlotGuard guard{control, control.claim_slot(ipc::Role::kActor, ::getpid())};
     if (guard.slot < 0) throw std::runtime_error("no free process slot in the control block");
     ipc::ProcessSlot& me = cb.procs[guard.slot];
     me.lane.store(static_cast<uint32_t>(o.lane), std::memory_order_relaxed);
     me.seed.store(seed, std::memory_order_relaxed);
     me.restarts.store(static_cast<uint32_t>(o.restart), std::memory_order_relaxed);
-    log->info("{} (lane {}, restart {}) of run {}: task {}, env seed {}", name, o.lane, o.restart, o.run_id, c.task, seed);
+    log->info("{} (lane {}, restart {}{}) of run {}: task {}, env seed {}", name, o.lane, o.restart,
+              cb.ranks > 1 ? ", rank " + std::to_string(o.rank) : std::string(), o.run_id, c.task, seed);
 
     Policy policy(c, obs_dim, A);
     ipc::WeightSnapshot snapshot(run.board);

@@ -18,11 +18,14 @@ struct ActorProcessOptions {
   std::string run_dir, run_id;
   int lane = 0;
   int restart = 0;  // how often this lane's actor was restarted before (changes the seed)
+  int rank = 0;     // this node's rank of a run over several (mpirun rcac-launch; changes the seed); checked
+                    // against the control block's
 };
 
-// The environment seed of lane `lane` after `restart` restarts (distinct per lane and restart, never one of the
-// evaluation seeds seed+1000+k).
-uint32_t actor_seed(const TrainConfig& c, int lane, int restart);
+// The environment seed of lane `lane` after `restart` restarts on rank `rank` (distinct per lane, restart and rank —
+// rank 0's are those of a one-node run — and never one of the evaluation seeds seed+1000+k). The actor's warm-up
+// actions and exploration noise come from it too, so every rank collects its own experience.
+uint32_t actor_seed(const TrainConfig& c, int lane, int restart, int rank = 0);
 
 // Exit status: 0 stopped on request or the run's length reached, 4 segments missing or not matching, 1 other.
 int run_actor_process(const ActorProcessOptions& o);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <climits>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -167,8 +168,52 @@ std::vector<std::string> list_checkpoints(const std::string& dir) {
   return out;
 }
 
-std::optional<std::string> newest_good_checkpoint(const std::string& dir, std::vector<std::string>* skipped) {
+int64_t checkpoint_update(const std::string& path) {
+  const std::string n = fs::path(path).filename().string();
+  if (n.rfind("ckpt-", 0) != 0 || n.size() < 11 || n.substr(n.size() - 5) != ".rcac") return -1;
+  try {
+    return std::stoll(n.substr(5, n.size() - 10));
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+std::vector<int64_t> intact_checkpoint_updates(const std::string& dir) {
+  std::vector<int64_t> out;
   for (const auto& p : list_checkpoints(dir)) {
+    try {
+      (void)read_checkpoint(p);
+      if (const int64_t u = checkpoint_update(p); u >= 0) out.push_back(u);
+    } catch (const CheckpointError&) {
+    }
+  }
+  return out;
+}
+
+int64_t common_checkpoint(const std::vector<int64_t>& mine, const std::function<int64_t(int64_t)>& min_over_ranks) {
+  // The largest of mine ≤ c, -1 if none.
+  auto at_most = [&](int64_t c) {
+    int64_t best = -1;
+    for (int64_t u : mine)
+      if (u <= c) best = std::max(best, u);
+    return best;
+  };
+  int64_t c = min_over_ranks(at_most(INT64_MAX));
+  for (;;) {  // the same number of steps on every rank: c is the same everywhere after each collective
+    if (c < 0) return -1;
+    const int64_t next = min_over_ranks(at_most(c));
+    if (next == c) return c;
+    c = next;
+  }
+}
+
+std::optional<std::string> newest_good_checkpoint(const std::string& dir, std::vector<std::string>* skipped,
+                                                  int64_t at_most) {
+  for (const auto& p : list_checkpoints(dir)) {
+    if (at_most >= 0 && checkpoint_update(p) > at_most) {
+      if (skipped) skipped->push_back(p + ": newer than update " + std::to_string(at_most) + ", the newest every rank holds");
+      continue;
+    }
     try {
       (void)read_checkpoint(p);
       return p;
@@ -230,9 +275,9 @@ std::string load_replay(const ResumePoint& rp, const std::string& blob, std::str
   }
 }
 
-ResumePoint load_resume_point(const std::string& dir, const TrainConfig& now) {
+ResumePoint load_resume_point(const std::string& dir, const TrainConfig& now, int64_t at_most) {
   ResumePoint r;
-  const auto path = newest_good_checkpoint(dir, &r.skipped);
+  const auto path = newest_good_checkpoint(dir, &r.skipped, at_most);
   if (!path) {
     std::string why;
     for (const auto& s : r.skipped) why += "\n  " + s;

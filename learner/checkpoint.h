@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -29,8 +30,19 @@ std::string write_checkpoint(const std::string& dir, int64_t update, const Blobs
 Blobs read_checkpoint(const std::string& path);  // throws CheckpointError
 // Checkpoint files of dir, newest first.
 std::vector<std::string> list_checkpoints(const std::string& dir);
-// The newest checkpoint that reads back intact; `skipped` gets one line per newer file refused (and why).
-std::optional<std::string> newest_good_checkpoint(const std::string& dir, std::vector<std::string>* skipped);
+// The newest checkpoint that reads back intact, of an update ≤ at_most where at_most ≥ 0; `skipped` gets one line
+// per newer file refused (and why).
+std::optional<std::string> newest_good_checkpoint(const std::string& dir, std::vector<std::string>* skipped,
+                                                  int64_t at_most = -1);
+int64_t checkpoint_update(const std::string& path);  // from its name (ckpt-<update>.rcac); -1 if not one
+// The updates of dir's checkpoints that read back intact, newest first (each file is read whole).
+std::vector<int64_t> intact_checkpoint_updates(const std::string& dir);
+// A run over several ranks resumes from the newest update every rank holds an intact checkpoint of (a rank killed
+// between two ranks' checkpoints leaves them one apart): -1 if there is none. `mine` is this rank's
+// (intact_checkpoint_updates), `min_over_ranks` a collective giving the smallest of every rank's value. Every rank
+// makes the same calls: each step lowers the candidate to the largest update ≤ it that every rank has, and it ends
+// when no rank lowers it further.
+int64_t common_checkpoint(const std::vector<int64_t>& mine, const std::function<int64_t(int64_t)>& min_over_ranks);
 
 // The replay's contents saved with checkpoint `update` (checkpoint_replay: true), in their own file beside it,
 // ckpt-<update>.replay, of the same format (one blob, "replay"). Written before the checkpoint itself; once the
@@ -52,7 +64,8 @@ struct ResumePoint {
   Blobs blobs;
   std::vector<std::string> skipped;  // newer files refused, one reason each
 };
-ResumePoint load_resume_point(const std::string& dir, const TrainConfig& now);
+// at_most ≥ 0: the newest such checkpoint of an update ≤ at_most (common_checkpoint's).
+ResumePoint load_resume_point(const std::string& dir, const TrainConfig& now, int64_t at_most = -1);
 // The replay contents saved with rp's checkpoint: the checkpoint's own blob named `blob` (runs made before replay
 // files) or its replay file. Empty, with the reason in *why, when there is none or it does not read back intact.
 std::string load_replay(const ResumePoint& rp, const std::string& blob, std::string* why);

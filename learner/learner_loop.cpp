@@ -26,6 +26,7 @@
 #include "learner/finite_guard.h"
 #include "learner/metrics.h"
 #include "learner/rcac_update.h"
+#include "learner/test_faults.h"
 
 namespace rcac::learner {
 
@@ -86,6 +87,9 @@ int run_learner_process(const LearnerProcessOptions& o) {
   nn::set_threads(static_cast<int>(c.threads));
   std::unique_ptr<ipc::Control> control;
   int slot = -1;
+  auto agree = [&] {  // this exit is every rank's
+    if (o.exit_agreed) *o.exit_agreed = true;
+  };
   try {
     ipc::ControlConfig cc;
     cc.run_id = o.run_id;
@@ -100,11 +104,16 @@ int run_learner_process(const LearnerProcessOptions& o) {
     if (group) {
       if (const std::string why = group->compare_lines(start_up_lines(c), "the configuration"); !why.empty()) {
         log->error("refused: {} (every rank must run the same build with the same configuration)", why);
+        agree();
         return 2;
       }
       if (static_cast<int64_t>(control->block().ranks) != N)
         throw std::runtime_error("the control block is of a run over " + std::to_string(control->block().ranks) +
                                  " ranks, MPI has " + std::to_string(N));
+      if (control->block().rank != static_cast<uint64_t>(group->rank()))
+        throw std::runtime_error("this node's control block is rank " + std::to_string(control->block().rank) +
+                                 "'s, MPI says this learner is rank " + std::to_string(group->rank()) +
+                                 " (the launcher and MPI disagree about the ranks)");
     }
     RcacLearner learner(c, static_cast<int>(rh.state_dim), static_cast<int>(rh.action_dim),
                         group ? DataParallel{group->rank(), static_cast<int>(N), &group->reducer()} : DataParallel{});
@@ -128,7 +137,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
     std::string sampler_rng;  // the resumed run's replay sampler state (checkpoints before it had none)
     int64_t diag_from = 0;    // env steps of the checkpoint: diagnostics rows after it are dropped
     if (o.resume) {
-      const ResumePoint rp = load_resume_point(o.run_dir, c);
+      const ResumePoint rp = load_resume_point(o.run_dir, c, o.resume_at);
       for (const auto& why : rp.skipped) log->warn("skipping checkpoint: {}", why);
       const Blobs& b = rp.blobs;
       learner.load(b);
@@ -164,7 +173,10 @@ int run_learner_process(const LearnerProcessOptions& o) {
     };
     publish();  // actors act with the initial policy after init_steps
     ipc::ReplayRatioLimiter limiter(cb);
-    ipc::ReplaySampler sampler(replay, static_cast<uint64_t>(c.seed) * 0x9E3779B97F4A7C15ULL + 11);
+    // Each rank draws its own rows from its own shard (rank 0: a one-node run's draws); the networks' initialisation
+    // and the update's noise stay shared.
+    const uint64_t my_rank = group ? static_cast<uint64_t>(group->rank()) : 0;
+    ipc::ReplaySampler sampler(replay, (static_cast<uint64_t>(c.seed) + 7919 * my_rank) * 0x9E3779B97F4A7C15ULL + 11);
     if (!sampler_rng.empty()) sampler.set_rng_state(sampler_rng);
     std::optional<TrainCsv> train_csv;  // rank 0's (the run's) only
     if (lead) train_csv.emplace(o.run_dir + "/train.csv", c.train_log_every);
@@ -187,7 +199,11 @@ int run_learner_process(const LearnerProcessOptions& o) {
       if (N > 1) put_pod<int64_t>(b, "run.ranks", N);
       b["run.sampler_rng"] = sampler.rng_state();
       // The replay is copied slot by slot while the actors go on writing (a slot caught mid-write is left out).
-      const auto p = write_checkpoint_and_replay(o.run_dir, learner.updates(), b, static_cast<int>(c.checkpoint_keep),
+      // Over several ranks at least two are kept: a rank killed between the ranks' writes leaves the others one
+      // newer, and the resume goes back to the one every rank still holds.
+      const int keep = static_cast<int>(N > 1 ? std::max<int64_t>(c.checkpoint_keep, 2) : c.checkpoint_keep);
+      test_faults::maybe_fail_checkpoint(o.run_dir, learner.updates());
+      const auto p = write_checkpoint_and_replay(o.run_dir, learner.updates(), b, keep,
                                                  c.checkpoint_replay ? &replay : nullptr);
       log->info("checkpoint ({}) {}", why, p);
     };
@@ -318,6 +334,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
       }
     }
     if (diverged) {
+      agree();
       control->block().run_state.store(static_cast<uint32_t>(ipc::RunState::kFailed), std::memory_order_release);
       control->request_stop();
       control->release_slot(slot, ipc::ProcStatus::kFailed);
@@ -329,6 +346,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
     log->info("learner stopped after {} updates", learner.updates());
     return 0;
   } catch (const NonFiniteError& e) {
+    if (e.agreed) agree();
     log->error("stopping: {} — no checkpoint written after it; the last good checkpoint is kept", e.what());
     if (control) {
       control->block().run_state.store(static_cast<uint32_t>(ipc::RunState::kFailed), std::memory_order_release);

@@ -18,6 +18,7 @@ struct LearnerProcessOptions {
   std::string run_dir;
   std::string run_id;
   bool resume = false;  // load the learner's state from the newest intact checkpoint in run_dir
+  int64_t resume_at = -1;  // ≥ 0: the newest of an update ≤ it (the update every rank holds, rcac-launch's choice)
   bool quiet = false;   // no console log lines
   // Pixel runs: the probe set of the diagnostics (actor/probe_set.h; made by the caller, which can render). Empty:
   // diagnostics.csv has no probe error (0).
@@ -27,6 +28,10 @@ struct LearnerProcessOptions {
   // diagnostics.csv; every rank writes the ranks table into its control block and checkpoints into its own run
   // directory. Null: one node.
   RankGroup* group = nullptr;
+  // Set to true where every rank of the group ends the same way at the same point (a stop, a non-finite mean, the
+  // ranks' refusal or divergence): any other non-zero exit leaves the other ranks inside a collective, and the
+  // caller must abort the job (MPI_Abort).
+  bool* exit_agreed = nullptr;
 };
 
 // Exit status: 0 stopped on request (final checkpoint written), 3 non-finite loss (no checkpoint after it; the run

@@ -1,8 +1,10 @@
 // mpi_reducer.cpp — MpiReducer's packing and collectives, the hash comparison, MPI's start and end.
 #include "learner/mpi_reducer.h"
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 namespace rcac::learner {
@@ -35,6 +37,7 @@ void MpiReducer::average(std::initializer_list<std::span<float>> grads) {
   for (const auto& g : grads)
     if (!g.empty()) std::memcpy(send_.data() + at, g.data(), g.size() * sizeof(float)), at += g.size();
   std::memset(send_.data() + n, 0, (padded - n) * sizeof(float));
+  if (take_poison()) send_[0] = std::numeric_limits<float>::quiet_NaN();  // a local check failed (finite_guard.h)
   const double t0 = MPI_Wtime();
   const float inv = 1.0f / static_cast<float>(ranks_);
   if (ranks_ == 2) {
@@ -86,10 +89,28 @@ MpiSession::MpiSession(int* argc, char*** argv) {
   active_ = true;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks_);
+  if (provided < MPI_THREAD_FUNNELED) {
+    std::fprintf(stderr, "rcac (rank %d): this MPI library gives thread level %d, rcac needs MPI_THREAD_FUNNELED (%d)\n",
+                 rank_, provided, MPI_THREAD_FUNNELED);
+    MPI_Abort(MPI_COMM_WORLD, 1);
+  }
+  check(MPI_Comm_dup(MPI_COMM_WORLD, &comm_), "MPI_Comm_dup");
 }
 
 MpiSession::~MpiSession() {
-  if (active_) MPI_Finalize();
+  if (!active_) return;
+  if (comm_ != MPI_COMM_NULL) MPI_Comm_free(&comm_);
+  MPI_Finalize();
+}
+
+int MpiSession::finish(int rc, bool agreed, const char* who) {
+  if (active_ && ranks_ > 1 && rc != 0 && !agreed) {
+    std::fprintf(stderr, "%s (rank %d): exit status %d on this rank alone — ending every rank of the job (MPI_Abort)\n",
+                 who, rank_, rc);
+    std::fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, rc);
+  }
+  return rc;
 }
 
 }  // namespace rcac::learner

@@ -41,6 +41,9 @@ std::string compare_across_ranks(MPI_Comm comm, uint64_t hash, const std::string
 
 // MPI for the process's lifetime when it was started by mpirun/srun (OMPI_COMM_WORLD_SIZE, PMI_SIZE or
 // PMIX_RANK in the environment); a plain start stays a single process and never calls MPI.
+// MPI is asked for MPI_THREAD_FUNNELED (only the main thread calls MPI; OpenMP threads never do) and refused
+// with a clear error where the library gives less. comm() is the process's own duplicate of MPI_COMM_WORLD, so no
+// library sharing the world communicator can match rcac's collectives.
 class MpiSession {
  public:
   MpiSession(int* argc, char*** argv);
@@ -50,10 +53,17 @@ class MpiSession {
   bool active() const { return active_; }
   int rank() const { return rank_; }
   int ranks() const { return ranks_; }
+  MPI_Comm comm() const { return comm_; }
+  // The process's exit status `rc`, ending the whole job first where this rank ends alone: over several ranks, a
+  // non-zero exit the ranks did not agree on (`agreed`: every rank ends the same way at the same point) leaves
+  // the others inside a collective forever, and MPI_Finalize would wait for them — so MPI_Abort ends every rank
+  // (mpirun's exit status is then non-zero). `who` names the program in the message.
+  int finish(int rc, bool agreed, const char* who);
 
  private:
   bool active_ = false;
   int rank_ = 0, ranks_ = 1;
+  MPI_Comm comm_ = MPI_COMM_NULL;
 };
 
 bool started_by_mpi_launcher();

@@ -10,11 +10,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include "common/policy.h"
 #include "learner/finite_guard.h"
 #include "learner/rae_loss.h"
+#include "learner/test_faults.h"
 
 namespace rcac::learner {
 
@@ -115,8 +117,12 @@ void RcacLearner::fill_noise(std::vector<float>& eps, int B) {
 
 void RcacLearner::encoder_step(nn::Adam<float>& opt, const char* what, int B, std::span<float> with) {
   enc_->backward(dz_.data(), B);
-  require_finite(what, enc_->arena.grads());
-  if (dp_.reducer) dp_.reducer->average({enc_->arena.grads(), with});  // `with` may be empty
+  check_local(dp_.reducer, what, enc_->arena.grads());
+  if (dp_.reducer) {
+    dp_.reducer->average({enc_->arena.grads(), with});  // `with` may be empty
+    check_reduced(dp_.reducer, what, enc_->arena.grads());
+    check_reduced(dp_.reducer, what, with);
+  }
   opt.step(enc_->arena.params(), enc_->arena.grads());
   enc_->arena.zero_grad();
   ++encoder_steps_;
@@ -131,8 +137,9 @@ UpdateStats RcacLearner::update(const ipc::SampleBatch& b) {
                                 std::to_string(local_batch_) + " (batch_size " + std::to_string(c_.batch_size) +
                                 " over " + std::to_string(dp_.ranks) + " rank(s))");
   // A non-finite reward is bad data, not a bad step: refused before any network or optimiser moves.
-  require_finite("reward", std::span<const float>(b.reward.data(), static_cast<size_t>(b.size)));
   std::copy(b.reward.begin(), b.reward.begin() + b.size, reward_.begin());
+  if (test_faults::nan_reward_now(dp_.rank, updates_)) reward_[0] = std::numeric_limits<float>::quiet_NaN();
+  check_local(dp_.reducer, "reward", std::span<const float>(reward_.data(), static_cast<size_t>(b.size)));
   // sac_ae.py tests `step % actor_update_freq` on the env step; we count updates, so the pre-training burst also
   // alternates (docs/design.md §1: "every 2nd update").
   s.actor_updated = updates_ % c_.actor_update_every == 0;
@@ -143,6 +150,9 @@ UpdateStats RcacLearner::update(const ipc::SampleBatch& b) {
     state_update(b, s);
   s.alpha = task_->alpha();
   if (cure_) s.alpha_cure = cure_->alpha();
+  // Every rank-local failure must have reached a mean by now (each check precedes a collective of this update).
+  if (dp_.reducer && dp_.reducer->take_poison())
+    throw NonFiniteError(dp_.reducer->first_local_failure(), "found after this update's last collective");
   ++updates_;
   s.update_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return s;
@@ -174,10 +184,10 @@ void RcacLearner::rae_step(const ipc::SampleBatch& b, UpdateStats& s) {
   rae_target(target_.data(), b.obs.data(), P * B, static_cast<int>(c_.rae_bits), static_cast<uint64_t>(c_.seed),
              static_cast<uint64_t>(updates_), static_cast<size_t>(dp_.rank) * B * P);
   s.rae_loss = rae_loss(J_.data(), drec_.data(), dz_.data(), rec_, target_.data(), z, B, P, F, c_.decoder_latent_lambda);
-  require_finite("rae_loss", s.rae_loss);
+  check_local(dp_.reducer, "rae_loss", s.rae_loss);
   dec_->backward(drec_.data(), dz2_.data(), B);
   for (size_t i = 0; i < dz_.size(); ++i) dz_[i] += dz2_[i];
-  require_finite("decoder_grad", dec_->arena.grads());
+  check_local(dp_.reducer, "decoder_grad", dec_->arena.grads());
   encoder_step(*enc_rae_opt_, "encoder_grad_rae", B, dec_->arena.grads());
   dec_opt_->step(dec_->arena.params(), dec_->arena.grads());
   dec_->arena.zero_grad();

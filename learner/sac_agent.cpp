@@ -48,10 +48,13 @@ double SacAgent::critic_step(const float* z, const float* action, float* dz, int
   q.forward(z, action, B);
   const double loss = critic_loss(dq1_.data(), dq2_.data(), q.q1(), q.q2(), y_.data(), B);
   q_mean_ = mean_min_q(q.q1(), q.q2(), B);
-  require_finite(guard_names_.critic_loss, loss);
+  check_local(reducer_, guard_names_.critic_loss, loss);
   q.backward(dq1_.data(), dq2_.data(), dz, nullptr, B);
-  require_finite(guard_names_.critic_grad, q.arena.grads());
-  if (reducer_) reducer_->average({q.arena.grads()});
+  check_local(reducer_, guard_names_.critic_grad, q.arena.grads());
+  if (reducer_) {
+    reducer_->average({q.arena.grads()});
+    check_reduced(reducer_, guard_names_.critic_grad, q.arena.grads());
+  }
   q_opt.step(q.arena.params(), q.arena.grads());
   q.arena.zero_grad();
   return loss;
@@ -63,16 +66,18 @@ ActorStepLosses SacAgent::actor_step(const float* actor_in, const float* z, cons
   ActorStepLosses out;
   const double a = alpha();
   out.actor = actor_loss(dq1_.data(), dq2_.data(), dlp_.data(), q.q1(), q.q2(), pi.log_pi(), a, B);
-  require_finite(guard_names_.actor_loss, out.actor);
+  check_local(reducer_, guard_names_.actor_loss, out.actor);
   q.backward(dq1_.data(), dq2_.data(), nullptr, da_.data(), B);
   pi.backward(da_.data(), dlp_.data(), B);
-  require_finite(guard_names_.actor_grad, pi.arena.grads());
+  check_local(reducer_, guard_names_.actor_grad, pi.arena.grads());
   double d_log_alpha = 0;
   out.alpha = alpha_loss(&d_log_alpha, pi.log_pi(), a, target_entropy, B);
-  require_finite(guard_names_.alpha_loss, out.alpha);
+  check_local(reducer_, guard_names_.alpha_loss, out.alpha);
   if (reducer_) {  // π's gradient and α's in one collective
     log_alpha.grad[0] = static_cast<float>(d_log_alpha);
     reducer_->average({pi.arena.grads(), std::span<float>(log_alpha.grad, 1)});
+    check_reduced(reducer_, guard_names_.actor_grad, pi.arena.grads());
+    check_reduced(reducer_, guard_names_.alpha_loss, std::span<const float>(log_alpha.grad, 1));
     d_log_alpha = log_alpha.grad[0];
   }
   pi_opt.step(pi.arena.params(), pi.arena.grads());

@@ -15,12 +15,14 @@ int main(int argc, char** argv) {
   CLI::App app{"rcac-actor: one environment and renderer writing transitions into its replay lane (or, with --eval, "
                "the evaluator)"};
   std::string run_dir, run_id;
-  int lane = -1, restart = 0;
+  int lane = -1, restart = 0, rank = 0;
   bool eval = false;
   app.add_option("--run-dir", run_dir, "the run directory (holds config.yaml)")->required();
   app.add_option("--run-id", run_id, "the run's segment name")->required();
   app.add_option("--lane", lane, "this actor's replay lane (0 .. actors-1)");
   app.add_option("--restart", restart, "how often this lane's actor was restarted (changes its seed)");
+  app.add_option("--rank", rank, "this node's rank of a run over several (changes its seed; rank 0: none)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--eval", eval, "run the evaluator instead of an actor");
   RCAC_PARSE(app, argc, argv);
   rcac::TrainConfig c;
@@ -35,5 +37,5 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (eval) return rcac::run_evaluator_process({c, run_dir, run_id});
-  return rcac::run_actor_process({c, run_dir, run_id, lane, restart});
+  return rcac::run_actor_process({c, run_dir, run_id, lane, restart, rank});
 }

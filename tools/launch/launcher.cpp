@@ -6,6 +6,7 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -32,6 +33,7 @@
 #include "ipc/weight_board.h"
 #include "learner/checkpoint.h"
 #include "tools/launch/child_process.h"
+#include "tools/launch/cpu_binding.h"
 #include "tools/cli/format.h"
 #include "tools/cli/run_files.h"
 #include "tools/launch/segment_guard.h"
@@ -120,10 +122,46 @@ struct ResumeState {
   uint64_t agent_steps = 0, updates = 0;
   std::string replay;  // the replay's content, if the checkpoint holds one that fits
   std::string path;
+  int64_t at_most = -1;  // over several ranks: the update every rank resumes from (the learner's --resume-at)
 };
 
-ResumeState read_resume_state(const TrainConfig& c, const std::string& run_dir, int ranks, Console& con) {
-  learner::ResumePoint rp = learner::load_resume_point(run_dir, c);
+// Over several ranks, the newest update every rank's directory holds a checkpoint of: this rank's intact ones
+// against the other ranks' checkpoint names (their files are read by their own learners; the run directory and
+// its rank-k folders are one shared file system, as docs/cluster.md asks). -1: one rank, or no common update.
+int64_t common_resume_update(const std::string& run_dir, int rank, int ranks, Console& con) {
+  if (ranks <= 1) return -1;
+  std::vector<int64_t> common;
+  for (int r = 0; r < ranks; ++r) {
+    const std::string d = r == 0 ? run_dir : run_dir + "/rank-" + std::to_string(r);
+    std::vector<int64_t> u;
+    if (r == rank) {
+      u = learner::intact_checkpoint_updates(d);
+    } else {
+      if (!fs::is_directory(d)) {
+        con.say(spdlog::level::warn, d + " is not visible from this node: resuming from this rank's newest checkpoint "
+                                         "(the learners check that every rank's is the same)");
+        return -1;
+      }
+      for (const auto& p : learner::list_checkpoints(d)) u.push_back(learner::checkpoint_update(p));
+    }
+    if (r == 0) {
+      common = u;
+    } else {
+      std::vector<int64_t> keep;
+      for (int64_t x : common)
+        if (std::find(u.begin(), u.end(), x) != u.end()) keep.push_back(x);
+      common = keep;
+    }
+  }
+  if (common.empty())
+    throw ConfigError("no update has a checkpoint in every rank's directory (" + run_dir + " and its rank-k " +
+                      "folders): the run cannot resume");
+  return *std::max_element(common.begin(), common.end());
+}
+
+ResumeState read_resume_state(const TrainConfig& c, const std::string& run_dir, int ranks, Console& con,
+                              int64_t at_most) {
+  learner::ResumePoint rp = learner::load_resume_point(run_dir, c, at_most);
   for (const auto& why : rp.skipped) con.say(spdlog::level::warn, "skipping checkpoint: " + why);
   if (!rp.blobs.count("run.agent_steps"))
     throw ConfigError(rp.path + " was written by rcac-train, not by a launched run: continue it with rcac-train --resume " +
@@ -136,6 +174,7 @@ ResumeState read_resume_state(const TrainConfig& c, const std::string& run_dir, 
                       std::to_string(saved_ranks)) + " (each rank's replay shard and counters are its own)");
   ResumeState r;
   r.path = rp.path;
+  r.at_most = at_most;
   r.agent_steps = learner::get_pod<uint64_t>(rp.blobs, "run.agent_steps");
   r.updates = static_cast<uint64_t>(learner::get_pod<int64_t>(rp.blobs, "learner.updates"));
   std::string why;
@@ -279,7 +318,7 @@ void create_segments(RunSegments& seg, const TrainConfig& c, const std::string& 
 class Supervisor {
  public:
   Supervisor(const LaunchOptions& o, const std::string& run_id, const std::string& bin, RunSegments& seg,
-             Console& con, spdlog::logger& log, const std::string& resumed_from)
+             Console& con, spdlog::logger& log, const std::string& resumed_from, int64_t resume_at = -1)
       : o_(o), c_(o.config), dir_(o.run_dir), run_id_(run_id), bin_(bin), control_(*seg.control),
         cb_(seg.control->block()), con_(con), log_(log), limiter_(cb_), target_(cb_.target_agent_steps * cb_.ranks) {
     cb_.launcher_pid.store(::getpid(), std::memory_order_relaxed);
@@ -291,6 +330,7 @@ class Supervisor {
     for (int l = 0; l < c_.actors; ++l) children_.push_back({"actor-" + std::to_string(l), ipc::Role::kActor, l});
     if (o_.eval) children_.push_back({"evaluator", ipc::Role::kEvaluator});
     resumed_from_ = resumed_from;
+    resume_at_ = resume_at;
   }
 
   // 3. Spawn every child and say where their logs are.
@@ -358,9 +398,10 @@ class Supervisor {
     if (ch.role == ipc::Role::kLearner) {
       argv = {bin_ + "/rcac-learner", "--run-dir", dir_, "--run-id", run_id_, "--quiet"};
       if (o_.resume) argv.push_back("--resume");
+      if (o_.resume && resume_at_ >= 0) argv.insert(argv.end(), {"--resume-at", std::to_string(resume_at_)});
     } else if (ch.role == ipc::Role::kActor) {
       argv = {bin_ + "/rcac-actor", "--run-dir", dir_, "--run-id", run_id_, "--lane", std::to_string(ch.lane),
-              "--restart", std::to_string(ch.restarts)};
+              "--restart", std::to_string(ch.restarts), "--rank", std::to_string(cb_.rank)};
     } else {
       argv = {bin_ + "/rcac-actor", "--run-dir", dir_, "--run-id", run_id_, "--eval"};
     }
@@ -523,6 +564,7 @@ class Supervisor {
   ipc::ReplayRatioLimiter limiter_;  // read-only use: the schedule, for the ETA
   const uint64_t target_;
   std::string resumed_from_;
+  int64_t resume_at_ = -1;
   std::vector<Child> children_;
   int my_slot_ = -1, exit_code_ = 0;
   bool stopping_ = false, killed_ = false;
@@ -566,6 +608,11 @@ int run_launch(const LaunchOptions& opts) {
   fs::create_directories(dir);
   auto log = make_logger("launch", dir + "/launch.log", false);
   Console con(!o.quiet, *log, rank);
+  // Under mpirun's default binding (one core per rank for np ≤ 2, a socket above) every child would share this
+  // process's mask: the node's learner, actors and evaluator get every CPU of the node's cpuset instead.
+  if (N > 1)
+    if (const std::string changed = reset_affinity_to_cgroup(); !changed.empty())
+      log->info("the CPU binding mpirun gave this rank is widened to the node's cpuset for its processes: {}", changed);
   const std::string bin = o.bin_dir.empty() ? own_bin_dir() : o.bin_dir;
   if (const int refused = check_launch(o, run_id, bin, con)) return refused;
 
@@ -578,7 +625,12 @@ int run_launch(const LaunchOptions& opts) {
   ResumeState rs;
   try {
     if (o.resume) {
-      rs = read_resume_state(c, dir, N, con);
+      const int64_t common = common_resume_update(opts.run_dir, rank, N, con);
+      rs = read_resume_state(c, dir, N, con, common);
+      if (common >= 0 && common != learner::checkpoint_update(learner::list_checkpoints(dir).front()))
+        con.say(spdlog::level::warn, "resuming from update " + std::to_string(common) +
+                                         ", the newest checkpoint every rank holds (a rank stopped before writing "
+                                         "its last); the replay refills where its file is not beside it");
       truncate_csv(dir + "/eval.csv", 0, static_cast<int64_t>(rs.agent_steps) * N * c.action_repeat);
     }
     write_text(dir + "/config.yaml", to_yaml(c));
@@ -598,7 +650,7 @@ int run_launch(const LaunchOptions& opts) {
     con.say(spdlog::level::err, std::string("cannot create the run's segments: ") + e.what());
     return 2;
   }
-  Supervisor run(o, run_id, bin, seg, con, *log, rs.path);
+  Supervisor run(o, run_id, bin, seg, con, *log, rs.path, rs.at_most);
   run.spawn_all();
   const int status = run.supervise();
   run.report_end();

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   app.add_option("--run-dir", o.run_dir, "the run directory (holds config.yaml)")->required();
   app.add_option("--run-id", o.run_id, "the run's segment name")->required();
   app.add_flag("--resume", o.resume, "continue from the newest intact checkpoint in the run directory");
+  app.add_option("--resume-at", o.resume_at, "with --resume: the newest checkpoint of an update at most this one "
+                                             "(the update every rank of a run holds; rcac-launch passes it)");
   app.add_flag("--quiet", o.quiet, "log to <run-dir>/learner.log only (rcac-launch shows the progress)");
   RCAC_PARSE(app, argc, argv);
   try {
@@ -31,7 +33,7 @@ int main(int argc, char** argv) {
     rcac::validate(o.config);
   } catch (const rcac::ConfigError& e) {
     std::fprintf(stderr, "rcac-learner: %s\n", e.what());
-    return 2;
+    return mpi.finish(2, false, "rcac-learner");
   }
   if (o.config.pixels() && mpi.rank() == 0) {  // over several ranks only rank 0 writes diagnostics.csv
     try {
@@ -42,8 +44,11 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<rcac::learner::MpiRankGroup> group;
   if (mpi.active() && mpi.ranks() > 1) {
-    group = std::make_unique<rcac::learner::MpiRankGroup>(MPI_COMM_WORLD);
+    group = std::make_unique<rcac::learner::MpiRankGroup>(mpi.comm());
     o.group = group.get();
   }
-  return rcac::learner::run_learner_process(o);
+  bool agreed = false;
+  o.exit_agreed = &agreed;
+  const int rc = rcac::learner::run_learner_process(o);  // before `agreed` is read
+  return mpi.finish(rc, agreed, "rcac-learner");
 }

@@ -30,6 +30,7 @@
 #include "learner/finite_guard.h"
 #include "learner/metrics.h"
 #include "learner/rcac_update.h"
+#include "learner/test_faults.h"
 #include "tools/cli/format.h"
 #include "tools/cli/run_files.h"
 
@@ -92,6 +93,7 @@ int run_training(const TrainOptions& opts) {
   nn::set_threads(static_cast<int>(c.threads));
   try {
     remove_stale_train_segments(*log);
+    if (c.batch_size % N != 0 && o.exit_agreed) *o.exit_agreed = true;  // every rank sees the same config
     if (c.batch_size % N != 0)
       throw ConfigError("key 'batch_size': " + std::to_string(c.batch_size) + " does not split over " +
                         std::to_string(N) + " ranks; use a multiple of " + std::to_string(N));
@@ -125,7 +127,22 @@ int run_training(const TrainOptions& opts) {
     int64_t evaluated_at = -1;            // the env steps of the newest evaluation (the final one is never repeated)
 
     if (o.resume) {
-      const learner::ResumePoint rp = learner::load_resume_point(o.run_dir, c);
+      // Over several ranks: the newest checkpoint every rank holds (a rank killed between two ranks' checkpoints
+      // leaves them one apart), agreed before any rank loads one.
+      int64_t common = -1;
+      if (N > 1) {
+        const std::vector<int64_t> mine = learner::intact_checkpoint_updates(o.run_dir);
+        common = learner::common_checkpoint(mine, [&](int64_t v) { return -o.max_rank(-v); });
+        if (common < 0) {
+          if (o.exit_agreed) *o.exit_agreed = true;
+          throw ConfigError("no checkpoint of the same update is intact on every rank (this rank holds " +
+                            std::to_string(mine.size()) + "): the run cannot resume");
+        }
+        if (!mine.empty() && mine.front() != common)
+          log->warn("resuming from update {}, the newest checkpoint every rank holds (this rank's newest is {})",
+                    common, mine.front());
+      }
+      const learner::ResumePoint rp = learner::load_resume_point(o.run_dir, c, common);
       for (const auto& why : rp.skipped) log->warn("skipping checkpoint: {}", why);
       const Blobs& b = rp.blobs;
       learner.load(b);
@@ -165,10 +182,12 @@ int run_training(const TrainOptions& opts) {
         throw ConfigError("the checkpoint " + rp.path + " was made by " + std::to_string(saved_ranks) +
                           (saved_ranks == 1 ? " rank" : " ranks") + "; resume it with as many" +
                           (saved_ranks > 1 ? " under mpirun" : ""));
-      if (N > 1 && (o.max_rank(learner.updates()) != learner.updates() ||
-                    o.max_rank(-learner.updates()) != -learner.updates()))
-        throw std::runtime_error("the ranks' newest checkpoints are of different updates (one rank stopped before "
-                                 "writing its last): resume from the same update by removing the newer ones");
+      if (N > 1) {  // both collectives on every rank, whatever the first says
+        const int64_t hi = o.max_rank(learner.updates()), lo = -o.max_rank(-learner.updates());
+        if (hi != learner.updates() || lo != learner.updates())
+          throw std::runtime_error("the ranks loaded checkpoints of different updates (" + std::to_string(lo) + " to " +
+                                   std::to_string(hi) + ")");
+      }
       log->info("resumed from {} (update {}, {} env steps)", rp.path, learner.updates(), st.agent_steps * N * c.action_repeat);
       learner::truncate_csv(o.run_dir + "/train.csv", 0, learner.updates());
       // Rows written after the checkpoint are dropped: evaluations are those before next_eval (an evaluation
@@ -217,8 +236,11 @@ int run_training(const TrainOptions& opts) {
         learner::put_pod(b, "loop.open_episode", open);
         if (open.action_pending) learner::put_floats(b, "loop.pending_action", action_f);
       }
-      const std::string p = learner::write_checkpoint_and_replay(o.run_dir, learner.updates(), b,
-                                                                 static_cast<int>(c.checkpoint_keep),
+      // Over several ranks at least two are kept: a rank killed between the ranks' writes leaves the others one
+      // newer, and the resume goes back to the one every rank still holds.
+      const int keep = static_cast<int>(N > 1 ? std::max<int64_t>(c.checkpoint_keep, 2) : c.checkpoint_keep);
+      learner::test_faults::maybe_fail_checkpoint(o.run_dir, learner.updates());
+      const std::string p = learner::write_checkpoint_and_replay(o.run_dir, learner.updates(), b, keep,
                                                                  c.checkpoint_replay ? &replay : nullptr);
       log->info("checkpoint ({}) {}", why, p);
     };
@@ -347,6 +369,7 @@ int run_training(const TrainOptions& opts) {
     log->error("{}", e.what());
     return 2;
   } catch (const learner::NonFiniteError& e) {
+    if (e.agreed && o.exit_agreed) *o.exit_agreed = true;
     log->error("stopping: {} — no checkpoint written after it; the last good checkpoint is kept", e.what());
     return 3;
   } catch (const std::exception& e) {

@@ -26,6 +26,9 @@ struct TrainOptions {
   learner::GradientReducer* reducer = nullptr;
   std::function<bool(bool)> any_rank;       // true on every rank if `mine` is true on any (a collective)
   std::function<int64_t(int64_t)> max_rank;  // the largest value over the ranks (a collective)
+  // Set to true where every rank ends the same way at the same point (a non-finite mean, the batch that does not
+  // split, no checkpoint every rank holds): any other non-zero exit of a rank must abort the job (MPI_Abort).
+  bool* exit_agreed = nullptr;
 };
 
 // Returns the process exit status: 0 (finished or stopped by SIGINT/SIGTERM with a final checkpoint),

@@ -45,15 +45,16 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<rcac::learner::MpiReducer> reducer;
   if (mpi.active() && mpi.ranks() > 1) {
-    reducer = std::make_unique<rcac::learner::MpiReducer>(MPI_COMM_WORLD);
+    reducer = std::make_unique<rcac::learner::MpiReducer>(mpi.comm());
     o.rank = mpi.rank(), o.ranks = mpi.ranks(), o.reducer = reducer.get();
-    o.any_rank = [](bool mine) {
+    const MPI_Comm comm = mpi.comm();
+    o.any_rank = [comm](bool mine) {
       int v = mine ? 1 : 0;
-      MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+      rcac::learner::check_mpi(MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_MAX, comm), "MPI_Allreduce");
       return v != 0;
     };
-    o.max_rank = [](int64_t mine) {
-      MPI_Allreduce(MPI_IN_PLACE, &mine, 1, MPI_INT64_T, MPI_MAX, MPI_COMM_WORLD);
+    o.max_rank = [comm](int64_t mine) {
+      rcac::learner::check_mpi(MPI_Allreduce(MPI_IN_PLACE, &mine, 1, MPI_INT64_T, MPI_MAX, comm), "MPI_Allreduce");
       return mine;
     };
   }
@@ -67,6 +68,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   o.quiet = quiet;
+  bool agreed = false;
+  o.exit_agreed = &agreed;
   rcac::train::install_stop_handlers();
-  return rcac::train::run_training(o);
+  const int rc = rcac::train::run_training(o);  // before `agreed` is read
+  return mpi.finish(rc, agreed, "rcac-train");
 }

@@ -12,9 +12,11 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 
 #include "ipc/control.h"
+#include "ipc/replay.h"
 #include "learner/checkpoint.h"
 #include "tests/tools/launch/live_run.h"
 #include "tests/tools/run_command.h"
@@ -101,6 +103,37 @@ TEST_F(LaunchRanks, TwoRanksLearnTogetherShowTheRanksTableAndStopCleanlyOnSigusr
       ipc::Control::attach_any(id.substr(0, id.size() - 1) + "1", ipc::Access::kReadOnly));
   EXPECT_TRUE(wait_until([&] { return r1->ranks().size() == 2; }, 10));
   EXPECT_EQ(r1->block().rank, 1u);
+  // Every rank collects its own experience: the actors' env seeds differ, and so do the lanes' first transitions.
+  {
+    ipc::Replay rep0 = ipc::Replay::attach_any(id, 0, ipc::Access::kReadOnly);
+    ipc::Replay rep1 = ipc::Replay::attach_any(id.substr(0, id.size() - 1) + "1", 0, ipc::Access::kReadOnly);
+    ASSERT_TRUE(wait_until([&] { return rep0.committed(0) > 8 && rep1.committed(0) > 8; }, 30));
+    // The warm-up's uniform actions of slots 1..8 (slot 0 starts the episode): drawn from each actor's own seed.
+    int same = 0;
+    for (uint64_t k = 1; k <= 8; ++k) same += rep0.slot(0, k)->action[0] == rep1.slot(0, k)->action[0];
+    EXPECT_EQ(same, 0) << "the ranks' lanes start with the same actions";
+    const ipc::ProcessSlot* a0 = nullptr;
+    const ipc::ProcessSlot* a1 = nullptr;
+    for (const auto& p : control->block().procs)
+      if (p.role.load() == static_cast<uint32_t>(ipc::Role::kActor)) a0 = &p;
+    for (const auto& p : r1->block().procs)
+      if (p.role.load() == static_cast<uint32_t>(ipc::Role::kActor)) a1 = &p;
+    ASSERT_TRUE(a0 && a1);
+    EXPECT_NE(a0->seed.load(), a1->seed.load());
+  }
+  // mpirun binds each of the 2 ranks to one core; every rank's learner gets the node's whole cpuset back.
+  for (const auto& row : rows) {
+    const std::string st = slurp("/proc/" + std::to_string(row.pid) + "/status");
+    const size_t at = st.find("Cpus_allowed_list:");
+    ASSERT_NE(at, std::string::npos);
+    std::string mine = st.substr(at + 18, st.find('\n', at) - at - 18);
+    mine.erase(0, mine.find_first_not_of(" \t"));
+    std::string node = slurp("/sys/fs/cgroup/cpuset/cpuset.effective_cpus");
+    if (node.empty()) node = slurp("/sys/fs/cgroup/cpuset.cpus.effective");
+    if (node.empty()) node = slurp("/sys/devices/system/cpu/online");
+    node.erase(node.find_last_not_of(" \n") + 1);
+    EXPECT_EQ(mine, node) << "rank " << row.rank << "'s learner";
+  }
   // The inspector shows it as `ranks` in --json.
   const auto r = testing::run_command(std::string(RCAC_INSPECT_BIN) + " " + id + " --json --interval 0.2");
   ASSERT_EQ(r.status, 0) << r.out;
@@ -127,6 +160,9 @@ TEST_F(LaunchRanks, TwoRanksLearnTogetherShowTheRanksTableAndStopCleanlyOnSigusr
   EXPECT_GT(newest_update(dir), 150);
   EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));  // both stopped after the same update
   EXPECT_NE(slurp(dir + "/learner.log").find("stopped after"), std::string::npos);
+  const std::string seeds0 = slurp(dir + "/actor-0.log"), seeds1 = slurp(dir + "/rank-1/actor-0.log");
+  auto seed_of = [](const std::string& log) { return log.substr(log.find("env seed ") + 9, 10); };
+  EXPECT_NE(seed_of(seeds0), seed_of(seeds1)) << seeds0 << seeds1;
 }
 
 TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
@@ -150,8 +186,14 @@ TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
   EXPECT_NE(out.find("rcac-launch (rank 1): the learner killed by signal SIGKILL"), std::string::npos) << out;
   EXPECT_NE(out.find("mpirun -np 2 rcac-launch --resume " + dir), std::string::npos) << out;
   EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 40)) << "a rank's segments were left";
-  const int64_t before = newest_update(dir);
-  EXPECT_EQ(before, newest_update(dir + "/rank-1"));
+  EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));
+  // A rank killed between the ranks' checkpoints leaves them one apart: rank 1's newest removed (two are kept over
+  // several ranks), the resume goes on from the newest update both hold.
+  const auto ck1 = learner::list_checkpoints(dir + "/rank-1");
+  ASSERT_GE(ck1.size(), 2u);
+  fs::remove(ck1[0]);
+  fs::remove(fs::path(ck1[0]).replace_extension(".replay"));
+  const int64_t before = newest_update(dir + "/rank-1");
 
   const pid_t again = testing::spawn_process(
       {RCAC_MPIEXEC, "--oversubscribe", "-np", "2", RCAC_LAUNCH_BIN, "--resume", dir}, dir + ".out2");
@@ -164,12 +206,75 @@ TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
   control.reset();
   kill(again, SIGUSR1);
   EXPECT_EQ(wait_exit(again, 60), 0) << slurp(dir + ".out2");
+  EXPECT_NE(slurp(dir + ".out2").find("resuming from update " + std::to_string(before) +
+                                      ", the newest checkpoint every rank holds"), std::string::npos)
+      << slurp(dir + ".out2");
   EXPECT_GT(newest_update(dir), before);
   EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));
   // The run's evaluations stay one ordered series across the resume.
   const auto steps = first_column(dir + "/eval.csv");
   for (size_t i = 1; i < steps.size(); ++i) EXPECT_LT(std::stoll(steps[i - 1]), std::stoll(steps[i])) << i;
   EXPECT_TRUE(no_segments(dir));
+}
+
+// One rank's failure ends the run within 60 s, exit ≠ 0, no segment left: a NaN reward on rank 1 alone (seen by
+// both ranks in the same update's mean: both learners stop, status 3), and a checkpoint write that fails on rank 1
+// alone (its learner ends the job through MPI_Abort; the segment guards remove every node's segments). The fault
+// switches are the tests' own (learner/test_faults.h).
+TEST_F(LaunchRanks, OneRanksFailureEndsTheRun) {
+  struct Case {
+    const char* name;
+    const char* var;
+    const char* value;
+  };
+  for (const Case& k : {Case{"nan", "RCAC_TEST_FAULT_NAN_REWARD", "1@150"},
+                        Case{"ckpt", "RCAC_TEST_FAULT_CHECKPOINT", "rank-1@100"}}) {
+    SCOPED_TRACE(k.name);
+    const std::string dir = fresh(std::string("fault_") + k.name);
+    setenv(k.var, k.value, 1);
+    const auto t0 = std::chrono::steady_clock::now();
+    const pid_t mp = start(dir, {}, dir + ".out");
+    unsetenv(k.var);
+    const int status = wait_exit(mp, 120);
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_NE(status, 0) << slurp(dir + ".out");
+    EXPECT_NE(status, -1) << "mpirun did not end: " << slurp(dir + ".out");
+    if (status == -1) kill(mp, SIGKILL), wait_exit(mp, 10);
+    EXPECT_LT(took, 90.0);  // the init burst (100 updates) and the run up to the fault included
+    EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 40)) << "a rank's segments were left";
+    const std::string l0 = slurp(dir + "/learner.log"), l1 = slurp(dir + "/rank-1/learner.log");
+    if (std::string(k.name) == "nan") {
+      EXPECT_NE(l0.find("(the ranks' mean) is not finite"), std::string::npos) << l0;
+      EXPECT_NE(l1.find("this rank's reward"), std::string::npos) << l1;
+    } else {
+      EXPECT_NE(l1.find("RCAC_TEST_FAULT_CHECKPOINT"), std::string::npos) << l1;
+    }
+  }
+}
+
+// tools/rcac-mpirun: a terminal's Ctrl-C (SIGINT to the command's process group) is the run's clean stop — exit 0
+// with every rank's final checkpoint — where mpirun's own would abort the job.
+TEST_F(LaunchRanks, CtrlCOnRcacMpirunStopsEveryRankCleanly) {
+  const std::string dir = fresh("ctrlc");
+  std::vector<std::string> argv = {RCAC_SOURCE_DIR "/tools/rcac-mpirun", "--oversubscribe", "-np", "2",
+                                   RCAC_LAUNCH_BIN, "--actors", "1", "--run-dir", dir};
+  argv.insert(argv.end(), kTiny.begin(), kTiny.end());
+  setenv("RCAC_MPIRUN", RCAC_MPIEXEC, 1);
+  const pid_t pid = testing::spawn_process(argv, dir + ".out", true);
+  unsetenv("RCAC_MPIRUN");
+  auto control = attach_rank0(dir);
+  ASSERT_TRUE(control);
+  ASSERT_TRUE(wait_until([&] {
+    const auto rows = control->ranks();
+    return rows.size() == 2 && rows[0].updates > 120;
+  }, 120)) << slurp(dir + ".out");
+  control.reset();
+  ASSERT_EQ(kill(-pid, SIGINT), 0);  // the whole foreground group, as a terminal does
+  EXPECT_EQ(wait_exit(pid, 60), 0) << slurp(dir + ".out");
+  for (const std::string d : {dir, dir + "/rank-1"})
+    EXPECT_NE(slurp(d + "/learner.log").find("checkpoint (stop)"), std::string::npos) << d;
+  EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));
+  EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 20));
 }
 
 TEST_F(LaunchRanks, RefusesABatchThatDoesNotSplitAnotherConfigOnARankAndAnotherRankCount) {

@@ -396,10 +396,11 @@ namespace rcac {
 namespace {
 
 // rcac-train over 2 MPI ranks on loopback. OpenMPI refuses root unless these are set: set for these commands only.
-Result run_ranks(int n, const std::string& args) {
+// A command that hangs is killed after 120 s (a test of a hang must end). env: more variables for the job.
+Result run_ranks(int n, const std::string& args, const std::string& env = "") {
   // ASan: OpenMPI keeps allocations past MPI_Finalize, which the leak check would count against rcac.
   return testing::run_command("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 "
-                              "ASAN_OPTIONS=detect_leaks=0 " +
+                              "ASAN_OPTIONS=detect_leaks=0 " + env + " timeout -s KILL 120 " +
                               std::string(RCAC_MPIEXEC) + " --oversubscribe -np " + std::to_string(n) + " " +
                               std::string(RCAC_TRAIN_BIN) + " " + args + " 2>&1");
 }
@@ -439,6 +440,61 @@ TEST(TrainRanks, TwoRanksRunOneRunAndResumeItBitIdentically) {
   EXPECT_NE(odd.status, 0);
   EXPECT_NE(slurp(o + "/train.log").find("does not split over 2 ranks"), std::string::npos) << odd.out;
   EXPECT_TRUE(learner::list_checkpoints(o).empty());
+}
+
+// One rank's failure ends the job, never a hang: a NaN reward on rank 1 alone (a test's fault switch) is seen by
+// both ranks at the same update (the mean of the next collective), both stop with status 3; a checkpoint that cannot
+// be written on rank 1 alone ends every rank through MPI_Abort. Each within 60 s (the command is killed at 120 s).
+TEST(TrainRanks, OneRanksFailureEndsTheWholeJob) {
+  struct Case {
+    const char* name;
+    std::string fault;
+    bool agreed;
+  };
+  for (const Case& k : {Case{"nan", "RCAC_TEST_FAULT_NAN_REWARD=1@60", true},
+                        Case{"ckpt", "RCAC_TEST_FAULT_CHECKPOINT=rank-1@100", false}}) {
+    SCOPED_TRACE(k.name);
+    const std::string d = fresh(std::string("train_ranks_fault_") + k.name);
+    const auto t0 = std::chrono::steady_clock::now();
+    const Result r = run_ranks(2, "--mode rcac --run-dir " + d + kTiny +
+                                      " --set num_env_steps=100000 --set checkpoint_every=50 --quiet",
+                               k.fault);
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_NE(r.status, 0) << r.out;
+    EXPECT_LT(took, 60.0) << r.out;
+    const std::string log0 = slurp(d + "/train.log"), log1 = slurp(d + "/rank-1/train.log");
+    if (k.agreed) {
+      for (const std::string* log : {&log0, &log1})
+        EXPECT_NE(log->find("(the ranks' mean) is not finite"), std::string::npos) << *log;
+      EXPECT_NE(log1.find("this rank's reward"), std::string::npos) << log1;
+      EXPECT_EQ(r.out.find("MPI_Abort"), std::string::npos) << r.out;
+    } else {
+      EXPECT_NE(log1.find("RCAC_TEST_FAULT_CHECKPOINT"), std::string::npos) << log1;
+      EXPECT_NE(r.out.find("ending every rank of the job (MPI_Abort)"), std::string::npos) << r.out;
+    }
+  }
+}
+
+// A rank killed between the ranks' checkpoints leaves them one apart: rank 1's newest removed, the resume goes on
+// from the newest update both hold (two are kept over several ranks), says so, and ends as the run should.
+TEST(TrainRanks, AResumeContinuesFromTheCheckpointEveryRankHolds) {
+  const std::string d = fresh("train_ranks_common");
+  ASSERT_EQ(run_ranks(2, "--mode rcac --run-dir " + d + kTiny + " --set num_env_steps=4000 --set checkpoint_every=60 "
+                         "--quiet").status, 0);
+  const auto ck1 = learner::list_checkpoints(d + "/rank-1");
+  ASSERT_GE(ck1.size(), 2u) << "over several ranks two checkpoints are kept";
+  const int64_t newest = learner::checkpoint_update(ck1[0]), older = learner::checkpoint_update(ck1[1]);
+  fs::remove(ck1[0]);
+  const Result r = run_ranks(2, "--resume " + d + " --set num_env_steps=6000 --quiet");
+  EXPECT_EQ(r.status, 0) << r.out << slurp(d + "/train.log");
+  const std::string log0 = slurp(d + "/train.log");
+  EXPECT_NE(log0.find("resuming from update " + std::to_string(older) + ", the newest checkpoint every rank holds"),
+            std::string::npos) << log0;
+  EXPECT_GT(learner::checkpoint_update(learner::list_checkpoints(d)[0]), newest);
+  std::stringstream ev(slurp(d + "/eval.csv"));
+  std::string line, last;
+  while (std::getline(ev, line)) last = line;
+  EXPECT_EQ(last.substr(0, last.find(',')), "6000") << slurp(d + "/eval.csv");
 }
 
 }  // namespace
