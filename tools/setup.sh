@@ -9,7 +9,7 @@ PACKAGES=(
   libeigen3-dev libboost-dev libspdlog-dev libfmt-dev
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3-matplotlib python3-yaml ffmpeg
+  python3-matplotlib python3-numpy python3-yaml ffmpeg
   libopenmpi-dev openmpi-bin
 )
 

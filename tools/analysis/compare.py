@@ -2,13 +2,17 @@
 """rcac-compare — the numbers behind the paper's claims, one table per task and one row per mode: final and best
 mean evaluation return (over seeds), the std over seeds of the final return, the area under the mean curve (divided
 by its env-step span: the mean return over training), and the env steps at which the mean curve first reaches a
-threshold.
+threshold; then the statistics of Agarwal et al. (NeurIPS 2021) per task and over all the tasks: the interquartile
+mean (IQM) over runs of the final return, the AUC, the best evaluation mean and the best evaluation episode, each
+with a 95 % stratified-bootstrap interval, and the probability of improvement P(X > Y) of one mode over another.
 
   rcac-compare RUN_OR_FOLDER... [--threshold R | --threshold-frac F] [--at STEPS] [--json]
 --at STEPS: only the evaluations up to STEPS env steps (an unfinished grid's modes compared at one point).
 
 --threshold R: an absolute return; --threshold-frac F (default 0.8): F × the best final mean of the task's modes.
-Curves of several seeds are aligned on the evaluation grid (rcac_runs.py). Never writes into a run."""
+Every number of a task is taken on one evaluation grid, the points every run of the task (all modes) has
+(rcac_runs.py). Across tasks, scores are divided by the task's maximum return (1 000 for every DMC task). Never
+writes into a run."""
 
 import argparse
 import json
@@ -18,25 +22,207 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import rcac_runs  # noqa: E402
 
+ORDER = ("rcac", "sac_ae", "state")  # P(X > Y) is printed for X before Y in this order
+SCORE_NAMES = {"final": "final", "auc": "AUC / span", "max_eval_mean": "max eval mean", "max_episode": "max episode"}
+
+
+def rank(mode):
+    return (ORDER.index(mode), "") if mode in ORDER else (len(ORDER), mode)
+
+
+def improvement(a, b, tasks):
+    """P(a > b) of every score over the given tasks' runs ({task: {mode: summary}}), with the runs it rests on."""
+    entry = {"tasks": list(tasks), "runs": [sum(t[a]["runs"] for t in tasks.values()),
+                                            sum(t[b]["runs"] for t in tasks.values())]}
+    for k in rcac_runs.SCORES:
+        if any(t[a]["scores"][k] is None or t[b]["scores"][k] is None for t in tasks.values()):
+            entry[k] = None
+            continue
+        p, ci = rcac_runs.probability_of_improvement(
+            [(t[a]["scores"][k]["values"], t[b]["scores"][k]["values"]) for t in tasks.values()])
+        entry[k] = {"p": p, "ci": ci}
+    return entry
+
+
+def aggregate(result):
+    """Over the tasks: per mode the IQM (with its stratified-bootstrap interval) of the normalised scores of all its
+    runs on every task it ran, and P(X > Y) for every pair of modes over the tasks both ran."""
+    modes = sorted({m for t in result.values() for m in t}, key=rank)
+    out = {"normalised_by": {task: rcac_runs.max_return(task) for task in result},
+           "bootstrap": {"resamples": rcac_runs.BOOTSTRAP_RESAMPLES, "seed": rcac_runs.BOOTSTRAP_SEED,
+                         "confidence": rcac_runs.CONFIDENCE},
+           "modes": {}, "probability_of_improvement": {}}
+    for m in modes:
+        tasks = [task for task in result if m in result[task]]
+        entry = {"tasks": tasks, "runs": sum(result[task][m]["runs"] for task in tasks)}
+        for k in rcac_runs.SCORES:
+            stats = [result[task][m]["scores"][k] for task in tasks]
+            if any(s is None for s in stats):
+                entry[k] = None
+                continue
+            point, ci = rcac_runs.stratified_iqm(
+                [[v / rcac_runs.max_return(task) for v in s["values"]] for task, s in zip(tasks, stats)])
+            entry[k] = {"iqm": point, "ci": ci}
+        out["modes"][m] = entry
+    for a in modes:
+        for b in modes:
+            both = {task: t for task, t in result.items() if a in t and b in t}
+            if a != b and both:
+                out["probability_of_improvement"][f"{a}>{b}"] = improvement(a, b, both)
+    return out
+
 
 def compare(paths, threshold=None, threshold_frac=0.8, at=None):
     groups = rcac_runs.group(rcac_runs.find_runs(paths))
     out = {}
     for task in sorted({t for t, _ in groups}):
-        members = {mode: runs for (t, mode), runs in groups.items() if t == task}
-        finals = {mode: rcac_runs.summarize(runs, at=at)["final_mean"] for mode, runs in members.items()}
+        members = {mode: runs for (t, mode), runs in sorted(groups.items(), key=lambda kv: rank(kv[0][1]))
+                   if t == task}
+        everyone = [r for runs in members.values() for r in runs]
+        # One grid for the whole task: the evaluation points every run of every mode has.
+        grid = rcac_runs.common_grid([rcac_runs.points(r, "return") for r in everyone], at)
+        if not grid:
+            raise rcac_runs.RunError(f"the runs of {task} share no evaluation point" +
+                                     (f" up to {at:,} env steps" if at is not None else "") + ": " +
+                                     ", ".join(r.path for r in everyone))
+        finals = {mode: rcac_runs.mean_std([rcac_runs.points(r, "return")[grid[-1]] for r in runs])[0]
+                  for mode, runs in members.items()}
         thr = threshold if threshold is not None else threshold_frac * max(finals.values())
-        out[task] = {mode: rcac_runs.summarize(runs, thr, at) for mode, runs in sorted(members.items())}
-    return out
+        modes = {mode: rcac_runs.summarize(runs, grid, thr) for mode, runs in members.items()}
+        for a in modes:
+            modes[a]["probability_of_improvement"] = {b: improvement(a, b, {task: modes})
+                                                      for b in modes if b != a}
+        # The diagnostics at the last point of that grid that every pixel run has a diagnostics row for.
+        pixel = [r for r in everyone if rcac_runs.has_diagnostics(r)]
+        diag_grid = []
+        if pixel:
+            diag_grid = [g for g in rcac_runs.common_grid([rcac_runs.points(r, "coverage") for r in pixel])
+                         if g in grid]
+        for mode, runs in members.items():
+            ok = diag_grid and all(rcac_runs.has_diagnostics(r) for r in runs)
+            modes[mode]["diagnostics"] = rcac_runs.diagnostics_at(runs, diag_grid[-1]) if ok else None
+        out[task] = modes
+    return out, aggregate(out)
 
 
-def fmt_steps(v):
-    return "never" if v is None else f"{v:,}"
+def fmt_steps(v, why=None):
+    if v is not None:
+        return f"{v:,}"
+    return "—" if why == "starts above" else "never"
 
 
 def or_dash(v, digits):
-    """A diagnostic, or — where the mode has none (π_cure's columns of sac_ae)."""
+    """A number, or — where there is none (π_cure's columns of sac_ae, a column an older file lacks)."""
     return "—" if v is None else f"{v:.{digits}f}"
+
+
+def count(v):
+    return "—" if v is None else f"{v:,.0f}"
+
+
+def fmt_ci(s, digits):
+    """IQM [lo, hi] of one score."""
+    if s is None:
+        return "—"
+    return f"{s['iqm']:.{digits}f} [{s['ci'][0]:.{digits}f}, {s['ci'][1]:.{digits}f}]"
+
+
+def fmt_p(s):
+    return "—" if s is None else f"{s['p']:.2f} [{s['ci'][0]:.2f}, {s['ci'][1]:.2f}]"
+
+
+def few_runs_note(counts):
+    """A line under a statistics table that says what few runs do to the IQM and its interval (None: 4 or more)."""
+    lo, hi = min(counts), max(counts)
+    if lo >= 4:
+        return None
+    what = {1: "the IQM of 1 run is its score and its interval a point",
+            2: "the IQM of 2 runs is their mean",
+            3: "the IQM of 3 runs is (x1 + 4·x2 + x3) / 6 of the sorted scores, the median weighted most"}
+    said = "; ".join(what[n] for n in sorted(set(counts)) if n < 4)
+    return (f"Only {lo}{'' if lo == hi else f'–{hi}'} run{'' if hi == 1 else 's'} per mode: {said}. Intervals resampled from so few runs "
+            "are wide and rough: read them as such, not as significance (a P(X > Y) of 1.00 [1.00, 1.00] only says "
+            "that every run of X beat every run of Y).")
+
+
+def print_statistics(rows, digits, lead, pois):
+    """The IQM table (rows: (label, runs, scores, extra cells)) and the P(X > Y) lines under it."""
+    print(f"\n| {lead} | runs | " + " | ".join(f"{SCORE_NAMES[k]}: IQM [95 % CI]" for k in rcac_runs.SCORES) + " |")
+    print("|---|---|" + "---|" * len(rcac_runs.SCORES))
+    for label, runs, scores in rows:
+        print(f"| {label} | {runs} | " + " | ".join(fmt_ci(scores[k], digits) for k in rcac_runs.SCORES) + " |")
+    for (a, b), e in pois:
+        print(f"P({a} > {b}), {e['runs'][0]} vs {e['runs'][1]} runs" +
+              (f" over {len(e['tasks'])} tasks" if len(e["tasks"]) > 1 else "") + ": " +
+              " · ".join(f"{SCORE_NAMES[k]} {fmt_p(e[k])}" for k in rcac_runs.SCORES))
+
+
+def print_task(task, modes):
+    first = next(iter(modes.values()))
+    thr, grid = first["threshold"], first["grid"]
+    print(f"\n{task}  (one evaluation grid for every mode: {len(grid)} point{'s' if len(grid) > 1 else ''}, "
+          f"{grid[0]:,} … {grid[-1]:,} env steps)")
+    print(f"| mode | seeds | final env steps | final mean | std over seeds | best mean (at) | AUC / span | env steps to {thr:.1f} |")
+    print("|---|---|---|---|---|---|---|---|")
+    for mode, s in modes.items():
+        print(f"| {mode} | {len(s['seeds'])} | {s['final_env_steps']:,} | {s['final_mean']:.1f} | {s['final_std']:.1f} | "
+              f"{s['best_mean']:.1f} ({s['best_env_steps']:,}) | {s['auc']:.1f} | "
+              f"{fmt_steps(s['steps_to_threshold'], s['threshold_reach'])} |")
+    if any(s["threshold_reach"] == "starts above" for s in modes.values()):
+        print(f"— : the mean curve already starts at or above {thr:.1f} (its first point, the untrained policy), so "
+              "the env steps to reach it mean nothing.")
+    ordered = [m for m in modes]
+    pois = [((a, b), modes[a]["probability_of_improvement"][b]) for i, a in enumerate(ordered) for b in ordered[i + 1:]]
+    print_statistics([(m, s["runs"], s["scores"]) for m, s in modes.items()], 1, "mode", pois)
+    print("IQM: the mean of the middle 50 % of the runs' scores (fractional at the quartiles); [95 % CI]: percentile "
+          f"interval of {rcac_runs.BOOTSTRAP_RESAMPLES:,} bootstrap resamples of the runs (seed "
+          f"{rcac_runs.BOOTSTRAP_SEED}); P(X > Y): the share of run pairs where X scores higher, ties ½.")
+    note = few_runs_note([s["runs"] for s in modes.values()])
+    if note:
+        print(note)
+    diag = {mode: s["diagnostics"] for mode, s in modes.items() if s["diagnostics"]}
+    if diag:
+        print("\n| mode | at env steps | coverage | coverage π_task | coverage π_cure | probe error | "
+              "r_cure π_task | r_cure π_cure | r_cure random | r_cure reset |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
+        for mode, d in diag.items():
+            print(f"| {mode} | {d['env_steps']:,} | {or_dash(d['coverage'], 3)} | {or_dash(d['coverage_task'], 3)} | "
+                  f"{or_dash(d['coverage_cure'], 3)} | {or_dash(d['probe_error'], 5)} | {or_dash(d['rcure_task'], 5)} | "
+                  f"{or_dash(d['rcure_cure'], 5)} | {or_dash(d['rcure_random'], 5)} | {or_dash(d['rcure_reset'], 5)} |")
+        if any(d["rcure_reset"] is None for d in diag.values()):
+            print("r_cure by source of files without the r_cure reset column was booked under the action taken at o "
+                  "(the older labelling, a coin independent of o): its π_task / π_cure split measures nothing "
+                  "(docs/diagnostics.md).")
+        detail = ("states_task", "states_cure", "coverage_task_only", "coverage_cure_only", "states_matched",
+                  "coverage_task_matched", "coverage_cure_matched")
+        if not any(d[k] is not None for d in diag.values() for k in detail):
+            return  # diagnostics.csv files written before these columns: nothing to show
+        print("\n| mode | at env steps | states π_task | states π_cure | coverage only π_task | coverage only π_cure | "
+              "matched states | coverage π_task matched | coverage π_cure matched |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for mode, d in diag.items():
+            print(f"| {mode} | {d['env_steps']:,} | {count(d['states_task'])} | {count(d['states_cure'])} | "
+                  f"{or_dash(d['coverage_task_only'], 3)} | {or_dash(d['coverage_cure_only'], 3)} | "
+                  f"{count(d['states_matched'])} | {or_dash(d['coverage_task_matched'], 3)} | "
+                  f"{or_dash(d['coverage_cure_matched'], 3)} |")
+
+
+def print_aggregate(agg, result):
+    modes = agg["modes"]
+    tasks = sorted({t for e in modes.values() for t in e["tasks"]})
+    print(f"\nall {len(tasks)} tasks (scores / each task's maximum return, 1 000 for the DMC tasks; every mode over "
+          "the tasks it ran)")
+    pois = [(tuple(k.split(">")), e) for k, e in agg["probability_of_improvement"].items()
+            if rank(k.split(">")[0]) < rank(k.split(">")[1])]
+    print_statistics([(f"{m} ({len(e['tasks'])} task{'' if len(e['tasks']) == 1 else 's'})", e["runs"], e) for m, e in modes.items()], 3, "mode", pois)
+    print("Intervals: stratified bootstrap (each task's runs resampled within the task), "
+          f"{agg['bootstrap']['resamples']:,} resamples, seed {agg['bootstrap']['seed']}; P(X > Y) averaged over the "
+          "tasks both ran.")
+    note = few_runs_note([s["runs"] for t in result.values() for s in t.values()])
+    if note:
+        print("Per task: " + note[0].lower() + note[1:])
+    if len({tuple(e["tasks"]) for e in modes.values()}) > 1:
+        print("The modes ran different tasks: their aggregate IQMs are over different tasks and do not compare.")
 
 
 def main():
@@ -50,32 +236,19 @@ def main():
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     args = p.parse_args()
     try:
-        result = compare(args.runs, args.threshold, args.threshold_frac, args.at)
+        result, agg = compare(args.runs, args.threshold, args.threshold_frac, args.at)
     except rcac_runs.RunError as e:
         sys.exit(f"rcac-compare: {e}")
     if args.json:
         for task in result.values():
             for s in task.values():
                 s.pop("grid"), s.pop("mean_curve")
-        print(json.dumps(result, indent=2))
+        print(json.dumps(dict(result, aggregate=agg), indent=2))
         return
     for task, modes in result.items():
-        thr = next(iter(modes.values()))["threshold"]
-        print(f"\n{task}")
-        print(f"| mode | seeds | final env steps | final mean | std over seeds | best mean (at) | AUC / span | env steps to {thr:.1f} |")
-        print("|---|---|---|---|---|---|---|---|")
-        for mode, s in modes.items():
-            print(f"| {mode} | {len(s['seeds'])} | {s['final_env_steps']:,} | {s['final_mean']:.1f} | {s['final_std']:.1f} | "
-                  f"{s['best_mean']:.1f} ({s['best_env_steps']:,}) | {s['auc']:.1f} | {fmt_steps(s['steps_to_threshold'])} |")
-        diag = {mode: s["diagnostics"] for mode, s in modes.items() if s["diagnostics"]}
-        if diag:
-            print("\n| mode | at env steps | coverage | coverage π_task | coverage π_cure | probe error | "
-                  "r_cure π_task | r_cure π_cure | r_cure random |")
-            print("|---|---|---|---|---|---|---|---|---|")
-            for mode, d in diag.items():
-                print(f"| {mode} | {d['env_steps']:,} | {d['coverage']:.3f} | {d['coverage_task']:.3f} | "
-                      f"{or_dash(d['coverage_cure'], 3)} | {d['probe_error']:.5f} | {d['rcure_task']:.5f} | "
-                      f"{or_dash(d['rcure_cure'], 5)} | {d['rcure_random']:.5f} |")
+        print_task(task, modes)
+    if len(result) > 1:
+        print_aggregate(agg, result)
 
 
 if __name__ == "__main__":

@@ -9,10 +9,13 @@ written by `rcac-inspect --frames`.
   rcac-plot --gallery FRAMES_DIR [-o FILE.png]
   rcac-plot --video RUN/video/eval-N [--every K] [-o FILE.png]   (a strip of every K-th frame of an evaluation video)
 
---metric draws a curiosity diagnostic of diagnostics.csv (coverage, coverage_task, coverage_cure, probe_error,
-rcure_task, rcure_cure, rcure_random) or a column of train.csv (critic_loss, rcure_mean, q_mean, ...) instead of the
-evaluation return; π_cure's columns draw no line for a mode without π_cure (sac_ae). --by groups the lines by
-another config key (e.g. precision) instead of the mode. The reference CSV has the columns task,mode,env_steps,return
+--metric draws a curiosity diagnostic of diagnostics.csv (coverage, coverage_task, coverage_cure, coverage_task_only,
+coverage_cure_only, coverage_task_matched, coverage_cure_matched, states_task, states_cure, states_matched,
+probe_error, rcure_task, rcure_cure, rcure_random, rcure_reset, ...) or a column of train.csv (critic_loss,
+rcure_mean, q_mean, ...) instead of the evaluation return; π_cure's columns draw no line for a mode without π_cure
+(sac_ae), and a column older files lack draws no line for their group. train.csv rows of seeds logged at different
+env steps are interpolated onto one step grid (rcac_runs.resampled). --by groups the lines by another config key
+(e.g. precision) instead of the mode. The reference CSV has the columns task,mode,env_steps,return
 (a label column is optional). Never writes into a run."""
 
 import argparse
@@ -48,17 +51,25 @@ def plot_curves(args, plt):
     rows = (len(tasks) + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.3 * rows), squeeze=False)
     summary = {"output": args.output, "panels": []}
+    drawn = 0
     for k, task in enumerate(tasks):
         ax = axes[k // cols][k % cols]
         panel = {"task": task, "series": []}
         for (t, mode), members in groups.items():
             if t != task:
                 continue
-            if args.metric in rcac_runs.CURE_COLUMNS and not rcac_runs.sampled_cure(members):
+            if args.metric in rcac_runs.CURE_COLUMNS and not rcac_runs.cure_acted(members):
                 continue  # no π_cure (sac_ae): a line at 0 would read as "covers nothing"
+            if rcac_runs.on_eval_grid(args.metric) and args.metric != "return":
+                lacking = [r for r in members if not rcac_runs.has_column(r, args.metric)]
+                if lacking and all(rcac_runs.has_diagnostics(r) for r in lacking):
+                    # written before the column existed: no line, not a line at 0
+                    panel.setdefault("missing", []).append({args.by: mode, "runs": [r.path for r in lacking]})
+                    continue
             grid, curves = rcac_runs.aligned(members, args.metric)
             if not grid:
                 continue
+            drawn += 1
             stats = [rcac_runs.mean_std([c[i] for c in curves]) for i in range(len(grid))]
             mean = [m for m, _ in stats]
             std = [s for _, s in stats]
@@ -79,8 +90,14 @@ def plot_curves(args, plt):
         ax.set_xlabel("env steps")
         ax.set_ylabel("evaluation return" if args.metric == "return" else args.metric)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="best")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8, loc="best")
         summary["panels"].append(panel)
+    if not drawn:
+        print(f"rcac-plot: no line for '{args.metric}': " +
+              ("the runs' diagnostics.csv files were written before that column existed"
+               if any(p.get("missing") for p in summary["panels"]) else
+               "no group's runs share a point (or, for a π_cure column, no group's π_cure acted)"), file=sys.stderr)
     for k in range(len(tasks), rows * cols):
         fig.delaxes(axes[k // cols][k % cols])
     if args.title:

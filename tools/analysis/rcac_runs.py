@@ -1,27 +1,50 @@
 """rcac_runs.py — reads rcac run directories for rcac-plot and rcac-compare: config.yaml (task, mode, seed,
-eval_every) and eval.csv (env steps and mean return of every evaluation), groups runs by (task, mode) and computes
-the numbers behind the paper's claims. Reads only: it never writes into a run directory.
+eval_every, num_env_steps), eval.csv (env steps, mean and best episode of every evaluation), diagnostics.csv and
+train.csv; groups runs by (task, mode) and computes the numbers behind the paper's claims, with the statistics of
+Agarwal et al. (NeurIPS 2021): interquartile mean, stratified-bootstrap intervals, probability of improvement.
+Reads only: it never writes into a run directory.
 
-Curves of several seeds are aligned on the evaluation grid: an evaluation at env step s counts for the grid point
-round(s / eval_every) * eval_every (multi-process runs evaluate a few steps after the nominal point), and only
-grid points every seed of the group reached are kept. Statistics over seeds use the population std (numpy's
-default, as eval.csv's std column)."""
+The evaluation grid (eval.csv and diagnostics.csv rows). An evaluation is never early: it runs at the first episode
+boundary at or after its nominal point (in a launched run a little later still), so a row at env step s counts for
+the grid point floor(s / eval_every) · eval_every, and the first row of a point is the one that counts. A run whose
+num_env_steps is not a multiple of eval_every ends with an off-grid evaluation at or after num_env_steps: that row
+counts for an end point keyed num_env_steps, never for the grid point before it. Any other row whose point already
+has a row is left out. Several runs are compared on the points every one of them has (so the end point only where
+every run has it). train.csv rows are not on that grid: see resampled(). Statistics over runs use the population
+std (numpy's default, as eval.csv's std column)."""
 
 import csv
 import math
 import os
 import re
+import statistics
+
+try:
+    import numpy as np
+except ImportError:  # rcac-plot (matplotlib) and rcac-compare's statistics need it; tools/setup.sh installs it
+    np = None
 
 
 class RunError(Exception):
     """A run directory that cannot be read, with the reason."""
 
 
+def need_numpy():
+    if np is None:
+        raise RunError("numpy is missing: run tools/setup.sh (it installs python3-numpy)")
+
+
 class Run:
-    def __init__(self, path, task, mode, seed, eval_every, steps, means, cfg=None):
+    def __init__(self, path, task, mode, seed, eval_every, steps, means, cfg=None, maxes=None):
         self.path, self.task, self.mode, self.seed = path, task, mode, seed
         self.eval_every, self.steps, self.means = eval_every, steps, means
+        self.maxes = maxes  # each evaluation's best episode (eval.csv's max column); None where a row lacks it
         self.cfg = cfg or {}
+        try:
+            self.num_env_steps = int(self.cfg["num_env_steps"])
+        except (KeyError, ValueError):
+            self.num_env_steps = None
+        self.tables = {}  # file name → (columns, rows), read once
 
 
 _LINE = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*):\s*(.*?)\s*(#.*)?$")
@@ -48,57 +71,109 @@ def load_run(path):
     for key in ("task", "mode", "seed", "eval_every"):
         if key not in cfg:
             raise RunError(f"{cfg_path}: no '{key}' key")
-    steps, means = [], []
+    steps, means, maxes = [], [], []
     with open(csv_path, newline="", encoding="utf-8") as f:
         for row in csv.DictReader(f):
             try:
-                steps.append(int(row["env_steps"]))
-                means.append(float(row["mean"]))
+                s, m = int(row["env_steps"]), float(row["mean"])
             except (KeyError, TypeError, ValueError):
                 continue  # a torn last line of a crashed run
+            try:
+                best = float(row["max"])
+            except (KeyError, TypeError, ValueError):
+                best = None
+            steps.append(s), means.append(m), maxes.append(best)
     if not steps:
         raise RunError(f"{csv_path}: no evaluation rows")
-    return Run(path, cfg["task"], cfg["mode"], int(cfg["seed"]), int(cfg["eval_every"]), steps, means, cfg)
+    return Run(path, cfg["task"], cfg["mode"], int(cfg["seed"]), int(cfg["eval_every"]), steps, means, cfg,
+               None if None in maxes else maxes)
 
 
+# Columns of diagnostics.csv (docs/diagnostics.md), one row per evaluation point. Files written before a column
+# existed lack it: the tools show it as missing (— / null / no line), never as 0.
 DIAGNOSTICS = ("coverage", "coverage_task", "coverage_cure", "probe_error", "rcure_random", "rcure_task",
-               "rcure_cure")
+               "rcure_cure", "rcure_reset", "n_reset", "states_task", "states_cure", "coverage_task_only",
+               "coverage_cure_only", "coverage_task_matched", "coverage_cure_matched", "states_matched",
+               "cure_acted", "probe_floor")
+# About π_cure's transitions (or, for the matched columns, a count set by them): empty for a mode without π_cure.
+CURE_COLUMNS = ("coverage_cure", "rcure_cure", "states_cure", "coverage_cure_only", "coverage_task_matched",
+                "coverage_cure_matched", "states_matched")
+# eval.csv's series by metric name: "return" the mean over the episodes, "max_episode" the best one.
+EVAL_METRICS = ("return", "max_episode")
 
 
-def csv_series(path, metric, what):
+def on_eval_grid(metric):
+    return metric in EVAL_METRICS or metric in DIAGNOSTICS
+
+
+def table(run, name):
+    """(columns, rows as dicts) of one CSV of a run, read once; RunError if the run has no such file."""
+    if name not in run.tables:
+        path = os.path.join(run.path, name)
+        if not os.path.exists(path):
+            if name == "diagnostics.csv":
+                raise RunError(f"{run.path}: no diagnostics.csv (state runs and runs made before rcac logged "
+                               "diagnostics have none)")
+            raise RunError(f"{run.path}: no {name}")
+        with open(path, newline="", encoding="utf-8") as f:
+            reader = csv.DictReader(f)
+            run.tables[name] = (list(reader.fieldnames or []), list(reader))
+    return run.tables[name]
+
+
+def has_diagnostics(run):
+    return os.path.exists(os.path.join(run.path, "diagnostics.csv"))
+
+
+def has_column(run, metric):
+    """Whether the run's file for `metric` holds that column (False for a diagnostic an older file lacks)."""
+    if metric in EVAL_METRICS:
+        return metric == "return" or run.maxes is not None
+    name = "diagnostics.csv" if metric in DIAGNOSTICS else "train.csv"
+    if not os.path.exists(os.path.join(run.path, name)):
+        return False
+    return metric in table(run, name)[0]
+
+
+def column_series(run, name, metric):
     """(env steps, values) of one column of a run file; RunError naming the columns if it has no such column."""
+    columns, rows = table(run, name)
+    if metric not in columns:
+        raise RunError(f"{os.path.join(run.path, name)}: no column '{metric}' (columns: return, " +
+                       ", ".join(c for c in columns if c not in ("update", "env_steps")) +
+                       (", " + ", ".join(DIAGNOSTICS) if name == "train.csv" else "") + ")")
     steps, values = [], []
-    with open(path, newline="", encoding="utf-8") as f:
-        reader = csv.DictReader(f)
-        if metric not in (reader.fieldnames or []):
-            raise RunError(f"{path}: no column '{metric}' (columns: return, " +
-                           ", ".join(c for c in reader.fieldnames or [] if c not in ("update", "env_steps")) +
-                           (", " + ", ".join(DIAGNOSTICS) if what == "train.csv" else "") + ")")
-        for row in reader:
-            try:
-                steps.append(int(row["env_steps"]))
-                values.append(float(row[metric]))
-            except (KeyError, TypeError, ValueError):
-                continue  # a torn last line
+    for row in rows:
+        try:
+            s, v = int(row["env_steps"]), float(row[metric])
+        except (KeyError, TypeError, ValueError):
+            continue  # a torn last line
+        steps.append(s), values.append(v)
     return steps, values
 
 
 def metric_series(run, metric):
-    """(env steps, values) of one metric of a run: "return" is eval.csv's mean; a curiosity diagnostic (DIAGNOSTICS:
-    coverage, probe_error, r_cure by source) is a column of diagnostics.csv, one row per evaluation (pixel runs);
-    any other name is a column of train.csv (one row per train_log_every updates: critic_loss, rcure_mean, ...)."""
+    """(env steps, values) of one metric of a run: "return" is eval.csv's mean, "max_episode" its best episode; a
+    curiosity diagnostic (DIAGNOSTICS: coverage, probe_error, r_cure by source, ...) is a column of diagnostics.csv,
+    one row per evaluation (pixel runs); any other name is a column of train.csv (one row per train_log_every
+    updates: critic_loss, rcure_mean, ...)."""
     if metric == "return":
         return run.steps, run.means
+    if metric == "max_episode":
+        if run.maxes is None:
+            raise RunError(f"{run.path}/eval.csv: no max column")
+        return run.steps, run.maxes
     if metric in DIAGNOSTICS:
-        path = os.path.join(run.path, "diagnostics.csv")
-        if not os.path.exists(path):
-            raise RunError(f"{run.path}: no diagnostics.csv for the metric '{metric}' (state runs and runs made "
-                           "before rcac logged diagnostics have none)")
-        return csv_series(path, metric, "diagnostics.csv")
-    path = os.path.join(run.path, "train.csv")
-    if not os.path.exists(path):
+        try:
+            table(run, "diagnostics.csv")
+        except RunError as e:
+            raise RunError(f"{e} — needed for the metric '{metric}'")
+        return column_series(run, "diagnostics.csv", metric)
+    try:
+        table(run, "train.csv")
+    except RunError:
         raise RunError(f"{run.path}: no train.csv for the metric '{metric}'")
-    return csv_series(path, metric, "train.csv")
+    return column_series(run, "train.csv", metric)
 
 
 def find_runs(paths):
@@ -131,23 +206,72 @@ def group(runs, by="mode"):
 
 
 def grid_point(env_steps, every):
-    """The evaluation-grid point an evaluation counts at: the nearest multiple of eval_every."""
-    return int(round(env_steps / every)) * every
+    """The evaluation-grid point an evaluation counts for: the multiple of eval_every at or before it (an
+    evaluation is never early, so it belongs to the point it was due at)."""
+    return env_steps // every * every
 
 
-def aligned(runs, metric="return", at=None):
-    """(grid, curves): the grid points every run reached and each run's value of the metric there (the last value
-    of a run that falls on a grid point counts). Returns sit on the evaluation grid; train.csv metrics on the env
-    steps of their rows."""
-    every = runs[0].eval_every if metric == "return" or metric in DIAGNOSTICS else 1
-    per_run = []
-    for r in runs:
-        d = {}
-        for s, m in zip(*metric_series(r, metric)):
-            d[grid_point(s, every)] = m
-        per_run.append(d)
-    grid = sorted(g for g in set.intersection(*(set(d) for d in per_run)) if at is None or g <= at)
-    return grid, [[d[g] for g in grid] for d in per_run]
+def on_grid(run, steps, values):
+    """{point: value} of one evaluation-grid series of a run (eval.csv, diagnostics.csv), by the rule of the module's
+    docstring: floor to the grid, the first row of a point counts, an off-grid end-of-run row counts for the end
+    point num_env_steps and nothing else."""
+    every, end = run.eval_every, run.num_env_steps
+    off_grid_end = end is not None and end % every != 0
+    out = {}
+    for s, v in zip(steps, values):
+        key = end if off_grid_end and s >= end else grid_point(s, every)
+        out.setdefault(key, v)
+    return out
+
+
+def points(run, metric):
+    """{x: value} of one metric of a run: evaluation-grid points (on_grid) for eval.csv and diagnostics.csv,
+    the rows' own env steps for train.csv (rows at one env step, as in the init burst: the last one counts)."""
+    steps, values = metric_series(run, metric)
+    if on_eval_grid(metric):
+        return on_grid(run, steps, values)
+    return dict(zip(steps, values))
+
+
+def common_grid(maps, at=None):
+    """The points every one of the {point: value} maps has (up to `at` env steps), sorted."""
+    keys = set.intersection(*(set(d) for d in maps)) if maps else set()
+    return sorted(k for k in keys if at is None or k <= at)
+
+
+def resampled(maps, at=None):
+    """(x, curves) of train.csv rows of several runs on one x. Runs whose rows sit at the same env steps keep them
+    as they are. Otherwise (launched seeds log at different env steps) each run is linearly interpolated, within its
+    own range only, onto the multiples of one step inside the range every run covers; the step is the largest of the
+    runs' median spacing between rows (rounded up to an integer env step), so no run is drawn finer than it was
+    logged."""
+    runs = []
+    for d in maps:
+        xs = sorted(x for x in d if at is None or x <= at)
+        runs.append((xs, [d[x] for x in xs]))
+    if not runs or any(not xs for xs, _ in runs):
+        return [], [[] for _ in runs]
+    if all(xs == runs[0][0] for xs, _ in runs):
+        return runs[0][0], [ys for _, ys in runs]
+    lo, hi = max(xs[0] for xs, _ in runs), min(xs[-1] for xs, _ in runs)
+    if lo > hi:
+        return [], [[] for _ in runs]
+    spacings = [statistics.median(b - a for a, b in zip(xs, xs[1:])) for xs, _ in runs if len(xs) > 1]
+    step = max(1, math.ceil(max(spacings))) if spacings else 1
+    grid = list(range(-(-lo // step) * step, hi + 1, step)) or sorted({lo, hi})
+    need_numpy()
+    return grid, [[float(v) for v in np.interp(grid, xs, ys)] for xs, ys in runs]
+
+
+def aligned(runs, metric="return", at=None, grid=None):
+    """(x, curves): each run's value of the metric at common points. Evaluation-grid metrics on the points every run
+    has (or on `grid`, which every run must have); train.csv metrics through resampled()."""
+    maps = [points(r, metric) for r in runs]
+    if not on_eval_grid(metric):
+        return resampled(maps, at)
+    if grid is None:
+        grid = common_grid(maps, at)
+    return grid, [[d[g] for g in grid] for d in maps]
 
 
 def mean_std(values):
@@ -156,68 +280,176 @@ def mean_std(values):
     return m, math.sqrt(sum((v - m) ** 2 for v in values) / n)
 
 
-CURE_COLUMNS = ("coverage_cure", "rcure_cure")  # about π_cure's transitions: empty for a mode without π_cure
-
-
-def sampled_cure(runs, at=None):
-    """Whether any of the runs sampled a π_cure transition (diagnostics.csv's n_cure) up to `at` env steps; True
-    for files older than the counts. sac_ae has no curious policy: its π_cure columns are 0, meaning none."""
+def cure_acted(runs, at=None):
+    """Whether π_cure acted in any of the runs up to `at` env steps. The learner decides it and writes it in
+    diagnostics.csv's cure_acted column (0/1 per row); files written before that column count a row with n_cure > 0,
+    and files older than n_cure (or a run without diagnostics.csv) count as acted. sac_ae has no curious policy: its
+    π_cure columns are 0, meaning none."""
     for r in runs:
-        try:
-            steps, counts = csv_series(os.path.join(r.path, "diagnostics.csv"), "n_cure", "diagnostics.csv")
-        except RunError:
+        if not has_diagnostics(r):
             return True
-        if any(n > 0 for s, n in zip(steps, counts) if at is None or grid_point(s, r.eval_every) <= at):
+        columns = table(r, "diagnostics.csv")[0]
+        col = "cure_acted" if "cure_acted" in columns else "n_cure" if "n_cure" in columns else None
+        if col is None:
+            return True
+        acted = on_grid(r, *column_series(r, "diagnostics.csv", col))
+        if any(v > 0 for k, v in acted.items() if at is None or k <= at):
             return True
     return False
 
 
-def diagnostics_summary(runs, at=None):
-    """The curiosity diagnostics of a group at the last evaluation every run has a diagnostics row for: the mean over
-    seeds of each column of DIAGNOSTICS, with the env steps; None when a run has no diagnostics.csv. π_cure's
-    columns are None for a group that sampled no π_cure transition (sac_ae), not 0."""
-    if not all(os.path.exists(os.path.join(r.path, "diagnostics.csv")) for r in runs):
-        return None
-    out = {}
+def diagnostics_at(runs, point):
+    """The curiosity diagnostics of a group at one evaluation point: the mean over runs of each column of
+    DIAGNOSTICS, with the env steps. A column is None where a run's file lacks it (written before it existed) or
+    has no row for the point; π_cure's columns are None for a group whose π_cure never acted up to it (sac_ae)."""
+    out = {"env_steps": point}
     for m in DIAGNOSTICS:
-        grid, curves = aligned(runs, m, at)
-        if not grid:
-            return None
-        out[m] = mean_std([c[-1] for c in curves])[0]
-        out["env_steps"] = grid[-1]
-    if not sampled_cure(runs, out["env_steps"]):
+        values = []
+        for r in runs:
+            d = points(r, m) if has_column(r, m) else {}
+            if point not in d:
+                values = None
+                break
+            values.append(d[point])
+        out[m] = None if values is None else mean_std(values)[0]
+    if not cure_acted(runs, point):
         for m in CURE_COLUMNS:
             out[m] = None
     return out
 
 
-def summarize(runs, threshold=None, at=None):
-    """The comparison numbers of one (task, mode) group (with `at`: only the evaluations up to that many env
-    steps, so that the modes of an unfinished grid are compared at the same point)."""
-    grid, curves = aligned(runs, "return", at)
-    if not grid:
-        raise RunError("runs " + ", ".join(r.path for r in runs) + " share no evaluation point")
+def auc(grid, curve):
+    """The area under a curve (trapezoids) divided by its env-step span: the mean over training; a one-point
+    curve's value."""
+    if len(grid) < 2:
+        return curve[0]
+    area = sum((grid[i + 1] - grid[i]) * (curve[i] + curve[i + 1]) / 2 for i in range(len(grid) - 1))
+    return area / (grid[-1] - grid[0])
+
+
+# --- the statistics of Agarwal et al. (NeurIPS 2021) ----------------------------------------------------------------
+
+BOOTSTRAP_RESAMPLES = 2000
+BOOTSTRAP_SEED = 0
+CONFIDENCE = 0.95
+MAX_RETURN = 1000.0  # every DMC task: a reward of at most 1 per env step over 1 000-env-step episodes
+SCORES = ("final", "auc", "max_eval_mean", "max_episode")  # the per-run scores that get IQMs and PoIs
+
+
+def max_return(task):
+    """The score a task is normalised by across tasks: its maximum possible return."""
+    return MAX_RETURN
+
+
+def iqm_weights(n):
+    """The weight of each of n sorted scores in their interquartile mean. Score i (1-based) stands for the slice
+    [(i-1)/n, i/n] of the empirical distribution; its weight is the share of the middle half [1/4, 3/4] it covers,
+    times 2 (the weights sum to 1). n divisible by 4: the middle n/2 scores equally (scipy's trim_mean(x, 0.25));
+    n = 1: the score; n = 2: the mean; n = 3: (x1 + 4 x2 + x3) / 6; n = 5: (3 x2 + 4 x3 + 3 x4) / 10."""
+    need_numpy()
+    edges = np.arange(n + 1) / n
+    w = 2 * (np.clip(edges[1:], 0.25, 0.75) - np.clip(edges[:-1], 0.25, 0.75))
+    return w / w.sum()
+
+
+def iqm(values):
+    """The interquartile mean of the scores (iqm_weights)."""
+    x = np.sort(np.asarray(values, dtype=float))
+    return float(x @ iqm_weights(len(x)))
+
+
+def percentile_interval(samples):
+    tail = (1 - CONFIDENCE) / 2 * 100
+    lo, hi = np.percentile(samples, [tail, 100 - tail])
+    return [float(lo), float(hi)]
+
+
+def stratified_iqm(strata, resamples=BOOTSTRAP_RESAMPLES, seed=BOOTSTRAP_SEED):
+    """(IQM, [lo, hi]) of the scores of several strata (tasks; one for a single task) pooled. The point is the IQM
+    of all the scores; the interval is the 95 % percentile interval of the IQMs of `resamples` stratified bootstrap
+    draws: each stratum's runs resampled with replacement, as many as it has, then pooled. A fresh generator from
+    `seed` per call, so each interval is reproducible on its own."""
+    need_numpy()
+    strata = [np.asarray(s, dtype=float) for s in strata]
+    rng = np.random.default_rng(seed)
+    draws = np.concatenate([s[rng.integers(0, len(s), size=(resamples, len(s)))] for s in strata], axis=1)
+    estimates = np.sort(draws, axis=1) @ iqm_weights(draws.shape[1])
+    return iqm(np.concatenate(strata)), percentile_interval(estimates)
+
+
+def _improvement(x, y):
+    """P(X > Y) over the last axes: the share of (x, y) pairs with x > y, a tie counting 1/2."""
+    gt = (x[..., :, None] > y[..., None, :]).mean(axis=(-2, -1))
+    eq = (x[..., :, None] == y[..., None, :]).mean(axis=(-2, -1))
+    return gt + 0.5 * eq
+
+
+def probability_of_improvement(pairs, resamples=BOOTSTRAP_RESAMPLES, seed=BOOTSTRAP_SEED):
+    """(P, [lo, hi]) that a run of X scores higher than a run of Y, from [(X's scores, Y's scores) per task]: per
+    task the Mann–Whitney share of run pairs with x > y (ties 1/2), averaged over the tasks. The interval is the
+    95 % percentile interval of `resamples` stratified bootstrap draws (each task's X runs and Y runs resampled with
+    replacement, independently), from a fresh generator from `seed`."""
+    need_numpy()
+    pairs = [(np.asarray(x, dtype=float), np.asarray(y, dtype=float)) for x, y in pairs]
+    rng = np.random.default_rng(seed)
+    point, boot = 0.0, np.zeros(resamples)
+    for x, y in pairs:
+        point += float(_improvement(x, y))
+        xb = x[rng.integers(0, len(x), size=(resamples, len(x)))]
+        yb = y[rng.integers(0, len(y), size=(resamples, len(y)))]
+        boot += _improvement(xb, yb)
+    return point / len(pairs), percentile_interval(boot / len(pairs))
+
+
+def score_stats(values):
+    """A score over the runs of one group: the values, their IQM with its interval, mean and std."""
+    if any(v is None for v in values):
+        return None
+    point, ci = stratified_iqm([values])
+    m, s = mean_std(values)
+    return {"runs": len(values), "iqm": point, "ci": ci, "mean": m, "std": s, "values": list(values)}
+
+
+def run_scores(run, grid):
+    """One run's scores on a grid of evaluation points: its return at the last point (final), the AUC / span of its
+    curve, its best evaluation mean and its best single evaluation episode over the points."""
+    curve = [points(run, "return")[g] for g in grid]
+    best = None
+    if run.maxes is not None:
+        m = points(run, "max_episode")
+        best = max(m[g] for g in grid)
+    return {"final": curve[-1], "auc": auc(grid, curve), "max_eval_mean": max(curve), "max_episode": best}
+
+
+def summarize(runs, grid, threshold=None):
+    """The comparison numbers of one (task, mode) group on `grid` (evaluation points every run has: the task's
+    common grid in rcac-compare). steps_to_threshold is the first point where the mean curve is at or above the
+    threshold; threshold_reach says why it is None: "never", or "starts above" when the curve's first point (the
+    untrained policy where the grid starts at 0) is already at or above it, which makes a step count meaningless."""
+    _, curves = aligned(runs, "return", grid=grid)
     mean_curve = [mean_std([c[i] for c in curves])[0] for i in range(len(grid))]
     final_mean, final_std = mean_std([c[-1] for c in curves])
-    if len(grid) > 1:
-        area = sum((grid[i + 1] - grid[i]) * (mean_curve[i] + mean_curve[i + 1]) / 2 for i in range(len(grid) - 1))
-        auc = area / (grid[-1] - grid[0])
-    else:
-        auc = mean_curve[0]
-    reach = None
+    reach, why = None, None
     if threshold is not None:
-        reach = next((g for g, m in zip(grid, mean_curve) if m >= threshold), None)
+        if mean_curve[0] >= threshold:
+            why = "starts above"
+        else:
+            reach = next((g for g, m in zip(grid, mean_curve) if m >= threshold), None)
+            why = "reached" if reach is not None else "never"
+    per_run = [run_scores(r, grid) for r in runs]
     return {
         "seeds": [r.seed for r in runs],
+        "runs": len(runs),
         "final_env_steps": grid[-1],
         "final_mean": final_mean,
         "final_std": final_std,
         "best_mean": max(mean_curve),
         "best_env_steps": grid[mean_curve.index(max(mean_curve))],
-        "auc": auc,
+        "auc": auc(grid, mean_curve),
         "threshold": threshold,
         "steps_to_threshold": reach,
+        "threshold_reach": why,
+        "scores": {k: score_stats([s[k] for s in per_run]) for k in SCORES},
         "grid": grid,
         "mean_curve": mean_curve,
-        "diagnostics": diagnostics_summary(runs, at),
     }

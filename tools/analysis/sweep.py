@@ -2,8 +2,9 @@
 """rcac-sweep — a grid of rcac runs under one folder: one run directory per cell (task × mode × seed), started
 through rcac-train or rcac-launch, J at a time with the machine's threads split between them. A cell that finished
 is skipped, an interrupted one resumes from its newest checkpoint, Ctrl-C (SIGINT, SIGTERM, SIGHUP) stops every
-child cleanly (each writes its checkpoint) and the next call goes on. One progress line for the whole grid; an
-index, sweep.csv (cell, run_dir, state, env_steps, last_eval), kept up to date in the folder.
+child cleanly (each writes its checkpoint; the exit status is 1 if a cell failed, else 0) and the next call goes
+on. One progress line for the whole grid; an index, sweep.csv (cell, run_dir, state, env_steps, last_eval), kept
+up to date in the folder.
 
   rcac-sweep GRID.yaml [--out DIR] [--jobs J] [--dry-run] [--status] [--export DIR]
 
@@ -78,6 +79,7 @@ class Cell:
         self.run_dir = os.path.join(out, self.name)
         self.state, self.env_steps, self.last_eval = "pending", 0, ""
         self.proc = None
+        self.stop_sent = False  # this sweep forwarded a stop to the running child
         self.log = os.path.join(out, "logs", self.name + ".out")
 
     def checkpoints(self):
@@ -102,14 +104,21 @@ class Cell:
             except (KeyError, ValueError):
                 pass
 
+    def last_evaluation(self):
+        """The env steps of the run's newest complete eval.csv row (a torn last line skipped); None without one."""
+        for row in reversed(read_rows(os.path.join(self.run_dir, "eval.csv"))):
+            try:
+                float(row["mean"])
+                return int(row["env_steps"])
+            except (KeyError, TypeError, ValueError):
+                continue
+        return None
+
     def finished(self):
-        """The run's last evaluation is at or past the grid's length: rcac-train and rcac-launch both evaluate at
-        the end of a run."""
-        evals = read_rows(os.path.join(self.run_dir, "eval.csv"))
-        try:
-            return bool(evals) and int(evals[-1]["env_steps"]) >= self.grid["num_env_steps"]
-        except (KeyError, ValueError):
-            return False
+        """The run's last evaluation is at or past the grid's num_env_steps. rcac-train and rcac-launch both end
+        every run with an evaluation at its end, whether or not num_env_steps is a multiple of eval_every."""
+        last = self.last_evaluation()
+        return last is not None and last >= self.grid["num_env_steps"]
 
     def saved_threads(self):
         """The threads of a started run (its config.yaml): a resumed cell keeps them, as a run is bit-reproducible
@@ -143,14 +152,19 @@ class Cell:
                 self.run_dir] + extra + flags + ["--quiet"]
 
 
+STOPS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
 def stop_with_parent():
     """In a child before exec: SIGINT (a clean stop with a checkpoint) if rcac-sweep itself dies, even by SIGKILL,
-    so no run goes on unsupervised."""
+    so no run goes on unsupervised; and the stop signals unblocked again (the sweep blocks them while it starts a
+    child, and a child inherits the mask)."""
     try:
         import ctypes
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGINT)  # PR_SET_PDEATHSIG
     except OSError:
         pass
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOPS)
 
 
 def read_rows(path):
@@ -276,13 +290,25 @@ class Sweep:
         os.makedirs(os.path.dirname(c.log), exist_ok=True)
         cmd = c.command(binary, self.threads)
         env = dict(os.environ, OMP_NUM_THREADS=str(c.threads(self.threads)))
-        with open(c.log, "a", encoding="utf-8") as log:
-            log.write(f"$ {' '.join(cmd)}\n")
-            log.flush()
-            c.proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
-                                      start_new_session=True,  # our signal handler forwards stops, once
-                                      preexec_fn=stop_with_parent)
-        c.state = "running"
+        # A stop that arrives while the child is being started (after the fork, before c.proc holds it) would find
+        # no child to forward to: the stop signals are blocked until c.proc is set, and the handler, run when they
+        # are unblocked, forwards to it. A stop handled before the block starts nothing.
+        old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, STOPS)
+        try:
+            if self.stop_signal:
+                return False
+            with open(c.log, "a", encoding="utf-8") as log:
+                log.write(f"$ {' '.join(cmd)}\n")
+                log.flush()
+                c.proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                          env=env, start_new_session=True,  # our signal handler forwards stops, once
+                                          preexec_fn=stop_with_parent)
+            c.state, c.stop_sent = "running", False
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+        if self.stop_signal:  # belt and braces: the handler ran before c.proc was set, by whatever path
+            self.forward_stop(c)
+        return True
 
     def progress(self):
         done = sum(c.state == "done" for c in self.cells)
@@ -309,12 +335,11 @@ class Sweep:
         tty, last_line = sys.stdout.isatty(), 0.0
         failed = 0
         while True:
-            if not self.stop_signal:
-                for c in todo:
-                    if sum(x.state == "running" for x in self.cells) >= self.jobs:
-                        break
-                    if c.state in ("pending", "interrupted"):
-                        self.start(c, binary)
+            for c in todo:
+                if self.stop_signal or sum(x.state == "running" for x in self.cells) >= self.jobs:
+                    break
+                if c.state in ("pending", "interrupted") and not self.start(c, binary):
+                    break
             for c in self.cells:
                 if c.proc is None or c.proc.poll() is None:
                     continue
@@ -322,8 +347,18 @@ class Sweep:
                 c.read_progress()
                 if code == 0 and c.finished():
                     c.state = "done"
-                elif code == 0:
+                elif c.stop_sent and code in (0, -signal.SIGINT):
+                    # stopped by us (killed by the SIGINT itself if it came before the child set up its handler:
+                    # nothing was written yet, so the cell resumes or starts afresh next time)
                     c.state = "interrupted"
+                elif code == 0:
+                    # It ended by itself short of num_env_steps: started again it would end the same way, forever.
+                    c.state, failed = "failed", failed + 1
+                    last = c.last_evaluation()
+                    say(("\n" if tty else "") + f"rcac-sweep: cell {c.name} exited 0 but its last evaluation is at "
+                        f"{'no' if last is None else f'{last:,}'} env steps, short of num_env_steps "
+                        f"{self.grid['num_env_steps']:,} (a binary that does not evaluate at the end of a run?); "
+                        f"not restarted — see {c.log} and {c.run_dir}")
                 else:
                     c.state, failed = "failed", failed + 1
                     say(("\n" if tty else "") + f"rcac-sweep: cell {c.name} failed (exit {code}); see {c.log} and "
@@ -347,20 +382,25 @@ class Sweep:
         say("rcac-sweep: " + self.progress().split(" | ETA")[0])
         if self.stop_signal:
             say(f"rcac-sweep: stopped by {signal.Signals(self.stop_signal).name}; every running cell wrote its "
-                f"checkpoint — run the same command again to go on")
-            return 0
+                f"checkpoint — run the same command again to go on" +
+                (f"; {failed} cell{'s' if failed > 1 else ''} failed (exit status 1)" if failed else ""))
         return 1 if failed else 0
+
+    def forward_stop(self, c):
+        """SIGINT to a running child (it stops cleanly: checkpoint, exit 0), once."""
+        if c.proc is not None and not c.stop_sent and c.proc.poll() is None:
+            try:
+                c.proc.send_signal(signal.SIGINT)
+                c.stop_sent = True
+            except ProcessLookupError:
+                pass
 
     def on_signal(self, sig, _frame):
         if self.stop_signal:
             return
         self.stop_signal = sig
-        for c in self.cells:  # each child stops cleanly on SIGINT (checkpoint, exit 0)
-            if c.proc is not None and c.proc.poll() is None:
-                try:
-                    c.proc.send_signal(signal.SIGINT)
-                except ProcessLookupError:
-                    pass
+        for c in self.cells:
+            self.forward_stop(c)
 
 
 EXPORTED = ("config.yaml", "eval.csv", "train.csv", "diagnostics.csv")
@@ -435,7 +475,7 @@ def main():
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             raise GridError(f"another rcac-sweep is running in {out} (see its sweep.csv, or rcac-sweep --status)")
-        for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        for s in STOPS:
             signal.signal(s, sweep.on_signal)
         return sweep.run(binary)
     except GridError as e:

@@ -1,7 +1,11 @@
 #!/usr/bin/python3
 """plot_test.py — rcac-plot and rcac-compare on small generated runs: runs with known curves (numbers worked by
-hand), misaligned evaluation steps snapped to the grid, a real tiny run made by rcac-train, the gallery grid of
-files as rcac-inspect --frames writes them, and clear errors for folders that hold no run. Run by ctest."""
+hand), late evaluation steps floored to their grid point, one evaluation grid common to every mode of a task, an
+off-grid end-of-run evaluation, the statistics (IQM, stratified bootstrap, probability of improvement, maximum
+return) on hand-worked values, the threshold of a curve that starts above it, diagnostics files older than their
+newest columns, train.csv metrics of seeds logged at different env steps, a real tiny run made by rcac-train, the
+gallery grid of files as rcac-inspect --frames writes them, and clear errors for folders that hold no run. Run by
+ctest."""
 
 import json
 import os
@@ -16,16 +20,23 @@ TRAIN = os.environ.get("RCAC_TRAIN_BIN", "")
 PY = "/usr/bin/python3"
 
 
-def make_run(root, name, task, mode, seed, steps, means, eval_every=1000):
+sys.path.insert(0, os.path.join(TOOLS, "analysis"))
+import rcac_runs  # noqa: E402
+
+
+def make_run(root, name, task, mode, seed, steps, means, eval_every=1000, maxes=None, num_env_steps=None):
     d = os.path.join(root, name)
     os.makedirs(d)
     with open(os.path.join(d, "config.yaml"), "w") as f:
         f.write(f"# a generated run\ntask: {task}\nmode: {mode}   # rcac | sac_ae | state\nseed: {seed}\n"
                 f"eval_every: {eval_every}             # env steps\n")
+        if num_env_steps is not None:
+            f.write(f"num_env_steps: {num_env_steps}  # run length\n")
     with open(os.path.join(d, "eval.csv"), "w") as f:
         f.write("env_steps,agent_steps,updates,mean,std,min,max,return_0\n")
-        for s, m in zip(steps, means):
-            f.write(f"{s},{s // 8},{s // 8},{m},0,{m},{m},{m}\n")
+        for k, (s, m) in enumerate(zip(steps, means)):
+            best = m if maxes is None else maxes[k]
+            f.write(f"{s},{s // 8},{s // 8},{m},0,{m},{best},{best}\n")
     return d
 
 
@@ -245,6 +256,263 @@ class PlotAndCompare(unittest.TestCase):
         r = run([os.path.join(TOOLS, "rcac-compare"), path, "--json"])
         self.assertEqual(r.returncode, 0, r.stderr)
         return json.loads(r.stdout)
+
+
+class Statistics(unittest.TestCase):
+    """rcac_runs' statistics on values worked by hand."""
+
+    def test_the_iqm_is_the_mean_of_the_middle_half_fractional_at_the_quartiles(self):
+        self.assertAlmostEqual(rcac_runs.iqm([4, 1, 3, 2]), 2.5)          # n = 4: the middle two, (2 + 3) / 2
+        self.assertAlmostEqual(rcac_runs.iqm(range(1, 9)), 4.5)           # n = 8: (3 + 4 + 5 + 6) / 4
+        self.assertAlmostEqual(rcac_runs.iqm([7]), 7)                     # n = 1: the score
+        self.assertAlmostEqual(rcac_runs.iqm([1, 3]), 2)                  # n = 2: the mean
+        self.assertAlmostEqual(rcac_runs.iqm([0, 0, 6]), 1)               # n = 3: (0 + 4·0 + 6) / 6, the mean is 2
+        self.assertAlmostEqual(rcac_runs.iqm([0, 10, 20, 30, 1000]), 20)  # n = 5: (3·10 + 4·20 + 3·30) / 10
+        for got, want in zip(rcac_runs.iqm_weights(3), [1 / 6, 2 / 3, 1 / 6]):
+            self.assertAlmostEqual(got, want)
+
+    def test_the_bootstrap_interval(self):
+        x = [1, 2, 3, 4, 5, 6, 7, 8]
+        point, ci = rcac_runs.stratified_iqm([x])
+        self.assertAlmostEqual(point, 4.5)
+        self.assertEqual((point, ci), rcac_runs.stratified_iqm([x]))  # the fixed seed: the same interval every time
+        self.assertLessEqual(ci[0], point)
+        self.assertLessEqual(point, ci[1])
+        self.assertLess(ci[0], ci[1])
+        self.assertNotEqual(ci, rcac_runs.stratified_iqm([x], seed=1)[1])
+        self.assertEqual(rcac_runs.stratified_iqm([[5, 5, 5]]), (5.0, [5.0, 5.0]))  # equal runs: a point
+        # Stratified: the runs of each task are resampled within the task. Tasks whose runs agree give a point ...
+        self.assertEqual(rcac_runs.stratified_iqm([[1, 1], [3, 3]]), (2.0, [2.0, 2.0]))
+        # ... where resampling the four pooled runs would not.
+        lo, hi = rcac_runs.stratified_iqm([[1, 1, 3, 3]])[1]
+        self.assertLess(lo, 2)
+        self.assertGreater(hi, 2)
+
+    def test_the_probability_of_improvement(self):
+        poi = rcac_runs.probability_of_improvement
+        self.assertAlmostEqual(poi([([1, 3], [2, 2])])[0], 0.5)      # 1 < 2 twice, 3 > 2 twice: 2 of 4 pairs
+        self.assertAlmostEqual(poi([([2], [2])])[0], 0.5)            # a tie counts 1/2
+        self.assertAlmostEqual(poi([([1, 2, 3], [2])])[0], 0.5)      # (0 + 1/2 + 1) / 3
+        self.assertEqual(poi([([3, 4], [1, 2])]), (1.0, [1.0, 1.0]))  # every pair: 1 whatever the resample
+        p, ci = poi([([1, 3], [2, 2]), ([3, 4], [1, 2])])              # averaged over tasks: (0.5 + 1) / 2
+        self.assertAlmostEqual(p, 0.75)
+        self.assertEqual((p, ci), poi([([1, 3], [2, 2]), ([3, 4], [1, 2])]))
+        self.assertLessEqual(ci[0], p)
+        self.assertLessEqual(p, ci[1])
+        self.assertGreaterEqual(ci[0], 0.5)  # the second task is 1 in every resample, the first at least 0
+
+    def test_an_evaluation_counts_for_the_grid_point_before_it(self):
+        # An evaluation is never early: 1 500 and 1 999 are the evaluation due at 1 000, late.
+        self.assertEqual(rcac_runs.grid_point(1500, 1000), 1000)
+        self.assertEqual(rcac_runs.grid_point(1999, 1000), 1000)
+        self.assertEqual(rcac_runs.grid_point(2000, 1000), 2000)
+        self.assertEqual(rcac_runs.grid_point(0, 1000), 0)
+
+
+DIAG_OLD = ("env_steps,agent_steps,updates,transitions,coverage,coverage_task,coverage_cure,probe_error,"
+            "rcure_random,rcure_task,rcure_cure,n_random,n_task,n_cure")
+DIAG_NEW = DIAG_OLD + (",rcure_reset,n_reset,states_task,states_cure,coverage_task_only,coverage_cure_only,"
+                       "coverage_task_matched,coverage_cure_matched,states_matched,cure_acted,probe_floor")
+
+
+class OneGridAndScores(unittest.TestCase):
+    def setUp(self):
+        self.root = tempfile.mkdtemp(prefix="rcac_grid_test_")
+
+    def tearDown(self):
+        shutil.rmtree(self.root)
+
+    def compare(self, path, *extra):
+        r = run([os.path.join(TOOLS, "rcac-compare"), path, "--json", *extra])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return json.loads(r.stdout)
+
+    def text(self, path, *extra):
+        r = run([os.path.join(TOOLS, "rcac-compare"), path, *extra])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return r.stdout
+
+    def plot(self, path, *extra):
+        out, summ = os.path.join(self.root, "fig.png"), os.path.join(self.root, "fig.json")
+        r = run([os.path.join(TOOLS, "rcac-plot"), path, "-o", out, "--summary", summ, *extra])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(summ) as f:
+            return json.load(f), r.stderr
+
+    def test_late_evaluations_count_for_the_point_they_were_due_at(self):
+        # Seed 1 evaluated 600 steps late each time (due at 1 000 and 2 000); rounding to the nearest point would put
+        # its rows at 2 000 and 3 000.
+        make_run(self.root, "a", "cartpole_swingup", "rcac", 1, [0, 1600, 2600], [0, 10, 20])
+        make_run(self.root, "b", "cartpole_swingup", "rcac", 2, [0, 1000, 2000], [0, 30, 40])
+        s = self.compare(self.root)["cartpole_swingup"]["rcac"]
+        self.assertEqual(s["final_env_steps"], 2000)
+        self.assertAlmostEqual(s["final_mean"], 30)   # (20 + 40) / 2
+        self.assertAlmostEqual(s["auc"], 17.5)        # mean curve 0, 20, 30: (10 000 + 25 000) / 2 000
+
+    def test_every_mode_of_a_task_is_compared_on_one_grid(self):
+        # rcac's seeds have 1 000; one sac_ae seed missed it. On rcac's own grid (0, 1 000, 2 000) its AUC would be
+        # (50 000 + 250 000) / 2 000 = 150; on the task's grid (0, 2 000) it is (0 + 400) / 2 = 200.
+        make_run(self.root, "r1", "cartpole_swingup", "rcac", 1, [0, 1000, 2000], [0, 100, 400])
+        make_run(self.root, "r2", "cartpole_swingup", "rcac", 2, [0, 1000, 2000], [0, 100, 400])
+        make_run(self.root, "s1", "cartpole_swingup", "sac_ae", 1, [0, 1000, 2000], [0, 50, 100])
+        make_run(self.root, "s2", "cartpole_swingup", "sac_ae", 2, [0, 2000], [0, 100])
+        t = self.compare(self.root)["cartpole_swingup"]
+        self.assertAlmostEqual(t["rcac"]["auc"], 200)
+        self.assertAlmostEqual(t["sac_ae"]["auc"], 50)
+        self.assertEqual(t["rcac"]["scores"]["auc"]["values"], [200, 200])
+        # A mode that stopped early sets the task's last point: rcac's final is taken at 1 000 too.
+        short = os.path.join(self.root, "short")
+        make_run(short, "r1", "cartpole_swingup", "rcac", 1, [0, 1000, 2000], [0, 100, 400])
+        make_run(short, "s1", "cartpole_swingup", "sac_ae", 1, [0, 1000], [0, 50])
+        t = self.compare(short)["cartpole_swingup"]
+        self.assertEqual([t[m]["final_env_steps"] for m in ("rcac", "sac_ae")], [1000, 1000])
+        self.assertAlmostEqual(t["rcac"]["final_mean"], 100)
+        self.assertIn("one evaluation grid for every mode: 2 points, 0 … 1,000 env steps", self.text(short))
+
+    def test_an_off_grid_end_of_run_evaluation_is_its_own_point(self):
+        # num_env_steps 2 500, eval_every 1 000: rows at 0, 1 000, 2 000 and the run's end at 2 500. Floored, the end
+        # would land on 2 000 and overwrite it; it is the end point 2 500 instead.
+        for seed, means in ((1, [0, 10, 20, 30]), (2, [0, 10, 40, 50])):
+            make_run(self.root, f"r{seed}", "cartpole_swingup", "rcac", seed, [0, 1000, 2000, 2500], means,
+                     num_env_steps=2500)
+        s = self.compare(self.root)["cartpole_swingup"]["rcac"]
+        self.assertEqual(s["final_env_steps"], 2500)
+        self.assertAlmostEqual(s["final_mean"], 40)  # (30 + 50) / 2
+        series = self.plot(self.root)[0]["panels"][0]["series"][0]
+        self.assertEqual(series["env_steps"], [0, 1000, 2000, 2500])
+        self.assertEqual(series["mean"], [0, 10, 30, 40])
+        # A run without the end point (a binary older than the end-of-run evaluation): the task's grid stops at
+        # 2 000, and rcac's final there is its 2 000 rows (20, 40), not its end.
+        make_run(self.root, "s1", "cartpole_swingup", "sac_ae", 1, [0, 1000, 2000], [0, 5, 6], num_env_steps=2500)
+        s = self.compare(self.root)["cartpole_swingup"]["rcac"]
+        self.assertEqual(s["final_env_steps"], 2000)
+        self.assertAlmostEqual(s["final_mean"], 30)
+
+    def test_the_scores_their_iqms_and_the_probability_of_improvement(self):
+        make_run(self.root, "r1", "cartpole_swingup", "rcac", 1, [0, 1000, 2000], [0, 100, 200], maxes=[10, 300, 250])
+        make_run(self.root, "r2", "cartpole_swingup", "rcac", 2, [0, 1000, 2000], [0, 200, 150], maxes=[5, 350, 500])
+        make_run(self.root, "s1", "cartpole_swingup", "sac_ae", 1, [0, 1000, 2000], [0, 50, 150], maxes=[0, 60, 500])
+        out = self.compare(self.root)
+        rc = out["cartpole_swingup"]["rcac"]
+        self.assertEqual(rc["runs"], 2)
+        sc = rc["scores"]
+        self.assertEqual(sc["final"]["values"], [200, 150])
+        self.assertAlmostEqual(sc["final"]["iqm"], 175)               # 2 runs: their mean
+        self.assertEqual(sc["auc"]["values"], [100, 137.5])           # per run: 200 000 / 2 000, 275 000 / 2 000
+        self.assertAlmostEqual(rc["auc"], 118.75)                     # the mean curve's AUC: the mean of the runs'
+        self.assertEqual(sc["max_eval_mean"]["values"], [200, 200])   # each run's best evaluation mean
+        self.assertEqual(sc["max_eval_mean"]["ci"], [200, 200])       # equal runs: a point
+        self.assertEqual(sc["max_episode"]["values"], [300, 500])     # each run's best single episode
+        self.assertAlmostEqual(sc["max_episode"]["iqm"], 400)
+        for k in rcac_runs.SCORES:
+            lo, hi = sc[k]["ci"]
+            self.assertTrue(lo <= sc[k]["iqm"] <= hi, k)
+        poi = rc["probability_of_improvement"]["sac_ae"]
+        self.assertEqual(poi["runs"], [2, 1])
+        self.assertAlmostEqual(poi["final"]["p"], 0.75)               # 200 > 150, 150 = 150: (1 + 1/2) / 2
+        self.assertAlmostEqual(poi["max_episode"]["p"], 0.25)         # 300 < 500, 500 = 500: (0 + 1/2) / 2
+        self.assertAlmostEqual(out["cartpole_swingup"]["sac_ae"]["probability_of_improvement"]["rcac"]["final"]["p"],
+                               0.25)
+        agg = out["aggregate"]
+        self.assertAlmostEqual(agg["modes"]["rcac"]["final"]["iqm"], 0.175)  # normalised by 1 000
+        self.assertEqual(agg["modes"]["rcac"]["runs"], 2)
+        self.assertAlmostEqual(agg["probability_of_improvement"]["rcac>sac_ae"]["final"]["p"], 0.75)
+        text = self.text(self.root)
+        self.assertIn("| rcac | 2 | 175.0 [150.0, 200.0] |", text)
+        self.assertIn("P(rcac > sac_ae), 2 vs 1 runs: final 0.75 [", text)
+        self.assertIn("Only 1–2 runs per mode", text)
+        # A second task: the aggregate pools the normalised scores of both (stratified by task).
+        make_run(self.root, "q1", "reacher_easy", "rcac", 1, [0, 1000], [0, 600])
+        make_run(self.root, "q2", "reacher_easy", "sac_ae", 1, [0, 1000], [0, 900])
+        agg = self.compare(self.root)["aggregate"]
+        self.assertEqual(agg["modes"]["rcac"]["tasks"], ["cartpole_swingup", "reacher_easy"])
+        # rcac's normalised finals 0.2, 0.15 (cartpole) and 0.6 (reacher), pooled: (0.15 + 4·0.2 + 0.6) / 6
+        self.assertAlmostEqual(agg["modes"]["rcac"]["final"]["iqm"], 1.55 / 6)
+        # P(rcac > sac_ae) per task 0.75 and 0: averaged 0.375.
+        self.assertAlmostEqual(agg["probability_of_improvement"]["rcac>sac_ae"]["final"]["p"], 0.375)
+        self.assertIn("all 2 tasks", self.text(self.root))
+
+    def test_a_curve_that_starts_above_its_threshold_has_no_step_count(self):
+        # rcac's untrained policy (50) is above 0.8 × the best final mean (5): a step count of 0 would mean nothing.
+        make_run(self.root, "r1", "cartpole_swingup", "rcac", 1, [0, 1000, 2000], [50, 10, 5])
+        make_run(self.root, "s1", "cartpole_swingup", "sac_ae", 1, [0, 1000, 2000], [0, 2, 4])
+        t = self.compare(self.root)["cartpole_swingup"]
+        self.assertAlmostEqual(t["rcac"]["threshold"], 4)
+        self.assertIsNone(t["rcac"]["steps_to_threshold"])
+        self.assertEqual(t["rcac"]["threshold_reach"], "starts above")
+        self.assertEqual(t["sac_ae"]["steps_to_threshold"], 2000)
+        self.assertEqual(t["sac_ae"]["threshold_reach"], "reached")
+        t = self.compare(self.root, "--threshold", "100")["cartpole_swingup"]
+        self.assertEqual(t["rcac"]["threshold_reach"], "never")
+        text = self.text(self.root)
+        self.assertIn("| rcac | 1 | 2,000 | 5.0 | 0.0 | 50.0 (0) | 18.8 | — |", text)
+        self.assertIn("already starts at or above 4.0", text)
+
+    def write_diag(self, d, head, rows):
+        with open(os.path.join(d, "diagnostics.csv"), "w") as f:
+            f.write(head + "\n")
+            for row in rows:
+                f.write(",".join(str(v) for v in row) + "\n")
+
+    def test_diagnostics_files_older_than_their_newest_columns(self):
+        old = os.path.join(self.root, "old")
+        for name, mode, seed in (("r1", "rcac", 1), ("s1", "sac_ae", 1)):
+            d = make_run(old, name, "cartpole_swingup", mode, seed, [0, 1000], [10, 20])
+            self.write_diag(d, DIAG_OLD, [[0, 0, 0, 0, 0.1, 0.05, 0, 0.05, 0.3, 0.1, 0.2, 1, 2, 0],
+                                          [1000, 125, 125, 125, 0.4, 0.2, 0.1, 0.02, 0.3, 0.1, 0.2, 1, 2, 3]])
+        t = self.compare(old)["cartpole_swingup"]
+        self.assertAlmostEqual(t["rcac"]["diagnostics"]["coverage"], 0.4)
+        for k in ("rcure_reset", "coverage_cure_only", "coverage_task_matched", "states_matched", "cure_acted"):
+            self.assertIsNone(t["rcac"]["diagnostics"][k], k)
+        text = self.text(old)
+        self.assertIn("| rcac | 1,000 | 0.400 | 0.200 | 0.100 | 0.02000 | 0.10000 | 0.20000 | 0.30000 | — |", text)
+        self.assertNotIn("coverage only π_cure", text)  # no column of that table in these files
+        s, err = self.plot(old, "--metric", "coverage_cure_only")
+        self.assertEqual(s["panels"][0]["series"], [])  # no line, not a line at 0
+        self.assertEqual(len(s["panels"][0]["missing"]), 2)
+        self.assertIn("written before that column existed", err)
+
+        new = os.path.join(self.root, "new")
+        # rcac: π_cure's transitions are in the replay (states_cure 200) though none was sampled since the last row
+        # (n_cure 0): the learner's cure_acted says it acted, and that is what counts. sac_ae: cure_acted 0.
+        for name, mode, seed, acted in (("r1", "rcac", 1, 1), ("s1", "sac_ae", 1, 0)):
+            d = make_run(new, name, "cartpole_swingup", mode, seed, [0, 1000], [10, 20])
+            self.write_diag(d, DIAG_NEW, [
+                [0, 0, 0, 0, 0.1, 0.05, 0, 0.05, 0.3, 0.1, 0.2, 1, 2, 0, 0.4, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0.001],
+                [1000, 125, 125, 800, 0.4, 0.2, 0.1 * acted, 0.02, 0.3, 0.1, 0.2, 1, 2, 0, 0.5, 3, 600, 200 * acted,
+                 0.15, 0.05 * acted, 0.1 * acted, 0.12 * acted, 200 * acted, acted, 0.001]])
+        t = self.compare(new)["cartpole_swingup"]
+        rc, sa = t["rcac"]["diagnostics"], t["sac_ae"]["diagnostics"]
+        self.assertAlmostEqual(rc["coverage_cure_only"], 0.05)
+        self.assertAlmostEqual(rc["coverage_cure_matched"], 0.12)
+        self.assertAlmostEqual(rc["rcure_reset"], 0.5)
+        self.assertIsNone(sa["coverage_cure_only"])
+        self.assertIsNone(sa["coverage_task_matched"])
+        self.assertAlmostEqual(sa["coverage_task_only"], 0.15)
+        text = self.text(new)
+        self.assertIn("| rcac | 1,000 | 600 | 200 | 0.150 | 0.050 | 200 | 0.100 | 0.120 |", text)
+        self.assertIn("| sac_ae | 1,000 | 600 | — | 0.150 | — | — | — | — |", text)
+        s, _ = self.plot(new, "--metric", "coverage_cure_only")
+        self.assertEqual([x["mode"] for x in s["panels"][0]["series"]], ["rcac"])
+        self.assertEqual(s["panels"][0]["series"][0]["mean"], [0, 0.05])
+
+    def test_a_train_csv_metric_of_seeds_logged_at_different_env_steps(self):
+        # Seed 1 logs every 800 env steps from 8 000, seed 2 every 808 from 8 004 (launched runs: no two rows at one
+        # env step). Values linear in the env steps, so interpolation is exact: x / 1 000 and x / 1 000 + 1.
+        for seed, start, step, offset in ((1, 8000, 800, 0.0), (2, 8004, 808, 1.0)):
+            d = make_run(self.root, f"r{seed}", "cartpole_swingup", "rcac", seed, [0, 1000], [10, 20])
+            with open(os.path.join(d, "train.csv"), "w") as f:
+                f.write("update,env_steps,agent_steps,critic_loss\n")
+                for k in range(50):
+                    x = start + step * k
+                    f.write(f"{100 * (k + 1)},{x},{x // 8},{x / 1000 + offset}\n")
+        s, _ = self.plot(self.root, "--metric", "critic_loss")
+        series = s["panels"][0]["series"][0]
+        # The range both cover is 8 004 … 47 200; the step the larger median spacing, 808: its multiples 8 080 …
+        # 46 864, 49 points.
+        self.assertEqual(series["env_steps"], [808 * k for k in range(10, 59)])
+        for x, m in zip(series["env_steps"], series["mean"]):
+            self.assertAlmostEqual(m, x / 1000 + 0.5)
 
 
 if __name__ == "__main__":

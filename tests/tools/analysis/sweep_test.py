@@ -1,10 +1,12 @@
 #!/usr/bin/python3
 """sweep_test.py — rcac-sweep as a user runs it, on a 2 × 2 grid of tiny state-SAC runs made by the real rcac-train:
 interrupted by SIGINT while its cells run and started again, every cell completes with each run's train.csv unique
-and in order; a finished grid started again runs nothing; --status reads the index without running; --dry-run
-starts nothing and lists the cells in the order they start (interrupted ones first); bad grid files are refused
-before anything starts, naming the key, task, mode or value; rcac-compare reads the sweep folder as it is. Run by
-ctest."""
+and in order; a finished grid started again runs nothing; a grid whose num_env_steps is not a multiple of
+eval_every finishes and is not restarted; --status reads the index without running; --dry-run starts nothing and
+lists the cells in the order they start (interrupted ones first); bad grid files are refused before anything
+starts, naming the key, task, mode or value; rcac-compare reads the sweep folder as it is. The sweep's own logic
+(exit status of a stop after a failed cell, a stop that arrives while a child is being started, a cell that ends
+short of num_env_steps) runs against a stand-in binary that takes milliseconds. Run by ctest."""
 
 import csv
 import json
@@ -34,6 +36,57 @@ set:
   checkpoint_every: 20
 """
 CELLS = ["cartpole_swingup-state-s1", "cartpole_swingup-state-s2", "reacher_easy-state-s1", "reacher_easy-state-s2"]
+
+
+# A stand-in for rcac-train, for rcac-sweep's own logic: what it does is FAKE_BEHAVIOUR's, in milliseconds.
+FAKE = """#!/usr/bin/python3
+import os, signal, sys, time
+args = sys.argv[1:]
+if "--print-config" in args:
+    sys.exit(0)
+def flag(name):
+    return args[args.index(name) + 1] if name in args else None
+run_dir, seed = flag("--run-dir") or flag("--resume"), flag("--seed")
+os.makedirs(run_dir, exist_ok=True)
+with open(os.path.join(run_dir, "config.yaml"), "w") as f:
+    f.write("task: cartpole_swingup\\nmode: state\\nseed: %s\\neval_every: 4000\\n" % seed)
+behaviour = os.environ.get("FAKE_BEHAVIOUR", "wait")
+if behaviour == "fail-seed-1" and seed == "1":
+    sys.exit(3)
+if behaviour == "short":  # ends by itself with its last evaluation before num_env_steps
+    with open(os.path.join(run_dir, "eval.csv"), "w") as f:
+        f.write("env_steps,agent_steps,updates,mean,std,min,max\\n0,0,0,1,0,1,1\\n4000,500,500,2,0,2,2\\n")
+    sys.exit(0)
+stopped = []
+signal.signal(signal.SIGINT, lambda *_: stopped.append(1))
+open(os.path.join(run_dir, "ready"), "w").close()  # its stop handler is in place
+deadline = time.monotonic() + 60
+while not stopped and time.monotonic() < deadline:
+    time.sleep(0.02)
+if stopped:
+    open(os.path.join(run_dir, "stopped"), "w").close()
+sys.exit(0)
+"""
+FAKE_GRID = "tasks: [cartpole_swingup]\nmodes: [state]\nseeds: {seeds}\nnum_env_steps: 6000\n"
+
+# rcac-sweep in this process with Popen delayed: SIGINT reaches the sweep after the child is forked (and ready),
+# before Popen returns — before the sweep can have recorded the child.
+LATE_STOP = """import os, signal, subprocess, sys, time
+sys.path.insert(0, os.path.join(sys.argv[1], "analysis"))
+import sweep
+real = subprocess.Popen
+class Late(real):
+    def __init__(self, cmd, *a, **k):
+        super().__init__(cmd, *a, **k)
+        if "--print-config" not in cmd:
+            ready = os.path.join(cmd[cmd.index("--run-dir") + 1], "ready")
+            while not os.path.exists(ready):
+                time.sleep(0.01)
+            os.kill(os.getpid(), signal.SIGINT)
+subprocess.Popen = Late
+sys.argv = ["rcac-sweep"] + sys.argv[2:]
+sys.exit(sweep.main())
+"""
 
 
 def read(path):
@@ -145,6 +198,78 @@ class Sweep(unittest.TestCase):
         r = subprocess.run([PY, os.path.join(TOOLS, "rcac-compare"), dest, "--json"], capture_output=True, text=True)
         self.assertEqual(json.loads(r.stdout), table)
         shutil.rmtree(self.out + "-export")
+
+    def test_a_grid_whose_length_is_not_a_multiple_of_eval_every_finishes_and_is_not_restarted(self):
+        # 6 000 env steps, eval_every 4 000: the run's last evaluation is its end at 6 000, not the one at 4 000.
+        g = self.grid(TINY.format(steps=6000).replace("tasks: [cartpole_swingup, reacher_easy]",
+                                                      "tasks: [cartpole_swingup]").replace("seeds: [1, 2]",
+                                                                                           "seeds: [1]"))
+        # --jobs 2 for one cell: one thread (two OpenMP threads of a tiny run only contend for the cores).
+        r = subprocess.run([PY, SWEEP, g, "--out", self.out, "--jobs", "2"], capture_output=True, text=True,
+                           timeout=300)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        cell = "cartpole_swingup-state-s1"
+        self.assertEqual(index(self.out)[cell]["state"], "done")
+        with open(os.path.join(self.out, cell, "eval.csv"), newline="") as f:
+            self.assertGreaterEqual(int(list(csv.DictReader(f))[-1]["env_steps"]), 6000)
+        with open(os.path.join(self.out, "logs", cell + ".out")) as f:
+            self.assertEqual(f.read().count("$ "), 1, "the cell was started more than once")
+        stamp = os.path.getmtime(os.path.join(self.out, cell, "train.log"))
+        r = subprocess.run([PY, SWEEP, g, "--out", self.out, "--jobs", "2"], capture_output=True, text=True,
+                           timeout=60)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn("nothing to run", r.stdout)
+        self.assertEqual(stamp, os.path.getmtime(os.path.join(self.out, cell, "train.log")))
+
+    def fake_bin(self):
+        d = os.path.join(self.root, "bin")
+        os.makedirs(d, exist_ok=True)
+        path = os.path.join(d, "rcac-train")
+        with open(path, "w") as f:
+            f.write(FAKE)
+        os.chmod(path, 0o755)
+        return d
+
+    def fake_env(self, behaviour):
+        return dict(os.environ, RCAC_BIN_DIR=self.fake_bin(), FAKE_BEHAVIOUR=behaviour)
+
+    def test_a_stop_after_a_failed_cell_exits_non_zero(self):
+        g = self.grid(FAKE_GRID.format(seeds="[1, 2]"))
+        p = subprocess.Popen([PY, SWEEP, g, "--out", self.out, "--jobs", "2"], stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True, env=self.fake_env("fail-seed-1"))
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            if os.path.exists(os.path.join(self.out, "cartpole_swingup-state-s2", "ready")) and \
+                    os.path.exists(os.path.join(self.out, "sweep.csv")) and \
+                    index(self.out).get("cartpole_swingup-state-s1", {}).get("state") == "failed":
+                break
+            time.sleep(0.05)
+        p.send_signal(signal.SIGINT)
+        out, _ = p.communicate(timeout=30)
+        self.assertIn("cell cartpole_swingup-state-s1 failed (exit 3)", out)
+        self.assertIn("stopped by SIGINT", out)
+        self.assertEqual(p.returncode, 1, out)
+        self.assertTrue(os.path.exists(os.path.join(self.out, "cartpole_swingup-state-s2", "stopped")))
+        self.assertEqual(index(self.out)["cartpole_swingup-state-s2"]["state"], "interrupted")
+
+    def test_a_stop_that_arrives_while_a_child_is_started_is_not_lost(self):
+        g = self.grid(FAKE_GRID.format(seeds="[1]"))
+        r = subprocess.run([PY, "-c", LATE_STOP, TOOLS, g, "--out", self.out], capture_output=True, text=True,
+                           timeout=30, env=self.fake_env("wait"))
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn("stopped by SIGINT", r.stdout)
+        self.assertTrue(os.path.exists(os.path.join(self.out, "cartpole_swingup-state-s1", "stopped")),
+                        "the child never heard the stop")
+
+    def test_a_cell_that_ends_short_of_its_length_fails_once_instead_of_restarting_forever(self):
+        g = self.grid(FAKE_GRID.format(seeds="[1]"))
+        r = subprocess.run([PY, SWEEP, g, "--out", self.out], capture_output=True, text=True, timeout=30,
+                           env=self.fake_env("short"))
+        self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+        self.assertIn("short of num_env_steps 6,000", r.stdout)
+        self.assertEqual(index(self.out)["cartpole_swingup-state-s1"]["state"], "failed")
+        with open(os.path.join(self.out, "logs", "cartpole_swingup-state-s1.out")) as f:
+            self.assertEqual(f.read().count("$ "), 1)
 
     def test_dry_run_and_status_start_nothing(self):
         g = self.grid(TINY.format(steps=4000))
