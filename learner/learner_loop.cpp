@@ -238,8 +238,8 @@ int run_learner_process(const LearnerProcessOptions& o) {
       row.updates = static_cast<uint64_t>(learner.updates());
       row.agent_steps = cb.agent_steps.load(std::memory_order_acquire);
       row.agent_steps_per_s = dt < 30 ? static_cast<double>(row.agent_steps - gather_steps) / dt : 0;
-      // The hash of the newest state check (a full pass over the state: not repeated every few seconds).
-      row.param_hash = c.sync_check_every > 0 ? checked_hash : learner.state_hash();
+      // The newest state check's hash (0 with the check off): the table never hashes the state itself.
+      row.param_hash = checked_hash;
       gather_steps = row.agent_steps, last_gather = now;
       control->write_ranks(group->gather(row));  // every node's inspector shows the run's ranks
     };
@@ -263,13 +263,17 @@ int run_learner_process(const LearnerProcessOptions& o) {
       if (group) {
         // Every rank makes the same collectives in the same order: one agreement per iteration, then (all ready)
         // the update's gradient means. A rank that stopped or sampled alone would leave the others waiting.
-        const bool ready = allowed && sampler.sample(batch, learner.local_batch());
+        // Ready: the limiter allows an update and the shard holds transitions to draw; the batch is drawn only
+        // once every rank is ready (a batch drawn and dropped would move this rank's sampler for nothing).
+        const bool ready = allowed && sampler.candidates() > 0;
         const bool gather_due = lead && std::chrono::duration<double>(std::chrono::steady_clock::now() -
                                                                       last_gather).count() >= kGatherSeconds;
         const Agreement a = group->agree(control->stop_requested() || g_signal, ready, gather_due);
         if (a.gather) gather_ranks();
         if (a.stop) break;
         if (!a.all_ready) continue;
+        if (!sampler.sample(batch, learner.local_batch()))  // ends the job (MPI_Abort): no rank may go on alone
+          throw std::runtime_error("the replay shard held transitions but none could be drawn");
       } else if (!allowed) {
         continue;
       }

@@ -28,9 +28,23 @@ MpiReducer::MpiReducer(MPI_Comm comm) : comm_(comm) {
 }
 
 void MpiReducer::average(std::initializer_list<std::span<float>> grads) {
-  size_t n = 0;
-  for (const auto& g : grads) n += g.size();
+  size_t n = 0, nonempty = 0;
+  for (const auto& g : grads) n += g.size(), nonempty += g.empty() ? 0 : 1;
   if (ranks_ == 1 || n == 0) return;
+  if (ranks_ == 2 && nonempty == 1) {  // one gradient arena over two ranks: reduced where it lies, no copies
+    std::span<float> g;
+    for (const auto& x : grads)
+      if (!x.empty()) g = x;
+    if (take_poison()) g[0] = std::numeric_limits<float>::quiet_NaN();  // a local check failed (finite_guard.h)
+    const double t0 = MPI_Wtime();
+    check(MPI_Allreduce(MPI_IN_PLACE, g.data(), static_cast<int>(g.size()), MPI_FLOAT, MPI_SUM, comm_),
+          "MPI_Allreduce");
+    for (float& v : g) v *= 0.5f;  // exact
+    seconds_ += MPI_Wtime() - t0;
+    bytes_ += n * sizeof(float);
+    ++calls_;
+    return;
+  }
   const size_t chunk = (n + ranks_ - 1) / ranks_, padded = chunk * ranks_;
   if (send_.size() < padded) send_.resize(padded);  // grows to the largest step's size once, then reused
   size_t at = 0;

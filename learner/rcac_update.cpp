@@ -16,6 +16,7 @@
 #include "common/policy.h"
 #include "learner/finite_guard.h"
 #include "learner/rae_loss.h"
+#include "learner/state_hash.h"
 #include "learner/test_faults.h"
 
 namespace rcac::learner {
@@ -91,17 +92,29 @@ RcacLearner::RcacLearner(const TrainConfig& c, int obs_dim, int action_dim, Data
   if (cure_) cure_->set_reducer(dp.reducer);
 }
 
+// Everything save() writes but r_cure's running std (per rank, by design), in place: see state_hash.h.
 uint64_t RcacLearner::state_hash() const {
-  Blobs b;
-  save(b);
-  uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a over names and bytes, in the blobs' (sorted) order
-  auto mix = [&](const std::string& s) {
-    for (unsigned char ch : s) h = (h ^ ch) * 0x100000001b3ull;
-    h = (h ^ 0xFF) * 0x100000001b3ull;
+  StateHasher h;
+  h.pod(updates_);
+  h.pod(noise_.state());
+  auto adam = [&](const nn::Adam<float>& a) {
+    h.span(a.m()), h.span(a.v());
+    h.pod(a.steps());
   };
-  for (const auto& [name, bytes] : b)
-    if (name != "learner.rcure_norm") mix(name), mix(bytes);  // r_cure's running std is per rank, by design
-  return h;
+  auto agent = [&](const SacAgent& a) {
+    h.span(a.q.arena.params()), h.span(a.q_target.arena.params()), h.span(a.pi.arena.params());
+    adam(a.q_opt), adam(a.pi_opt);
+    h.pod(a.log_alpha.value[0]);
+    adam(a.log_alpha.opt);
+  };
+  agent(*task_);
+  if (cure_) agent(*cure_);
+  if (enc_) {
+    h.span(enc_->arena.params()), h.span(enc_target_->arena.params()), h.span(dec_->arena.params());
+    adam(*enc_rae_opt_), adam(*dec_opt_), adam(*enc_task_opt_);
+    if (enc_cure_opt_) adam(*enc_cure_opt_);
+  }
+  return h.value();
 }
 
 RcacLearner::~RcacLearner() = default;

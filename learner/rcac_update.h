@@ -71,8 +71,8 @@ class RcacLearner {
   int64_t updates() const { return updates_; }
   int local_batch() const { return local_batch_; }  // the rows update() takes: batch_size / ranks
   // A hash of everything save() writes (networks, optimiser moments, α's, noise RNG, counters; not r_cure's
-  // running std, which each rank keeps over its own samples): equal on every rank of a data-parallel run, or the
-  // ranks have diverged.
+  // running std, which each rank keeps over its own samples), read in place (learner/state_hash.h): equal on every
+  // rank of a data-parallel run, or the ranks have diverged.
   uint64_t state_hash() const;
 
   size_t policy_floats() const;

@@ -92,6 +92,6 @@ add_test(NAME learner_data_parallel_test
          COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 2 $<TARGET_FILE:learner_data_parallel_test>)
 add_test(NAME learner_data_parallel_3_ranks_test
          COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe -np 3 $<TARGET_FILE:learner_data_parallel_test>
-                 --gtest_filter=*TwoHundred*)
+                 --gtest_filter=-*DoesNotSplit*)
 set_tests_properties(learner_data_parallel_test learner_data_parallel_3_ranks_test PROPERTIES LABELS mpi TIMEOUT 300
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0")

@@ -1,9 +1,11 @@
 // data_parallel_test.cpp — the data-parallel learner over real MPI ranks (ctest runs it under
-// `mpirun --oversubscribe -np 2`): two ranks each given half of every batch end, after 10 updates, with the
+// `mpirun --oversubscribe -np 2`, and all but the batch refusal under -np 3): the reducer's means block by block
+// (and its poison); every gradient block the ranks average equal to one learner's on the whole batch, before Adam
+// (a summing reduce caught); N ranks each given their share of every batch end, after 10 updates, with the
 // parameters of one learner given the whole batches (relative L2 difference ≤ 1e-5 per network and per α), in all
-// three modes; after 200 updates every rank holds the same state, bit for bit; a batch that
-// does not split over the ranks is refused naming both numbers. ctest runs the state check over 3 ranks too (the
-// general reduce-scatter + all-gather path; 2 ranks use an all-reduce). Its own main: MPI starts before the tests.
+// three modes; after 200 updates every rank holds the same state, bit for bit; a batch that does not split over
+// the ranks is refused naming both numbers. 3 ranks take the general reduce-scatter + all-gather path, 2 an
+// all-reduce. Its own main: MPI starts before the tests.
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -102,21 +104,103 @@ std::vector<std::pair<std::string, std::span<const float>>> parameters(const Rca
   return out;
 }
 
-TEST(DataParallel, TwoRanksOnHalfBatchesStepAsOneLearnerOnTheWholeBatches) {
-  ASSERT_EQ(world_size(), 2) << "run under mpirun -np 2";
+// Records every gradient block a learner hands to its reducer, after the reduction: the means the optimiser steps
+// on. Delegates to `inner` (null: one rank, the blocks as they are); `scale` ≠ 1 turns it into a wrong reducer
+// (a sum over 2 ranks is the mean × 2) to show that the comparison below sees one.
+struct RecordingReducer final : GradientReducer {
+  GradientReducer* inner = nullptr;
+  float scale = 1.0f;
+  std::vector<std::vector<float>> seen;
+  void average(std::initializer_list<std::span<float>> grads) override {
+    if (inner) inner->average(grads);
+    for (const auto& g : grads) {
+      for (float& v : g) v *= scale;
+      seen.emplace_back(g.begin(), g.end());
+    }
+  }
+  int rank() const override { return inner ? inner->rank() : 0; }
+  int ranks() const override { return inner ? inner->ranks() : 1; }
+};
+
+// The largest relative L2 difference between two runs' recorded gradient blocks (they must pair up one to one).
+double worst_block_difference(const RecordingReducer& a, const RecordingReducer& b) {
+  EXPECT_EQ(a.seen.size(), b.seen.size());
+  double worst = 0;
+  for (size_t i = 0; i < std::min(a.seen.size(), b.seen.size()); ++i) {
+    EXPECT_EQ(a.seen[i].size(), b.seen[i].size()) << "block " << i;
+    if (a.seen[i].size() == b.seen[i].size()) worst = std::max(worst, relative_difference(a.seen[i], b.seen[i]));
+  }
+  return worst;
+}
+
+// The reducer itself: every element of every block (an empty one among them) becomes the mean of the ranks'
+// values, the same bits on every rank, on the one-block path (2 ranks: reduced in place) and the packed one; a
+// poisoned rank makes the next mean non-finite on every rank.
+TEST(DataParallel, TheReducerReplacesEveryBlockByItsMeanOverTheRanks) {
+  const int rank = world_rank(), n = world_size();
+  MpiReducer reducer(MPI_COMM_WORLD);
+  std::vector<float> a(37), b(5), one(1000);
+  for (size_t i = 0; i < a.size(); ++i) a[i] = static_cast<float>(rank * 100 + i);
+  for (size_t i = 0; i < b.size(); ++i) b[i] = static_cast<float>(-rank) * 0.25f;
+  for (size_t i = 0; i < one.size(); ++i) one[i] = static_cast<float>(rank + 1) * 0.5f;
+  reducer.average({a, std::span<float>(), b});
+  reducer.average({one});
+  const double mean_rank = (n - 1) / 2.0;  // the mean of 0 .. n−1
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_FLOAT_EQ(a[i], static_cast<float>(100 * mean_rank + i)) << i;
+  for (float v : b) EXPECT_FLOAT_EQ(v, static_cast<float>(-0.25 * mean_rank));
+  for (float v : one) EXPECT_FLOAT_EQ(v, static_cast<float>(0.5 * (mean_rank + 1)));
+  EXPECT_EQ(reducer.calls(), 2u);
+  if (rank == n - 1) reducer.poison("a test's value");
+  std::vector<float> c(8, 1.0f);
+  reducer.average({c});
+  EXPECT_TRUE(std::isnan(c[0])) << "rank " << rank;
+  EXPECT_EQ(reducer.first_local_failure(), rank == n - 1 ? "a test's value" : "");
+}
+
+// What the optimiser steps on: on each of the first updates, every gradient block the ranks average is the one
+// learner's gradient on the whole batch (before Adam, which is scale-free — a summing reduce would leave the
+// parameters almost where the mean puts them, so only the gradients can show it). A reducer that sums is caught.
+TEST(DataParallel, TheReducedGradientsAreTheWholeBatchsGradients) {
   nn::set_threads(1);
-  const int rank = world_rank();
+  const int rank = world_rank(), n = world_size();
+  for (const char* mode : {"rcac", "state"}) {
+    TrainConfig c = tiny(mode);
+    c.batch_size = 4 * n;
+    const int obs_dim = c.pixels() ? 0 : kObsDim;
+    for (const float scale : {1.0f, static_cast<float>(n)}) {
+      MpiReducer mpi(MPI_COMM_WORLD);
+      RecordingReducer dp_rec;
+      dp_rec.inner = &mpi, dp_rec.scale = scale;
+      RcacLearner dp(c, obs_dim, kA, {rank, n, &dp_rec});
+      for (int k = 0; k < 3; ++k) dp.update(rows_of(c, k, 4 * rank, 4));
+      if (rank != 0) continue;
+      RecordingReducer one_rec;
+      RcacLearner one(c, obs_dim, kA, {0, 1, &one_rec});
+      for (int k = 0; k < 3; ++k) one.update(rows_of(c, k, 0, 4 * n));
+      const double worst = worst_block_difference(dp_rec, one_rec);
+      if (scale == 1.0f)
+        EXPECT_LE(worst, 1e-5) << mode;
+      else
+        EXPECT_GT(worst, 0.5) << mode << ": a summing reduce was not seen";
+    }
+  }
+}
+
+TEST(DataParallel, RanksOnTheirShareOfEveryBatchStepAsOneLearnerOnTheWholeBatches) {
+  nn::set_threads(1);
+  const int rank = world_rank(), n = world_size();
   for (const char* mode : {"rcac", "sac_ae", "state"}) {
-    const TrainConfig c = tiny(mode);
+    TrainConfig c = tiny(mode);
+    c.batch_size = 4 * n;  // 2 ranks: 8, as before; 3 ranks: 12 against one learner on all 12
     const int obs_dim = c.pixels() ? 0 : kObsDim;
     MpiReducer reducer(MPI_COMM_WORLD);
-    RcacLearner dp(c, obs_dim, kA, {rank, 2, &reducer});
+    RcacLearner dp(c, obs_dim, kA, {rank, n, &reducer});
     ASSERT_EQ(dp.local_batch(), 4);
     for (int k = 0; k < 10; ++k) dp.update(rows_of(c, k, 4 * rank, 4));
     EXPECT_EQ(compare_across_ranks(MPI_COMM_WORLD, dp.state_hash(), "the learner state"), "") << mode;
     if (rank != 0) continue;
     RcacLearner one(c, obs_dim, kA);
-    for (int k = 0; k < 10; ++k) one.update(rows_of(c, k, 0, 8));
+    for (int k = 0; k < 10; ++k) one.update(rows_of(c, k, 0, 4 * n));
     const auto pa = parameters(dp), pb = parameters(one);
     ASSERT_EQ(pa.size(), pb.size());
     for (size_t i = 0; i < pa.size(); ++i) {
@@ -127,7 +211,7 @@ TEST(DataParallel, TwoRanksOnHalfBatchesStepAsOneLearnerOnTheWholeBatches) {
     TrainConfig hc = c;
     hc.batch_size = 4;
     RcacLearner alone(hc, obs_dim, kA);
-    for (int k = 0; k < 10; ++k) alone.update(rows_of(c, k, 0, 4));
+    for (int k = 0; k < 10; ++k) alone.update(rows_of(c, k, 0, 4));  // rank 0's rows of the global batches
     EXPECT_GT(relative_difference(alone.task().q.arena.params(), one.task().q.arena.params()), 1e-3) << mode;
   }
 }

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -330,6 +331,14 @@ void run(const Options& o) {
         r.odds.push_back(odd), r.evens.push_back(even), r.cycles.push_back(0.5 * (odd + even));
       }
   }
+  // The ranks' state check (RcacLearner::state_hash: every sync_check_every updates of a run over MPI), per call.
+  std::vector<double> hash_ms;
+  uint64_t hash_value = 0;
+  for (int k = 0; k < 5; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    hash_value ^= L->state_hash();
+    hash_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
   const FlopCount fl = count_flops(*L, B);
   const double gflop = 0.5 * (fl.odd + fl.even) * 1e-9;
   auto full = [](const KernelRun& r) { return r.cycles.empty() ? 0.0 : median(r.cycles); };
@@ -353,7 +362,7 @@ void run(const Options& o) {
   const KernelRun& main_run = runs.back();  // the default kernel when both were run
   if (o.json) {
     nlohmann::json j = summary(main_run);
-    j.update({{"cycles", o.cycles}, {"gflop_per_update", gflop}, {"threads", o.threads}, {"batch", B},
+    j.update({{"cycles", o.cycles}, {"gflop_per_update", gflop}, {"state_hash_ms", median(hash_ms)}, {"threads", o.threads}, {"batch", B},
               {"size", o.size}, {"action_dim", o.action}, {"layers", layers}, {"machine", machine_line()}});
     if (runs.size() > 1) {
       j["kernels"] = nlohmann::json::array();
@@ -367,6 +376,8 @@ void run(const Options& o) {
     return;
   }
   std::printf("\nFLOP per update (mean): %.1f GFLOP (odd %.1f, even %.1f)\n", gflop, fl.odd * 1e-9, fl.even * 1e-9);
+  std::printf("state check (RcacLearner::state_hash, median of 5 calls): %.1f ms per call (hash %016llx)\n",
+              median(hash_ms), static_cast<unsigned long long>(hash_value));
   for (const auto& r : runs) {
     std::printf("\n[%s]\n", r.label().c_str());
     if (o.learner)

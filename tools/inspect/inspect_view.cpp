@@ -43,6 +43,7 @@ std::string live_runs_text() {
 double ratio_or_zero(double a, double b) { return b > 0 ? a / b : 0.0; }
 
 std::string fmt_hash(uint64_t h) {
+  if (h == 0) return "off";  // sync_check_every: 0 — no state check, so no hash
   char b[24];
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
   return b;
