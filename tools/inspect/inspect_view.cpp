@@ -195,6 +195,17 @@ std::vector<std::string> describe_runs() {
   for (const auto& run : ipc::list_runs()) {
     char line[512];
     try {
+      // rcac-train keeps one process-private replay segment and no control block ("train-<pid>-…").
+      if (run.rfind("train-", 0) == 0) {
+        ipc::Segment rep = ipc::Segment::open_any(run, ipc::SegmentKind::kReplay, ipc::Access::kReadOnly);
+        std::snprintf(line, sizeof line, "%-34s %s", run.c_str(),
+                      rep.creator_alive()
+                          ? ("the replay of a running rcac-train, pid " + std::to_string(rep.header().creator_pid) +
+                             " (one process: nothing else to inspect)").c_str()
+                          : ("stale (creator pid " + std::to_string(rep.header().creator_pid) + " is gone)").c_str());
+        out.emplace_back(line);
+        continue;
+      }
       ipc::Segment probe = ipc::Segment::open_any(run, ipc::SegmentKind::kControl, ipc::Access::kReadOnly);
       if (!probe.creator_alive()) {
         std::snprintf(line, sizeof line, "%-34s stale (creator pid %lld is gone)", run.c_str(),
@@ -202,10 +213,15 @@ std::vector<std::string> describe_runs() {
       } else {
         ipc::Control c = ipc::Control::attach_any(run, ipc::Access::kReadOnly);
         const ipc::ControlBlock& b = c.block();
-        std::snprintf(line, sizeof line, "%-34s %-10s %-18s %-7s %12llu env steps  pid %-7lld %s", run.c_str(),
+        const unsigned long long node = b.agent_steps.load() * b.action_repeat;
+        // Over several ranks the node counts its share; the run's env steps are the node's × ranks.
+        const std::string steps = b.ranks > 1 ? std::to_string(node * b.ranks) + " env steps (this node " +
+                                                    std::to_string(node) + ", rank " + std::to_string(b.rank) +
+                                                    " of " + std::to_string(b.ranks) + ")"
+                                              : std::to_string(node) + " env steps";
+        std::snprintf(line, sizeof line, "%-34s %-10s %-18s %-7s %s  pid %-7lld %s", run.c_str(),
                       ipc::to_string(static_cast<ipc::RunState>(b.run_state.load())), field(b.task, sizeof b.task).c_str(),
-                      field(b.mode, sizeof b.mode).c_str(),
-                      static_cast<unsigned long long>(b.agent_steps.load() * b.action_repeat),
+                      field(b.mode, sizeof b.mode).c_str(), steps.c_str(),
                       static_cast<long long>(b.launcher_pid.load()), field(b.run_dir, sizeof b.run_dir).c_str());
       }
     } catch (const ipc::SegmentError& e) {

@@ -142,6 +142,10 @@ TEST_F(LaunchRanks, TwoRanksLearnTogetherShowTheRanksTableAndStopCleanlyOnSigusr
   EXPECT_EQ(j["num_ranks"], 2);
   EXPECT_EQ(j["ranks"][0]["param_hash"], j["ranks"][1]["param_hash"]);
   EXPECT_TRUE(j["ranks"][1].contains("heartbeat_s") && j["ranks"][1].contains("host"));
+  // --list names the run's env steps beside the node's.
+  const auto list = testing::run_command(std::string(RCAC_INSPECT_BIN) + " --list");
+  EXPECT_NE(list.out.find(" env steps (this node "), std::string::npos) << list.out;
+  EXPECT_NE(list.out.find(", rank 1 of 2)"), std::string::npos) << list.out;
   // Every node counts its share of the run's agent steps: the run's is the node's × 2.
   EXPECT_EQ(j["run_env_steps"].get<uint64_t>(), 2 * j["env_steps"].get<uint64_t>());
   // An evaluation first, then the clean stop that mpirun forwards to every rank.
