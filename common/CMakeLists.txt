@@ -27,7 +27,7 @@ target_include_directories(rcac_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(rcac_common PRIVATE RCAC_HOME_DEFAULT="${RCAC_HOME_DEFAULT}")
 target_link_libraries(rcac_common PUBLIC PNG::PNG OpenMP::OpenMP_CXX Eigen3::Eigen yaml-cpp spdlog::spdlog)
 # EIGEN_STACK_ALLOCATION_LIMIT: Eigen's temporaries up to 1 MB go on the stack (well inside 8 MB thread stacks);
-# GEMM panels of any size live in gemm.h's per-thread buffers (tests/common/nn/no_alloc_test).
+# GEMM panels of any size live in nn/kernels/gemm.h's per-thread buffers (tests/learner/update_no_alloc_test.cpp).
 target_compile_definitions(rcac_common PUBLIC EIGEN_DONT_PARALLELIZE EIGEN_STACK_ALLOCATION_LIMIT=1048576)
 target_compile_options(rcac_common PUBLIC -Wno-maybe-uninitialized)  # GCC 12 false positives inside Eigen AVX-512 (also in users of its headers)
 # The bf16 kernels on the CPU's own dot product live in one file built with -mavx512bf16; the rest of the code

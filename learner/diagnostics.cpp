@@ -2,7 +2,9 @@
 #include "learner/diagnostics.h"
 
 #include <atomic>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 #include <vector>
 
@@ -81,7 +83,24 @@ const char* DiagnosticsCsv::header() {
          "coverage_task_matched,coverage_cure_matched,states_matched,cure_acted,probe_floor";
 }
 
-DiagnosticsCsv::DiagnosticsCsv(const std::string& path) : f_(open_append(path, std::string(header()) + "\n")) {}
+namespace {
+// A file written with other columns (an older rcac's, resumed by this one) is kept aside as <name>.v1.csv, so that
+// no file ever holds rows of two layouts under one header; the run's new rows start a new file.
+std::string set_aside_other_layout(const std::string& path) {
+  std::ifstream in(path);
+  std::string first;
+  if (in && std::getline(in, first) && !first.empty() && first != DiagnosticsCsv::header()) {
+    in.close();
+    std::string aside = path.substr(0, path.size() - 4) + ".v1.csv";
+    for (int k = 2; std::ifstream(aside).good(); ++k) aside = path.substr(0, path.size() - 4) + ".v" + std::to_string(k) + ".csv";
+    std::rename(path.c_str(), aside.c_str());
+  }
+  return path;
+}
+}  // namespace
+
+DiagnosticsCsv::DiagnosticsCsv(const std::string& path)
+    : f_(open_append(set_aside_other_layout(path), std::string(header()) + "\n")) {}
 DiagnosticsCsv::~DiagnosticsCsv() {
   if (f_) std::fclose(f_);
 }

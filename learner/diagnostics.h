@@ -47,6 +47,7 @@ std::string describe(const DiagnosticsRow& r);
 
 class DiagnosticsCsv {
  public:
+  // Appends to path; a file of other columns (an older rcac's) is first renamed to <name>.v1.csv.
   explicit DiagnosticsCsv(const std::string& path);
   ~DiagnosticsCsv();
   DiagnosticsCsv(const DiagnosticsCsv&) = delete;

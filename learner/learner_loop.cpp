@@ -345,6 +345,13 @@ int run_learner_process(const LearnerProcessOptions& o) {
       return 1;
     }
     if (group) gather_ranks();  // the table's last rows: every rank's final counts
+    // The run's end reached but the stop came before the loop took its row (the evaluator's final evaluation can
+    // end first): the row at the end is taken now.
+    if (diag_csv && end_env_steps > 0 && last_diag < end_env_steps) {
+      const uint64_t agent_now = control->run_agent_steps();
+      if (static_cast<int64_t>(agent_now) * c.action_repeat >= end_env_steps)
+        diagnostics(static_cast<int64_t>(agent_now) * c.action_repeat, agent_now);
+    }
     save("stop");
     control->release_slot(slot, ipc::ProcStatus::kStopped);
     log->info("learner stopped after {} updates", learner.updates());

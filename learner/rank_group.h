@@ -16,7 +16,7 @@ namespace rcac::learner {
 
 struct Agreement {
   bool stop = false;       // some rank was asked to stop
-  bool all_ready = false;  // every rank may update now (its limiter allows it and it has sampled its batch)
+  bool all_ready = false;  // every rank may update now (its limiter allows it and its shard holds transitions)
   bool gather = false;     // rank 0 asks for the ranks table
 };
 

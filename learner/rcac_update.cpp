@@ -134,7 +134,7 @@ void RcacLearner::encoder_step(nn::Adam<float>& opt, const char* what, int B, st
   if (dp_.reducer) {
     dp_.reducer->average({enc_->arena.grads(), with});  // `with` may be empty
     check_reduced(dp_.reducer, what, enc_->arena.grads());
-    check_reduced(dp_.reducer, what, with);
+    check_reduced(dp_.reducer, "decoder_grad", with);  // `with`: the decoder's gradient (the RAE step's)
   }
   opt.step(enc_->arena.params(), enc_->arena.grads());
   enc_->arena.zero_grad();

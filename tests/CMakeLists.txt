@@ -84,6 +84,12 @@ add_test(NAME tools_sweep_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_D
 set_tests_properties(tools_sweep_test PROPERTIES LABELS cli
   ENVIRONMENT "RCAC_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tools;RCAC_BIN_DIR=$<TARGET_FILE_DIR:rcac-train>")
 
+# rcac-sweep --slurm against a real one-node Slurm the test starts itself (tools/slurm-local.sh); label "slurm",
+# which tools/test.sh --asan leaves out (it tests the Python runner and the scheduler, not sanitised code).
+add_test(NAME tools_slurm_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/analysis/slurm_test.py)
+set_tests_properties(tools_slurm_test PROPERTIES LABELS slurm TIMEOUT 900
+  ENVIRONMENT "RCAC_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tools;RCAC_BIN_DIR=$<TARGET_FILE_DIR:rcac-train>")
+
 # The data-parallel learner over two real MPI ranks on loopback. OpenMPI refuses to start as root unless these two
 # variables are set: set here, for this test only, never in a user's environment.
 add_executable(learner_data_parallel_test learner/data_parallel_test.cpp)

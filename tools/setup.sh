@@ -11,6 +11,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib python3-numpy python3-yaml ffmpeg
   libopenmpi-dev openmpi-bin
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

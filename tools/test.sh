@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # test.sh — installs the Debian packages, builds and runs the whole test suite through ctest.
 #   tools/test.sh            Release build (-O3 -march=native, OpenMP) in build/release
-#   tools/test.sh --asan     Debug + AddressSanitizer + UndefinedBehaviorSanitizer in build/asan
+#   tools/test.sh --asan     Debug + AddressSanitizer + UndefinedBehaviorSanitizer in build/asan (all but the
+#                            Slurm runner's test, label "slurm")
 #   tools/test.sh --tsan     ThreadSanitizer build in build/tsan, running the tests labelled "tsan" (the lock-free
 #                            code with threads sharing one mapping)
 # Extra arguments after the preset go to ctest (e.g. -R Renderer). Never downloads anything but Debian packages.
@@ -10,7 +11,7 @@ cd "$(dirname "$0")/.."
 
 preset=release
 case "${1:-}" in
-  --asan) preset=asan; shift ;;
+  --asan) preset=asan; shift; set -- -LE slurm "$@" ;;  # the Slurm runner's test: Release only
   --tsan) preset=tsan; shift; set -- -L tsan "$@" ;;
 esac
 

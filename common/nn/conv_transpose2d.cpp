@@ -11,7 +11,6 @@
 #include <type_traits>
 #include <utility>
 
-#include "common/nn/kernels/conv3x3_avx512.h"
 #include "common/nn/kernels/conv_kernels.h"
 #include "common/nn/kernels/gemm.h"
 #include "common/nn/kernels/im2col.h"

@@ -1,4 +1,4 @@
-# compare.py — the body of rcac-compare, run through its entry point tools/rcac-compare (the docstring below is its --help).
+# compare.py — the body of rcac-compare, run through its entry point tools/rcac-compare (never on its own).
 """rcac-compare — the numbers behind the paper's claims, one table per task and one row per mode: final and best
 mean evaluation return (over seeds), the std over seeds of the final return, the area under the mean curve (divided
 by its env-step span: the mean return over training), and the env steps at which the mean curve first reaches a
@@ -157,6 +157,12 @@ def print_statistics(rows, digits, lead, pois):
               " · ".join(f"{SCORE_NAMES[k]} {fmt_p(e[k])}" for k in rcac_runs.SCORES))
 
 
+def floor_note(d):
+    """ (floor 8.1e-05) beside a probe error whose file states the dither floor of J (docs/diagnostics.md)."""
+    f = d.get("probe_floor")
+    return f" (floor {f:.1e})" if f is not None else ""
+
+
 def print_task(task, modes):
     first = next(iter(modes.values()))
     thr, grid = first["threshold"], first["grid"]
@@ -174,7 +180,7 @@ def print_task(task, modes):
     ordered = [m for m in modes]
     pois = [((a, b), modes[a]["probability_of_improvement"][b]) for i, a in enumerate(ordered) for b in ordered[i + 1:]]
     print_statistics([(m, s["runs"], s["scores"]) for m, s in modes.items()], 1, "mode", pois)
-    print("IQM: the mean of the middle 50 % of the runs' scores (fractional at the quartiles); [95 % CI]: percentile "
+    print("IQM: the mean of the runs' scores with ⌊n/4⌋ cut from each end (rliable's trim_mean 0.25); [95 % CI]: percentile "
           f"interval of {rcac_runs.BOOTSTRAP_RESAMPLES:,} bootstrap resamples of the runs (seed "
           f"{rcac_runs.BOOTSTRAP_SEED}); P(X > Y): the share of run pairs where X scores higher, ties ½.")
     note = few_runs_note([s["runs"] for s in modes.values()])
@@ -187,7 +193,7 @@ def print_task(task, modes):
         print("|---|---|---|---|---|---|---|---|---|---|")
         for mode, d in diag.items():
             print(f"| {mode} | {d['env_steps']:,} | {or_dash(d['coverage'], 3)} | {or_dash(d['coverage_task'], 3)} | "
-                  f"{or_dash(d['coverage_cure'], 3)} | {or_dash(d['probe_error'], 5)} | {or_dash(d['rcure_task'], 5)} | "
+                  f"{or_dash(d['coverage_cure'], 3)} | {or_dash(d['probe_error'], 5)}{floor_note(d)} | {or_dash(d['rcure_task'], 5)} | "
                   f"{or_dash(d['rcure_cure'], 5)} | {or_dash(d['rcure_random'], 5)} | {or_dash(d['rcure_reset'], 5)} |")
         if any(d["rcure_reset"] is None for d in diag.values()):
             print("r_cure by source of files without the r_cure reset column was booked under the action taken at o "
@@ -226,7 +232,7 @@ def print_aggregate(agg, result):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="rcac-compare", description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run directories, or folders holding them")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--threshold", type=float, help="return threshold for 'env steps to reach'")

@@ -1,4 +1,4 @@
-# plot.py — the body of rcac-plot, run through its entry point tools/rcac-plot (the docstring below is its --help).
+# plot.py — the body of rcac-plot, run through its entry point tools/rcac-plot (never on its own).
 """rcac-plot — evaluation return against env steps for rcac runs, one panel per task (like the paper's Figure 2),
 one line per mode (rcac vs sac_ae vs state) with the mean over seeds and a shaded band of ± one std over seeds;
 optional published reference points. Also draws a gallery grid (frames, reconstructions, r_cure) from a folder
@@ -165,7 +165,7 @@ def plot_video(args, plt):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(prog="rcac-plot", description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("runs", nargs="*", help="run directories, or folders holding them")
     p.add_argument("-o", "--output", default="rcac-plot.png", help="the PNG to write")
     p.add_argument("--reference", help="CSV of published points: task,mode,env_steps,return[,label]")

@@ -342,14 +342,14 @@ def max_return(task):
 
 
 def iqm_weights(n):
-    """The weight of each of n sorted scores in their interquartile mean. Score i (1-based) stands for the slice
-    [(i-1)/n, i/n] of the empirical distribution; its weight is the share of the middle half [1/4, 3/4] it covers,
-    times 2 (the weights sum to 1). n divisible by 4: the middle n/2 scores equally (scipy's trim_mean(x, 0.25));
-    n = 1: the score; n = 2: the mean; n = 3: (x1 + 4 x2 + x3) / 6; n = 5: (3 x2 + 4 x3 + 3 x4) / 10."""
+    """The weight of each of n sorted scores in their interquartile mean, as Agarwal et al.'s rliable computes it
+    (scipy's trim_mean(x, 0.25)): floor(n/4) scores cut from each end, the rest weighted equally. n = 1, 2, 3: the
+    mean of all; n = 4: the middle two; n = 5: the middle three; n = 8: the middle four."""
     need_numpy()
-    edges = np.arange(n + 1) / n
-    w = 2 * (np.clip(edges[1:], 0.25, 0.75) - np.clip(edges[:-1], 0.25, 0.75))
-    return w / w.sum()
+    cut = n // 4
+    w = np.zeros(n)
+    w[cut:n - cut] = 1.0 / (n - 2 * cut)
+    return w
 
 
 def iqm(values):

@@ -1,4 +1,4 @@
-# sweep.py — the body of rcac-sweep, run through its entry point tools/rcac-sweep (the docstring below is its --help).
+# sweep.py — the body of rcac-sweep, run through its entry point tools/rcac-sweep (never on its own).
 """rcac-sweep — a grid of rcac runs under one folder: one run directory per cell (task × mode × seed), started
 through rcac-train or rcac-launch, J at a time with the machine's threads split between them. A cell that finished
 is skipped, an interrupted one resumes from its newest checkpoint, Ctrl-C (SIGINT, SIGTERM, SIGHUP) stops every
@@ -7,6 +7,8 @@ on. One progress line for the whole grid; an index, sweep.csv (cell, run_dir, st
 up to date in the folder.
 
   rcac-sweep GRID.yaml [--out DIR] [--jobs J] [--dry-run] [--status] [--export DIR]
+  rcac-sweep GRID.yaml --out DIR --slurm [--partition P] [--time HH:MM:SS] [--cpus-per-task C] [--ranks N]
+             [--sbatch-arg ARG ...] [--dry-run]
 
 --export DIR copies what a result needs and nothing more — sweep.csv (its run_dir naming the cell folders beside
 it) and each cell's config.yaml, eval.csv, train.csv and diagnostics.csv, never checkpoints, replay files or logs —
@@ -46,7 +48,7 @@ def known_tasks():
 
 
 def find_binary(name):
-    """rcac-train / rcac-launch: $RCAC_BIN_DIR, the release build beside this script, this script's folder, PATH."""
+    """rcac-train / rcac-launch: $RCAC_BIN_DIR, the source tree's release build, tools/ (beside the entry point), PATH."""
     for d in (os.environ.get("RCAC_BIN_DIR"), os.path.join(SOURCE, "build", "release", "tools"), HERE):
         if d and os.access(os.path.join(d, name), os.X_OK):
             return os.path.join(d, name)
@@ -347,9 +349,10 @@ class Sweep:
                 c.read_progress()
                 if code == 0 and c.finished():
                     c.state = "done"
-                elif c.stop_sent and code in (0, -signal.SIGINT):
-                    # stopped by us (killed by the SIGINT itself if it came before the child set up its handler:
-                    # nothing was written yet, so the cell resumes or starts afresh next time)
+                elif (c.stop_sent or self.stop_signal) and code in (0, -signal.SIGINT, -signal.SIGTERM, -signal.SIGHUP):
+                    # stopped by us, or by the same signal reaching it directly (a cgroup-wide SIGTERM, a hangup);
+                    # killed by it if it came before the child set up its handler: nothing was written yet, so the
+                    # cell resumes or starts afresh next time
                     c.state = "interrupted"
                 elif code == 0:
                     # It ended by itself short of num_env_steps: started again it would end the same way, forever.
@@ -429,6 +432,14 @@ def export(out, dest):
 
 
 def status(out):
+    import slurm  # noqa: E402 — the cluster runner (slurm.py), only where a grid was submitted to Slurm
+    copies = sorted((f for f in os.listdir(slurm.slurm_dir(out)) if f.endswith(".grid.yaml")),
+                    key=lambda n: (len(n), n)) if os.path.isdir(slurm.slurm_dir(out)) else []
+    if copies:  # cells run by Slurm: the index rebuilt from the cell folders, the tasks' states and squeue
+        sweep = Sweep(load_grid(os.path.join(slurm.slurm_dir(out), copies[-1])), out, 1)
+        sweep.classify()
+        slurm.overlay(sweep, out)
+        write_index(out, sweep.cells)
     rows = read_rows(os.path.join(out, "sweep.csv"))
     if not rows:
         raise GridError(f"{out} holds no sweep.csv (no sweep has run there)")
@@ -444,13 +455,24 @@ def status(out):
 
 
 def main():
-    ap = argparse.ArgumentParser(description="a grid of rcac runs under one folder, resumable")
+    ap = argparse.ArgumentParser(prog="rcac-sweep", description="a grid of rcac runs under one folder, resumable")
     ap.add_argument("grid", help="the grid file (YAML)")
     ap.add_argument("--out", help="the sweep folder (default: the grid file's name, without .yaml)")
     ap.add_argument("--jobs", type=int, default=1, help="cells run at a time (the threads are split between them)")
     ap.add_argument("--dry-run", action="store_true", help="print each cell's state and command; run nothing")
     ap.add_argument("--status", action="store_true", help="print the sweep.csv index; run nothing")
     ap.add_argument("--export", metavar="DIR", help="copy sweep.csv and each cell's small result files into DIR")
+    sl = ap.add_argument_group("a cluster: one Slurm job array, one task per cell (docs/rcac-sweep.md)")
+    sl.add_argument("--slurm", action="store_true", help="write an sbatch array script for the cells not done and "
+                    "submit it (with --dry-run: only write it)")
+    sl.add_argument("--partition", help="sbatch --partition")
+    sl.add_argument("--time", help="sbatch --time (HH:MM:SS): a task stopped by it is requeued and resumes its cell")
+    sl.add_argument("--cpus-per-task", type=int, help="sbatch --cpus-per-task: each cell's threads (default 1)")
+    sl.add_argument("--ranks", type=int, default=1, help="each cell as one run over N ranks (srun --mpi=pmix)")
+    sl.add_argument("--sbatch-arg", action="append", metavar="ARG", help="one more #SBATCH line (repeatable)")
+    ap.add_argument("--run-cell-from", help=argparse.SUPPRESS)  # an array task: the index → cell file
+    ap.add_argument("--index", type=int, help=argparse.SUPPRESS)
+    ap.add_argument("--threads", type=int, default=1, help=argparse.SUPPRESS)
     args = ap.parse_args()
     out = args.out or os.path.splitext(os.path.basename(args.grid))[0]
     try:
@@ -458,12 +480,21 @@ def main():
             return status(out)
         if args.export:
             return export(out, args.export)
+        if args.run_cell_from is not None:
+            import slurm  # noqa: E402
+            return slurm.run_cell(load_grid(args.grid), out, args.run_cell_from, args.index, args.threads, args.ranks)
+        if args.ranks < 1 or (args.cpus_per_task is not None and args.cpus_per_task < 1):
+            raise GridError("--ranks and --cpus-per-task must be at least 1")
         if args.jobs < 1:
             raise GridError("--jobs must be at least 1")
         grid = load_grid(args.grid)
         binary = find_binary("rcac-train" if grid["runner"] == "train" else "rcac-launch")
         sweep = Sweep(grid, out, args.jobs)
         check_with_binary(grid, sweep.cells, binary)
+        if args.slurm:
+            import slurm  # noqa: E402
+            os.makedirs(out, exist_ok=True)
+            return slurm.submit(args, args.grid, grid, sweep, out)
         if args.dry_run:
             sweep.classify()  # in the order they would start, then the finished ones
             for c in sweep.run_order() + [c for c in sweep.cells if c.state == "done"]:

@@ -3,7 +3,7 @@
 `rcac-bench nn`. It is a benchmark only (random data, stand-in loss gradients of the right shapes, like
 rcac-bench nn) and never part of training. Needs Debian's python3-torch; exits 0 with a message without it.
 
-    python3 tools/bench_torch.py [--batch 128] [--size 84] [--threads 2] [--cycles 5] [--bf16] [--json]
+    python3 tools/bench/bench_torch.py [--batch 128] [--size 84] [--threads 2] [--cycles 5] [--bf16] [--json]
 
 --bf16 runs the forward passes under PyTorch's own CPU mixed precision (torch.autocast("cpu", dtype=bfloat16):
 bf16 operands into oneDNN's kernels, fp32 master weights and optimiser), the counterpart of rcac's

@@ -190,13 +190,30 @@ json RunView::snapshot() {
   return s;
 }
 
+namespace {
+// rcac-train's process-private replay: "train-<pid>-<number>", and no control segment.
+bool is_train_replay(const std::string& run) {
+  if (run.rfind("train-", 0) != 0) return false;
+  const std::string rest = run.substr(6);
+  const size_t dash = rest.find('-');
+  auto digits = [](const std::string& s) { return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos; };
+  if (dash == std::string::npos || !digits(rest.substr(0, dash)) || !digits(rest.substr(dash + 1))) return false;
+  try {
+    (void)ipc::Segment::open_any(run, ipc::SegmentKind::kControl, ipc::Access::kReadOnly);
+    return false;
+  } catch (const ipc::SegmentError&) {
+    return true;
+  }
+}
+}  // namespace
+
 std::vector<std::string> describe_runs() {
   std::vector<std::string> out;
   for (const auto& run : ipc::list_runs()) {
     char line[512];
     try {
       // rcac-train keeps one process-private replay segment and no control block ("train-<pid>-…").
-      if (run.rfind("train-", 0) == 0) {
+      if (is_train_replay(run)) {
         ipc::Segment rep = ipc::Segment::open_any(run, ipc::SegmentKind::kReplay, ipc::Access::kReadOnly);
         std::snprintf(line, sizeof line, "%-34s %s", run.c_str(),
                       rep.creator_alive()
@@ -259,12 +276,15 @@ std::string render_diagnostics(const json& d) {
                         "%.5f%s\n",
                         num("env_steps"), num("coverage"), num("coverage_task"), cell("coverage_cure", "%.3f").c_str(),
                         num("probe_error"), floor_note.c_str());
+  auto clamp = [&] { n = std::clamp(n, 0, static_cast<int>(sizeof buf) - 1); };  // snprintf returns the untruncated size
+  clamp();
   if (d.contains("coverage_cure_only"))
     n += std::snprintf(buf + n, sizeof buf - n,
                        "  cells only π_cure visited %s, only π_task %.3f; at %.0f transitions each: π_task %s, "
                        "π_cure %s\n",
                        cell("coverage_cure_only", "%.3f").c_str(), num("coverage_task_only"), num("states_matched"),
                        cell("coverage_task_matched", "%.3f").c_str(), cell("coverage_cure_matched", "%.3f").c_str());
+  clamp();
   if (v2)
     std::snprintf(buf + n, sizeof buf - n, "  r_cure by who led to o: π_task %.5f  π_cure %s  random %.5f  reset %.5f\n",
                   num("rcure_task"), cell("rcure_cure", "%.5f").c_str(), num("rcure_random"), num("rcure_reset"));

@@ -1,6 +1,8 @@
-// cpu_binding.cpp — reading the cgroup's cpuset from /proc and /sys, and sched_setaffinity.
+// cpu_binding.cpp — reading the cgroup's cpuset from /proc and /sys, and sched_setaffinity. Never changes a binding
+// the user asked for (Slurm's --cpu-bind, mpirun's --bind-to / --map-by) or one wider than the cpuset it can read.
 #include "tools/launch/cpu_binding.h"
 
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -79,12 +81,14 @@ cpu_set_t cgroup_cpus() {
   if (read_up("/sys/fs/cgroup", v2 == "/" ? "" : v2, {"cpuset.cpus.effective"}, &s)) return s;
   const std::string v1 = cgroup_path("cpuset");
   if (read_up("/sys/fs/cgroup/cpuset", v1 == "/" ? "" : v1, {"cpuset.effective_cpus", "cpuset.cpus"}, &s)) return s;
-  if (parse_cpu_list(first_line("/sys/devices/system/cpu/online"), &s)) return s;
-  sched_getaffinity(0, sizeof s, &s);
+  sched_getaffinity(0, sizeof s, &s);  // no cpuset to read: the mask as it is (never the online CPUs)
   return s;
 }
 
 std::string reset_affinity_to_cgroup() {
+  // A binding someone asked for is kept: only mpirun's default one is widened.
+  for (const char* v : {"SLURM_CPU_BIND", "OMPI_MCA_hwloc_base_binding_policy", "OMPI_MCA_rmaps_base_mapping_policy"})
+    if (const char* e = std::getenv(v); e && *e) return "";
   cpu_set_t now, want = cgroup_cpus();
   if (sched_getaffinity(0, sizeof now, &now) != 0) return "";
   if (CPU_EQUAL(&now, &want)) return "";

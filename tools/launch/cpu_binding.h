@@ -15,11 +15,12 @@ bool parse_cpu_list(const std::string& list, cpu_set_t* out);
 std::string cpu_list(const cpu_set_t& s);  // the other way round
 
 // The cpuset of this process's cgroup (v2 cpuset.cpus.effective, or v1 cpuset.effective_cpus / cpuset.cpus, walking
-// up from the process's cgroup to the root), else the online CPUs.
+// up from the process's cgroup to the root), else the process's own mask (nothing to widen to).
 cpu_set_t cgroup_cpus();
 
-// Sets this process's affinity to cgroup_cpus() where it is narrower. Returns "" when nothing changed, else what
-// changed ("CPUs 0 → 0-1"), for the log.
+// Sets this process's affinity to cgroup_cpus() where it is narrower — unless a binding was asked for (Slurm's
+// SLURM_CPU_BIND, mpirun's --bind-to or --map-by as OMPI_MCA_* variables). Returns "" when nothing changed, else
+// what changed ("CPUs 0 → 0-1"), for the log.
 std::string reset_affinity_to_cgroup();
 
 }  // namespace rcac::tools

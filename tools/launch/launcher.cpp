@@ -125,25 +125,20 @@ struct ResumeState {
   int64_t at_most = -1;  // over several ranks: the update every rank resumes from (the learner's --resume-at)
 };
 
-// Over several ranks, the newest update every rank's directory holds a checkpoint of: this rank's intact ones
-// against the other ranks' checkpoint names (their files are read by their own learners; the run directory and
-// its rank-k folders are one shared file system, as docs/cluster.md asks). -1: one rank, or no common update.
+// Over several ranks, the newest update every rank's directory holds an intact checkpoint of (the run directory
+// and its rank-k folders are one shared file system, as docs/cluster.md asks; every launcher reads them all, so all
+// compute the same update). -1: one rank.
 int64_t common_resume_update(const std::string& run_dir, int rank, int ranks, Console& con) {
   if (ranks <= 1) return -1;
   std::vector<int64_t> common;
   for (int r = 0; r < ranks; ++r) {
     const std::string d = r == 0 ? run_dir : run_dir + "/rank-" + std::to_string(r);
     std::vector<int64_t> u;
-    if (r == rank) {
-      u = learner::intact_checkpoint_updates(d);
-    } else {
-      if (!fs::is_directory(d)) {
-        con.say(spdlog::level::warn, d + " is not visible from this node: resuming from this rank's newest checkpoint "
-                                         "(the learners check that every rank's is the same)");
-        return -1;
-      }
-      for (const auto& p : learner::list_checkpoints(d)) u.push_back(learner::checkpoint_update(p));
-    }
+    if (!fs::is_directory(d))
+      throw ConfigError(d + " does not exist or is not visible from this node: a run over several ranks resumes "
+                            "from its rank folders on one shared file system (docs/cluster.md)");
+    // Every rank's intact checkpoints, read by every launcher: all compute the same update, whichever file is torn.
+    u = learner::intact_checkpoint_updates(d);
     if (r == 0) {
       common = u;
     } else {

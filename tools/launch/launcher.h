@@ -18,7 +18,7 @@ struct LaunchOptions {
   bool quiet = false;       // no status line and no log lines on the console
   bool eval = true;         // false: no evaluator process (benchmarks)
   std::string bin_dir;      // where rcac-learner and rcac-actor are; empty: beside this executable
-  // One node of a run over `ranks` (mpirun -np N rcac-launch; tools/rank_env.h): its own segments
+  // One node of a run over `ranks` (mpirun -np N rcac-launch; tools/launch/rank_env.h): its own segments
   // (<run id>-r<rank>), actors, replay shard and learner rank; the evaluator and the run's files on rank 0 only,
   // rank k's logs and checkpoints in <run_dir>/rank-<k>. Its limiter holds the node's share of the replay ratio.
   int rank = 0, ranks = 1;

@@ -18,6 +18,7 @@
 #include "actor/evaluate.h"
 #include "actor/pixel_env.h"
 #include "actor/probe_set.h"
+#include "common/eval_csv.h"
 #include "common/coverage.h"
 #include "common/logging.h"
 #include "common/stop_signals.h"
@@ -154,6 +155,9 @@ int run_training(const TrainOptions& opts) {
         log->warn("{}: the replay refills with the current policy ({} agent steps) before updates resume", why,
                   c.init_steps);
       refilling = saved_replay.empty();
+      // Every rank continues an open episode, or none does (one rank refilling starts a new one): their episodes,
+      // and the collectives at their ends, stay in step.
+      if (N > 1) refilling = o.any_rank(refilling);
       sampler.set_rng_state(learner::get_blob(b, "loop.sampler_rng"));
       learner::get_rng(b, "loop.act_rng", act_rng);
       learner::get_rng(b, "loop.env_rng", env.env().random());
@@ -194,6 +198,9 @@ int run_training(const TrainOptions& opts) {
       // due at the checkpoint's boundary runs again after the resume).
       learner::truncate_csv(o.run_dir + "/eval.csv", 0, st.next_eval - 1);
       learner::truncate_csv(o.run_dir + "/diagnostics.csv", 0, st.next_eval - 1);
+      // The newest evaluation kept is the newest done (a checkpoint older than the end's evaluation, or one written
+      // before loop.evaluated_at existed, does not know it): the run's end is never evaluated twice.
+      evaluated_at = std::max(evaluated_at, last_csv_value(o.run_dir + "/eval.csv", 0, -1));
     }
     // Rank k's folder holds no config.yaml or eval.csv: it is not a run of its own (rcac-plot, rcac-sweep).
     if (lead) write_text(o.run_dir + "/config.yaml", to_yaml(c));

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     o.resume = args.resuming();
   } catch (const rcac::ConfigError& e) {
     std::fprintf(stderr, "rcac-train: %s\n", e.what());
-    return 2;
+    return mpi.finish(2, false, "rcac-train");
   }
   if (print_config) {
     std::cout << rcac::to_yaml(o.config);

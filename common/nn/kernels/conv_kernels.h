@@ -1,7 +1,9 @@
-// conv_kernels.h — the one interface through which the conv layers (conv2d.cpp, conv_transpose2d.cpp) reach the
-// hand-written kernels of this folder: the scratch slots, when the AVX-512 kernels apply, weight packing (cached
-// when frozen), the stride-1 pass in fp32 (Winograd or direct) or bf16, deterministic plane sums and the
-// thread-order reduction of per-thread partial gradients. Never included outside those two layers.
+// conv_kernels.h — how the conv layers (conv2d.cpp, conv_transpose2d.cpp) reach the hand-written kernels of this
+// folder: the scratch slots, when the AVX-512 kernels apply, weight packing (cached when frozen), the stride-1 pass
+// in fp32 (Winograd or direct) or bf16 (Stride1Pass), the weight-gradient pass, deterministic plane sums and the
+// thread-order reduction of per-thread partial gradients. The stride-2 first conv calls its phase-plane kernels
+// (conv3x3_avx512.h, conv3x3_bf16.h) directly, and every layer's matrix products go through gemm.h (im2col.h on the
+// portable path). Never included outside those two layers.
 #pragma once
 
 #include <algorithm>

@@ -261,14 +261,15 @@ class PlotAndCompare(unittest.TestCase):
 class Statistics(unittest.TestCase):
     """rcac_runs' statistics on values worked by hand."""
 
-    def test_the_iqm_is_the_mean_of_the_middle_half_fractional_at_the_quartiles(self):
+    def test_the_iqm_is_rliables_trimmed_mean_of_the_middle_half(self):
         self.assertAlmostEqual(rcac_runs.iqm([4, 1, 3, 2]), 2.5)          # n = 4: the middle two, (2 + 3) / 2
         self.assertAlmostEqual(rcac_runs.iqm(range(1, 9)), 4.5)           # n = 8: (3 + 4 + 5 + 6) / 4
         self.assertAlmostEqual(rcac_runs.iqm([7]), 7)                     # n = 1: the score
         self.assertAlmostEqual(rcac_runs.iqm([1, 3]), 2)                  # n = 2: the mean
-        self.assertAlmostEqual(rcac_runs.iqm([0, 0, 6]), 1)               # n = 3: (0 + 4·0 + 6) / 6, the mean is 2
-        self.assertAlmostEqual(rcac_runs.iqm([0, 10, 20, 30, 1000]), 20)  # n = 5: (3·10 + 4·20 + 3·30) / 10
-        for got, want in zip(rcac_runs.iqm_weights(3), [1 / 6, 2 / 3, 1 / 6]):
+        self.assertAlmostEqual(rcac_runs.iqm([0, 0, 6]), 2)               # n = 3: nothing cut, the mean
+        self.assertAlmostEqual(rcac_runs.iqm([0, 10, 20, 30, 1000]), 20)  # n = 5: (10 + 20 + 30) / 3
+        self.assertAlmostEqual(rcac_runs.iqm([i * i for i in range(1, 11)]), 199 / 6)  # n = 10: 2 cut each end, 9 … 64
+        for got, want in zip(rcac_runs.iqm_weights(3), [1 / 3, 1 / 3, 1 / 3]):
             self.assertAlmostEqual(got, want)
 
     def test_the_bootstrap_interval(self):
@@ -426,8 +427,8 @@ class OneGridAndScores(unittest.TestCase):
         make_run(self.root, "q2", "reacher_easy", "sac_ae", 1, [0, 1000], [0, 900])
         agg = self.compare(self.root)["aggregate"]
         self.assertEqual(agg["modes"]["rcac"]["tasks"], ["cartpole_swingup", "reacher_easy"])
-        # rcac's normalised finals 0.2, 0.15 (cartpole) and 0.6 (reacher), pooled: (0.15 + 4·0.2 + 0.6) / 6
-        self.assertAlmostEqual(agg["modes"]["rcac"]["final"]["iqm"], 1.55 / 6)
+        # rcac's normalised finals 0.2, 0.15 (cartpole) and 0.6 (reacher), pooled: 3 runs, none cut, their mean
+        self.assertAlmostEqual(agg["modes"]["rcac"]["final"]["iqm"], 0.95 / 3)
         # P(rcac > sac_ae) per task 0.75 and 0: averaged 0.375.
         self.assertAlmostEqual(agg["probability_of_improvement"]["rcac>sac_ae"]["final"]["p"], 0.375)
         self.assertIn("all 2 tasks", self.text(self.root))

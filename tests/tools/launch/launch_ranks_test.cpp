@@ -175,8 +175,8 @@ TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
   auto control = attach_rank0(dir);
   ASSERT_TRUE(control);
   std::vector<ipc::RankRow> rows;
-  // Past the checkpoint at update 100 on both ranks.
-  ASSERT_TRUE(wait_until([&] { return (rows = control->ranks()).size() == 2 && rows[1].updates > 130; }, 120))
+  // Past the checkpoints at updates 100 and 200 on both ranks (two are kept over several ranks).
+  ASSERT_TRUE(wait_until([&] { return (rows = control->ranks()).size() == 2 && rows[1].updates > 230; }, 120))
       << slurp(dir + ".out");
   control.reset();
   const auto t0 = std::chrono::steady_clock::now();

@@ -400,7 +400,7 @@ namespace {
 Result run_ranks(int n, const std::string& args, const std::string& env = "") {
   // ASan: OpenMPI keeps allocations past MPI_Finalize, which the leak check would count against rcac.
   return testing::run_command("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 "
-                              "ASAN_OPTIONS=detect_leaks=0 " + env + " timeout -s KILL 120 " +
+                              "ASAN_OPTIONS=detect_leaks=0 " + env + " timeout -k 10 120 " +
                               std::string(RCAC_MPIEXEC) + " --oversubscribe -np " + std::to_string(n) + " " +
                               std::string(RCAC_TRAIN_BIN) + " " + args + " 2>&1");
 }
