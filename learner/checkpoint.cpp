@@ -207,6 +207,20 @@ int64_t common_checkpoint(const std::vector<int64_t>& mine, const std::function<
   }
 }
 
+int set_aside_newer_checkpoints(const std::string& dir, int64_t update) {
+  int n = 0;
+  for (const auto& p : list_checkpoints(dir)) {
+    const int64_t u = checkpoint_update(p);
+    if (u <= update) continue;
+    std::error_code ec;
+    fs::rename(p, p + ".abandoned", ec);
+    const std::string replay = (fs::path(dir) / replay_file_name(u)).string();
+    if (fs::exists(replay)) fs::rename(replay, replay + ".abandoned", ec);
+    ++n;
+  }
+  return n;
+}
+
 std::optional<std::string> newest_good_checkpoint(const std::string& dir, std::vector<std::string>* skipped,
                                                   int64_t at_most) {
   for (const auto& p : list_checkpoints(dir)) {

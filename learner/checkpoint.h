@@ -43,6 +43,10 @@ std::vector<int64_t> intact_checkpoint_updates(const std::string& dir);
 // makes the same calls: each step lowers the candidate to the largest update ≤ it that every rank has, and it ends
 // when no rank lowers it further.
 int64_t common_checkpoint(const std::vector<int64_t>& mine, const std::function<int64_t(int64_t)>& min_over_ranks);
+// A resume from update `update` abandons this rank's newer checkpoints (a timeline the other ranks never reached):
+// they are renamed to <name>.abandoned, with their replay files, so that neither a later resume nor the pruning of
+// the newest `keep` ever takes them for the run's newest. Returns how many were set aside.
+int set_aside_newer_checkpoints(const std::string& dir, int64_t update);
 
 // The replay's contents saved with checkpoint `update` (checkpoint_replay: true), in their own file beside it,
 // ckpt-<update>.replay, of the same format (one blob, "replay"). Written before the checkpoint itself; once the

@@ -7,6 +7,7 @@
 # Never touches /etc: the key, the sockets, the state and the logs live in DIR. Needs Debian's slurmctld, slurmd,
 # slurm-client and munge (tools/setup.sh installs them). Ports 16817/16818 unless RCAC_SLURM_PORT sets the first.
 set -euo pipefail
+export PATH="$PATH:/usr/sbin:/sbin"  # Debian puts munged, slurmctld and slurmd there
 cmd=${1:-}; dir=${2:-}
 [ -n "$cmd" ] && [ -n "$dir" ] || { echo "usage: $0 start|stop DIR" >&2; exit 2; }
 for b in munged slurmctld slurmd sbatch; do
@@ -20,6 +21,8 @@ stop() {
   for p in slurmd slurmctld munged; do
     if [ -f "$dir/$p.pid" ]; then
       pid=$(cat "$dir/$p.pid")
+      # Only the daemon this folder started (a stale pid file may name another process by now).
+      [ "$(cat /proc/"$pid"/comm 2>/dev/null)" = "$p" ] || { rm -f "$dir/$p.pid"; continue; }
       kill "$pid" 2>/dev/null || true
       for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
       kill -9 "$pid" 2>/dev/null || true
@@ -49,7 +52,7 @@ node=$(echo "$node" | sed -E "s/RealMemory=[0-9]+/RealMemory=$((mem * 95 / 100))
 cat > "$conf" <<CONF
 # Written by tools/slurm-local.sh for this machine: one node, one partition, no accounting.
 ClusterName=rcac-local
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmUser=$(id -un)
 AuthType=auth/munge
 AuthInfo=socket=$dir/munge.sock
@@ -80,7 +83,7 @@ MinJobAge=300
 KillWait=30
 SlurmctldTimeout=30
 SlurmdTimeout=30
-$node State=UNKNOWN
+$node NodeAddr=127.0.0.1 State=UNKNOWN
 PartitionName=local Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF="$conf"

@@ -5,10 +5,12 @@ submission) and a frozen copy of the grid, then submits it with sbatch (not with
 or whose task is pending or running in Slurm, are left out. Each array task runs `rcac-sweep --run-cell`, which
 starts or resumes its one cell exactly as the local runner does (Cell.command) and writes only its own state file
 <out>/slurm/state/<cell>. Slurm's warning signal before the time limit (--signal=B:USR1@W) stops the cell cleanly
-(its checkpoint) and requeues its task; scancel stops it cleanly too, without a requeue. states() reads the cells'
-state files and squeue (no accounting daemon is needed). Never writes a cell's run directory itself (rcac-train or
-rcac-launch do) and never touches a job it did not submit."""
+(its checkpoint) and requeues its task; scancel stops it cleanly too, without a requeue. overlay() reads the cells'
+state files and squeue (no accounting daemon is needed). Never writes into a cell's run directory (rcac-train or
+rcac-launch do; a folder left without any checkpoint is removed so the cell starts afresh, as the local runner does)
+and never touches a job it did not submit."""
 
+import fcntl
 import os
 import shlex
 import shutil
@@ -65,16 +67,19 @@ def read_maps(out):
 def queued(out):
     """{cell: (Slurm state, "job_index")} for the cells whose array task squeue still lists (pending, running, ...)."""
     maps = read_maps(out)
-    if not maps or not shutil.which("squeue"):
+    if not maps:
         return {}
-    jobs = ",".join(job for job, _ in maps)
-    r = subprocess.run(["squeue", "-h", "-r", "-j", jobs, "-o", "%i %T"], capture_output=True, text=True)
+    # This user's jobs, every array task on its own line; ids a purged job had are simply absent. A squeue that
+    # fails (a busy or failed-over controller) is an error: taken as "nothing queued" it would submit running
+    # cells a second time.
+    r = subprocess.run([need("squeue"), "--me", "-h", "-r", "-o", "%i %T %j"], capture_output=True, text=True)
     if r.returncode != 0:
-        return {}  # the jobs have left the queue (squeue refuses ids it no longer knows)
+        raise SlurmError(f"squeue failed ({r.stderr.strip() or r.stdout.strip()}): cannot tell which cells are queued")
+    name = job_name(out)
     live = {}
     for line in r.stdout.splitlines():
         parts = line.split()
-        if len(parts) == 2 and "_" in parts[0]:
+        if len(parts) == 3 and "_" in parts[0] and parts[2] == name:
             live[parts[0]] = parts[1]
     out_map = {}
     for job, cells in maps:
@@ -147,11 +152,15 @@ def warning_seconds(time_limit):
     return LEAVE if t is None else max(10, min(LEAVE, t // 2))
 
 
+def job_name(out):
+    return f"rcac-{os.path.basename(os.path.abspath(out).rstrip('/'))}"
+
+
 def sbatch_script(args, grid_copy, cells_file, out, n_tasks, ranks, threads):
     tools = sw.HERE
     lines = ["#!/bin/bash",
              "# Written by rcac-sweep --slurm: one array task per cell of " + cells_file + " (index → cell).",
-             f"#SBATCH --job-name=rcac-{os.path.basename(out.rstrip('/'))}",
+             f"#SBATCH --job-name={job_name(out)}",
              f"#SBATCH --array=0-{n_tasks - 1}",
              f"#SBATCH --cpus-per-task={threads}",
              f"#SBATCH --ntasks={ranks}",
@@ -180,6 +189,12 @@ def submit(args, grid_path, grid, sweep, out):
     if args.time and seconds(args.time) is None:
         raise SlurmError(f"--time {args.time}: not a time sbatch takes (HH:MM:SS, D-HH:MM:SS, MM:SS or MM)")
     sbatch = need("sbatch") if not args.dry_run else shutil.which("sbatch")
+    os.makedirs(out, exist_ok=True)
+    lock = open(os.path.join(out, "sweep.lock"), "w")  # one submission (or local sweep) at a time on this folder
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        raise SlurmError(f"another rcac-sweep is running or submitting in {out}")
     sweep.classify()
     q = queued(out)
     todo = [c for c in sweep.run_order() if c.name not in q]
@@ -207,15 +222,15 @@ def submit(args, grid_path, grid, sweep, out):
         f.write(sbatch_script(args, os.path.abspath(grid_copy), os.path.abspath(stem + ".cells"), os.path.abspath(out),
                               len(todo), args.ranks, threads))
     os.chmod(stem + ".sh", 0o755)
-    for c in todo:  # a fresh submission's cells start with no task state
-        try:
-            os.remove(state_file(out, c.name))
-        except OSError:
-            pass
     sw.say(f"rcac-sweep: {len(todo)} cells in {stem}.sh (index → cell: {stem}.cells)")
     if args.dry_run or not sbatch:
         sw.say("rcac-sweep: --dry-run: not submitted" if args.dry_run else "rcac-sweep: sbatch not found")
         return 0
+    for c in todo:  # a submitted cell starts with no task state
+        try:
+            os.remove(state_file(out, c.name))
+        except OSError:
+            pass
     r = subprocess.run([sbatch, "--parsable", stem + ".sh"], capture_output=True, text=True)
     if r.returncode != 0:
         raise SlurmError(f"sbatch refused {stem}.sh: {r.stderr.strip() or r.stdout.strip()}")
@@ -227,7 +242,43 @@ def submit(args, grid_path, grid, sweep, out):
     return 0
 
 
+def newest_checkpoint(c):
+    """The update of the cell's newest checkpoint, -1 without one (progress that survives a resume)."""
+    names = c.checkpoints()
+    try:
+        return int(names[-1][5:-5]) if names else -1
+    except ValueError:
+        return -1
+
+
 def run_cell(grid, out, cells_file, index, threads, ranks):
+    """One array task (see run_one_cell). Whatever goes wrong before the cell ends is written as the cell's state
+    (failed, with the task's log), so --status never shows a dead task as pending."""
+    task = f"{os.environ.get('SLURM_ARRAY_JOB_ID', '?')}_{os.environ.get('SLURM_ARRAY_TASK_ID', index)}"
+    try:
+        return run_one_cell(grid, out, cells_file, index, threads, ranks, task)
+    except BaseException as e:  # noqa: B902 — recorded, then passed on
+        name = cell_of(cells_file, index)
+        if name:
+            write_state(out, name, "failed", f"{type(e).__name__}: {e}; see "
+                                             f"{os.path.join(slurm_dir(out), 'logs', task + '.out')}")
+        raise
+
+
+def cell_of(cells_file, index):
+    try:
+        with open(cells_file, encoding="utf-8") as f:
+            for line in f:
+                if line.strip() and not line.startswith("#"):
+                    i, c = line.split("\t", 1)
+                    if int(i) == index:
+                        return c.strip()
+    except (OSError, ValueError):
+        pass
+    return None
+
+
+def run_one_cell(grid, out, cells_file, index, threads, ranks, task):
     """One array task: its cell started or resumed in the foreground. Returns the exit status."""
     cell_name = None
     with open(cells_file, encoding="utf-8") as f:
@@ -241,14 +292,13 @@ def run_cell(grid, out, cells_file, index, threads, ranks):
     if not cells:
         raise sw.GridError(f"array index {index} names no cell of the grid ({cells_file})")
     c = cells[0]
-    task = f"{os.environ.get('SLURM_ARRAY_JOB_ID', '?')}_{os.environ.get('SLURM_ARRAY_TASK_ID', index)}"
     log = os.path.join(slurm_dir(out), "logs", task + ".out")
     sweep.classify()
     if c.state == "done":
         write_state(out, c.name, "done", task)
         sw.say(f"rcac-sweep: {c.name} is done already")
         return 0
-    start_steps = c.env_steps
+    start_ckpt = newest_checkpoint(c)
     binary = sw.find_binary("rcac-train" if grid["runner"] == "train" else "rcac-launch")
     if os.path.isdir(c.run_dir) and not c.checkpoints():
         shutil.rmtree(c.run_dir)  # started before and stopped before its first checkpoint: it starts afresh
@@ -259,12 +309,17 @@ def run_cell(grid, out, cells_file, index, threads, ranks):
     stop = {"sig": 0}
     child = {"p": None}
 
+    sent = {"done": False}
+
     def on_signal(sig, _frame):
         if not stop["sig"]:
             stop["sig"] = sig
-        if child["p"] is not None and child["p"].poll() is None:
+        if child["p"] is not None and child["p"].poll() is None and not sent["done"]:
+            # A clean stop, once: SIGINT to rcac-train / rcac-launch (checkpoint, then exit 0); to srun SIGUSR1,
+            # which srun forwards to every rank (its own SIGINT only prints the tasks' status).
             try:
-                child["p"].send_signal(signal.SIGINT)  # a clean stop: its checkpoint, then exit 0
+                child["p"].send_signal(signal.SIGUSR1 if ranks > 1 else signal.SIGINT)
+                sent["done"] = True
             except ProcessLookupError:
                 pass
 
@@ -293,13 +348,14 @@ def run_cell(grid, out, cells_file, index, threads, ranks):
         write_state(out, c.name, "done", task)
         sw.say(f"rcac-sweep: {c.name} done at {c.env_steps:,} env steps")
         return 0
-    if stop["sig"] == signal.SIGUSR1 and c.env_steps <= start_steps:
+    stopped_cleanly = code in (0, -signal.SIGINT, -signal.SIGTERM, -signal.SIGHUP, -signal.SIGUSR1)
+    if stop["sig"] == signal.SIGUSR1 and stopped_cleanly and newest_checkpoint(c) <= start_ckpt:
         # Warned before any progress (a time limit too short for Slurm's early warning): a requeue would repeat it
         write_state(out, c.name, "failed", f"warned of the time limit before any progress; give it a longer --time "
                                            f"(see {log})")
         sw.say(f"rcac-sweep: {c.name} made no progress before the time-limit warning; not requeued")
         return 1
-    if stop["sig"] == signal.SIGUSR1:  # the time limit is near: requeue this task, which resumes the cell
+    if stop["sig"] == signal.SIGUSR1 and stopped_cleanly:  # the limit is near: requeue, which resumes the cell
         write_state(out, c.name, "requeued", task)
         sw.say(f"rcac-sweep: {c.name} stopped at {c.env_steps:,} env steps before the time limit; requeueing {task}")
         sys.stdout.flush()
@@ -307,7 +363,7 @@ def run_cell(grid, out, cells_file, index, threads, ranks):
         if r.returncode != 0:
             sw.say(f"rcac-sweep: scontrol requeue {task} failed: {r.stderr.strip()}; submit again to resume it")
         return 0
-    if stop["sig"] and code in (0, -signal.SIGINT):
+    if stop["sig"] and stopped_cleanly:
         write_state(out, c.name, "interrupted", task)
         sw.say(f"rcac-sweep: {c.name} stopped at {c.env_steps:,} env steps ({signal.Signals(stop['sig']).name}); "
                "submit again to resume it")

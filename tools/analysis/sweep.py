@@ -433,7 +433,9 @@ def export(out, dest):
 
 def status(out):
     import slurm  # noqa: E402 — the cluster runner (slurm.py), only where a grid was submitted to Slurm
-    copies = sorted((f for f in os.listdir(slurm.slurm_dir(out)) if f.endswith(".grid.yaml")),
+    d = slurm.slurm_dir(out)
+    copies = sorted((f for f in os.listdir(d) if f.endswith(".grid.yaml")  # submitted ones (a .job beside them)
+                     and os.path.exists(os.path.join(d, f[:-len(".grid.yaml")] + ".job"))),
                     key=lambda n: (len(n), n)) if os.path.isdir(slurm.slurm_dir(out)) else []
     if copies:  # cells run by Slurm: the index rebuilt from the cell folders, the tasks' states and squeue
         sweep = Sweep(load_grid(os.path.join(slurm.slurm_dir(out), copies[-1])), out, 1)

@@ -622,10 +622,13 @@ int run_launch(const LaunchOptions& opts) {
     if (o.resume) {
       const int64_t common = common_resume_update(opts.run_dir, rank, N, con);
       rs = read_resume_state(c, dir, N, con, common);
-      if (common >= 0 && common != learner::checkpoint_update(learner::list_checkpoints(dir).front()))
+      if (common >= 0 && common != learner::checkpoint_update(learner::list_checkpoints(dir).front())) {
+        const int aside = learner::set_aside_newer_checkpoints(dir, common);
         con.say(spdlog::level::warn, "resuming from update " + std::to_string(common) +
                                          ", the newest checkpoint every rank holds (a rank stopped before writing "
-                                         "its last); the replay refills where its file is not beside it");
+                                         "its last; " + std::to_string(aside) + " newer set aside as *.abandoned); "
+                                         "the replay refills where its file is not beside it");
+      }
       truncate_csv(dir + "/eval.csv", 0, static_cast<int64_t>(rs.agent_steps) * N * c.action_repeat);
     }
     write_text(dir + "/config.yaml", to_yaml(c));

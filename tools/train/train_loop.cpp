@@ -140,8 +140,9 @@ int run_training(const TrainOptions& opts) {
                             std::to_string(mine.size()) + "): the run cannot resume");
         }
         if (!mine.empty() && mine.front() != common)
-          log->warn("resuming from update {}, the newest checkpoint every rank holds (this rank's newest is {})",
-                    common, mine.front());
+          log->warn("resuming from update {}, the newest checkpoint every rank holds (this rank's newest is {}; "
+                    "{} newer set aside as *.abandoned)",
+                    common, mine.front(), learner::set_aside_newer_checkpoints(o.run_dir, common));
       }
       const learner::ResumePoint rp = learner::load_resume_point(o.run_dir, c, common);
       for (const auto& why : rp.skipped) log->warn("skipping checkpoint: {}", why);

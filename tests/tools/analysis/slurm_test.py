@@ -4,7 +4,8 @@ cell with the same eval.csv as the local runner (bit-identical: one thread each)
 a cancelled task (scancel) stops cleanly and the next --slurm resumes its cell; a task warned of its time limit
 (the --signal the script asks for, sent by the test) stops cleanly, is requeued and finishes; a grid with a bad key is refused before anything is submitted. Holds a lock
 so two of these never run two Slurms at once (ctest -j). Skips, saying so, where Slurm or munge is not installed.
-Run by ctest."""
+Never touches a Slurm it did not start (its own daemons, ports 16817/16818, state in a temporary folder). Run by
+ctest."""
 
 import fcntl
 import os
@@ -18,7 +19,8 @@ import unittest
 TOOLS = os.environ.get("RCAC_TOOLS_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "..", "tools"))
 SWEEP = os.path.join(TOOLS, "rcac-sweep")
 NEEDED = ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "scancel", "scontrol")
-MISSING = [t for t in NEEDED if not shutil.which(t)]
+SEARCH = os.environ.get("PATH", "") + ":/usr/sbin:/sbin"  # Debian puts the daemons there
+MISSING = [t for t in NEEDED if not shutil.which(t, path=SEARCH)]
 
 GRID = """tasks: [{tasks}]
 modes: [state]
@@ -49,12 +51,19 @@ class SlurmSweep(unittest.TestCase):
         r = subprocess.run([os.path.join(TOOLS, "slurm-local.sh"), "start", cls.slurm], capture_output=True, text=True,
                            timeout=120)
         if r.returncode != 0:
+            subprocess.run([os.path.join(TOOLS, "slurm-local.sh"), "stop", cls.slurm], capture_output=True)
             raise RuntimeError(f"slurm-local.sh start failed:\n{r.stdout}\n{r.stderr}")
         cls.env = dict(os.environ, SLURM_CONF=os.path.join(cls.slurm, "slurm.conf"))
 
     @classmethod
     def tearDownClass(cls):
         subprocess.run(["scancel", "--user", str(os.getuid())], env=cls.env, capture_output=True)
+        t0 = time.monotonic()  # the cancelled tasks stop (their checkpoints) before the daemons go
+        while time.monotonic() - t0 < 60:
+            q = subprocess.run(["squeue", "-h", "-o", "%i"], env=cls.env, capture_output=True, text=True)
+            if q.returncode != 0 or not q.stdout.strip():
+                break
+            time.sleep(0.5)
         subprocess.run([os.path.join(TOOLS, "slurm-local.sh"), "stop", cls.slurm], capture_output=True, timeout=120)
         shutil.rmtree(cls.root, ignore_errors=True)
         fcntl.flock(cls.lock, fcntl.LOCK_UN)
@@ -104,7 +113,8 @@ class SlurmSweep(unittest.TestCase):
         self.assertEqual(set(states.values()), {"done"}, states)
         # The same cells through the local runner (one thread each): the same evaluations, bit for bit.
         local = os.path.join(self.root, "local")
-        r = run([sys.executable, SWEEP, g, "--out", local, "--jobs", "2"], self.env, timeout=300)
+        r = run([sys.executable, SWEEP, g, "--out", local, "--jobs", str(os.cpu_count() or 1)], self.env,
+                timeout=300)  # one thread per cell, as each array task has
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         for cell in states:
             with open(os.path.join(out, cell, "eval.csv")) as a, open(os.path.join(local, cell, "eval.csv")) as b:
