@@ -298,6 +298,49 @@ TEST(Bf16Impl, EveryPassRoundsItsOperandsToBf16) {
   }
 }
 
+// The same for the stride-1 transposed conv (the decoder's bf16 layers; its last, stride-2 deconv stays fp32):
+// forward reads x and w, the input gradient dY and w, the weight gradient x and dY — each pass against the double
+// layer on its own rounded operands, and away from the unrounded ones.
+TEST(Bf16Impl, EveryTransposedPassRoundsItsOperandsToBf16) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  auto rounded = [](Pair p) {
+    for (size_t i = 0; i < p.f.size(); ++i) p.f[i] = bf16::round(p.f[i]), p.d[i] = p.f[i];
+    return p;
+  };
+  for (const bf16::Impl impl : impls()) {
+    SCOPED_TRACE(bf16::impl_name(impl));
+    ImplScope scope(impl);
+    ConvTranspose2dShape t{2, 6, 13, 15, 10, 1, 0};
+    t.bf16 = true;
+    ConvTranspose2dShape td = t;
+    td.bf16 = false;
+    NumpyRandomState rng(8);
+    const size_t nx = 2 * 6 * 13 * 15, ny = 2 * 10 * static_cast<size_t>(t.out_h()) * t.out_w();
+    const Pair x = random_pair(nx, rng), w = random_pair(6 * 10 * 9, rng), b = random_pair(10, rng),
+               g = random_pair(ny, rng);
+    const Pair xr = rounded(x), wr = rounded(w), gr = rounded(g);
+    Scratch<float> wsf;
+    Scratch<double> wsd;
+    std::vector<float> y(ny), dx(nx), dw(w.f.size(), 0.f), db(10, 0.f);
+    conv_transpose2d_forward(y.data(), x.f.data(), w.f.data(), b.f.data(), t, wsf);
+    conv_transpose2d_backward(dx.data(), dw.data(), db.data(), g.f.data(), x.f.data(), w.f.data(), t, wsf);
+    std::vector<double> y_r(ny), y_u(ny), dx_r(nx), dx_u(nx), dw_r(w.d.size(), 0.0), dw_u(w.d.size(), 0.0),
+        db_s(10, 0.0), dw_s(w.d.size(), 0.0), dx_s(nx);  // *_s: the outputs a call needs but this test does not
+    conv_transpose2d_forward(y_r.data(), xr.d.data(), wr.d.data(), b.d.data(), td, wsd);
+    conv_transpose2d_forward(y_u.data(), x.d.data(), w.d.data(), b.d.data(), td, wsd);
+    conv_transpose2d_backward(dx_r.data(), dw_s.data(), db_s.data(), gr.d.data(), x.d.data(), wr.d.data(), td, wsd);
+    conv_transpose2d_backward(dx_u.data(), dw_s.data(), db_s.data(), g.d.data(), x.d.data(), w.d.data(), td, wsd);
+    conv_transpose2d_backward(dx_s.data(), dw_r.data(), db_s.data(), gr.d.data(), xr.d.data(), w.d.data(), td, wsd);
+    conv_transpose2d_backward(dx_s.data(), dw_u.data(), db_s.data(), g.d.data(), x.d.data(), w.d.data(), td, wsd);
+    EXPECT_LT(err_over_rms(y, y_r), 1e-5) << "forward";
+    EXPECT_GT(err_over_rms(y, y_u), 1e-4) << "forward: the operands were not rounded";
+    EXPECT_LT(err_over_rms(dw, dw_r), 1e-5) << "weight gradient";
+    EXPECT_GT(err_over_rms(dw, dw_u), 1e-4) << "weight gradient: the operands were not rounded";
+    EXPECT_LT(err_over_rms(dx, dx_r), 1e-5) << "input gradient";
+    EXPECT_GT(err_over_rms(dx, dx_u), 1e-4) << "input gradient: the operands were not rounded";
+  }
+}
+
 // Switching the implementation switches the kernels that run (native and emulated give the same bits, so only the
 // calls show it): for each implementation this CPU has, a bf16 layer's passes are counted under it and no other.
 TEST(Bf16Impl, TheImplementationAskedForIsTheOneThatRuns) {
