@@ -241,16 +241,24 @@ TEST(Bf16Impl, EveryImplementationComputesTheSameProducts) {
   }
 }
 
+// x with every value rounded to bf16 (both copies), and the check that a bf16 pass `f` is the double layer on its
+// rounded operands (`on_rounded`, to float summation error) and not the one on the unrounded ones.
+Pair rounded(Pair p) {
+  for (size_t i = 0; i < p.f.size(); ++i) p.f[i] = bf16::round(p.f[i]), p.d[i] = p.f[i];
+  return p;
+}
+void expect_rounded_operands(const char* pass, const std::vector<float>& f, const std::vector<double>& on_rounded,
+                             const std::vector<double>& on_unrounded) {
+  EXPECT_LT(err_over_rms(f, on_rounded), 1e-5) << pass;
+  EXPECT_GT(err_over_rms(f, on_unrounded), 1e-4) << pass << ": the operands were not rounded";
+}
+
 // The bf16 mode really rounds its operands: every pass of a bf16 layer matches the double layer run on the
 // bf16-rounded operands of that pass (forward: x and w; input gradient: dY and w; weight gradient: dY and x) to
 // float summation error, and is far from the double layer on the unrounded operands — which an fp32 fallback would
 // match instead (its error against the rounded reference is the bf16 rounding, ≈ 1e-3, not ≈ 1e-6).
 TEST(Bf16Impl, EveryPassRoundsItsOperandsToBf16) {
   if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
-  auto rounded = [](Pair p) {
-    for (size_t i = 0; i < p.f.size(); ++i) p.f[i] = bf16::round(p.f[i]), p.d[i] = p.f[i];
-    return p;
-  };
   for (const bf16::Impl impl : impls()) {
     SCOPED_TRACE(bf16::impl_name(impl));
     for (const int stride : {1, 2}) {
@@ -286,14 +294,9 @@ TEST(Bf16Impl, EveryPassRoundsItsOperandsToBf16) {
                       wsd);
       conv2d_backward(static_cast<double*>(nullptr), dw_u.data(), scratch_db.data(), g.d.data(), x.d.data(), w.d.data(),
                       sd, wsd);
-      EXPECT_LT(err_over_rms(y, y_r), 1e-5) << "forward";
-      EXPECT_GT(err_over_rms(y, y_u), 1e-4) << "forward: the operands were not rounded";
-      EXPECT_LT(err_over_rms(dw, dw_r), 1e-5) << "weight gradient";
-      EXPECT_GT(err_over_rms(dw, dw_u), 1e-4) << "weight gradient: the operands were not rounded";
-      if (stride == 1) {
-        EXPECT_LT(err_over_rms(dx, dx_r), 1e-5) << "input gradient";
-        EXPECT_GT(err_over_rms(dx, dx_u), 1e-4) << "input gradient: the operands were not rounded";
-      }
+      expect_rounded_operands("forward", y, y_r, y_u);
+      expect_rounded_operands("weight gradient", dw, dw_r, dw_u);
+      if (stride == 1) expect_rounded_operands("input gradient", dx, dx_r, dx_u);
     }
   }
 }
@@ -303,10 +306,6 @@ TEST(Bf16Impl, EveryPassRoundsItsOperandsToBf16) {
 // layer on its own rounded operands, and away from the unrounded ones.
 TEST(Bf16Impl, EveryTransposedPassRoundsItsOperandsToBf16) {
   if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
-  auto rounded = [](Pair p) {
-    for (size_t i = 0; i < p.f.size(); ++i) p.f[i] = bf16::round(p.f[i]), p.d[i] = p.f[i];
-    return p;
-  };
   for (const bf16::Impl impl : impls()) {
     SCOPED_TRACE(bf16::impl_name(impl));
     ImplScope scope(impl);
@@ -332,12 +331,9 @@ TEST(Bf16Impl, EveryTransposedPassRoundsItsOperandsToBf16) {
     conv_transpose2d_backward(dx_u.data(), dw_s.data(), db_s.data(), g.d.data(), x.d.data(), w.d.data(), td, wsd);
     conv_transpose2d_backward(dx_s.data(), dw_r.data(), db_s.data(), gr.d.data(), xr.d.data(), w.d.data(), td, wsd);
     conv_transpose2d_backward(dx_s.data(), dw_u.data(), db_s.data(), g.d.data(), x.d.data(), w.d.data(), td, wsd);
-    EXPECT_LT(err_over_rms(y, y_r), 1e-5) << "forward";
-    EXPECT_GT(err_over_rms(y, y_u), 1e-4) << "forward: the operands were not rounded";
-    EXPECT_LT(err_over_rms(dw, dw_r), 1e-5) << "weight gradient";
-    EXPECT_GT(err_over_rms(dw, dw_u), 1e-4) << "weight gradient: the operands were not rounded";
-    EXPECT_LT(err_over_rms(dx, dx_r), 1e-5) << "input gradient";
-    EXPECT_GT(err_over_rms(dx, dx_u), 1e-4) << "input gradient: the operands were not rounded";
+    expect_rounded_operands("forward", y, y_r, y_u);
+    expect_rounded_operands("weight gradient", dw, dw_r, dw_u);
+    expect_rounded_operands("input gradient", dx, dx_r, dx_u);
   }
 }
 
