@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "common/nn/bf16.h"
+#include "common/nn/kernel_choice.h"
 #include "common/nn/serialize.h"
 
 namespace rcac {
@@ -88,6 +89,14 @@ std::vector<ConfigField> make_fields() {
        "every replay slot carries a checksum the learner verifies (tests, debugging)"},
       {"precision", &C::precision, 0, 0, {"fp32", "bf16"}, true,
        "the learner's conv/deconv products: fp32, or bf16 operands with fp32 sums (needs AVX512-BF16)"},
+      {"conv_kernel", &C::conv_kernel, 0, 0, {"auto", "winograd", "direct"}, true,
+       "the fp32 stride-1 3x3 conv kernel (auto: winograd); a run's config.yaml names the one that ran it"},
+      {"bf16_kernel", &C::bf16_kernel, 0, 0,
+       {"auto", "none", "avx512-bf16/direct/all", "avx512-bf16/direct/convs", "amx/direct/all", "amx/direct/convs",
+        "emulated/direct/all", "emulated/direct/convs"},
+       true,
+       "the bf16 kernels, family/variant/layers (none for fp32; auto: this CPU's best family, all layers); a run's "
+       "config.yaml names the one that ran it"},
   };
 }
 
@@ -240,6 +249,7 @@ TrainConfig load_config(const ConfigSources& s) {
   for (const auto& a : s.sets) apply_set(c, a);
   c.task = probe.task;
   validate(c);
+  resolve_kernels(c);
   return c;
 }
 
@@ -248,8 +258,37 @@ std::string precision_error(const TrainConfig& c, const std::string& missing_isa
   return "key 'precision': bf16 needs " + missing_isa + "; use precision: fp32 on this machine";
 }
 
+namespace {
+nn::KernelChoice kernels_of(const TrainConfig& c) {
+  nn::Precision p = nn::Precision::kFp32;
+  nn::parse_precision(c.precision, &p);
+  try {
+    return nn::choose_kernels(c.conv_kernel, c.bf16_kernel, p);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(e.what());
+  }
+}
+}  // namespace
+
+bool saved_sets_key(const std::string& path, const std::string& key) {
+  try {
+    const YAML::Node n = YAML::LoadFile(path);
+    return n.IsMap() && n[key].IsDefined();
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
+void resolve_kernels(TrainConfig& c, bool saved_without_kernel_keys) {
+  nn::KernelChoice k = kernels_of(c);
+  if (saved_without_kernel_keys && c.bf16_kernel == "auto") k.layers = nn::Bf16Layers::kConvs;
+  c.conv_kernel = k.conv_name();
+  c.bf16_kernel = k.bf16_name();
+}
+
 void validate(const TrainConfig& c) {
   if (const std::string e = precision_error(c, nn::bf16::missing_isa()); !e.empty()) throw ConfigError(e);
+  kernels_of(c);
   if (c.actor_log_std_min >= c.actor_log_std_max)
     throw ConfigError("actor_log_std_min (" + format_double(c.actor_log_std_min) +
                       ") must be below actor_log_std_max (" + format_double(c.actor_log_std_max) + ")");

@@ -81,6 +81,9 @@ struct TrainConfig {
   bool eval_video = false;
   bool replay_checksums = false;
   std::string precision = "fp32";  // fp32 | bf16: the learner's conv and deconv products
+  // The kernels that run it (common/nn/kernel_choice.h): "auto" until resolve_kernels() names this machine's.
+  std::string conv_kernel = "auto";
+  std::string bf16_kernel = "auto";
 
   bool pixels() const { return mode != "state"; }
   bool curious() const { return mode == "rcac"; }
@@ -124,6 +127,12 @@ TrainConfig load_config(const ConfigSources& s);
 
 // Cross-key checks (after all layers): throws ConfigError.
 void validate(const TrainConfig& c);
+// conv_kernel / bf16_kernel "auto" → the names of this machine's default kernels (load_config and a resume call
+// it, so that config.yaml says what ran). saved_without_kernel_keys: the config was saved by an rcac older than
+// those keys, whose bf16 learner rounded the convolutions only — "auto" then names that kernel (…/direct/convs).
+void resolve_kernels(TrainConfig& c, bool saved_without_kernel_keys = false);
+// Whether the YAML mapping in `path` sets `key` (false for a file that is not one).
+bool saved_sets_key(const std::string& path, const std::string& key);
 
 std::string to_yaml(const TrainConfig& c);  // every key, schema order, with help comments
 std::string value_text(const TrainConfig& c, const ConfigField& f);

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "common/nn/kernel_choice.h"
+
 namespace rcac {
 
 nn::NetConfig net_config(const TrainConfig& c, int action_dim, int max_batch) {
@@ -51,6 +53,8 @@ void pack_policy(std::span<float> out, const nn::Encoder<float>* enc, const nn::
 Policy::Policy(const TrainConfig& c, int obs_dim, int action_dim)
     : pixels_(c.pixels()), obs_dim_(obs_dim), action_dim_(action_dim) {
   const nn::NetConfig n = net_config(c, action_dim, 1);
+  // Acting is fp32 in every run, on the config's fp32 conv kernel (process-wide, as the learner sets it too).
+  nn::use_kernels(nn::choose_kernels(c.conv_kernel, "none", nn::Precision::kFp32));
   if (pixels_) {
     enc_ = std::make_unique<nn::Encoder<float>>(n);
     task_ = std::make_unique<nn::Actor<float>>(n, enc_->conv_out_size());

@@ -13,6 +13,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "common/nn/kernel_choice.h"
 #include "common/policy.h"
 #include "learner/finite_guard.h"
 #include "learner/rae_loss.h"
@@ -33,10 +34,12 @@ SacConfig sac_config(const TrainConfig& c) {
 }
 }  // namespace
 
-void RcacLearner::set_precision(nn::Precision p) {
+void RcacLearner::set_precision(nn::Precision p, nn::Bf16Layers layers) {
   for (nn::Encoder<float>* e : {enc_.get(), enc_target_.get()})
-    if (e) e->trunk.precision = p;
-  if (dec_) dec_->stack.precision = p;
+    if (e) e->trunk.precision = p, e->head.bf16 = p == nn::Precision::kBf16 && layers == nn::Bf16Layers::kAll;
+  if (dec_) dec_->stack.precision = p, dec_->stack.bf16_layers = layers;
+  for (SacAgent* s : {task_.get(), cure_.get()})
+    if (s && s->pi.head) s->pi.head->bf16 = p == nn::Precision::kBf16 && layers == nn::Bf16Layers::kAll;
 }
 
 namespace {
@@ -60,6 +63,10 @@ RcacLearner::RcacLearner(const TrainConfig& c, int obs_dim, int action_dim, Data
   // The learner's conv/deconv products follow `precision` (validated with the CPU's flags); the actors' batch-1
   // inference (common/policy.cpp) stays fp32.
   if (!nn::parse_precision(c.precision, &n.precision)) throw std::invalid_argument("precision: " + c.precision);
+  // The kernels the config names (config.yaml names those that ran the run; "auto" is this machine's default).
+  const nn::KernelChoice kernels = nn::choose_kernels(c.conv_kernel, c.bf16_kernel, n.precision);
+  nn::use_kernels(kernels);
+  n.bf16_layers = kernels.layers;
   if (c.pixels()) {
     enc_ = std::make_unique<nn::Encoder<float>>(n);
     enc_target_ = std::make_unique<nn::Encoder<float>>(n);

@@ -36,6 +36,7 @@ rcac_test(common_nn_serialize_test SOURCES common/nn/serialize_test.cpp LABEL un
 rcac_test(common_nn_determinism_test SOURCES common/nn/determinism_test.cpp LABEL unit)
 rcac_test(common_nn_conv_direct_test SOURCES common/nn/kernels/conv_direct_test.cpp LABEL unit)
 rcac_test(common_nn_bf16_test SOURCES common/nn/kernels/bf16_test.cpp LABEL unit)
+rcac_test(common_nn_gemm_bf16_test SOURCES common/nn/kernels/gemm_bf16_test.cpp LABEL unit)
 
 rcac_test(ipc_segment_test SOURCES ipc/segment_test.cpp LABEL unit LIBS rcac_ipc)
 rcac_test(ipc_replay_test SOURCES ipc/replay_test.cpp LABEL unit LIBS rcac_ipc)

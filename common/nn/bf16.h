@@ -16,6 +16,13 @@ const char* precision_name(Precision p);
 // "fp32" or "bf16"; false for anything else.
 bool parse_precision(const std::string& s, Precision* p);
 
+// Which layers of a bf16 network run their products in bf16: the convolutions and the stride-1 deconvolutions
+// (kConvs: the first bf16 mode, which ran the bf16 cells committed before it grew), or also the Linear layers on
+// the conv features (39 200 wide at 84×84) and the last, strided deconvolution (kAll).
+enum class Bf16Layers { kConvs, kAll };
+const char* bf16_layers_name(Bf16Layers l);  // "convs" or "all"
+bool parse_bf16_layers(const std::string& s, Bf16Layers* l);
+
 namespace bf16 {
 
 inline uint32_t float_bits(float x) {
@@ -62,7 +69,11 @@ Impl impl();
 const char* impl_name(Impl i);
 // How many product-kernel calls (a bf16 pass over one image's block of outputs or gradients) each implementation
 // has run in this process, counted where the call is handed to it: a test sees which kernels really ran.
+// The bf16 matrix product (kernels/gemm_bf16.h) runs on the dot products also where AMX is chosen, and counts as
+// kNative there.
 uint64_t kernel_calls(Impl i);
+// Counts one product-kernel call of implementation i (the kernels' entry points call it).
+void count_kernel_call(Impl i);
 
 }  // namespace bf16
 }  // namespace rcac::nn

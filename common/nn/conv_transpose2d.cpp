@@ -1,7 +1,7 @@
 // conv_transpose2d.cpp — ConvTranspose2d forward and backward: for float with stride 1, the AVX-512 valid
 // correlation (Winograd or direct, conv3x3_kernel()) on the zero-padded input (forward) and on dY (input
-// gradient) plus the outer-product weight gradient; col2im + GEMM otherwise. Deterministic for a given thread
-// count, like conv2d.cpp.
+// gradient) plus the outer-product weight gradient; col2im + GEMM otherwise (gemm_bf16.h's for a bf16 layer).
+// Deterministic for a given thread count, like conv2d.cpp.
 #include "common/nn/conv_transpose2d.h"
 
 #include "common/nn/conv2d.h"
@@ -13,6 +13,7 @@
 
 #include "common/nn/kernels/conv_kernels.h"
 #include "common/nn/kernels/gemm.h"
+#include "common/nn/kernels/gemm_bf16.h"
 #include "common/nn/kernels/im2col.h"
 #include "common/nn/parallel.h"
 
@@ -47,7 +48,7 @@ void conv_transpose2d_forward(T* out, const T* in, const T* w, const T* b, const
     const Block r = block_of(s.batch, t, omp_get_num_threads());
     T* cols = ws.get(t, kCols, K * grid);
     for (int n = r.begin; n < r.end; ++n) {
-      gemm(cols, w, in + n * s.in_c * grid, K, static_cast<int>(grid), s.in_c, true, false, false);  // Wᵀ · x
+      gemm_as(s.bf16, cols, w, in + n * s.in_c * grid, K, static_cast<int>(grid), s.in_c, true, false, false);  // Wᵀ·x
       T* o = out + static_cast<size_t>(n) * s.out_c * out_plane;
       for (int c = 0; c < s.out_c; ++c) std::fill(o + c * out_plane, o + (c + 1) * out_plane, b[c]);
       col2im3x3_add(o, cols, s.out_c, OH, OW, s.in_h, s.in_w, s.stride);
@@ -86,10 +87,10 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
     const T* x = in + n * s.in_c * grid;
     T* cols = ws.get(t, kCols, K * grid);
     im2col3x3(cols, g, s.out_c, OH, OW, s.in_h, s.in_w, s.stride);                  // dcols
-    gemm(pw, x, cols, s.in_c, K, static_cast<int>(grid), false, true, true);          // dW += x · dcolsᵀ
+    gemm_as(s.bf16, pw, x, cols, s.in_c, K, static_cast<int>(grid), false, true, true);  // dW += x · dcolsᵀ
     if (din) {
       T* di = din + n * s.in_c * grid;
-      gemm(di, w, cols, s.in_c, static_cast<int>(grid), K, false, false, false);
+      gemm_as(s.bf16, di, w, cols, s.in_c, static_cast<int>(grid), K, false, false, false);
       if (s.input_relu)
         for (size_t i = 0; i < s.in_c * grid; ++i) di[i] = x[i] > T(0) ? di[i] : T(0);
     }

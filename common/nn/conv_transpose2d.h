@@ -11,7 +11,8 @@ struct ConvTranspose2dShape {
   int batch, in_c, in_h, in_w, out_c, stride, output_padding;
   bool relu = false;  // forward only: out = max(0, deconv(x)), fused into the store
   bool input_relu = false;  // backward only: the input came out of a ReLU, so din is zero where in ≤ 0
-  bool bf16 = false;  // products on bf16 operands, accumulated in float (kernels/conv3x3_bf16.h; AVX-512 float layers)
+  bool bf16 = false;  // products on bf16 operands, accumulated in float (float layers: conv3x3_bf16.h at stride 1,
+                      // gemm_bf16.h otherwise)
   int out_h() const { return (in_h - 1) * stride + 3 + output_padding; }
   int out_w() const { return (in_w - 1) * stride + 3 + output_padding; }
   double flops_forward() const { return 2.0 * batch * out_c * in_c * 9.0 * in_h * in_w; }

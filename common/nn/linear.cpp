@@ -1,12 +1,15 @@
-// linear.cpp — Linear forward/backward as three GEMMs, split across OpenMP threads by rows of the output.
+// linear.cpp — Linear forward/backward as three GEMMs (gemm.h, or gemm_bf16.h for a bf16 float layer), split across
+// OpenMP threads by rows of the output.
 #include "common/nn/linear.h"
 
 #include <algorithm>
 
 #include "common/nn/kernels/gemm.h"
+#include "common/nn/kernels/gemm_bf16.h"
 #include "common/nn/parallel.h"
 
 namespace rcac::nn {
+
 
 
 template <class T>
@@ -16,8 +19,8 @@ void linear_forward(T* out, const T* in, const T* w, const T* b, const LinearSha
     {
       const Block o = block_of(s.out, omp_get_thread_num(), omp_get_num_threads());
       if (o.end > o.begin) {
-        gemm(out + o.begin, s.out, in, s.in, w + static_cast<size_t>(o.begin) * s.in, s.in, s.batch, o.end - o.begin,
-             s.in, false, true, false);
+        gemm_as(s.bf16, out + o.begin, s.out, in, s.in, w + static_cast<size_t>(o.begin) * s.in, s.in, s.batch,
+                o.end - o.begin, s.in, false, true, false);
         if (b)
           for (int i = 0; i < s.batch; ++i)
             for (int j = o.begin; j < o.end; ++j) out[static_cast<size_t>(i) * s.out + j] += b[j];
@@ -31,7 +34,8 @@ void linear_forward(T* out, const T* in, const T* w, const T* b, const LinearSha
     if (r.end > r.begin) {
       const int rows = r.end - r.begin;
       T* o = out + static_cast<size_t>(r.begin) * s.out;
-      gemm(o, in + static_cast<size_t>(r.begin) * s.in, w, rows, s.out, s.in, false, true, false);
+      gemm_as(s.bf16, o, s.out, in + static_cast<size_t>(r.begin) * s.in, s.in, w, s.in, rows, s.out, s.in, false, true,
+              false);
       if (b)
         for (int i = 0; i < rows; ++i)
           for (int j = 0; j < s.out; ++j) o[static_cast<size_t>(i) * s.out + j] += b[j];
@@ -48,8 +52,8 @@ void linear_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
     const Block o = block_of(s.out, t, nt);
     if (o.end > o.begin) {
       // op(A) = (dout[:, o.begin:o.end])ᵀ: stored B×rows with row stride O.
-      gemm(dw + static_cast<size_t>(o.begin) * s.in, s.in, dout + o.begin, s.out, in, s.in, o.end - o.begin, s.in,
-           s.batch, true, false, true);
+      gemm_as(s.bf16, dw + static_cast<size_t>(o.begin) * s.in, s.in, dout + o.begin, s.out, in, s.in, o.end - o.begin,
+              s.in, s.batch, true, false, true);
     }
     if (db)
       for (int j = o.begin; j < o.end; ++j) {
@@ -61,8 +65,8 @@ void linear_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
     if (din) {
       const Block r = block_of(s.batch, t, nt);
       if (r.end > r.begin)
-        gemm(din + static_cast<size_t>(r.begin) * s.in, dout + static_cast<size_t>(r.begin) * s.out, w,
-             r.end - r.begin, s.in, s.out, false, false, false);
+        gemm_as(s.bf16, din + static_cast<size_t>(r.begin) * s.in, s.in, dout + static_cast<size_t>(r.begin) * s.out,
+                s.out, w, s.in, r.end - r.begin, s.in, s.out, false, false, false);
     }
   }
 }

@@ -1,4 +1,5 @@
 // linear.h — fully connected layer, PyTorch layout: out[B×O] = in[B×I] · Wᵀ + b, W is [O×I].
+// With bf16 set, a float layer's three products round their operands to bf16 and sum in float.
 // Backward accumulates into dw/db (+=) and overwrites din (din may be null). Threads split rows or columns
 // statically, so results are bit-identical for a given thread count.
 #pragma once
@@ -7,6 +8,7 @@ namespace rcac::nn {
 
 struct LinearShape {
   int batch, in, out;
+  bool bf16 = false;  // float layers: products on bf16 operands, summed in float (kernels/gemm_bf16.h)
 };
 
 template <class T>

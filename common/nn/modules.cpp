@@ -152,7 +152,7 @@ const T* FeatureHead<T>::forward(Arena<T>& a, const T* x, int batch) {
   if (frozen_ && batch == 1 && static_cast<size_t>(threads()) * sparse_stride(features_) <= partial_.size())
     linear_forward_sparse_t(fc_.data(), x, wt_.data(), a.param(b_), in_, features_, partial_.data());
   else
-    linear_forward(fc_.data(), x, a.param(w_), a.param(b_), {batch, in_, features_});
+    linear_forward(fc_.data(), x, a.param(w_), a.param(b_), {batch, in_, features_, bf16});
   layer_norm_forward(ln_.data(), mean_.data(), rstd_.data(), fc_.data(), a.param(g_), a.param(beta_), batch,
                      features_);
   tanh_forward(out_.data(), ln_.data(), static_cast<size_t>(batch) * features_);
@@ -164,7 +164,7 @@ void FeatureHead<T>::backward(Arena<T>& a, const T* dout, T* dx, int batch) {
   tanh_backward(d1_.data(), dout, out_.data(), static_cast<size_t>(batch) * features_);
   layer_norm_backward(d2_.data(), a.grad(g_), a.grad(beta_), d1_.data(), fc_.data(), mean_.data(), rstd_.data(),
                       a.param(g_), batch, features_);
-  linear_backward(dx, a.grad(w_), a.grad(b_), d2_.data(), x_, a.param(w_), {batch, in_, features_});
+  linear_backward(dx, a.grad(w_), a.grad(b_), d2_.data(), x_, a.param(w_), {batch, in_, features_, bf16});
 }
 
 // ---------------------------------------------------------------- Mlp
@@ -280,8 +280,13 @@ template <class T>
 ConvTranspose2dShape DeconvStack<T>::deconv_shape(int j, int batch) const {
   ConvTranspose2dShape s{batch, shapes_[j].channels, shapes_[j].height, shapes_[j].width, shapes_[j + 1].channels,
                          strides_[j], paddings_[j]};
-  s.bf16 = precision == Precision::kBf16;
+  s.bf16 = precision == Precision::kBf16 && (s.stride == 1 || bf16_layers == Bf16Layers::kAll);
   return s;
+}
+
+template <class T>
+bool DeconvStack<T>::fc_bf16() const {
+  return precision == Precision::kBf16 && bf16_layers == Bf16Layers::kAll;
 }
 
 template <class T>
@@ -298,7 +303,7 @@ const T* DeconvStack<T>::forward(Arena<T>& a, const T* z, int batch) {
   check_batch(batch, max_batch_, "DeconvStack");
   z_ = z;
   const int n0 = static_cast<int>(shapes_[0].size());
-  linear_forward(act_[0].data(), z, a.param(fc_w_), a.param(fc_b_), {batch, features_, n0});
+  linear_forward(act_[0].data(), z, a.param(fc_w_), a.param(fc_b_), {batch, features_, n0, fc_bf16()});
   relu_forward(act_[0].data(), act_[0].data(), static_cast<size_t>(n0) * batch);
   const int L = layers();
   for (int j = 0; j < L; ++j) {
@@ -324,7 +329,7 @@ void DeconvStack<T>::backward(Arena<T>& a, const T* dout, T* dz, int batch) {
     next ^= 1;
   }
   const int n0 = static_cast<int>(shapes_[0].size());
-  linear_backward(dz, a.grad(fc_w_), a.grad(fc_b_), g, z_, a.param(fc_w_), {batch, features_, n0});
+  linear_backward(dz, a.grad(fc_w_), a.grad(fc_b_), g, z_, a.param(fc_w_), {batch, features_, n0, fc_bf16()});
 }
 
 template class ConvTrunk<float>;

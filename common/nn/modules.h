@@ -74,6 +74,9 @@ class FeatureHead {
   void thaw_weights() { frozen_ = false; }
   int features() const { return features_; }
   const T* pre_tanh() const { return ln_.data(); }
+  // The Linear layer's products on bf16 operands, summed in float (float heads; the encoder's head in a bf16
+  // learner whose layers are Bf16Layers::kAll).
+  bool bf16 = false;
   const T* out() const { return out_.data(); }
 
  private:
@@ -120,8 +123,11 @@ class DeconvStack {
   const T* forward(Arena<T>& arena, const T* z, int batch);
   void backward(Arena<T>& arena, const T* dout, T* dz, int batch);
   ConvTranspose2dShape deconv_shape(int layer, int batch) const;
+  bool fc_bf16() const;  // whether the Linear layer's products are bf16
   int layers() const { return static_cast<int>(shapes_.size()) - 1; }
   Precision precision = Precision::kFp32;  // of the deconvolutions' products, as ConvTrunk::precision
+  // With kBf16: kConvs leaves the Linear layer and the strided last deconvolution in fp32, kAll rounds them too.
+  Bf16Layers bf16_layers = Bf16Layers::kAll;
 
  private:
   int features_, max_batch_;

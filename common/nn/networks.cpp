@@ -22,6 +22,7 @@ Encoder<T>::Encoder(const NetConfig& c)
       head(arena, "head.", static_cast<int>(trunk.out_size()), c.feature_dim, c.max_batch) {
   arena.finalize();
   trunk.precision = c.precision;
+  head.bf16 = c.precision == Precision::kBf16 && c.bf16_layers == Bf16Layers::kAll;
   dconv_.resize(trunk.out_size() * c.max_batch);
 }
 
@@ -61,6 +62,7 @@ Actor<T>::Actor(const NetConfig& c, size_t conv_out_size)
       log_std_min_(c.log_std_min),
       log_std_max_(c.log_std_max) {
   arena.finalize();
+  if (head) head->bf16 = c.precision == Precision::kBf16 && c.bf16_layers == Bf16Layers::kAll;
   const size_t n = static_cast<size_t>(c.max_batch) * A_;
   action_.resize(n), log_std_.resize(n), log_pi_.resize(c.max_batch), dout_.resize(2 * n);
   dh_.resize(static_cast<size_t>(c.max_batch) * c.feature_dim);
@@ -142,6 +144,7 @@ Decoder<T>::Decoder(const NetConfig& c, const std::vector<ImageShape>& trunk_sha
     : stack(arena, "", c.feature_dim, trunk_shapes, c.max_batch) {
   arena.finalize();
   stack.precision = c.precision;
+  stack.bf16_layers = c.bf16_layers;
 }
 
 template <class T>

@@ -32,6 +32,7 @@ struct NetConfig {
   bool actor_head = true;
   // The conv and deconv products (the learner's `precision`); parameters, gradients and the rest stay fp32.
   Precision precision = Precision::kFp32;
+  Bf16Layers bf16_layers = Bf16Layers::kAll;  // with kBf16: which layers (bf16.h)
   ImageShape image() const { return {3 * frame_stack, image_size, image_size}; }
 };
 

@@ -34,6 +34,7 @@ struct Options {
   bool json = false, learner = true;
   std::string kernel = "winograd";  // the stride-1 3×3 kernel: winograd, direct or both
   std::string precision = "fp32";   // the conv/deconv products: fp32, bf16 or both
+  std::string bf16_layers = "all";  // the layers a bf16 run rounds: convs, all or both
 };
 
 // Best of `reps` runs after a warm-up: the least disturbed run on a shared machine.
@@ -84,31 +85,35 @@ FlopCount count_flops(const learner::RcacLearner& L, int B) {
   return f;
 }
 
-// One configuration's whole-update and inference figures: the stride-1 kernel of fp32, or bf16 (whose stride-1
-// passes use the bf16 direct kernel whatever the fp32 kernel).
-struct KernelRun {
-  Conv3x3Kernel kernel;
-  Precision precision = Precision::kFp32;
-  std::string label() const {
-    return precision == Precision::kBf16 ? std::string("bf16 (") + bf16::impl_name(bf16::impl()) + ")"
-                                         : std::string("fp32, ") + conv3x3_kernel_name(kernel);
-  }
-  void select(learner::RcacLearner* L) const {
-    set_conv3x3_kernel(kernel);
-    if (L) L->set_precision(precision);
-  }
-  std::vector<double> odds = {}, evens = {}, cycles = {};
-  double infer_1 = 0, infer_mt = 0, zero_share = 0;
-};
-
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+// One configuration's whole-update and inference figures: the stride-1 kernel of fp32, or bf16 (whose stride-1
+// passes use the bf16 direct kernel whatever the fp32 kernel).
+struct KernelRun {
+  Conv3x3Kernel kernel;
+  Precision precision = Precision::kFp32;
+  Bf16Layers layers = Bf16Layers::kAll;
+  // The run's kernels as a config names them (kernel_choice.h): bf16_kernel, or conv_kernel for fp32.
+  std::string label() const {
+    return precision == Precision::kBf16
+               ? "bf16 " + std::string(bf16::impl_name(bf16::impl())) + "/direct/" + bf16_layers_name(layers)
+               : std::string("fp32 ") + conv3x3_kernel_name(kernel);
+  }
+  void select(learner::RcacLearner* L) const {
+    set_conv3x3_kernel(kernel);
+    if (L) L->set_precision(precision, layers);
+  }
+  std::vector<double> odds = {}, evens = {}, cycles = {};
+  double infer_1 = 0, infer_mt = 0, zero_share = 0;
+};
+
 // Per-layer timings at the shapes of the learner's encoder, decoder and MLPs, with the activations the update uses.
-void layer_table(const learner::RcacLearner& L, const Options& o, const std::string& kernel, nlohmann::json& layers) {
+void layer_table(const learner::RcacLearner& L, const Options& o, const KernelRun& run, nlohmann::json& layers) {
+  const std::string kernel = run.label();
   const nn::Encoder<float>& enc = *L.encoder();
   const nn::Decoder<float>& dec = *L.decoder();
   const int F = static_cast<int>(L.config().feature_dim), H = static_cast<int>(L.config().hidden_dim);
@@ -161,7 +166,8 @@ void layer_table(const learner::RcacLearner& L, const Options& o, const std::str
     const std::string name = "linear " + std::to_string(I) + "->" + std::to_string(O);
     std::vector<float> x(static_cast<size_t>(I) * B, 0.1f), y(static_cast<size_t>(O) * B), dy(y.size(), 0.01f),
         dx(x.size()), W(static_cast<size_t>(I) * O, 0.01f), bb(O, 0.f), dW(W.size()), dbb(O);
-    const LinearShape s{B, I, O};
+    // The conv-sized Linear layers are bf16 where the run rounds all layers; the MLPs' stay fp32.
+    const LinearShape s{B, I, O, run.precision == Precision::kBf16 && run.layers == Bf16Layers::kAll && (I == C || O == C)};
     const double f = time_ms(reps, [&] { linear_forward(y.data(), x.data(), W.data(), bb.data(), s); });
     const double g =
         time_ms(reps, [&] { linear_backward(dx.data(), dW.data(), dbb.data(), dy.data(), x.data(), W.data(), s); });
@@ -290,7 +296,8 @@ void run(const Options& o) {
   if (o.precision != "fp32") {
     if (const std::string why = precision_error(TrainConfig{.precision = "bf16"}, bf16::missing_isa()); !why.empty())
       throw std::runtime_error(why);
-    runs.push_back({Conv3x3Kernel::kWinograd, Precision::kBf16});
+    if (o.bf16_layers != "all") runs.push_back({Conv3x3Kernel::kWinograd, Precision::kBf16, Bf16Layers::kConvs});
+    if (o.bf16_layers != "convs") runs.push_back({Conv3x3Kernel::kWinograd, Precision::kBf16, Bf16Layers::kAll});
   }
   NetConfig c;
   c.image_size = o.size;
@@ -310,7 +317,7 @@ void run(const Options& o) {
   nlohmann::json layers = nlohmann::json::array();
   for (const auto& r : runs) {
     r.select(L.get());
-    layer_table(*L, o, r.label(), layers);
+    layer_table(*L, o, r, layers);
   }
 
   // Whole updates: RcacLearner::update itself, odd (critics and RAE only) and even (everything) in turn, as a
@@ -347,6 +354,8 @@ void run(const Options& o) {
     auto or_null = [&](double v) { return o.learner ? nlohmann::json(v) : nlohmann::json(nullptr); };
     return nlohmann::json{
         {"conv3x3_kernel", r.precision == Precision::kBf16 ? "bf16_direct" : conv3x3_kernel_name(r.kernel)},
+        {"kernels", r.label()},
+        {"bf16_layers", r.precision == Precision::kBf16 ? bf16_layers_name(r.layers) : "none"},
         {"precision", precision_name(r.precision)},
         {"full_update_ms", or_null(full(r))},
         {"full_update_min_ms", or_null(r.cycles.empty() ? 0 : *std::min_element(r.cycles.begin(), r.cycles.end()))},
@@ -369,8 +378,13 @@ void run(const Options& o) {
       for (const auto& r : runs) j["kernels"].push_back(summary(r));
       if (o.learner && runs[0].kernel == Conv3x3Kernel::kDirect && runs[1].precision == Precision::kFp32)
         j["direct_over_winograd_full_update"] = full(runs[0]) / full(runs[1]);
-      if (o.learner && runs.back().precision == Precision::kBf16 && runs.size() > 1)
-        j["fp32_over_bf16_full_update"] = full(runs[runs.size() - 2]) / full(runs.back());
+      if (o.learner && runs.back().precision == Precision::kBf16 && runs.front().precision == Precision::kFp32)
+        j["fp32_over_bf16_full_update"] = full(runs[runs.back().layers == Bf16Layers::kAll && o.bf16_layers == "both"
+                                                        ? runs.size() - 3
+                                                        : runs.size() - 2]) /
+                                          full(runs.back());
+      if (o.learner && o.bf16_layers == "both" && runs.size() > 1)
+        j["bf16_convs_over_all_full_update"] = full(runs[runs.size() - 2]) / full(runs.back());
     }
     std::cout << j.dump(2) << "\n";
     return;
@@ -413,6 +427,10 @@ void add_nn_command(CLI::App& app) {
   cmd->add_option("--precision", o->precision,
                   "the learner's conv/deconv products: fp32 (default), bf16, or both (alternated)")
       ->check(CLI::IsMember({"fp32", "bf16", "both"}));
+  cmd->add_option("--bf16-layers", o->bf16_layers,
+                  "the layers bf16 rounds: all (default: convs, the 39200-wide Linear layers and the last deconv), "
+                  "convs (the first bf16 mode's), or both (alternated)")
+      ->check(CLI::IsMember({"convs", "all", "both"}));
   cmd->add_flag("!--no-learner", o->learner, "skip the whole-update timing (layers and inference only)");
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->callback([o] { run(*o); });

@@ -46,9 +46,12 @@ struct RunArgs {
       // defaults.yaml first: a key added to rcac after the run was made takes its default.
       apply_file(c, configs_dir() + "/defaults.yaml", true);
       apply_file(c, saved, false);
+      // A config.yaml without bf16_kernel was saved before the key existed: its bf16 learner rounded the convs only.
+      const bool saved_without_kernel_keys = !saved_sets_key(saved, "bf16_kernel");
       for (const auto& s : sets) apply_set(c, s);
       for (const auto& s : extra) apply_set(c, s);
       validate(c);
+      resolve_kernels(c, saved_without_kernel_keys);
       return c;
     }
     ConfigSources src;

@@ -26,6 +26,12 @@ bool parse_precision(const std::string& s, Precision* p) {
   if (s == "bf16") return *p = Precision::kBf16, true;
   return false;
 }
+const char* bf16_layers_name(Bf16Layers l) { return l == Bf16Layers::kAll ? "all" : "convs"; }
+bool parse_bf16_layers(const std::string& s, Bf16Layers* l) {
+  if (s == "convs") return *l = Bf16Layers::kConvs, true;
+  if (s == "all") return *l = Bf16Layers::kAll, true;
+  return false;
+}
 
 #if defined(__AVX512F__) && defined(RCAC_BF16_NATIVE_TU)
 namespace bf16::native {  // conv3x3_bf16_native.cpp
@@ -96,6 +102,7 @@ Impl impl() {
   return v < 0 ? default_impl() : static_cast<Impl>(v);
 }
 uint64_t kernel_calls(Impl i) { return g_calls[static_cast<int>(i)].load(std::memory_order_relaxed); }
+void count_kernel_call(Impl i) { ran(i); }
 const char* impl_name(Impl i) {
   return i == Impl::kAmx ? "amx" : i == Impl::kNative ? "avx512-bf16" : "emulated";
 }

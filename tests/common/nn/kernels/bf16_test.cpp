@@ -301,15 +301,17 @@ TEST(Bf16Impl, EveryPassRoundsItsOperandsToBf16) {
   }
 }
 
-// The same for the stride-1 transposed conv (the decoder's bf16 layers; its last, stride-2 deconv stays fp32):
-// forward reads x and w, the input gradient dY and w, the weight gradient x and dY — each pass against the double
-// layer on its own rounded operands, and away from the unrounded ones.
+// The same for the transposed conv, stride 1 (direct kernels) and stride 2 with output padding (the decoder's last
+// layer, on the bf16 GEMM): forward reads x and w, the input gradient dY and w, the weight gradient x and dY — each
+// pass against the double layer on its own rounded operands, and away from the unrounded ones.
 TEST(Bf16Impl, EveryTransposedPassRoundsItsOperandsToBf16) {
   if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
   for (const bf16::Impl impl : impls()) {
     SCOPED_TRACE(bf16::impl_name(impl));
     ImplScope scope(impl);
-    ConvTranspose2dShape t{2, 6, 13, 15, 10, 1, 0};
+    for (const int stride : {1, 2}) {
+    SCOPED_TRACE("stride " + std::to_string(stride));
+    ConvTranspose2dShape t{2, 6, 13, 15, 10, stride, stride - 1};
     t.bf16 = true;
     ConvTranspose2dShape td = t;
     td.bf16 = false;
@@ -334,6 +336,7 @@ TEST(Bf16Impl, EveryTransposedPassRoundsItsOperandsToBf16) {
     expect_rounded_operands("forward", y, y_r, y_u);
     expect_rounded_operands("weight gradient", dw, dw_r, dw_u);
     expect_rounded_operands("input gradient", dx, dx_r, dx_u);
+    }
   }
 }
 

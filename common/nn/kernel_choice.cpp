@@ -1,0 +1,74 @@
+// kernel_choice.cpp — parses, resolves and applies the config's kernel names (kernel_choice.h). Never changes what
+// a name means once a run has written it: a new kernel gets a new name.
+#include "common/nn/kernel_choice.h"
+
+#include <stdexcept>
+#include <vector>
+
+namespace rcac::nn {
+
+namespace {
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> parts(1);
+  for (char ch : s) {
+    if (ch == sep)
+      parts.emplace_back();
+    else
+      parts.back().push_back(ch);
+  }
+  return parts;
+}
+bool parse_impl(const std::string& s, bf16::Impl* i) {
+  for (bf16::Impl c : {bf16::Impl::kAmx, bf16::Impl::kNative, bf16::Impl::kEmulated})
+    if (s == bf16::impl_name(c)) return *i = c, true;
+  return false;
+}
+}  // namespace
+
+std::string KernelChoice::conv_name() const { return conv3x3_kernel_name(conv); }
+std::string KernelChoice::bf16_name() const {
+  if (precision != Precision::kBf16) return "none";
+  return std::string(bf16::impl_name(impl)) + "/direct/" + bf16_layers_name(layers);
+}
+
+KernelChoice choose_kernels(const std::string& conv_kernel, const std::string& bf16_kernel, Precision p) {
+  KernelChoice k;
+  k.precision = p;
+  if (conv_kernel == "direct")
+    k.conv = Conv3x3Kernel::kDirect;
+  else if (conv_kernel != "auto" && conv_kernel != "winograd")
+    throw std::invalid_argument("key 'conv_kernel': '" + conv_kernel + "' is none of auto, winograd, direct");
+  if (p != Precision::kBf16) {
+    if (bf16_kernel != "auto" && bf16_kernel != "none")
+      throw std::invalid_argument("key 'bf16_kernel': '" + bf16_kernel +
+                                  "' names a bf16 kernel, but precision is fp32 (use none or auto)");
+    return k;
+  }
+  if (bf16_kernel == "auto") {
+    k.impl = bf16::impl();
+    k.layers = Bf16Layers::kAll;
+  } else {
+    const std::vector<std::string> parts = split(bf16_kernel, '/');
+    if (bf16_kernel == "none")
+      throw std::invalid_argument("key 'bf16_kernel': none, but precision is bf16 (name a bf16 kernel, or auto)");
+    if (parts.size() != 3 || !parse_impl(parts[0], &k.impl) || parts[1] != "direct" ||
+        !parse_bf16_layers(parts[2], &k.layers))
+      throw std::invalid_argument("key 'bf16_kernel': '" + bf16_kernel +
+                                  "' is not family/variant/layers (family amx, avx512-bf16 or emulated; variant "
+                                  "direct; layers convs or all), none or auto");
+    if (k.impl != bf16::Impl::kEmulated && !bf16::missing_isa().empty())
+      throw std::invalid_argument("key 'bf16_kernel': " + bf16_kernel + " needs " + bf16::missing_isa());
+    if (k.impl == bf16::Impl::kAmx && !bf16::cpu_has_amx())
+      throw std::invalid_argument("key 'bf16_kernel': " + bf16_kernel +
+                                  " needs AMX-BF16 tiles, which this CPU (or kernel) does not give; a run started "
+                                  "on AMX resumes on AMX, or name another family (its bits will differ)");
+  }
+  return k;
+}
+
+void use_kernels(const KernelChoice& k) {
+  set_conv3x3_kernel(k.conv);
+  if (k.precision == Precision::kBf16) bf16::set_impl(k.impl);
+}
+
+}  // namespace rcac::nn
