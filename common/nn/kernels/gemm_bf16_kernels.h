@@ -2,8 +2,9 @@
 // (bf16_dot.h) and instantiated twice: native (gemm_bf16_native.cpp, built with -mavx512bf16) and emulated
 // (gemm_bf16.cpp). Operands are rounded to bf16 while they are packed, as pairs along the summed index k (one
 // 32-bit word holds k = 2p in its low half, 2p+1 in its high half; an odd last k pairs with 0); every sum is fp32.
-// Blocking in the GotoBLAS order: a block of op(B) (kKc2 pairs × kNc columns) packed as 16·NV-wide panels, a
-// block of op(A) as 6-row panels, and a 6 × 64 register tile (24 accumulators). Internal linkage only (see
+// Blocking in the GotoBLAS order: a block of op(B) (up to kKc2 pairs × as many columns as fill kBWords) packed as 16·NV-wide panels, a
+// block of op(A) as rows of pairs (6 rows per tile), and a 6 × 64 register tile (24 accumulators). Operands are
+// transposed where needed 16 × 16 words at a time in registers. Internal linkage only (see
 // bf16_dot.h). Never reads outside its operands; a fixed summation order: results depend on nothing but the shapes.
 #pragma once
 
@@ -22,87 +23,121 @@ namespace {
 
 constexpr int kMr = 6;      // rows of C per register tile
 constexpr int kNr = 64;     // columns of C per register tile (4 vectors)
-constexpr int kKc2 = 128;   // pairs of k per packed block (256 values of k)
-constexpr int kNc = 512;    // columns of op(B) per packed block
+constexpr int kKc2 = 128;   // pairs of k per packed block of a wide B (256 values of k)
+constexpr int kKc2Max = 1024;  // … of a narrow one
+constexpr int kBWords = 1 << 17;  // words of one packed block of op(B) (512 KB: half of a Zen 5 core's L2)
 constexpr int kMc = 96;     // rows of op(A) per packed block
 
 inline __mmask16 lanes_mask(int n) { return n >= 16 ? __mmask16(0xffff) : n <= 0 ? __mmask16(0) : __mmask16((1u << n) - 1); }
 
-// dst[p] = the pair (src[2p], src[2p+1]) for p < pairs; src holds n ≥ 2·pairs − 1 values (an odd n pairs with 0).
-inline void words_of_row(uint32_t* dst, const float* src, int n, int pairs) {
-  for (int p = 0; p < pairs; p += 16) {
-    const int base = 2 * p;
-    const __m512 f0 = _mm512_maskz_loadu_ps(lanes_mask(n - base), src + base);
-    const __m512 f1 = _mm512_maskz_loadu_ps(lanes_mask(n - base - 16), src + base + 16);
-    const __m256i h0 = _mm512_cvtepi32_epi16(_mm512_srli_epi32(round_hi(f0), 16));
-    const __m256i h1 = _mm512_cvtepi32_epi16(_mm512_srli_epi32(round_hi(f1), 16));
-    const __m512i w = _mm512_inserti64x4(_mm512_castsi256_si512(h0), h1, 1);
-    _mm512_mask_storeu_epi32(dst + p, lanes_mask(pairs - p), w);
-  }
+// The 16 pairs (src[2q], src[2q+1]), q < 16, of n values (an odd n pairs with 0; none past n are read).
+inline __m512i pairs16(const float* src, int n) {
+  const __m512 f0 = _mm512_maskz_loadu_ps(lanes_mask(n), src);
+  const __m512 f1 = _mm512_maskz_loadu_ps(lanes_mask(n - 16), src + 16);
+  const __m256i h0 = _mm512_cvtepi32_epi16(_mm512_srli_epi32(round_hi(f0), 16));
+  const __m256i h1 = _mm512_cvtepi32_epi16(_mm512_srli_epi32(round_hi(f1), 16));
+  return _mm512_inserti64x4(_mm512_castsi256_si512(h0), h1, 1);
 }
 
-// dst[j] = the pair (lo[j], hi[j]) for j < n (hi may be null: zeros).
-inline void words_of_rows(uint32_t* dst, const float* lo, const float* hi, int n) {
-  for (int j = 0; j < n; j += 16) {
-    const __mmask16 m = lanes_mask(n - j);
-    const __m512i a = _mm512_srli_epi32(round_hi(_mm512_maskz_loadu_ps(m, lo + j)), 16);
-    const __m512i b = hi ? round_hi(_mm512_maskz_loadu_ps(m, hi + j)) : _mm512_setzero_si512();
-    _mm512_mask_storeu_epi32(dst + j, m, _mm512_or_si512(a, b));
+// The 16 pairs (lo[j], hi[j]) of lanes j < n (hi may be null: zeros), 0 past n.
+inline __m512i pairs_of_rows16(const float* lo, const float* hi, int n) {
+  const __mmask16 m = lanes_mask(n);
+  const __m512i a = _mm512_srli_epi32(round_hi(_mm512_maskz_loadu_ps(m, lo)), 16);
+  return hi ? _mm512_or_si512(a, round_hi(_mm512_maskz_loadu_ps(m, hi))) : a;
+}
+
+// r[i][l] ← r[l][i]: the 16×16 matrix of 32-bit words transposed by swapping its off-diagonal blocks of 8, 4, 2, 1.
+struct TransposeIndex {
+  alignas(64) int lo[4][16], hi[4][16];  // stage s swaps blocks of d = 8 >> s
+  TransposeIndex() {
+    for (int s = 0; s < 4; ++s)
+      for (int l = 0, d = 8 >> s; l < 16; ++l) lo[s][l] = (l & d) ? 16 + l - d : l, hi[s][l] = (l & d) ? 16 + l : l + d;
+  }
+};
+inline void transpose16(__m512i r[16]) {
+  static const TransposeIndex idx;
+#pragma GCC unroll 4
+  for (int s = 0; s < 4; ++s) {
+    const int d = 8 >> s;
+    const __m512i il = _mm512_load_si512(idx.lo[s]), ih = _mm512_load_si512(idx.hi[s]);
+#pragma GCC unroll 16
+    for (int i = 0; i < 16; ++i) {
+      if (i & d) continue;
+      const __m512i a = r[i], b = r[i + d];
+      r[i] = _mm512_permutex2var_epi32(a, il, b);
+      r[i + d] = _mm512_permutex2var_epi32(a, ih, b);
+    }
   }
 }
 
 // op(B)[k0 : k0 + kc][j0 : j0 + nc] as panels of `width` = 16·ceil(min(64, left)/16) columns: panel q holds
-// [kc2][width] words, columns past nc and a k past kc zero. tmp: max(kc2, 16) words.
-inline void pack_b(uint32_t* dst, const float* B, int ldb, bool tb, int k0, int kc, int j0, int nc, uint32_t* tmp) {
+// [kc2][width] words (lanes along j), columns past nc and a k past kc zero.
+inline void pack_b(uint32_t* dst, const float* B, int ldb, bool tb, int k0, int kc, int j0, int nc) {
   const int kc2 = (kc + 1) / 2;
-  for (int q0 = 0; q0 < nc; q0 += kNr) {
-    const int cols = std::min(kNr, nc - q0), width = (cols + 15) / 16 * 16;
-    uint32_t* panel = dst + static_cast<size_t>(q0) * kc2;  // earlier panels are kNr wide
-    if (!tb) {  // op(B) row k is B's row k: pair two rows, lanes along j
-      for (int p = 0; p < kc2; ++p) {
-        const float* lo = B + static_cast<size_t>(k0 + 2 * p) * ldb + j0 + q0;
-        const float* hi = 2 * p + 1 < kc ? lo + ldb : nullptr;
-        uint32_t* row = panel + static_cast<size_t>(p) * width;
-        words_of_rows(row, lo, hi, cols);
-        std::fill(row + cols, row + width, 0u);
-      }
-    } else {  // op(B)[k][j] = B[j][k]: column j's pairs are contiguous in memory; scattered into the panel
-      for (int j = 0; j < width; ++j) {
-        if (j < cols)
-          words_of_row(tmp, B + static_cast<size_t>(j0 + q0 + j) * ldb + k0, kc, kc2);
-        else
-          std::fill(tmp, tmp + kc2, 0u);
-        for (int p = 0; p < kc2; ++p) panel[static_cast<size_t>(p) * width + j] = tmp[p];
+  if (!tb) {  // op(B) row k is B's row k: pair two rows, lanes along j — each pair of rows read once, end to end
+    for (int p = 0; p < kc2; ++p) {
+      const float* lo = B + static_cast<size_t>(k0 + 2 * p) * ldb + j0;
+      const float* hi = 2 * p + 1 < kc ? lo + ldb : nullptr;
+      for (int q0 = 0; q0 < nc; q0 += kNr) {
+        const int cols = std::min(kNr, nc - q0), width = (cols + 15) / 16 * 16;
+        uint32_t* row = dst + static_cast<size_t>(q0) * kc2 + static_cast<size_t>(p) * width;  // panels before: kNr wide
+        for (int j = 0; j < width; j += 16)
+          _mm512_storeu_si512(row + j, pairs_of_rows16(lo + q0 + j, hi ? hi + q0 + j : nullptr, cols - j));
       }
     }
+    return;
+  }
+  // op(B)[k][j] = B[j][k]: column j's pairs are contiguous in memory; 16 columns × 16 pairs at a time, transposed,
+  // each group of 16 columns read along k to its end before the next
+  for (int q0 = 0; q0 < nc; q0 += kNr) {
+    const int cols = std::min(kNr, nc - q0), width = (cols + 15) / 16 * 16;
+    uint32_t* panel = dst + static_cast<size_t>(q0) * kc2;
+    for (int j = 0; j < width; j += 16)
+      for (int p0 = 0; p0 < kc2; p0 += 16) {
+        __m512i r[16];
+        for (int jj = 0; jj < 16; ++jj)
+          r[jj] = j + jj < cols ? pairs16(B + static_cast<size_t>(j0 + q0 + j + jj) * ldb + k0 + 2 * p0, kc - 2 * p0)
+                                : _mm512_setzero_si512();
+        transpose16(r);
+        for (int q = 0; q < 16 && p0 + q < kc2; ++q)
+          _mm512_storeu_si512(panel + static_cast<size_t>(p0 + q) * width + j, r[q]);
+      }
   }
 }
 
-// op(A)[i0 : i0 + mc][k0 : k0 + kc] as 6-row panels [kc2][6] (rows past mc zero). tmp: max(kc2, 16) words, and
-// for ta 16·6 more.
-inline void pack_a(uint32_t* dst, const float* A, int lda, bool ta, int i0, int mc, int k0, int kc, uint32_t* tmp) {
-  const int kc2 = (kc + 1) / 2;
-  for (int r0 = 0; r0 < mc; r0 += kMr) {
-    uint32_t* panel = dst + static_cast<size_t>(r0) * kc2;
-    const int rows = std::min(kMr, mc - r0);
-    if (!ta) {  // op(A) row i is A's row i: its pairs are contiguous
-      for (int r = 0; r < kMr; ++r) {
-        if (r < rows)
-          words_of_row(tmp, A + static_cast<size_t>(i0 + r0 + r) * lda + k0, kc, kc2);
-        else
-          std::fill(tmp, tmp + kc2, 0u);
-        for (int p = 0; p < kc2; ++p) panel[p * kMr + r] = tmp[p];
+// op(A)[i0 : i0 + mc][k0 : k0 + kc] as rows of kc2 words ([mc rounded up to 6][kc2]; rows past mc zero).
+inline void pack_a(uint32_t* dst, const float* A, int lda, bool ta, int i0, int mc, int k0, int kc) {
+  const int kc2 = (kc + 1) / 2, rows = (mc + kMr - 1) / kMr * kMr;
+  if (!ta) {  // op(A) row i is A's row i: its pairs are contiguous
+    for (int r = 0; r < rows; ++r) {
+      uint32_t* row = dst + static_cast<size_t>(r) * kc2;
+      if (r >= mc) {
+        std::fill(row, row + kc2, 0u);
+        continue;
       }
-    } else {  // op(A)[i][k] = A[k][i]: pair two rows of A, lanes along i
-      for (int p = 0; p < kc2; ++p) {
-        const float* lo = A + static_cast<size_t>(k0 + 2 * p) * lda + i0 + r0;
-        const float* hi = 2 * p + 1 < kc ? lo + lda : nullptr;
-        words_of_rows(tmp, lo, hi, rows);
-        std::fill(tmp + rows, tmp + kMr, 0u);
-        std::copy(tmp, tmp + kMr, panel + p * kMr);
-      }
+      const float* src = A + static_cast<size_t>(i0 + r) * lda + k0;
+      for (int p = 0; p < kc2; p += 16)
+        _mm512_mask_storeu_epi32(row + p, lanes_mask(kc2 - p), pairs16(src + 2 * p, kc - 2 * p));
     }
+    return;
   }
+  // op(A)[i][k] = A[k][i]: pairs of two rows of A have lanes along i; 16 rows × 16 pairs at a time, transposed
+  for (int p0 = 0; p0 < kc2; p0 += 16)
+    for (int r0 = 0; r0 < rows; r0 += 16) {
+      __m512i v[16];
+      for (int q = 0; q < 16; ++q) {
+        const int p = p0 + q;
+        if (p >= kc2) {
+          v[q] = _mm512_setzero_si512();
+          continue;
+        }
+        const float* lo = A + static_cast<size_t>(k0 + 2 * p) * lda + i0 + r0;
+        v[q] = pairs_of_rows16(lo, 2 * p + 1 < kc ? lo + lda : nullptr, mc - r0);
+      }
+      transpose16(v);
+      for (int r = 0; r < 16 && r0 + r < rows; ++r)
+        _mm512_mask_storeu_epi32(dst + static_cast<size_t>(r0 + r) * kc2 + p0, lanes_mask(kc2 - p0), v[r]);
+    }
 }
 
 // C[0:rows][0:cols] (+)= the 6 × 16·NV tile of the packed panels' product over kc2 pairs.
@@ -118,10 +153,9 @@ inline void tile(float* C, int ldc, const uint32_t* ap, const uint32_t* bp, int 
     __m512i b[NV];
 #pragma GCC unroll 4
     for (int v = 0; v < NV; ++v) b[v] = _mm512_loadu_si512(bp + static_cast<size_t>(p) * width + 16 * v);
-    const uint32_t* a = ap + p * kMr;
 #pragma GCC unroll 6
     for (int r = 0; r < kMr; ++r) {
-      const __m512i av = _mm512_set1_epi32(static_cast<int>(a[r]));
+      const __m512i av = _mm512_set1_epi32(static_cast<int>(ap[static_cast<size_t>(r) * kc2 + p]));
 #pragma GCC unroll 4
       for (int v = 0; v < NV; ++v) acc[r][v] = Dot::dp(acc[r][v], b[v], av);
     }
@@ -152,19 +186,23 @@ inline void tile_any(float* C, int ldc, const uint32_t* ap, const uint32_t* bp, 
 template <class Dot>
 void gemm_core(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K, bool ta,
                bool tb, bool accumulate) {
-  thread_local std::vector<uint32_t> bpack, apack, tmp;
-  bpack.resize(static_cast<size_t>(kKc2) * kNc);
-  apack.resize(static_cast<size_t>(kKc2) * ((kMc + kMr - 1) / kMr * kMr));
-  tmp.resize(kKc2 + 16 * kMr);
-  for (int j0 = 0; j0 < N; j0 += kNc) {
-    const int nc = std::min(kNc, N - j0);
-    for (int k0 = 0; k0 < K; k0 += 2 * kKc2) {
-      const int kc = std::min(2 * kKc2, K - k0), kc2 = (kc + 1) / 2;
+  thread_local std::vector<uint32_t> bpack, apack;
+  // Blocks of op(B) of about kBWords: a narrow B (N ≤ 64·2) takes longer runs of k (up to kKc2Max pairs), a wide one
+  // as many columns as fill the block at kKc2 pairs — so that every row of A and B is read in long runs.
+  const int n_pad = (std::min(N, 4096) + kNr - 1) / kNr * kNr;
+  const int kc2_max = std::min((K + 1) / 2, std::clamp(kBWords / n_pad, kKc2, kKc2Max));
+  const int nc_max = std::max(kNr, kBWords / kc2_max / kNr * kNr);
+  bpack.resize(static_cast<size_t>(kc2_max) * nc_max);
+  apack.resize(static_cast<size_t>(kc2_max) * (kMc + 16));
+  for (int j0 = 0; j0 < N; j0 += nc_max) {
+    const int nc = std::min(nc_max, N - j0);
+    for (int k0 = 0; k0 < K; k0 += 2 * kc2_max) {
+      const int kc = std::min(2 * kc2_max, K - k0), kc2 = (kc + 1) / 2;
       const bool add = accumulate || k0 > 0;
-      pack_b(bpack.data(), B, ldb, tb, k0, kc, j0, nc, tmp.data());
+      pack_b(bpack.data(), B, ldb, tb, k0, kc, j0, nc);
       for (int i0 = 0; i0 < M; i0 += kMc) {
         const int mc = std::min(kMc, M - i0);
-        pack_a(apack.data(), A, lda, ta, i0, mc, k0, kc, tmp.data());
+        pack_a(apack.data(), A, lda, ta, i0, mc, k0, kc);
         for (int q0 = 0; q0 < nc; q0 += kNr) {
           const int cols = std::min(kNr, nc - q0), width = (cols + 15) / 16 * 16;
           const uint32_t* bp = bpack.data() + static_cast<size_t>(q0) * kc2;
