@@ -1,4 +1,5 @@
-// rcac-bench — throughput benchmarks, one subcommand per stage (env, nn, ipc) and the whole pipeline (system).
+// rcac-bench — throughput benchmarks, one subcommand per stage (env, nn, ipc), the whole pipeline (system) and the CPU's
+// own multiply-add rates (peak).
 // Benchmarks print tables and JSON; they never pass or fail on a timing.
 #include <CLI/CLI.hpp>
 
@@ -10,6 +11,7 @@
 #include "tools/bench/bench_env.h"
 #include "tools/bench/bench_ipc.h"
 #include "tools/bench/bench_nn.h"
+#include "tools/bench/bench_peak.h"
 #include "tools/bench/bench_system.h"
 
 int main(int argc, char** argv) {
@@ -21,6 +23,7 @@ int main(int argc, char** argv) {
   rcac::bench::add_nn_command(app);
   rcac::bench::add_ipc_command(app);
   rcac::bench::add_system_command(app);
+  rcac::bench::add_peak_command(app);
   try {
     RCAC_PARSE(app, argc, argv);
   } catch (const std::exception& e) {

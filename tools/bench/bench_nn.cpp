@@ -23,6 +23,7 @@
 #include "learner/mpi_reducer.h"
 #include "learner/rcac_update.h"
 #include "tools/bench/bench_common.h"
+#include "tools/bench/bench_peak.h"
 
 namespace rcac::bench {
 namespace {
@@ -112,23 +113,33 @@ struct KernelRun {
 };
 
 // Per-layer timings at the shapes of the learner's encoder, decoder and MLPs, with the activations the update uses.
-void layer_table(const learner::RcacLearner& L, const Options& o, const KernelRun& run, nlohmann::json& layers) {
+// peak: the machine's rates (bench_peak.h) — each row is shown as a share of the rate of the products it ran (the
+// bf16 dot product for the layers this run rounds, the fp32 FMA for the rest).
+void layer_table(const learner::RcacLearner& L, const Options& o, const KernelRun& run, const std::vector<PeakRate>& peak,
+                 nlohmann::json& layers) {
   const std::string kernel = run.label();
   const nn::Encoder<float>& enc = *L.encoder();
   const nn::Decoder<float>& dec = *L.decoder();
   const int F = static_cast<int>(L.config().feature_dim), H = static_cast<int>(L.config().hidden_dim);
   const int B = o.batch, reps = 5;
-  auto report = [&](const std::string& name, double flops_fwd, double flops_bwd, double fwd_ms, double bwd_ms) {
+  auto report = [&](const std::string& name, double flops_fwd, double flops_bwd, double fwd_ms, double bwd_ms,
+                    bool in_bf16) {
+    const double top = in_bf16 ? bf16_peak(peak) : fp32_peak(peak);  // GFLOP/s on o.threads threads
+    const double f = flops_fwd / fwd_ms * 1e-6, g = flops_bwd / bwd_ms * 1e-6;
     layers.push_back({{"layer", name}, {"conv3x3_kernel", kernel}, {"forward_ms", fwd_ms}, {"backward_ms", bwd_ms},
-                      {"forward_gflop_per_s", flops_fwd / fwd_ms * 1e-6},
-                      {"backward_gflop_per_s", flops_bwd / bwd_ms * 1e-6}});
+                      {"forward_gflop_per_s", f}, {"backward_gflop_per_s", g}, {"products", in_bf16 ? "bf16" : "fp32"},
+                      {"peak_gflop_per_s", top}, {"forward_share_of_peak", top > 0 ? f / top : 0.0},
+                      {"backward_share_of_peak", top > 0 ? g / top : 0.0}});
     if (!o.json)
-      std::printf("%-22s %10.2f %10.2f %12.1f %12.1f\n", name.c_str(), fwd_ms, bwd_ms, flops_fwd / fwd_ms * 1e-6,
-                  flops_bwd / bwd_ms * 1e-6);
+      std::printf("%-22s %10.2f %10.2f %12.1f %12.1f %6s %7.0f %%  %7.0f %%\n", name.c_str(), fwd_ms, bwd_ms, f, g,
+                  in_bf16 ? "bf16" : "fp32", top > 0 ? 100 * f / top : 0.0, top > 0 ? 100 * g / top : 0.0);
   };
   if (!o.json)
-    std::printf("%-22s %10s %10s %12s %12s   (stride-1 conv kernel: %s)\n", "layer", "fwd ms", "bwd ms",
-                "fwd GFLOP/s", "bwd GFLOP/s", kernel.c_str());
+    std::printf("%-22s %10s %10s %12s %12s %6s %9s %10s   (%s; peak: fp32 FMA %.0f, bf16 dot %.0f GFLOP/s on %d "
+                "threads, rcac-bench peak)\n",
+                "layer", "fwd ms", "bwd ms", "fwd GFLOP/s", "bwd GFLOP/s", "in", "fwd/peak", "bwd/peak",
+                kernel.c_str(), fp32_peak(peak), bf16_peak(peak), o.threads);
+  const bool b16 = run.precision == Precision::kBf16, wide = b16 && run.layers == Bf16Layers::kAll;
   Scratch<float> ws;
   const auto& sh = enc.trunk.shapes();
   std::vector<float> out, dout, din, w, b, dw, db;
@@ -144,7 +155,7 @@ void layer_table(const learner::RcacLearner& L, const Options& o, const KernelRu
     });
     report("conv" + std::to_string(i) + " " + std::to_string(s.in_c) + "->" + std::to_string(s.out_c) + " " +
                std::to_string(s.out_h()),
-           s.flops_forward(), (i == 0 ? 1 : 2) * s.flops_forward(), f, g);
+           s.flops_forward(), (i == 0 ? 1 : 2) * s.flops_forward(), f, g, b16);
   }
   for (int j = 0; j < dec.stack.layers(); ++j) {
     const ConvTranspose2dShape s = dec.stack.deconv_shape(j, B);
@@ -159,7 +170,7 @@ void layer_table(const learner::RcacLearner& L, const Options& o, const KernelRu
     });
     report("deconv" + std::to_string(j) + " " + std::to_string(s.in_c) + "->" + std::to_string(s.out_c) + " " +
                std::to_string(s.out_h()),
-           s.flops_forward(), 2 * s.flops_forward(), f, g);
+           s.flops_forward(), 2 * s.flops_forward(), f, g, b16 && (s.stride == 1 || wide));
   }
   const int C = static_cast<int>(enc.conv_out_size());
   for (auto [I, O] : {std::pair{C, F}, std::pair{F, C}, std::pair{H, H}}) {
@@ -167,12 +178,12 @@ void layer_table(const learner::RcacLearner& L, const Options& o, const KernelRu
     std::vector<float> x(static_cast<size_t>(I) * B, 0.1f), y(static_cast<size_t>(O) * B), dy(y.size(), 0.01f),
         dx(x.size()), W(static_cast<size_t>(I) * O, 0.01f), bb(O, 0.f), dW(W.size()), dbb(O);
     // The conv-sized Linear layers are bf16 where the run rounds all layers; the MLPs' stay fp32.
-    const LinearShape s{B, I, O, run.precision == Precision::kBf16 && run.layers == Bf16Layers::kAll && (I == C || O == C)};
+    const LinearShape s{B, I, O, wide && (I == C || O == C)};
     const double f = time_ms(reps, [&] { linear_forward(y.data(), x.data(), W.data(), bb.data(), s); });
     const double g =
         time_ms(reps, [&] { linear_backward(dx.data(), dW.data(), dbb.data(), dy.data(), x.data(), W.data(), s); });
     const double fl = 2.0 * B * I * O;
-    report(name, fl, 2 * fl, f, g);
+    report(name, fl, 2 * fl, f, g, s.bf16);
   }
 }
 
@@ -314,10 +325,11 @@ void run(const Options& o) {
   }
   ipc::SampleBatch batch;
   const auto L = make_learner(o, batch);
+  const std::vector<PeakRate> peak = measure_peaks(o.threads, 0.2);  // the shares' denominators, this minute
   nlohmann::json layers = nlohmann::json::array();
   for (const auto& r : runs) {
     r.select(L.get());
-    layer_table(*L, o, r, layers);
+    layer_table(*L, o, r, peak, layers);
   }
 
   // Whole updates: RcacLearner::update itself, odd (critics and RAE only) and even (everything) in turn, as a
@@ -372,7 +384,8 @@ void run(const Options& o) {
   if (o.json) {
     nlohmann::json j = summary(main_run);
     j.update({{"cycles", o.cycles}, {"gflop_per_update", gflop}, {"state_hash_ms", median(hash_ms)}, {"threads", o.threads}, {"batch", B},
-              {"size", o.size}, {"action_dim", o.action}, {"layers", layers}, {"machine", machine_line()}});
+              {"size", o.size}, {"action_dim", o.action}, {"layers", layers}, {"machine", machine_line()},
+              {"peak_fp32_fma_gflop_per_s", fp32_peak(peak)}, {"peak_bf16_dot_gflop_per_s", bf16_peak(peak)}});
     if (runs.size() > 1) {
       j["kernels"] = nlohmann::json::array();
       for (const auto& r : runs) j["kernels"].push_back(summary(r));

@@ -1,0 +1,54 @@
+// peak_loops.cpp — the fp32 loops of peak_loops.h and the list of all loops (the bf16 ones live in
+// peak_loops_bf16.cpp, built with -mavx512bf16). Benchmarks only.
+#include "tools/bench/peak_loops.h"
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+namespace rcac::bench {
+
+#if defined(__AVX512F__) && defined(RCAC_BENCH_BF16_LOOPS)
+double dp_registers(long steps);
+double dp_direct_mix(long steps);
+double dp_direct_mix_unaligned(long steps);
+#endif
+
+namespace {
+#if defined(__AVX512F__)
+// 24 chains of FMAs on registers: acc = acc·a + b.
+double fma_registers(long steps) {
+  __m512 acc[24];
+  for (int i = 0; i < 24; ++i) acc[i] = _mm512_set1_ps(1e-3f * static_cast<float>(i));
+  const __m512 a = _mm512_set1_ps(0.999999f), b = _mm512_set1_ps(1e-7f);
+  for (long n = 0; n < steps; ++n) {
+#pragma GCC unroll 24
+    for (int i = 0; i < 24; ++i) acc[i] = _mm512_fmadd_ps(acc[i], a, b);
+  }
+  __m512 s = acc[0];
+  for (int i = 1; i < 24; ++i) s = _mm512_add_ps(s, acc[i]);
+  alignas(64) float lanes[16];
+  _mm512_store_ps(lanes, s);
+  double sum = 0;
+  for (float v : lanes) sum += v;
+  return sum;
+}
+#endif
+}  // namespace
+
+std::vector<PeakLoop> peak_loops() {
+  std::vector<PeakLoop> v;
+#if defined(__AVX512F__)
+  v.push_back({"fp32 FMA, registers only (24 accumulators)", "vfmadd231ps", 24.0 * 16 * 2, false, fma_registers});
+#if defined(RCAC_BENCH_BF16_LOOPS)
+  v.push_back({"bf16 dot product, registers only (24 accumulators)", "vdpbf16ps", 24.0 * 32 * 2, true, dp_registers});
+  v.push_back({"bf16 dot product fed as the direct conv kernel: 3 vector loads + 8 broadcasts per 24, from L1",
+               "vdpbf16ps", 24.0 * 32 * 2, true, dp_direct_mix});
+  v.push_back({"the same, its vector loads across cache lines (as at most output positions)", "vdpbf16ps",
+               24.0 * 32 * 2, true, dp_direct_mix_unaligned});
+#endif
+#endif
+  return v;
+}
+
+}  // namespace rcac::bench
