@@ -15,6 +15,7 @@ add_library(rcac_common
   nn/kernels/conv3x3_avx512.cpp
   nn/kernels/conv3x3_bf16.cpp
   nn/kernels/gemm_bf16.cpp
+  nn/kernels/winograd_bf16.cpp
   nn/kernel_choice.cpp
   nn/kernels/winograd_avx512.cpp
   nn/layer_norm.cpp
@@ -37,8 +38,10 @@ target_compile_options(rcac_common PUBLIC -Wno-maybe-uninitialized)  # GCC 12 fa
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-mavx512bf16 RCAC_HAVE_MAVX512BF16)
 if(RCAC_HAVE_MAVX512BF16)
-  target_sources(rcac_common PRIVATE nn/kernels/conv3x3_bf16_native.cpp nn/kernels/gemm_bf16_native.cpp)
+  target_sources(rcac_common PRIVATE nn/kernels/conv3x3_bf16_native.cpp nn/kernels/gemm_bf16_native.cpp
+                                         nn/kernels/winograd_bf16_native.cpp)
   set_source_files_properties(nn/kernels/conv3x3_bf16_native.cpp nn/kernels/gemm_bf16_native.cpp
+                            nn/kernels/winograd_bf16_native.cpp
                               PROPERTIES COMPILE_OPTIONS -mavx512bf16)
   target_compile_definitions(rcac_common PRIVATE RCAC_BF16_NATIVE_TU)
 endif()

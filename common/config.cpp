@@ -92,8 +92,9 @@ std::vector<ConfigField> make_fields() {
       {"conv_kernel", &C::conv_kernel, 0, 0, {"auto", "winograd", "direct"}, true,
        "the fp32 stride-1 3x3 conv kernel (auto: winograd); a run's config.yaml names the one that ran it"},
       {"bf16_kernel", &C::bf16_kernel, 0, 0,
-       {"auto", "none", "avx512-bf16/direct/all", "avx512-bf16/direct/convs", "amx/direct/all", "amx/direct/convs",
-        "emulated/direct/all", "emulated/direct/convs"},
+       {"auto", "none", "avx512-bf16/direct/all", "avx512-bf16/direct/convs", "avx512-bf16/winograd/all",
+        "avx512-bf16/winograd/convs", "amx/direct/all", "amx/direct/convs", "amx/winograd/all", "amx/winograd/convs",
+        "emulated/direct/all", "emulated/direct/convs", "emulated/winograd/all", "emulated/winograd/convs"},
        true,
        "the bf16 kernels, family/variant/layers (none for fp32; auto: this CPU's best family, all layers); a run's "
        "config.yaml names the one that ran it"},
@@ -281,7 +282,8 @@ bool saved_sets_key(const std::string& path, const std::string& key) {
 
 void resolve_kernels(TrainConfig& c, bool saved_without_kernel_keys) {
   nn::KernelChoice k = kernels_of(c);
-  if (saved_without_kernel_keys && c.bf16_kernel == "auto") k.layers = nn::Bf16Layers::kConvs;
+  if (saved_without_kernel_keys && c.bf16_kernel == "auto")  // the first bf16 mode: direct kernels, convs only
+    k.layers = nn::Bf16Layers::kConvs, k.variant = nn::bf16::Variant::kDirect;
   c.conv_kernel = k.conv_name();
   c.bf16_kernel = k.bf16_name();
 }

@@ -75,5 +75,15 @@ uint64_t kernel_calls(Impl i);
 // Counts one product-kernel call of implementation i (the kernels' entry points call it).
 void count_kernel_call(Impl i);
 
+// The bf16 layers' stride-1 3×3 kernel (process-wide, as conv3x3_kernel() for fp32): direct (x and w rounded;
+// kernels/conv3x3_bf16.h) or Winograd F(2×2, 3×3) (the transformed operands rounded; kernels/winograd_bf16.h).
+enum class Variant { kDirect, kWinograd };
+void set_variant(Variant v);
+Variant variant();
+const char* variant_name(Variant v);  // "direct" or "winograd"
+bool parse_variant(const std::string& s, Variant* v);
+// The variant `bf16_kernel: auto` runs with implementation i: the faster one, as docs/benchmarks.md measured it.
+Variant auto_variant(Impl i);
+
 }  // namespace bf16
 }  // namespace rcac::nn

@@ -28,7 +28,7 @@ bool parse_impl(const std::string& s, bf16::Impl* i) {
 std::string KernelChoice::conv_name() const { return conv3x3_kernel_name(conv); }
 std::string KernelChoice::bf16_name() const {
   if (precision != Precision::kBf16) return "none";
-  return std::string(bf16::impl_name(impl)) + "/direct/" + bf16_layers_name(layers);
+  return std::string(bf16::impl_name(impl)) + "/" + bf16::variant_name(variant) + "/" + bf16_layers_name(layers);
 }
 
 KernelChoice choose_kernels(const std::string& conv_kernel, const std::string& bf16_kernel, Precision p) {
@@ -46,16 +46,17 @@ KernelChoice choose_kernels(const std::string& conv_kernel, const std::string& b
   }
   if (bf16_kernel == "auto") {
     k.impl = bf16::impl();
+    k.variant = bf16::auto_variant(k.impl);
     k.layers = Bf16Layers::kAll;
   } else {
     const std::vector<std::string> parts = split(bf16_kernel, '/');
     if (bf16_kernel == "none")
       throw std::invalid_argument("key 'bf16_kernel': none, but precision is bf16 (name a bf16 kernel, or auto)");
-    if (parts.size() != 3 || !parse_impl(parts[0], &k.impl) || parts[1] != "direct" ||
+    if (parts.size() != 3 || !parse_impl(parts[0], &k.impl) || !bf16::parse_variant(parts[1], &k.variant) ||
         !parse_bf16_layers(parts[2], &k.layers))
       throw std::invalid_argument("key 'bf16_kernel': '" + bf16_kernel +
                                   "' is not family/variant/layers (family amx, avx512-bf16 or emulated; variant "
-                                  "direct; layers convs or all), none or auto");
+                                  "direct or winograd; layers convs or all), none or auto");
     if (k.impl != bf16::Impl::kEmulated && !bf16::missing_isa().empty())
       throw std::invalid_argument("key 'bf16_kernel': " + bf16_kernel + " needs " + bf16::missing_isa());
     if (k.impl == bf16::Impl::kAmx && !bf16::cpu_has_amx())
@@ -68,7 +69,7 @@ KernelChoice choose_kernels(const std::string& conv_kernel, const std::string& b
 
 void use_kernels(const KernelChoice& k) {
   set_conv3x3_kernel(k.conv);
-  if (k.precision == Precision::kBf16) bf16::set_impl(k.impl);
+  if (k.precision == Precision::kBf16) bf16::set_impl(k.impl), bf16::set_variant(k.variant);
 }
 
 }  // namespace rcac::nn

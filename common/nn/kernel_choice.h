@@ -1,7 +1,7 @@
 // kernel_choice.h — the names a run's config gives its kernels, so that config.yaml says which kernels ran it and a
 // config that names a kernel runs that one: `conv_kernel` (the fp32 stride-1 3×3 kernel: winograd or direct) and
-// `bf16_kernel` (none for fp32 runs, else family/variant/layers — amx, avx512-bf16 or emulated; direct; convs or
-// all, bf16.h's Bf16Layers). "auto" stands for this machine's default and is resolved once, at start. Never picks
+// `bf16_kernel` (none for fp32 runs, else family/variant/layers — amx, avx512-bf16 or emulated; direct or winograd;
+// convs or all, bf16.h's Bf16Layers). "auto" stands for this machine's default and is resolved once, at start. Never picks
 // a kernel the CPU lacks: a name this machine cannot run is an error that says why.
 #pragma once
 
@@ -17,6 +17,7 @@ struct KernelChoice {
   Precision precision = Precision::kFp32;
   bf16::Impl impl = bf16::Impl::kEmulated;  // with kBf16
   Bf16Layers layers = Bf16Layers::kAll;     // with kBf16
+  bf16::Variant variant = bf16::Variant::kDirect;  // with kBf16: the stride-1 3×3 kernel
   std::string conv_name() const;             // "winograd"
   std::string bf16_name() const;             // "none", or e.g. "avx512-bf16/direct/all"
 };

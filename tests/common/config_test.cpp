@@ -118,6 +118,45 @@ TEST(Config, Bf16WithoutTheInstructionSetIsRefusedNamingTheKeyAndTheSet) {
             std::string::npos);
 }
 
+// conv_kernel and bf16_kernel: "auto" is resolved at load to the kernels this machine runs (so config.yaml names
+// them), a named kernel runs as named, and every name this machine cannot run, or that does not fit the precision,
+// is refused naming the key.
+TEST(Config, KernelKeysResolveToTheKernelsThatRunAndRefuseBadNames) {
+  const TrainConfig fp32 = load_config({kConfigs, "", {}, ""});
+  EXPECT_EQ(fp32.conv_kernel, "winograd") << "auto is the Winograd fp32 kernel";
+  EXPECT_EQ(fp32.bf16_kernel, "none") << "an fp32 run names no bf16 kernel";
+  EXPECT_EQ(load_config({kConfigs, "", {"conv_kernel=direct"}, ""}).conv_kernel, "direct");
+  const std::string bad_conv = error_of([&] { load_config({kConfigs, "", {"conv_kernel=fft"}, ""}); });
+  EXPECT_NE(bad_conv.find("conv_kernel"), std::string::npos) << bad_conv;
+  const std::string fp32_named =
+      error_of([&] { load_config({kConfigs, "", {"bf16_kernel=emulated/direct/all"}, ""}); });
+  EXPECT_NE(fp32_named.find("precision is fp32"), std::string::npos) << fp32_named;
+  if (!nn::bf16::missing_isa().empty()) GTEST_SKIP() << "no bf16 here: " << nn::bf16::missing_isa();
+  const std::string family = nn::bf16::impl_name(nn::bf16::impl());
+  EXPECT_EQ(load_config({kConfigs, "", {"precision=bf16"}, ""}).bf16_kernel,
+            family + "/" + nn::bf16::variant_name(nn::bf16::auto_variant(nn::bf16::impl())) + "/all")
+      << "auto: this CPU's family, its default variant, every layer";
+  for (const char* name : {"emulated/direct/convs", "emulated/winograd/all", "avx512-bf16/winograd/convs",
+                           "avx512-bf16/direct/all"})
+    EXPECT_EQ(load_config({kConfigs, "", {"precision=bf16", std::string("bf16_kernel=") + name}, ""}).bf16_kernel,
+              name);
+  for (const char* bad : {"avx512-bf16/fft/all", "avx512-bf16/direct", "neon/direct/all", "avx512-bf16/direct/most",
+                          "none"}) {
+    const std::string e = error_of([&] { load_config({kConfigs, "", {"precision=bf16", std::string("bf16_kernel=") + bad}, ""}); });
+    EXPECT_NE(e.find("key 'bf16_kernel'"), std::string::npos) << bad << ": " << e;
+  }
+  if (!nn::bf16::cpu_has_amx()) {
+    const std::string e =
+        error_of([&] { load_config({kConfigs, "", {"precision=bf16", "bf16_kernel=amx/direct/all"}, ""}); });
+    EXPECT_NE(e.find("AMX"), std::string::npos) << e;
+  }
+  // A run saved before the key existed rounded the convs only, on the direct kernel: resuming it keeps that.
+  TrainConfig old = load_config({kConfigs, "", {"precision=bf16"}, ""});
+  old.bf16_kernel = "auto";
+  resolve_kernels(old, true);
+  EXPECT_EQ(old.bf16_kernel, family + "/direct/convs");
+}
+
 TEST(Config, ResolvedYamlReadsBackToTheSameConfig) {
   const TrainConfig c = load_config({kConfigs, "", {"alpha_lr=3e-5", "mode=sac_ae", "seed=4294967295"}, ""});
   TrainConfig back;

@@ -36,6 +36,7 @@ struct Options {
   std::string kernel = "winograd";  // the stride-1 3×3 kernel: winograd, direct or both
   std::string precision = "fp32";   // the conv/deconv products: fp32, bf16 or both
   std::string bf16_layers = "all";  // the layers a bf16 run rounds: convs, all or both
+  std::string bf16_variant = "direct";  // the bf16 stride-1 kernel: direct, winograd or both
 };
 
 // Best of `reps` runs after a warm-up: the least disturbed run on a shared machine.
@@ -93,19 +94,21 @@ double median(std::vector<double> v) {
 }
 
 // One configuration's whole-update and inference figures: the stride-1 kernel of fp32, or bf16 (whose stride-1
-// passes use the bf16 direct kernel whatever the fp32 kernel).
+// passes use the bf16 kernel of its variant, direct or Winograd, whatever the fp32 kernel).
 struct KernelRun {
   Conv3x3Kernel kernel;
   Precision precision = Precision::kFp32;
   Bf16Layers layers = Bf16Layers::kAll;
+  bf16::Variant variant = bf16::Variant::kDirect;
   // The run's kernels as a config names them (kernel_choice.h): bf16_kernel, or conv_kernel for fp32.
   std::string label() const {
-    return precision == Precision::kBf16
-               ? "bf16 " + std::string(bf16::impl_name(bf16::impl())) + "/direct/" + bf16_layers_name(layers)
-               : std::string("fp32 ") + conv3x3_kernel_name(kernel);
+    return precision == Precision::kBf16 ? "bf16 " + std::string(bf16::impl_name(bf16::impl())) + "/" +
+                                               bf16::variant_name(variant) + "/" + bf16_layers_name(layers)
+                                         : std::string("fp32 ") + conv3x3_kernel_name(kernel);
   }
   void select(learner::RcacLearner* L) const {
     set_conv3x3_kernel(kernel);
+    bf16::set_variant(variant);
     if (L) L->set_precision(precision, layers);
   }
   std::vector<double> odds = {}, evens = {}, cycles = {};
@@ -307,8 +310,11 @@ void run(const Options& o) {
   if (o.precision != "fp32") {
     if (const std::string why = precision_error(TrainConfig{.precision = "bf16"}, bf16::missing_isa()); !why.empty())
       throw std::runtime_error(why);
-    if (o.bf16_layers != "all") runs.push_back({Conv3x3Kernel::kWinograd, Precision::kBf16, Bf16Layers::kConvs});
-    if (o.bf16_layers != "convs") runs.push_back({Conv3x3Kernel::kWinograd, Precision::kBf16, Bf16Layers::kAll});
+    for (const bf16::Variant v : {bf16::Variant::kDirect, bf16::Variant::kWinograd}) {
+      if (o.bf16_variant != "both" && o.bf16_variant != bf16::variant_name(v)) continue;
+      if (o.bf16_layers != "all") runs.push_back({Conv3x3Kernel::kWinograd, Precision::kBf16, Bf16Layers::kConvs, v});
+      if (o.bf16_layers != "convs") runs.push_back({Conv3x3Kernel::kWinograd, Precision::kBf16, Bf16Layers::kAll, v});
+    }
   }
   NetConfig c;
   c.image_size = o.size;
@@ -391,13 +397,20 @@ void run(const Options& o) {
       for (const auto& r : runs) j["kernels"].push_back(summary(r));
       if (o.learner && runs[0].kernel == Conv3x3Kernel::kDirect && runs[1].precision == Precision::kFp32)
         j["direct_over_winograd_full_update"] = full(runs[0]) / full(runs[1]);
-      if (o.learner && runs.back().precision == Precision::kBf16 && runs.front().precision == Precision::kFp32)
-        j["fp32_over_bf16_full_update"] = full(runs[runs.back().layers == Bf16Layers::kAll && o.bf16_layers == "both"
-                                                        ? runs.size() - 3
-                                                        : runs.size() - 2]) /
-                                          full(runs.back());
-      if (o.learner && o.bf16_layers == "both" && runs.size() > 1)
+      // The last fp32 run (the default fp32 kernel) over the last bf16 run (the last variant and layers asked for).
+      const KernelRun* fp32_main = nullptr;
+      for (const auto& r : runs)
+        if (r.precision == Precision::kFp32) fp32_main = &r;
+      if (o.learner && runs.back().precision == Precision::kBf16 && fp32_main)
+        j["fp32_over_bf16_full_update"] = full(*fp32_main) / full(runs.back());
+      if (o.learner && o.bf16_layers == "both" && o.bf16_variant != "both" && runs.size() > 1)
         j["bf16_convs_over_all_full_update"] = full(runs[runs.size() - 2]) / full(runs.back());
+      if (o.learner && o.bf16_variant == "both") {  // each layers setting: direct over Winograd
+        const size_t per = o.bf16_layers == "both" ? 2 : 1, n = runs.size();
+        for (size_t i = 0; i < per; ++i)
+          j[std::string("bf16_direct_over_winograd_") + bf16_layers_name(runs[n - per + i].layers) + "_full_update"] =
+              full(runs[n - 2 * per + i]) / full(runs[n - per + i]);
+      }
     }
     std::cout << j.dump(2) << "\n";
     return;
@@ -444,6 +457,10 @@ void add_nn_command(CLI::App& app) {
                   "the layers bf16 rounds: all (default: convs, the 39200-wide Linear layers and the last deconv), "
                   "convs (the first bf16 mode's), or both (alternated)")
       ->check(CLI::IsMember({"convs", "all", "both"}));
+  cmd->add_option("--bf16-variant", o->bf16_variant,
+                  "the bf16 stride-1 3x3 kernel: direct (default), winograd (F(2x2,3x3), transformed operands "
+                  "rounded), or both (alternated)")
+      ->check(CLI::IsMember({"direct", "winograd", "both"}));
   cmd->add_flag("!--no-learner", o->learner, "skip the whole-update timing (layers and inference only)");
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->callback([o] { run(*o); });

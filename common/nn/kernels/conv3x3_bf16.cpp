@@ -103,6 +103,22 @@ Impl impl() {
 }
 uint64_t kernel_calls(Impl i) { return g_calls[static_cast<int>(i)].load(std::memory_order_relaxed); }
 void count_kernel_call(Impl i) { ran(i); }
+
+namespace {
+std::atomic<int> g_variant{static_cast<int>(Variant::kDirect)};
+}  // namespace
+void set_variant(Variant v) { g_variant.store(static_cast<int>(v), std::memory_order_relaxed); }
+Variant variant() { return static_cast<Variant>(g_variant.load(std::memory_order_relaxed)); }
+const char* variant_name(Variant v) { return v == Variant::kWinograd ? "winograd" : "direct"; }
+Variant auto_variant(Impl i) {
+  (void)i;
+  return Variant::kDirect;
+}
+bool parse_variant(const std::string& s, Variant* v) {
+  if (s == "direct") return *v = Variant::kDirect, true;
+  if (s == "winograd") return *v = Variant::kWinograd, true;
+  return false;
+}
 const char* impl_name(Impl i) {
   return i == Impl::kAmx ? "amx" : i == Impl::kNative ? "avx512-bf16" : "emulated";
 }

@@ -18,6 +18,7 @@
 #include "common/nn/parallel.h"
 #include "common/nn/scratch.h"
 #include "common/nn/kernels/winograd_avx512.h"
+#include "common/nn/kernels/winograd_bf16.h"
 
 namespace rcac::nn::conv_detail {
 
@@ -32,24 +33,30 @@ constexpr bool kDirect = std::is_same_v<T, float> && avx512::kAvailable;
 // kernels or (wino) the Winograd one. With frozen weights (inference), a layer's packed kernel is packed once and
 // then reused from the cache.
 // kBf16: the bf16 kernels' packing (bf16::pack_valid: AMX tiles or channel pairs, as bf16::impl() says).
-enum class Packing { kDirect, kWinograd, kBf16 };
+// kBf16Winograd: the bf16 Winograd kernel's (bf16::pack_winograd).
+enum class Packing { kDirect, kWinograd, kBf16, kBf16Winograd };
 inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int A, int B, bool transpose_flip,
                         Packing how = Packing::kDirect) {
   const int O = transpose_flip ? B : A, I = transpose_flip ? A : B;
-  const size_t n = how == Packing::kWinograd ? avx512::winograd_packed_size(O, I)
-                   : how == Packing::kBf16   ? bf16::valid_packed_size(O, I)
-                                             : avx512::packed_size(O, I);
+  const size_t n = how == Packing::kWinograd       ? avx512::winograd_packed_size(O, I)
+                   : how == Packing::kBf16         ? bf16::valid_packed_size(O, I)
+                   : how == Packing::kBf16Winograd ? bf16::winograd_packed_size(O, I)
+                                                   : avx512::packed_size(O, I);
   auto pack = [&](float* packed) {
     if (how == Packing::kWinograd)
       avx512::pack_winograd(packed, w, A, B, transpose_flip);
     else if (how == Packing::kBf16)
       bf16::pack_valid(packed, w, A, B, transpose_flip);
+    else if (how == Packing::kBf16Winograd)
+      bf16::pack_winograd(packed, w, A, B, transpose_flip);
     else
       avx512::pack_kernel(packed, w, A, B, transpose_flip);
     return packed;
   };
-  const int layout = (static_cast<int>(how) + (how == Packing::kBf16 ? static_cast<int>(bf16::impl()) : 0)) * 2 +
-                     (transpose_flip ? 1 : 0);
+  // One cache key per layout: the bf16 direct packing differs by implementation (AMX tiles or channel pairs), so
+  // its keys follow every Packing value's.
+  const int kind = how == Packing::kBf16 ? 4 + static_cast<int>(bf16::impl()) : static_cast<int>(how);
+  const int layout = kind * 2 + (transpose_flip ? 1 : 0);
   if (ws.frozen()) {
     if (float* hit = ws.cached(w, layout)) return hit;
     return pack(ws.cache(w, layout, n));
@@ -58,7 +65,7 @@ inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int
 }
 
 // One layer call's stride-1 3×3 pass, with the kernel conv3x3_kernel() chose when it was packed — or, for a
-// bf16 layer, the bf16 direct kernel: valid() on the input as it is, full() on the input zero-padded by 2
+// bf16 layer, the bf16 kernel bf16::variant() chose (direct or Winograd): valid() on the input as it is, full() on the input zero-padded by 2
 // (transposed-conv forward, conv input gradient). Thread t's temporaries come from ws.
 struct Stride1Pass {
   bool wino = false;
@@ -66,7 +73,10 @@ struct Stride1Pass {
   const float* packed = nullptr;
   void valid(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws, int t,
              int block_begin = 0, int block_end = -1, bool relu = false, const float* gate = nullptr) const {
-    if (bf16) {
+    if (bf16 && wino) {
+      float* temp = ws.get(t, kTemp, bf16::winograd_temp_size(I, H, W, O));
+      bf16::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, block_begin, block_end, relu, gate);
+    } else if (bf16) {
       float* work = ws.get(t, kPairs, bf16::valid_work_size(I, H, W, 0, O));
       bf16::valid(out, in, packed, bias, I, H, W, 0, O, work, block_begin, block_end, relu, gate);
     } else if (wino) {
@@ -80,9 +90,12 @@ struct Stride1Pass {
   // Thread t of nt computes its share of one image: a band of tiles (Winograd) or of output channels (direct).
   void valid_shared(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws,
                     int t, int nt, bool relu) const {
-    if (wino && !bf16) {
+    if (wino) {
       float* temp = ws.get(t, kTemp, avx512::winograd_temp_size(I, H, W, O));
-      avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, 0, -1, relu, nullptr, 0, t, nt);
+      if (bf16)
+        bf16::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, 0, -1, relu, nullptr, 0, t, nt);
+      else
+        avx512::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, 0, -1, relu, nullptr, 0, t, nt);
       return;
     }
     const Block r = block_of(avx512::out_blocks(O), t, nt);
@@ -90,6 +103,11 @@ struct Stride1Pass {
   }
   void full(float* out, const float* in, const float* bias, int I, int H, int W, int O, Scratch<float>& ws, int t,
             bool relu = false, const float* gate = nullptr) const {
+    if (bf16 && wino) {  // the zero border is implicit
+      float* temp = ws.get(t, kTemp, bf16::winograd_temp_size(I, H, W, O, 2));
+      bf16::conv3x3_winograd(out, in, packed, bias, I, H, W, O, temp, 0, -1, relu, gate, 2);
+      return;
+    }
     if (bf16) {
       float* work = ws.get(t, kPairs, bf16::valid_work_size(I, H, W, 2, O));
       bf16::valid(out, in, packed, bias, I, H, W, 2, O, work, 0, -1, relu, gate);
@@ -107,7 +125,10 @@ struct Stride1Pass {
 };
 inline Stride1Pass stride1_pass(Scratch<float>& ws, const float* w, int A, int B, bool transpose_flip,
                                 bool use_bf16 = false) {
-  if (use_bf16) return {false, true, pack_once(ws, 0, w, A, B, transpose_flip, Packing::kBf16)};
+  if (use_bf16) {
+    const bool wino = bf16::variant() == bf16::Variant::kWinograd;
+    return {wino, true, pack_once(ws, 0, w, A, B, transpose_flip, wino ? Packing::kBf16Winograd : Packing::kBf16)};
+  }
   const bool wino = conv3x3_kernel() == Conv3x3Kernel::kWinograd;
   return {wino, false, pack_once(ws, 0, w, A, B, transpose_flip, wino ? Packing::kWinograd : Packing::kDirect)};
 }

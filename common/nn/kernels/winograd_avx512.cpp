@@ -17,15 +17,10 @@ namespace rcac::nn::avx512 {
 
 namespace {
 inline int round_up(int n, int m) { return (n + m - 1) / m * m; }
-constexpr int kTileBlock = 48;  // tiles per product block: 3 vectors
-// V is laid out [16][I][tpad], each of the 16 transformed planes followed by one spare cache line: the input
-// transform stores one vector to each of the 16 at once, and planes a multiple of 4 KiB apart would put all those
-// stores in one L1 set. The products then read each plane as one contiguous block.
-inline size_t v_plane(int I, int tpad) { return static_cast<size_t>(I) * tpad + 16; }
-// Lanes per plane for T tiles: whole product blocks, plus one more so that a part of the image whose tiles start
-// anywhere can still be read in whole blocks.
-inline int tiles_pad(int T) { return round_up(T, kTileBlock) + kTileBlock; }
 }  // namespace
+using winograd::kTileBlock;
+using winograd::tiles_pad;
+using winograd::v_plane;
 
 size_t winograd_packed_size(int O, int I) { return static_cast<size_t>(16) * round_up(O, kOutBlock) * I; }
 
@@ -69,6 +64,9 @@ namespace {
 inline __mmask16 lanes(int n) {
   return n >= 16 ? __mmask16(0xFFFF) : n <= 0 ? __mmask16(0) : __mmask16((1u << n) - 1);
 }
+}  // namespace
+
+namespace winograd {
 
 // V[i][xn][t] = (Bᵀ d B)[xn] of tile t = ty·TW + tx of input channel i; Bᵀ = [1 0 −1 0; 0 1 1 0; 0 −1 1 0; 0 1 0 −1].
 // The column half of the transform (d·B) is done once per input row and shared by the two tile rows that
@@ -130,6 +128,12 @@ void input_transform(float* V, const float* in, int I, int H, int W, int pad, in
   }
 }
 
+}  // namespace winograd
+
+namespace {
+using winograd::input_transform;
+using winograd::output_transform;
+
 // M[ob − ob0][xn][j][k] = Σ_i U[xn][ob][i][j] · V[xn][i][t0 + k] for the 8 channels of each block ob in
 // [ob0, ob1) and 48 tiles from t0. The blocks are the inner loop, so each plane's 48 tiles are read from L2 once.
 void products(float* M, const float* V, const float* U, int I, int OB, int ob0, int ob1, int tpad, int t0) {
@@ -163,6 +167,9 @@ void products(float* M, const float* V, const float* U, int I, int OB, int ob0, 
     }
 }
 
+}  // namespace
+
+namespace winograd {
 // Y = Aᵀ M A, Aᵀ = [1 1 1 0; 0 1 −1 −1], for the tiles [t0, t_end) of channel block ob, stored as 2×2 outputs.
 // Runs of ≤ 16 tiles within one tile row are handled together; the two output rows of a run are interleaved
 // from the even- and odd-column results.
@@ -215,7 +222,7 @@ void output_transform(float* out, const float* M, int t0, int t_end, int ob, int
     t += n;
   }
 }
-}  // namespace
+}  // namespace winograd
 
 void conv3x3_winograd(float* out, const float* in, const float* packed, const float* bias, int I, int H, int W, int O,
                       float* temp, int block_begin, int block_end, bool relu, const float* gate, int pad, int part,

@@ -25,4 +25,21 @@ void conv3x3_winograd(float* out, const float* in, const float* packed, const fl
                       const float* gate = nullptr, int pad = 0, int part = 0, int parts = 1);
 size_t winograd_temp_size(int I, int H, int W, int O, int pad = 0);
 
+// The stages of conv3x3_winograd, shared with its bf16 form (winograd_bf16.h), which replaces only the products.
+namespace winograd {
+constexpr int kTileBlock = 48;  // tiles per product block: 3 vectors
+// V is laid out [16][I][tpad], each of the 16 transformed planes followed by one spare cache line: the input
+// transform stores one vector to each of the 16 at once, and planes a multiple of 4 KiB apart would put all those
+// stores in one L1 set. The products then read each plane as one contiguous block.
+inline size_t v_plane(int I, int tpad) { return static_cast<size_t>(I) * tpad + 16; }
+// Lanes per plane for T tiles: whole product blocks, plus one more so that a part of the image whose tiles start
+// anywhere can still be read in whole blocks.
+inline int tiles_pad(int T) { return (T + kTileBlock - 1) / kTileBlock * kTileBlock + kTileBlock; }
+// V[xn][i][t] = (Bᵀ d B)[xn] of tiles t of tile rows [ty0, ty1) (AVX-512F builds only).
+void input_transform(float* V, const float* in, int I, int H, int W, int pad, int ty0, int ty1, int TW, int tpad);
+// Y = Aᵀ M A (+ bias, ReLU or gate) of tiles [t0, t_end) of output block ob, from M[xn][8][kTileBlock].
+void output_transform(float* out, const float* M, int t0, int t_end, int ob, int O, int OH, int OW, int TW,
+                      const float* bias, bool relu, const float* gate);
+}  // namespace winograd
+
 }  // namespace rcac::nn::avx512

@@ -1,9 +1,11 @@
 // bf16_test.cpp — the bf16 mode of the conv layers (common/nn/bf16.h, conv3x3_bf16.h): rounding to nearest even
 // on hand-worked bit patterns (scalar and the kernels' vector conversion), and every bf16 layer — conv stride 1
 // and 2, transposed conv stride 1, forward, input gradient and weight gradient — against the double layers
-// verified by finite differences in layers_test.cpp: forward error ≤ 1e-2 of the output's RMS at every output,
+// verified by finite differences in layers_test.cpp: forward error ≤ 1e-2 of the output's RMS at every output
+// (1.5e-2 for the Winograd variant, see Errors),
 // every gradient's cosine similarity to the double gradient ≥ 0.999. Run with each implementation the CPU has
-// (native vdpbf16ps, emulated FMAs); the two must agree with each other to float rounding.
+// (native vdpbf16ps, emulated FMAs) and each stride-1 variant (direct; Winograd F(2×2, 3×3) with its transformed
+// operands rounded); implementations must agree with each other to float rounding.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -108,6 +110,28 @@ std::vector<bf16::Impl> impls() {
   return v;
 }
 
+struct VariantScope {
+  explicit VariantScope(bf16::Variant v) : saved(bf16::variant()) { bf16::set_variant(v); }
+  ~VariantScope() { bf16::set_variant(saved); }
+  bf16::Variant saved;
+};
+// The stride-1 kernels and the implementations each runs on (the Winograd kernel has no AMX form: it runs on the
+// dot products where AMX is chosen, so AMX adds nothing to test there).
+struct Kernel {
+  bf16::Variant variant;
+  bf16::Impl impl;
+};
+std::vector<Kernel> kernels() {
+  std::vector<Kernel> v;
+  for (const bf16::Impl i : impls()) v.push_back({bf16::Variant::kDirect, i});
+  for (const bf16::Impl i : impls())
+    if (i != bf16::Impl::kAmx) v.push_back({bf16::Variant::kWinograd, i});
+  return v;
+}
+std::string kernel_name(const Kernel& k) {
+  return std::string(bf16::impl_name(k.impl)) + "/" + bf16::variant_name(k.variant);
+}
+
 struct Case {
   const char* name;
   int batch, in_c, h, w, out_c, stride;
@@ -115,12 +139,17 @@ struct Case {
 class Bf16Layer : public ::testing::TestWithParam<Case> {};
 
 // One layer's bf16 results and the double reference, with the bounds of the bf16 mode.
+// The Winograd variant rounds the transformed operands — sums of up to four inputs, and weight combinations with
+// halves — not x and w: its worst forward error measured 0.0117 of the RMS (sac_ae_conv1's transposed conv; the
+// direct kernel's 0.0083 there), so its forward bound is 1.5e-2, the direct kernel's 1e-2. Its gradients meet the
+// same cosine bound.
 struct Errors {
+  double forward_bound = 1e-2;
   std::vector<std::string> what;
   std::vector<double> value;
   void forward(const std::string& w, const std::vector<float>& f, const std::vector<double>& d) {
     what.push_back(w + " forward err/rms"), value.push_back(err_over_rms(f, d));
-    EXPECT_LE(value.back(), 1e-2) << w << " forward";
+    EXPECT_LE(value.back(), forward_bound) << w << " forward";
   }
   void grad(const std::string& w, const std::vector<float>& f, const std::vector<double>& d) {
     what.push_back(w + " cosine"), value.push_back(cosine(f, d));
@@ -131,9 +160,11 @@ struct Errors {
 TEST_P(Bf16Layer, EveryBf16PassStaysWithinItsBoundsOfTheDoubleLayer) {
   if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
   const Case c = GetParam();
-  for (const bf16::Impl impl : impls()) {
-    SCOPED_TRACE(bf16::impl_name(impl));
-    ImplScope scope(impl);
+  for (const Kernel& kernel : kernels()) {
+    if (c.stride != 1 && kernel.variant != bf16::Variant::kDirect) continue;  // stride 2 has one kernel
+    SCOPED_TRACE(kernel_name(kernel));
+    ImplScope scope(kernel.impl);
+    VariantScope vscope(kernel.variant);
     Conv2dShape s{c.batch, c.in_c, c.h, c.w, c.out_c, c.stride};
     s.bf16 = true;
     Conv2dShape sd = s;
@@ -150,6 +181,7 @@ TEST_P(Bf16Layer, EveryBf16PassStaysWithinItsBoundsOfTheDoubleLayer) {
     Scratch<float> wsf;
     Scratch<double> wsd;
     Errors e;
+    if (kernel.variant == bf16::Variant::kWinograd) e.forward_bound = 1.5e-2;
     std::vector<float> yf(ny), dxf(nx), dwf(w.f.size(), 0.f), dbf(c.out_c, 0.f);
     std::vector<double> yd(ny), dxd(nx), dwd(w.d.size(), 0.0), dbd(c.out_c, 0.0);
     conv2d_forward(yf.data(), x.f.data(), w.f.data(), b.f.data(), s, wsf);
@@ -192,7 +224,7 @@ TEST_P(Bf16Layer, EveryBf16PassStaysWithinItsBoundsOfTheDoubleLayer) {
     for (size_t i = 0; i < e.what.size(); ++i) RecordProperty(e.what[i], std::to_string(e.value[i]));
     std::string line;
     for (size_t i = 0; i < e.what.size(); ++i) line += e.what[i] + " " + std::to_string(e.value[i]) + "; ";
-    std::printf("[%s, %s] %s\n", c.name, bf16::impl_name(impl), line.c_str());
+    std::printf("[%s, %s] %s\n", c.name, kernel_name(kernel).c_str(), line.c_str());
   }
 }
 
@@ -239,6 +271,56 @@ TEST(Bf16Impl, EveryImplementationComputesTheSameProducts) {
     EXPECT_NE(dx[0], dx[which.size() - 1]) << "input gradient";
     EXPECT_NE(dw[0], dw[which.size() - 1]) << "weight gradient";
   }
+}
+
+// The Winograd variant: native and emulated products agree to float rounding (they multiply the same rounded
+// transformed operands in the same order); its results are not the direct kernel's (it rounds other operands, so
+// the switch really changed the kernel, in every stride-1 pass); and with frozen weights (inference, where each
+// layer's packed weights are cached) switching the variant packs the weights for the kernel that runs.
+TEST(Bf16Winograd, RunsItsOwnKernelOnEveryImplementationAndPacking) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  Conv2dShape s{2, 32, 23, 23, 32, 1};
+  s.bf16 = true;
+  NumpyRandomState rng(9);
+  const size_t nx = 2 * 32 * 23 * 23, ny = 2 * 32 * 21 * 21;
+  auto x = random_pair(nx, rng), w = random_pair(32 * 32 * 9, rng), b = random_pair(32, rng), g = random_pair(ny, rng);
+  struct Out {
+    std::vector<float> y, dx;
+  };
+  auto run = [&](bf16::Variant v, bf16::Impl i, Scratch<float>& ws) {
+    ImplScope scope(i);
+    VariantScope vscope(v);
+    Out o{std::vector<float>(ny), std::vector<float>(nx)};
+    std::vector<float> dw(w.f.size(), 0.f), db(32, 0.f);
+    conv2d_forward(o.y.data(), x.f.data(), w.f.data(), b.f.data(), s, ws);
+    conv2d_backward(o.dx.data(), dw.data(), db.data(), g.f.data(), x.f.data(), w.f.data(), s, ws);
+    return o;
+  };
+  auto worst = [](const std::vector<float>& a, const std::vector<float>& c) {
+    double m = 0, scale = 1e-30;
+    for (size_t i = 0; i < a.size(); ++i)
+      m = std::max(m, double(std::abs(a[i] - c[i]))), scale = std::max(scale, double(std::abs(c[i])));
+    return m / scale;
+  };
+  Scratch<float> ws;
+  const Out wino = run(bf16::Variant::kWinograd, bf16::Impl::kEmulated, ws);
+  const Out direct = run(bf16::Variant::kDirect, bf16::Impl::kEmulated, ws);
+  EXPECT_NE(wino.y, direct.y) << "forward";
+  EXPECT_NE(wino.dx, direct.dx) << "input gradient";
+  EXPECT_LT(worst(wino.y, direct.y), 2e-2) << "both are the same layer to bf16 accuracy";
+  const bf16::Impl fast = bf16::missing_isa().empty() ? bf16::Impl::kNative : bf16::Impl::kEmulated;
+  if (fast == bf16::Impl::kNative) {
+    const Out native = run(bf16::Variant::kWinograd, bf16::Impl::kNative, ws);
+    EXPECT_LT(worst(native.y, wino.y), 1e-5);
+    EXPECT_LT(worst(native.dx, wino.dx), 1e-5);
+  }
+  Scratch<float> frozen;
+  frozen.freeze();
+  const Out frozen_direct = run(bf16::Variant::kDirect, fast, frozen);
+  const Out frozen_wino = run(bf16::Variant::kWinograd, fast, frozen);
+  const Out fresh_wino = run(bf16::Variant::kWinograd, fast, ws);
+  EXPECT_EQ(frozen_wino.y, fresh_wino.y) << "the Winograd kernel read weights packed for the direct one";
+  EXPECT_NE(frozen_direct.y, frozen_wino.y);
 }
 
 // x with every value rounded to bf16 (both copies), and the check that a bf16 pass `f` is the double layer on its
