@@ -51,4 +51,4 @@ eval_video: false  # save episode 0 of every evaluation as PNG frames (and mp4 w
 replay_checksums: false  # every replay slot carries a checksum the learner verifies (tests, debugging)
 precision: bf16  # the learner's conv/deconv products: fp32, or bf16 operands with fp32 sums (needs AVX512-BF16)
 conv_kernel: winograd  # the fp32 stride-1 3x3 conv kernel (auto: winograd); a run's config.yaml names the one that ran it
-bf16_kernel: avx512-bf16/direct/convs  # the bf16 kernels, family/variant/layers (none for fp32; auto: this CPU's best family, all layers); a run's config.yaml names the one that ran it
+bf16_kernel: amx/direct/convs  # the bf16 kernels, family/variant/layers (none for fp32; auto: this CPU's best family, all layers); a run's config.yaml names the one that ran it
