@@ -66,6 +66,8 @@ bool cpu_has_amx();
 // benchmarks switch it; set_impl throws for an implementation this CPU lacks.
 void set_impl(Impl i);
 Impl impl();
+// What impl() is until set_impl is called: this CPU's best (AMX, else native, else emulated). `auto` resolves to it.
+Impl default_impl();
 const char* impl_name(Impl i);
 // How many product-kernel calls (a bf16 pass over one image's block of outputs or gradients) each implementation
 // has run in this process, counted where the call is handed to it: a test sees which kernels really ran.

@@ -45,7 +45,7 @@ KernelChoice choose_kernels(const std::string& conv_kernel, const std::string& b
     return k;
   }
   if (bf16_kernel == "auto") {
-    k.impl = bf16::impl();
+    k.impl = bf16::default_impl();
     k.variant = bf16::auto_variant(k.impl);
     k.layers = Bf16Layers::kAll;
   } else {

@@ -132,9 +132,9 @@ TEST(Config, KernelKeysResolveToTheKernelsThatRunAndRefuseBadNames) {
       error_of([&] { load_config({kConfigs, "", {"bf16_kernel=emulated/direct/all"}, ""}); });
   EXPECT_NE(fp32_named.find("precision is fp32"), std::string::npos) << fp32_named;
   if (!nn::bf16::missing_isa().empty()) GTEST_SKIP() << "no bf16 here: " << nn::bf16::missing_isa();
-  const std::string family = nn::bf16::impl_name(nn::bf16::impl());
+  const std::string family = nn::bf16::cpu_has_amx() ? "amx" : "avx512-bf16";  // not the process's current choice
   EXPECT_EQ(load_config({kConfigs, "", {"precision=bf16"}, ""}).bf16_kernel,
-            family + "/" + nn::bf16::variant_name(nn::bf16::auto_variant(nn::bf16::impl())) + "/all")
+            family + "/" + nn::bf16::variant_name(nn::bf16::auto_variant(nn::bf16::default_impl())) + "/all")
       << "auto: this CPU's family, its default variant, every layer";
   for (const char* name : {"emulated/direct/convs", "emulated/winograd/all", "avx512-bf16/winograd/convs",
                            "avx512-bf16/direct/all"})

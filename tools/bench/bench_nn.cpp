@@ -331,7 +331,8 @@ void run(const Options& o) {
   }
   ipc::SampleBatch batch;
   const auto L = make_learner(o, batch);
-  const std::vector<PeakRate> peak = measure_peaks(o.threads, 0.2);  // the shares' denominators, this minute
+  // The shares' denominators, this minute (0.5 s a loop, as rcac-bench peak: shorter runs read up to 20 % low here).
+  const std::vector<PeakRate> peak = measure_peaks(o.threads, 0.5);
   nlohmann::json layers = nlohmann::json::array();
   for (const auto& r : runs) {
     r.select(L.get());
@@ -371,7 +372,8 @@ void run(const Options& o) {
   auto summary = [&](const KernelRun& r) {
     auto or_null = [&](double v) { return o.learner ? nlohmann::json(v) : nlohmann::json(nullptr); };
     return nlohmann::json{
-        {"conv3x3_kernel", r.precision == Precision::kBf16 ? "bf16_direct" : conv3x3_kernel_name(r.kernel)},
+        {"conv3x3_kernel", r.precision == Precision::kBf16 ? std::string("bf16_") + bf16::variant_name(r.variant)
+                                                           : std::string(conv3x3_kernel_name(r.kernel))},
         {"kernels", r.label()},
         {"bf16_layers", r.precision == Precision::kBf16 ? bf16_layers_name(r.layers) : "none"},
         {"precision", precision_name(r.precision)},
@@ -397,12 +399,21 @@ void run(const Options& o) {
       for (const auto& r : runs) j["kernels"].push_back(summary(r));
       if (o.learner && runs[0].kernel == Conv3x3Kernel::kDirect && runs[1].precision == Precision::kFp32)
         j["direct_over_winograd_full_update"] = full(runs[0]) / full(runs[1]);
-      // The last fp32 run (the default fp32 kernel) over the last bf16 run (the last variant and layers asked for).
-      const KernelRun* fp32_main = nullptr;
+      // The last fp32 run (the default fp32 kernel) over the bf16 run `bf16_kernel: auto` would choose (its
+      // variant, all layers) where it ran, else the last bf16 run; bf16_kernel_of_ratio names the one divided by.
+      const KernelRun *fp32_main = nullptr, *bf16_main = nullptr;
       for (const auto& r : runs)
         if (r.precision == Precision::kFp32) fp32_main = &r;
-      if (o.learner && runs.back().precision == Precision::kBf16 && fp32_main)
-        j["fp32_over_bf16_full_update"] = full(*fp32_main) / full(runs.back());
+      for (const auto& r : runs)
+        if (r.precision == Precision::kBf16) bf16_main = &r;
+      for (const auto& r : runs)
+        if (r.precision == Precision::kBf16 && r.variant == bf16::auto_variant(bf16::impl()) &&
+            r.layers == Bf16Layers::kAll)
+          bf16_main = &r;
+      if (o.learner && bf16_main && fp32_main) {
+        j["fp32_over_bf16_full_update"] = full(*fp32_main) / full(*bf16_main);
+        j["bf16_kernel_of_ratio"] = bf16_main->label();
+      }
       if (o.learner && o.bf16_layers == "both" && o.bf16_variant != "both" && runs.size() > 1)
         j["bf16_convs_over_all_full_update"] = full(runs[runs.size() - 2]) / full(runs.back());
       if (o.learner && o.bf16_variant == "both") {  // each layers setting: direct over Winograd

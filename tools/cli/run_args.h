@@ -46,10 +46,18 @@ struct RunArgs {
       // defaults.yaml first: a key added to rcac after the run was made takes its default.
       apply_file(c, configs_dir() + "/defaults.yaml", true);
       apply_file(c, saved, false);
-      // A config.yaml without bf16_kernel was saved before the key existed: its bf16 learner rounded the convs only.
-      const bool saved_without_kernel_keys = !saved_sets_key(saved, "bf16_kernel");
+      const std::string saved_precision = c.precision;
       for (const auto& s : sets) apply_set(c, s);
       for (const auto& s : extra) apply_set(c, s);
+      bool names_kernel = false;
+      for (const auto* list : {&sets, &extra})
+        for (const auto& s : *list) names_kernel = names_kernel || s.rfind("bf16_kernel=", 0) == 0;
+      // A resume that switches precision runs the new precision's default kernels, unless --set names them.
+      const bool switched = c.precision != saved_precision && !names_kernel;
+      if (switched) c.bf16_kernel = "auto";
+      // A config.yaml without bf16_kernel was saved before the key existed: its bf16 learner rounded the convs only,
+      // on the direct kernels, and resumes on them (unless the resume switches precision or names a kernel).
+      const bool saved_without_kernel_keys = !saved_sets_key(saved, "bf16_kernel") && !switched && !names_kernel;
       validate(c);
       resolve_kernels(c, saved_without_kernel_keys);
       return c;

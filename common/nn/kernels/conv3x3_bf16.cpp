@@ -76,11 +76,12 @@ namespace {
 std::atomic<int> g_impl{-1};  // -1: not chosen yet
 std::atomic<uint64_t> g_calls[3];  // product-kernel calls each implementation ran (kernel_calls)
 inline void ran(Impl i) { g_calls[static_cast<int>(i)].fetch_add(1, std::memory_order_relaxed); }
+}  // namespace
+
 Impl default_impl() {
   static const Impl best = !missing_isa().empty() ? Impl::kEmulated : cpu_has_amx() ? Impl::kAmx : Impl::kNative;
   return best;
 }
-}  // namespace
 
 bool cpu_has_amx() {
 #if defined(RCAC_BF16_AMX_TU)

@@ -34,7 +34,7 @@ constexpr bool kDirect = std::is_same_v<T, float> && avx512::kAvailable;
 // then reused from the cache.
 // kBf16: the bf16 kernels' packing (bf16::pack_valid: AMX tiles or channel pairs, as bf16::impl() says).
 // kBf16Winograd: the bf16 Winograd kernel's (bf16::pack_winograd).
-enum class Packing { kDirect, kWinograd, kBf16, kBf16Winograd };
+enum class Packing { kDirect, kWinograd, kBf16, kBf16Winograd, kCount };
 inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int A, int B, bool transpose_flip,
                         Packing how = Packing::kDirect) {
   const int O = transpose_flip ? B : A, I = transpose_flip ? A : B;
@@ -55,7 +55,8 @@ inline float* pack_once(Scratch<float>& ws, int slot_offset, const float* w, int
   };
   // One cache key per layout: the bf16 direct packing differs by implementation (AMX tiles or channel pairs), so
   // its keys follow every Packing value's.
-  const int kind = how == Packing::kBf16 ? 4 + static_cast<int>(bf16::impl()) : static_cast<int>(how);
+  const int kind =
+      how == Packing::kBf16 ? static_cast<int>(Packing::kCount) + static_cast<int>(bf16::impl()) : static_cast<int>(how);
   const int layout = kind * 2 + (transpose_flip ? 1 : 0);
   if (ws.frozen()) {
     if (float* hit = ws.cached(w, layout)) return hit;

@@ -99,8 +99,9 @@ void conv3x3_winograd(float* out, const float* in, const float* packed, const fl
   float* V = temp;
   float* M = temp + 16 * wg::v_plane(I, tpad);
   wg::input_transform(V, in, I, H, W, pad, ty0, ty1, TW, tpad);
-  // The products read whole blocks of 48 tiles: pair every lane they read (past t_end: finite leftovers that
-  // reach only outputs the output transform never stores).
+  // The products read whole blocks of 48 tiles: pair every lane they read. Lanes past t_end hold whatever the
+  // scratch held (not always finite numbers once reinterpreted); lanes are independent tiles, and the output
+  // transform never loads theirs.
   pair_in_place(V, I, tpad, t_begin, t_begin + up_to(t_end - t_begin, wg::kTileBlock));
   const auto* V2 = reinterpret_cast<const uint32_t*>(V);
   const auto* U2 = reinterpret_cast<const uint32_t*>(packed);

@@ -3,7 +3,9 @@
 // transformed weights U = G g Gᵀ rounded to bf16 (pairs of input channels, as the direct bf16 kernels pair them),
 // the 16 products per tile summed in fp32 on vdpbf16ps (or its emulation, bf16::impl()). 16 multiply-adds per tile
 // and channel pair where the direct kernel needs 36. What it rounds are the transformed operands, not x and w: its
-// results are not the direct bf16 kernel's; its accuracy tests are the bf16 mode's bounds against the double layer.
+// results are not the direct bf16 kernel's, and its worst forward error is larger (0.0117 of the RMS measured,
+// against the direct kernel's 1e-2 bound; F(2×2, 3×3) is the smallest Winograd tile, so no tile keeps that bound):
+// its tests hold it to 1.5e-2 and the gradients' cosine bound. Opt-in (bf16_kernel …/winograd/…).
 // Never reads outside its inputs; deterministic (a fixed summation order).
 #pragma once
 

@@ -71,7 +71,10 @@ std::vector<bf16::Impl> dot_impls() {
 struct Shape {
   int M, N, K;
 };
-const Shape kShapes[] = {{1, 1, 1}, {7, 19, 5}, {13, 70, 301}, {101, 530, 33}, {6, 64, 512}, {200, 50, 600}};
+// {7, 50, 4100}: three packed K blocks of a narrow B (2 048 k each), the accumulation across them as the 39 200-wide
+// Linear forward runs it; {9, 4200, 130}: three column blocks of a wide B (2 016 columns each), as its weight gradient.
+const Shape kShapes[] = {{1, 1, 1},     {7, 19, 5},   {13, 70, 301},   {101, 530, 33},
+                         {6, 64, 512},  {200, 50, 600}, {7, 50, 4100}, {9, 4200, 130}};
 
 TEST(Bf16Gemm, IsTheDoubleProductOfTheRoundedOperandsForEveryLayoutAndEdge) {
   if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
@@ -96,7 +99,6 @@ TEST(Bf16Gemm, IsTheDoubleProductOfTheRoundedOperandsForEveryLayoutAndEdge) {
           // accumulate: C += the same product
           std::vector<float> C2 = C;
           bf16::gemm(C2.data(), A.data(), B.data(), s.M, s.N, s.K, ta, tb, true);
-          for (auto& v : C) v *= 2;
           std::vector<double> twice(on_rounded);
           for (auto& v : twice) v *= 2;
           EXPECT_LT(err_over_rms(C2, twice), 1e-5) << "accumulate";
