@@ -57,6 +57,11 @@ KernelChoice choose_kernels(const std::string& conv_kernel, const std::string& b
       throw std::invalid_argument("key 'bf16_kernel': '" + bf16_kernel +
                                   "' is not family/variant/layers (family amx, avx512-bf16 or emulated; variant "
                                   "direct or winograd; layers convs or all), none or auto");
+    if (k.variant == bf16::Variant::kWinograd)
+      throw std::invalid_argument("key 'bf16_kernel': " + bf16_kernel +
+                                  ": the bf16 Winograd variant is a measured experiment, not for runs — a whole update "
+                                  "on it fails the bf16 mode's accuracy bound (docs/nn.md); name the direct variant, "
+                                  "e.g. " + parts[0] + "/direct/" + parts[2] + " (rcac-bench nn --bf16-variant times it)");
     if (k.impl != bf16::Impl::kEmulated && !bf16::missing_isa().empty())
       throw std::invalid_argument("key 'bf16_kernel': " + bf16_kernel + " needs " + bf16::missing_isa());
     if (k.impl == bf16::Impl::kAmx && !bf16::cpu_has_amx())

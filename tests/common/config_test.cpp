@@ -136,8 +136,7 @@ TEST(Config, KernelKeysResolveToTheKernelsThatRunAndRefuseBadNames) {
   EXPECT_EQ(load_config({kConfigs, "", {"precision=bf16"}, ""}).bf16_kernel,
             family + "/" + nn::bf16::variant_name(nn::bf16::auto_variant(nn::bf16::default_impl())) + "/all")
       << "auto: this CPU's family, its default variant, every layer";
-  for (const char* name : {"emulated/direct/convs", "emulated/winograd/all", "avx512-bf16/winograd/convs",
-                           "avx512-bf16/direct/all"})
+  for (const char* name : {"emulated/direct/convs", "avx512-bf16/direct/convs", "avx512-bf16/direct/all"})
     EXPECT_EQ(load_config({kConfigs, "", {"precision=bf16", std::string("bf16_kernel=") + name}, ""}).bf16_kernel,
               name);
   for (const char* bad : {"avx512-bf16/fft/all", "avx512-bf16/direct", "neon/direct/all", "avx512-bf16/direct/most",
@@ -145,6 +144,11 @@ TEST(Config, KernelKeysResolveToTheKernelsThatRunAndRefuseBadNames) {
     const std::string e = error_of([&] { load_config({kConfigs, "", {"precision=bf16", std::string("bf16_kernel=") + bad}, ""}); });
     EXPECT_NE(e.find("key 'bf16_kernel'"), std::string::npos) << bad << ": " << e;
   }
+  // The Winograd variant is refused for runs, saying why and what to name instead.
+  const std::string wino =
+      error_of([&] { load_config({kConfigs, "", {"precision=bf16", "bf16_kernel=avx512-bf16/winograd/all"}, ""}); });
+  EXPECT_NE(wino.find("accuracy bound"), std::string::npos) << wino;
+  EXPECT_NE(wino.find("avx512-bf16/direct/all"), std::string::npos) << wino;
   if (!nn::bf16::cpu_has_amx()) {
     const std::string e =
         error_of([&] { load_config({kConfigs, "", {"precision=bf16", "bf16_kernel=amx/direct/all"}, ""}); });

@@ -264,13 +264,17 @@ TEST(RcacUpdate, LoadingAnotherArchitectureIsRefusedNamingTheEntry) {
 // precision: bf16 against fp32 on one whole update (the even one: RAE, both critics, both actors and α's) from the
 // same state and batch, on shapes where the bf16 kernels run their real blocks (32 filters): every loss within 2 %
 // and every parameter tensor's step (after − before) pointing the way the fp32 step does (cosine ≥ 0.99).
-TEST(RcacUpdate, ABf16UpdateStepsAsTheFp32UpdateDoes) {
+// Run for the default kernels (…/direct/all) and the first bf16 mode's (…/direct/convs). The Winograd variant
+// fails it (lowest step cosine 0.960, cure.pi.mlp.fc0.b, on the AMD EPYC), which is why configs refuse it.
+class Bf16Update : public ::testing::TestWithParam<std::string> {};
+TEST_P(Bf16Update, ABf16UpdateStepsAsTheFp32UpdateDoes) {
   if (!nn::bf16::missing_isa().empty()) GTEST_SKIP() << "precision: bf16 needs " << nn::bf16::missing_isa();
   TrainConfig c = tiny("rcac");
   c.image_size = 36, c.num_filters = 32, c.feature_dim = 50, c.hidden_dim = 64, c.batch_size = 32;
   const auto b0 = batch_for(c, 0, 2, 41), b1 = batch_for(c, 0, 2, 42);
   TrainConfig cb = c;
   cb.precision = "bf16";
+  cb.bf16_kernel = std::string(nn::bf16::impl_name(nn::bf16::default_impl())) + "/" + GetParam();
   RcacLearner f(c, 0, 2), h(cb, 0, 2);
   f.update(b0), f.update(b1);  // two fp32 updates (actors and α's moved once), so that the next steps everything
   Blobs start;
@@ -319,8 +323,49 @@ TEST(RcacUpdate, ABf16UpdateStepsAsTheFp32UpdateDoes) {
     EXPECT_GE(cos, 0.99) << before[k].first;
   }
   EXPECT_GT(checked, 20u);
-  std::printf("bf16 vs fp32, one update: worst loss difference %.4f %%, lowest step cosine %.5f (%s), %zu tensors\n",
-              100 * worst_loss, worst_cos, worst_name.c_str(), checked);
+  std::printf("bf16 (%s) vs fp32, one update: worst loss difference %.4f %%, lowest step cosine %.5f (%s), %zu "
+              "tensors\n",
+              cb.bf16_kernel.c_str(), 100 * worst_loss, worst_cos, worst_name.c_str(), checked);
+}
+INSTANTIATE_TEST_SUITE_P(Kernels, Bf16Update, ::testing::Values("direct/all", "direct/convs"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (auto& ch : n)
+                             if (ch == '/') ch = '_';
+                           return n;
+                         });
+
+// Which layers a bf16 learner rounds (the last part of bf16_kernel): with …/convs the 3×3 layers only — the
+// feature heads (the 39 200-wide Linear layers at 84×84), the decoder's first Linear and its strided last
+// deconvolution on fp32 GEMMs, as the first bf16 mode ran them; with …/all those too; set_precision switches them.
+TEST(RcacUpdate, TheBf16LayersSettingReachesEveryNetwork) {
+  if (!nn::bf16::missing_isa().empty()) GTEST_SKIP() << "precision: bf16 needs " << nn::bf16::missing_isa();
+  TrainConfig c = tiny("rcac");
+  c.precision = "bf16";
+  auto layers_of = [](const RcacLearner& L) {
+    const auto& dec = L.decoder()->stack;
+    const int last = dec.layers() - 1;
+    return std::vector<bool>{L.encoder()->head.bf16,
+                             L.target_encoder()->head.bf16,
+                             L.task().pi.head->bf16,
+                             L.cure()->pi.head->bf16,
+                             dec.fc_bf16(),
+                             dec.deconv_shape(last, 1).bf16,
+                             dec.deconv_shape(0, 1).bf16,
+                             L.encoder()->trunk.precision == nn::Precision::kBf16};
+  };
+  const std::vector<bool> all(8, true), convs{false, false, false, false, false, false, true, true}, none(8, false);
+  c.bf16_kernel = "emulated/direct/convs";
+  RcacLearner L(c, 0, 2);
+  EXPECT_EQ(layers_of(L), convs);
+  c.bf16_kernel = "emulated/direct/all";
+  RcacLearner A(c, 0, 2);
+  EXPECT_EQ(layers_of(A), all);
+  A.set_precision(nn::Precision::kFp32);
+  EXPECT_EQ(layers_of(A), none);
+  A.set_precision(nn::Precision::kBf16, nn::Bf16Layers::kConvs);
+  EXPECT_EQ(layers_of(A), convs);
+  nn::bf16::set_impl(nn::bf16::default_impl());
 }
 
 }  // namespace

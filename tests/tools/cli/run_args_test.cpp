@@ -51,8 +51,8 @@ TEST(RunArgs, ResumeKeepsTheSavedKernelsAndASwitchOfPrecisionPicksTheNewOnes) {
   EXPECT_EQ(resume(fp32, {"precision=bf16", "bf16_kernel=emulated/direct/convs"}).bf16_kernel,
             "emulated/direct/convs")
       << "a switch that names its kernels gets them";
-  const std::string bf16 = run_dir_with("bf16", {"precision=bf16", "bf16_kernel=emulated/winograd/convs"}, false);
-  EXPECT_EQ(resume(bf16).bf16_kernel, "emulated/winograd/convs") << "a resume runs the kernels that ran the run";
+  const std::string bf16 = run_dir_with("bf16", {"precision=bf16", "bf16_kernel=emulated/direct/convs"}, false);
+  EXPECT_EQ(resume(bf16).bf16_kernel, "emulated/direct/convs") << "a resume runs the kernels that ran the run";
   const TrainConfig to_fp32 = resume(bf16, {"precision=fp32"});
   EXPECT_EQ(to_fp32.bf16_kernel, "none");
 }
