@@ -4,6 +4,8 @@
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
+
+#include "tools/bench/accumulator_sum.h"
 #endif
 
 namespace rcac::bench {
@@ -25,13 +27,7 @@ double fma_registers(long steps) {
 #pragma GCC unroll 24
     for (int i = 0; i < 24; ++i) acc[i] = _mm512_fmadd_ps(acc[i], a, b);
   }
-  __m512 s = acc[0];
-  for (int i = 1; i < 24; ++i) s = _mm512_add_ps(s, acc[i]);
-  alignas(64) float lanes[16];
-  _mm512_store_ps(lanes, s);
-  double sum = 0;
-  for (float v : lanes) sum += v;
-  return sum;
+  return sum_accumulators(acc);
 }
 #endif
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "tools/bench/accumulator_sum.h"
+
 #if !defined(__AVX512BF16__)
 #error "peak_loops_bf16.cpp must be built with -mavx512bf16"
 #endif
@@ -13,15 +15,6 @@ namespace rcac::bench {
 namespace {
 inline __m512 dp(__m512 acc, __m512i a, __m512i b) {
   return _mm512_dpbf16_ps(acc, reinterpret_cast<__m512bh&>(a), reinterpret_cast<__m512bh&>(b));
-}
-double reduce(__m512 (&acc)[24]) {
-  __m512 s = acc[0];
-  for (int i = 1; i < 24; ++i) s = _mm512_add_ps(s, acc[i]);
-  alignas(64) float lanes[16];
-  _mm512_store_ps(lanes, s);
-  double sum = 0;
-  for (float v : lanes) sum += v;
-  return sum;
 }
 // An L1-resident block of bf16 pairs (small values: the sums stay finite).
 struct L1Block {
@@ -52,7 +45,7 @@ double direct_mix(long steps) {
       acc[3 * j + 2] = dp(acc[3 * j + 2], x2, wv);
     }
   }
-  return reduce(acc);
+  return sum_accumulators(acc);
 }
 }  // namespace
 
@@ -64,7 +57,7 @@ double dp_registers(long steps) {
 #pragma GCC unroll 24
     for (int i = 0; i < 24; ++i) acc[i] = dp(acc[i], a, b);
   }
-  return reduce(acc);
+  return sum_accumulators(acc);
 }
 double dp_direct_mix(long steps) { return direct_mix<0>(steps); }
 double dp_direct_mix_unaligned(long steps) { return direct_mix<4>(steps); }

@@ -19,6 +19,7 @@
 #include "common/nn/kernels/conv3x3_bf16.h"
 #include "common/nn/conv_transpose2d.h"
 #include "common/numpy_random.h"
+#include "tests/common/nn/kernels/accuracy.h"
 
 namespace rcac::nn {
 namespace {
@@ -84,19 +85,8 @@ Pair random_pair(size_t n, NumpyRandomState& rng, bool relu = false) {
   }
   return p;
 }
-// max |f − d| over the RMS of d.
-double err_over_rms(const std::vector<float>& f, const std::vector<double>& d) {
-  double ss = 0, worst = 0;
-  for (double v : d) ss += v * v;
-  const double rms = std::sqrt(ss / d.size());
-  for (size_t i = 0; i < d.size(); ++i) worst = std::max(worst, std::abs(f[i] - d[i]));
-  return worst / rms;
-}
-double cosine(const std::vector<float>& f, const std::vector<double>& d) {
-  double fd = 0, ff = 0, dd = 0;
-  for (size_t i = 0; i < d.size(); ++i) fd += f[i] * d[i], ff += double(f[i]) * f[i], dd += d[i] * d[i];
-  return fd / std::sqrt(ff * dd);
-}
+using test::cosine;
+using test::err_over_rms;
 
 struct ImplScope {
   explicit ImplScope(bf16::Impl i) : saved(bf16::impl()) { bf16::set_impl(i); }

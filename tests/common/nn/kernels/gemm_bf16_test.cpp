@@ -16,6 +16,7 @@
 #include "common/nn/kernels/gemm_bf16.h"
 #include "common/nn/linear.h"
 #include "common/numpy_random.h"
+#include "tests/common/nn/kernels/accuracy.h"
 
 namespace rcac::nn {
 namespace {
@@ -29,19 +30,8 @@ std::vector<float> rounded(std::vector<float> v) {
   for (auto& x : v) x = bf16::round(x);
   return v;
 }
-// max |f − d| over the RMS of d.
-double err_over_rms(const std::vector<float>& f, const std::vector<double>& d) {
-  double ss = 0, worst = 0;
-  for (double v : d) ss += v * v;
-  const double rms = std::sqrt(ss / d.size());
-  for (size_t i = 0; i < d.size(); ++i) worst = std::max(worst, std::abs(f[i] - d[i]));
-  return worst / rms;
-}
-double cosine(const std::vector<float>& f, const std::vector<double>& d) {
-  double fd = 0, ff = 0, dd = 0;
-  for (size_t i = 0; i < d.size(); ++i) fd += f[i] * d[i], ff += double(f[i]) * f[i], dd += d[i] * d[i];
-  return fd / std::sqrt(ff * dd);
-}
+using test::cosine;
+using test::err_over_rms;
 // C = op(A)·op(B) in double, on the stored layouts of gemm().
 std::vector<double> reference(const std::vector<float>& A, const std::vector<float>& B, int M, int N, int K, bool ta,
                               bool tb) {

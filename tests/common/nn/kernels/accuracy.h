@@ -1,0 +1,27 @@
+// accuracy.h — the two measures the bf16 kernel tests hold a float result against its double reference by
+// (bf16_test.cpp, gemm_bf16_test.cpp): the worst error over the reference's RMS, and the cosine of the two.
+// Tests only; never changes the vectors it reads.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace rcac::nn::test {
+
+// max |f − d| over the RMS of d.
+inline double err_over_rms(const std::vector<float>& f, const std::vector<double>& d) {
+  double ss = 0, worst = 0;
+  for (double v : d) ss += v * v;
+  const double rms = std::sqrt(ss / d.size());
+  for (size_t i = 0; i < d.size(); ++i) worst = std::max(worst, std::abs(f[i] - d[i]));
+  return worst / rms;
+}
+
+inline double cosine(const std::vector<float>& f, const std::vector<double>& d) {
+  double fd = 0, ff = 0, dd = 0;
+  for (size_t i = 0; i < d.size(); ++i) fd += f[i] * d[i], ff += double(f[i]) * f[i], dd += d[i] * d[i];
+  return fd / std::sqrt(ff * dd);
+}
+
+}  // namespace rcac::nn::test
