@@ -96,8 +96,8 @@ std::vector<ConfigField> make_fields() {
         "avx512-bf16/winograd/convs", "amx/direct/all", "amx/direct/convs", "amx/winograd/all", "amx/winograd/convs",
         "emulated/direct/all", "emulated/direct/convs", "emulated/winograd/all", "emulated/winograd/convs"},
        true,
-       "the bf16 kernels, family/variant/layers (none for fp32; auto: this CPU's best family, all layers); a run's "
-       "config.yaml names the one that ran it"},
+       "the bf16 kernels, family/variant/layers (none for fp32; auto: this CPU's best family, direct, convs); a "
+       "run's config.yaml names the one that ran it"},
   };
 }
 

@@ -22,6 +22,10 @@ bool parse_precision(const std::string& s, Precision* p);
 enum class Bf16Layers { kConvs, kAll };
 const char* bf16_layers_name(Bf16Layers l);  // "convs" or "all"
 bool parse_bf16_layers(const std::string& s, Bf16Layers* l);
+// The layers `bf16_kernel: auto` rounds: kConvs. The learning check with every layer in bf16 (docs/results.md,
+// 2026-12-24) reconstructed worse than fp32 from mid-run on (the RAE loss 10–23 % above fp32's, where the convs
+// setting stays within −4 % to +2 %) for a 3–9 % faster update on Zen 5: `all` runs only where a config names it.
+Bf16Layers auto_bf16_layers();
 
 namespace bf16 {
 

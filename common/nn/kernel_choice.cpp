@@ -47,7 +47,7 @@ KernelChoice choose_kernels(const std::string& conv_kernel, const std::string& b
   if (bf16_kernel == "auto") {
     k.impl = bf16::default_impl();
     k.variant = bf16::auto_variant(k.impl);
-    k.layers = Bf16Layers::kAll;
+    k.layers = auto_bf16_layers();
   } else {
     const std::vector<std::string> parts = split(bf16_kernel, '/');
     if (bf16_kernel == "none")

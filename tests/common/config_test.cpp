@@ -134,8 +134,9 @@ TEST(Config, KernelKeysResolveToTheKernelsThatRunAndRefuseBadNames) {
   if (!nn::bf16::missing_isa().empty()) GTEST_SKIP() << "no bf16 here: " << nn::bf16::missing_isa();
   const std::string family = nn::bf16::cpu_has_amx() ? "amx" : "avx512-bf16";  // not the process's current choice
   EXPECT_EQ(load_config({kConfigs, "", {"precision=bf16"}, ""}).bf16_kernel,
-            family + "/" + nn::bf16::variant_name(nn::bf16::auto_variant(nn::bf16::default_impl())) + "/all")
-      << "auto: this CPU's family, its default variant, every layer";
+            family + "/" + nn::bf16::variant_name(nn::bf16::auto_variant(nn::bf16::default_impl())) + "/convs")
+      << "auto: this CPU's family, its default variant, the conv layers (every layer in bf16 failed the learning "
+         "check)";
   for (const char* name : {"emulated/direct/convs", "avx512-bf16/direct/convs", "avx512-bf16/direct/all"})
     EXPECT_EQ(load_config({kConfigs, "", {"precision=bf16", std::string("bf16_kernel=") + name}, ""}).bf16_kernel,
               name);

@@ -264,7 +264,7 @@ TEST(RcacUpdate, LoadingAnotherArchitectureIsRefusedNamingTheEntry) {
 // precision: bf16 against fp32 on one whole update (the even one: RAE, both critics, both actors and α's) from the
 // same state and batch, on shapes where the bf16 kernels run their real blocks (32 filters): every loss within 2 %
 // and every parameter tensor's step (after − before) pointing the way the fp32 step does (cosine ≥ 0.99).
-// Run for the default kernels (…/direct/all) and the first bf16 mode's (…/direct/convs). The Winograd variant
+// Run for both layer settings: the default (…/direct/convs) and every layer in bf16 (…/direct/all). The Winograd variant
 // fails it (lowest step cosine 0.960, cure.pi.mlp.fc0.b, on the AMD EPYC), which is why configs refuse it.
 class Bf16Update : public ::testing::TestWithParam<std::string> {};
 TEST_P(Bf16Update, ABf16UpdateStepsAsTheFp32UpdateDoes) {

@@ -35,7 +35,7 @@ struct Options {
   bool json = false, learner = true;
   std::string kernel = "winograd";  // the stride-1 3×3 kernel: winograd, direct or both
   std::string precision = "fp32";   // the conv/deconv products: fp32, bf16 or both
-  std::string bf16_layers = "all";  // the layers a bf16 run rounds: convs, all or both
+  std::string bf16_layers = "convs";  // the layers a bf16 run rounds: convs (as auto), all or both
   std::string bf16_variant = "direct";  // the bf16 stride-1 kernel: direct, winograd or both
 };
 
@@ -400,7 +400,7 @@ void run(const Options& o) {
       if (o.learner && runs[0].kernel == Conv3x3Kernel::kDirect && runs[1].precision == Precision::kFp32)
         j["direct_over_winograd_full_update"] = full(runs[0]) / full(runs[1]);
       // The last fp32 run (the default fp32 kernel) over the bf16 run `bf16_kernel: auto` would choose (its
-      // variant, all layers) where it ran, else the last bf16 run; bf16_kernel_of_ratio names the one divided by.
+      // variant and layers) where it ran, else the last bf16 run; bf16_kernel_of_ratio names the one divided by.
       const KernelRun *fp32_main = nullptr, *bf16_main = nullptr;
       for (const auto& r : runs)
         if (r.precision == Precision::kFp32) fp32_main = &r;
@@ -408,7 +408,7 @@ void run(const Options& o) {
         if (r.precision == Precision::kBf16) bf16_main = &r;
       for (const auto& r : runs)
         if (r.precision == Precision::kBf16 && r.variant == bf16::auto_variant(bf16::impl()) &&
-            r.layers == Bf16Layers::kAll)
+            r.layers == auto_bf16_layers())
           bf16_main = &r;
       if (o.learner && bf16_main && fp32_main) {
         j["fp32_over_bf16_full_update"] = full(*fp32_main) / full(*bf16_main);
@@ -465,8 +465,8 @@ void add_nn_command(CLI::App& app) {
                   "the learner's conv/deconv products: fp32 (default), bf16, or both (alternated)")
       ->check(CLI::IsMember({"fp32", "bf16", "both"}));
   cmd->add_option("--bf16-layers", o->bf16_layers,
-                  "the layers bf16 rounds: all (default: convs, the 39200-wide Linear layers and the last deconv), "
-                  "convs (the first bf16 mode's), or both (alternated)")
+                  "the layers bf16 rounds: convs (default, as bf16_kernel: auto), all (also the 39200-wide Linear "
+                  "layers and the last deconv), or both (alternated)")
       ->check(CLI::IsMember({"convs", "all", "both"}));
   cmd->add_option("--bf16-variant", o->bf16_variant,
                   "the bf16 stride-1 3x3 kernel: direct (default), winograd (F(2x2,3x3), transformed operands "

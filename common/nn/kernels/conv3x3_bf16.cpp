@@ -27,6 +27,7 @@ bool parse_precision(const std::string& s, Precision* p) {
   return false;
 }
 const char* bf16_layers_name(Bf16Layers l) { return l == Bf16Layers::kAll ? "all" : "convs"; }
+Bf16Layers auto_bf16_layers() { return Bf16Layers::kConvs; }
 bool parse_bf16_layers(const std::string& s, Bf16Layers* l) {
   if (s == "convs") return *l = Bf16Layers::kConvs, true;
   if (s == "all") return *l = Bf16Layers::kAll, true;

@@ -47,7 +47,7 @@ TEST(RunArgs, ResumeKeepsTheSavedKernelsAndASwitchOfPrecisionPicksTheNewOnes) {
   EXPECT_EQ(resume(fp32).bf16_kernel, "none");
   const TrainConfig to_bf16 = resume(fp32, {"precision=bf16"});
   EXPECT_EQ(to_bf16.precision, "bf16");
-  EXPECT_EQ(to_bf16.bf16_kernel, family + "/direct/all") << "the switch runs bf16's default kernels";
+  EXPECT_EQ(to_bf16.bf16_kernel, family + "/direct/convs") << "the switch runs bf16's default kernels";
   EXPECT_EQ(resume(fp32, {"precision=bf16", "bf16_kernel=emulated/direct/convs"}).bf16_kernel,
             "emulated/direct/convs")
       << "a switch that names its kernels gets them";
@@ -66,10 +66,12 @@ TEST(RunArgs, AConfigSavedBeforeTheKernelKeysResumesOnTheKernelsThatRanIt) {
   ASSERT_EQ(text.find("bf16_kernel"), std::string::npos) << "the old file has no kernel keys";
   EXPECT_EQ(resume(old).bf16_kernel, family + "/direct/convs") << "the first bf16 mode: convs, direct";
   EXPECT_EQ(resume(old).conv_kernel, "winograd");
-  EXPECT_EQ(resume(old, {"bf16_kernel=auto"}).bf16_kernel, family + "/direct/all")
+  EXPECT_EQ(resume(old, {"bf16_kernel=auto"}).bf16_kernel, family + "/direct/convs")
       << "asking for auto on resume gets today's default";
+  EXPECT_EQ(resume(old, {"bf16_kernel=" + family + "/direct/all"}).bf16_kernel, family + "/direct/all")
+      << "a resume that names other kernels gets them";
   const std::string old_fp32 = run_dir_with("old_fp32", {}, true);
-  EXPECT_EQ(resume(old_fp32, {"precision=bf16"}).bf16_kernel, family + "/direct/all");
+  EXPECT_EQ(resume(old_fp32, {"precision=bf16"}).bf16_kernel, family + "/direct/convs");
 }
 
 }  // namespace
