@@ -72,4 +72,4 @@ eval_video: false             # episode 0 of each evaluation as PNG frames (+ mp
 replay_checksums: false       # checksum every replay slot, verified when sampled
 precision: fp32               # fp32 | bf16: the learner's conv/deconv products (bf16 needs AVX512-BF16)
 conv_kernel: auto             # fp32 stride-1 3x3 kernel: auto | winograd | direct (auto: winograd; config.yaml names it)
-bf16_kernel: auto             # none (fp32) | auto | family/variant/layers, e.g. avx512-bf16/direct/convs, which auto is here (docs/nn.md; config.yaml names it)
+bf16_kernel: auto             # none (fp32) | auto | family/variant/layers, e.g. avx512-bf16/direct/convs, auto's without AMX (docs/nn.md; config.yaml names it)

@@ -97,7 +97,7 @@ class RcacLearner {
   const nn::Encoder<float>* target_encoder() const { return enc_target_.get(); }
   const nn::Decoder<float>* decoder() const { return dec_.get(); }
   // The conv/deconv products of every later update (the config's `precision` until changed; benchmarks switch it).
-  void set_precision(nn::Precision p, nn::Bf16Layers layers = nn::Bf16Layers::kAll);
+  void set_precision(nn::Precision p, nn::Bf16Layers layers = nn::auto_bf16_layers());
 
  private:
   void rae_step(const ipc::SampleBatch& b, UpdateStats& s);

@@ -1,6 +1,6 @@
 # reacher-100k.yaml — the seed paper's strongest claim, tried: reacher_hard at 100 k env steps, both modes, seeds 1–3,
-# bf16 conv layers (avx512-bf16/direct/convs: the kernel whose learning check and update test back it; the committed
-# partial cells ran it), an evaluation (and diagnostics row) every 5 000 env steps, checkpoints every 250 updates.
+# bf16 conv layers (avx512-bf16/direct/convs: the layers whose learning check backs them, on this CPU kind's family;
+# the committed partial cells ran it), an evaluation (and diagnostics row) every 5 000 env steps, checkpoints every 250 updates.
 # 25 000 updates per cell (the 1 000-update init burst, then one per agent step at action repeat 4). Cells run seed by
 # seed (both modes of seed 1 first); run it over as many sittings as it takes, each resuming from the newest checkpoint:
 #   tools/rcac-sweep configs/sweeps/reacher-100k.yaml --out runs/reacher-100k --jobs 2

@@ -1,11 +1,13 @@
-// reference_models_test.cpp — our MJCF models against dm_control's originals in ../shared/reference (present only
-// in the developers' checkout; skipped, saying why, when absent). The compiled models must agree field by field,
+// reference_models_test.cpp — our MJCF models against dm_control's originals, read from the folder that
+// RCAC_DMC_REFERENCE_DIR names (a copy of dm_control's suite/ with its .xml files; never part of this project:
+// skipped, saying why, when the variable is unset or a file is absent). The compiled models must agree field by field,
 // and 1000 steps under the same actions must give the same states. Tolerance: 1e-12 absolute (the compiled
 // numbers are equal, so the trajectories are expected to be bit-identical; the slack only guards against
 // compiler-level reassociation of equal inputs, which would still show as ~1e-16).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -17,13 +19,18 @@
 namespace rcac {
 namespace {
 
-const std::string kRefDir = std::string(RCAC_SOURCE_DIR) + "/../shared/reference/dm_control_suite";
+std::string reference_dir() {
+  const char* d = std::getenv("RCAC_DMC_REFERENCE_DIR");
+  return d ? d : "";
+}
 
 class ReferenceModel : public testing::TestWithParam<const char*> {
  protected:
   void SetUp() override {
-    const std::string ref = kRefDir + "/" + GetParam() + ".xml";
-    if (!std::filesystem::exists(ref)) GTEST_SKIP() << "reference model " << ref << " is absent (no ../shared)";
+    if (reference_dir().empty())
+      GTEST_SKIP() << "RCAC_DMC_REFERENCE_DIR is unset (set it to a folder of dm_control's suite .xml files)";
+    const std::string ref = reference_dir() + "/" + GetParam() + ".xml";
+    if (!std::filesystem::exists(ref)) GTEST_SKIP() << "reference model " << ref << " is absent";
     ours_ = load_model_xml(models_dir() + "/" + GetParam() + ".xml");
     theirs_ = load_model_xml(ref);
   }

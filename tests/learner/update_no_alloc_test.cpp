@@ -66,8 +66,11 @@ TEST_P(NoAllocation, RcacLearnerUpdateAllocatesNothingAfterItsFirstCall) {
 #else
   TrainConfig c;  // the paper's settings: 84×84×3 frames, stack 3, batch 128, hidden 1024
   c.mode = "rcac";
-  c.precision = GetParam();
+  c.precision = GetParam() == "fp32" ? "fp32" : "bf16";
   if (c.precision == "bf16" && !nn::bf16::missing_isa().empty()) GTEST_SKIP() << nn::bf16::missing_isa();
+  // bf16: auto's kernels (the conv layers); bf16_all: every layer, the wide Linear ones on the bf16 GEMM too
+  if (GetParam() == "bf16_all")
+    c.bf16_kernel = std::string(nn::bf16::impl_name(nn::bf16::default_impl())) + "/direct/all";
   const int A = 2, B = static_cast<int>(c.batch_size);
   RcacLearner learner(c, 0, A);
   ipc::SampleBatch b;
@@ -97,7 +100,7 @@ TEST_P(NoAllocation, RcacLearnerUpdateAllocatesNothingAfterItsFirstCall) {
 #endif
 }
 
-INSTANTIATE_TEST_SUITE_P(Precision, NoAllocation, ::testing::Values("fp32", "bf16"),
+INSTANTIATE_TEST_SUITE_P(Precision, NoAllocation, ::testing::Values("fp32", "bf16", "bf16_all"),
                          [](const auto& info) { return info.param; });
 
 }  // namespace

@@ -246,13 +246,16 @@ void time_inference(const Options& o, const NetConfig& c, KernelRun& r) {
 void run_data_parallel(const Options& o, int rank, int ranks) {
   set_threads(o.threads);
   if (o.precision == "both") throw std::runtime_error("--precision both is not run over MPI ranks: pick one");
+  if (o.bf16_layers == "both") throw std::runtime_error("--bf16-layers both is not run over MPI ranks: pick one");
+  Bf16Layers layers = auto_bf16_layers();
+  parse_bf16_layers(o.bf16_layers, &layers);
   if (o.batch % ranks != 0)
     throw std::runtime_error("--batch " + std::to_string(o.batch) + " does not split over " + std::to_string(ranks) +
                              " ranks");
   learner::MpiReducer reducer(MPI_COMM_WORLD);
   ipc::SampleBatch batch;
   const auto L = make_learner(o, batch, {rank, ranks, &reducer});
-  L->set_precision(o.precision == "bf16" ? Precision::kBf16 : Precision::kFp32);
+  L->set_precision(o.precision == "bf16" ? Precision::kBf16 : Precision::kFp32, layers);
   L->update(batch), L->update(batch);  // warm-up, ending on an odd update
   std::vector<double> cycles, odds, evens, comm_ms, bytes, calls;
   for (int k = 0; k < o.cycles; ++k) {
@@ -278,6 +281,7 @@ void run_data_parallel(const Options& o, int rank, int ranks) {
     const nlohmann::json j{{"full_update_ms", full},          {"full_update_min_ms", *std::min_element(cycles.begin(), cycles.end())},
                            {"critic_only_update_ms", median(odds)}, {"even_update_ms", median(evens)},
                            {"learner_update_ms", full},        {"precision", o.precision},
+                           {"bf16_layers", o.precision == "bf16" ? bf16_layers_name(layers) : "none"},
                            {"ranks", ranks},                   {"allreduce_ms", comm},
                            {"allreduce_bytes", median(bytes)}, {"allreduce_share", comm / full},
                            {"allreduce_calls", median(calls)},
@@ -289,8 +293,9 @@ void run_data_parallel(const Options& o, int rank, int ranks) {
     return;
   }
   std::printf("rcac-bench nn — %s; data-parallel over %d ranks: global batch %d (%d per rank), %dx%d, %d threads per "
-              "rank, %s\n", machine_line().c_str(), ranks, o.batch, L->local_batch(), o.size, o.size, o.threads,
-              o.precision.c_str());
+              "rank, %s%s%s\n", machine_line().c_str(), ranks, o.batch, L->local_batch(), o.size, o.size, o.threads,
+              o.precision.c_str(), o.precision == "bf16" ? ", layers " : "",
+              o.precision == "bf16" ? bf16_layers_name(layers) : "");
   std::printf("full RCAC update (median over %d 2-update cycles, slowest rank): %.1f ms  [odd: %.1f ms, even: %.1f ms]\n"
               "gradient averaging: %.1f ms per update (%.1f %% of it), %.1f MB per update\n",
               o.cycles, full, median(odds), median(evens), comm, 100 * comm / full, median(bytes) / 1e6);
@@ -388,7 +393,8 @@ void run(const Options& o) {
         {"infer_conv_zero_share", r.zero_share},
         {"gflop_per_s", or_null(o.learner ? gflop / full(r) * 1e3 : 0)}};
   };
-  const KernelRun& main_run = runs.back();  // the default kernel when both were run
+  // The last run: the default fp32 kernel of --conv-kernel both, or the last bf16 run (all, with --bf16-layers both).
+  const KernelRun& main_run = runs.back();
   if (o.json) {
     nlohmann::json j = summary(main_run);
     j.update({{"cycles", o.cycles}, {"gflop_per_update", gflop}, {"state_hash_ms", median(hash_ms)}, {"threads", o.threads}, {"batch", B},
