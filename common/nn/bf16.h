@@ -22,9 +22,9 @@ bool parse_precision(const std::string& s, Precision* p);
 enum class Bf16Layers { kConvs, kAll };
 const char* bf16_layers_name(Bf16Layers l);  // "convs" or "all"
 bool parse_bf16_layers(const std::string& s, Bf16Layers* l);
-// The layers `bf16_kernel: auto` rounds: kConvs. The learning check with every layer in bf16 (docs/results.md,
-// 2026-12-24) reconstructed worse than fp32 from mid-run on (the RAE loss 10–23 % above fp32's, where the convs
-// setting stays within −4 % to +2 %) for a 3–9 % faster update on Zen 5: `all` runs only where a config names it.
+// The layers `bf16_kernel: auto` rounds: kConvs, the one setting whose learning check tracked fp32 (on AMX,
+// docs/results.md). On the AMD EPYC both settings' runs of that check drifted from the fp32 run alike (a matter of
+// machine or chance, not of layers, 2026-12-24), so kAll — 3–9 % faster there — runs only where a config names it.
 Bf16Layers auto_bf16_layers();
 
 namespace bf16 {

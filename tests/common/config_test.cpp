@@ -135,8 +135,7 @@ TEST(Config, KernelKeysResolveToTheKernelsThatRunAndRefuseBadNames) {
   const std::string family = nn::bf16::cpu_has_amx() ? "amx" : "avx512-bf16";  // not the process's current choice
   EXPECT_EQ(load_config({kConfigs, "", {"precision=bf16"}, ""}).bf16_kernel,
             family + "/" + nn::bf16::variant_name(nn::bf16::auto_variant(nn::bf16::default_impl())) + "/convs")
-      << "auto: this CPU's family, its default variant, the conv layers (every layer in bf16 failed the learning "
-         "check)";
+      << "auto: this CPU's family, its default variant, the conv layers (the setting with a clean learning check)";
   for (const char* name : {"emulated/direct/convs", "avx512-bf16/direct/convs", "avx512-bf16/direct/all"})
     EXPECT_EQ(load_config({kConfigs, "", {"precision=bf16", std::string("bf16_kernel=") + name}, ""}).bf16_kernel,
               name);
