@@ -23,8 +23,8 @@ enum class Bf16Layers { kConvs, kAll };
 const char* bf16_layers_name(Bf16Layers l);  // "convs" or "all"
 bool parse_bf16_layers(const std::string& s, Bf16Layers* l);
 // The layers `bf16_kernel: auto` rounds: kConvs, the one setting whose learning check tracked fp32 (on AMX,
-// docs/results.md). On the AMD EPYC both settings' runs of that check drifted from the fp32 run alike (a matter of
-// machine or chance, not of layers, 2026-12-24), so kAll — 3–9 % faster there — runs only where a config names it.
+// docs/results.md). On the AMD EPYC both settings' runs of that check drifted from the fp32 run alike (the kernel
+// family or chance, not the layers, 2026-12-24), so kAll — 3–9 % faster there — runs only where a config names it.
 Bf16Layers auto_bf16_layers();
 
 namespace bf16 {
