@@ -249,6 +249,7 @@ void run_data_parallel(const Options& o, int rank, int ranks) {
   if (o.bf16_layers == "both") throw std::runtime_error("--bf16-layers both is not run over MPI ranks: pick one");
   Bf16Layers layers = auto_bf16_layers();
   parse_bf16_layers(o.bf16_layers, &layers);
+  const std::string layers_label = o.precision == "bf16" ? bf16_layers_name(layers) : "none";
   if (o.batch % ranks != 0)
     throw std::runtime_error("--batch " + std::to_string(o.batch) + " does not split over " + std::to_string(ranks) +
                              " ranks");
@@ -281,7 +282,7 @@ void run_data_parallel(const Options& o, int rank, int ranks) {
     const nlohmann::json j{{"full_update_ms", full},          {"full_update_min_ms", *std::min_element(cycles.begin(), cycles.end())},
                            {"critic_only_update_ms", median(odds)}, {"even_update_ms", median(evens)},
                            {"learner_update_ms", full},        {"precision", o.precision},
-                           {"bf16_layers", o.precision == "bf16" ? bf16_layers_name(layers) : "none"},
+                           {"bf16_layers", layers_label},
                            {"ranks", ranks},                   {"allreduce_ms", comm},
                            {"allreduce_bytes", median(bytes)}, {"allreduce_share", comm / full},
                            {"allreduce_calls", median(calls)},
@@ -293,9 +294,8 @@ void run_data_parallel(const Options& o, int rank, int ranks) {
     return;
   }
   std::printf("rcac-bench nn — %s; data-parallel over %d ranks: global batch %d (%d per rank), %dx%d, %d threads per "
-              "rank, %s%s%s\n", machine_line().c_str(), ranks, o.batch, L->local_batch(), o.size, o.size, o.threads,
-              o.precision.c_str(), o.precision == "bf16" ? ", layers " : "",
-              o.precision == "bf16" ? bf16_layers_name(layers) : "");
+              "rank, %s%s\n", machine_line().c_str(), ranks, o.batch, L->local_batch(), o.size, o.size, o.threads,
+              o.precision.c_str(), o.precision == "bf16" ? (", layers " + layers_label).c_str() : "");
   std::printf("full RCAC update (median over %d 2-update cycles, slowest rank): %.1f ms  [odd: %.1f ms, even: %.1f ms]\n"
               "gradient averaging: %.1f ms per update (%.1f %% of it), %.1f MB per update\n",
               o.cycles, full, median(odds), median(evens), comm, 100 * comm / full, median(bytes) / 1e6);
