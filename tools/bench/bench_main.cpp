@@ -1,5 +1,5 @@
 // rcac-bench — throughput benchmarks, one subcommand per stage (env, nn, ipc), the whole pipeline (system) and the CPU's
-// own multiply-add rates (peak).
+// own multiply-add rates (peak), and the accuracy of bf16 Winograd tiles (winograd-error).
 // Benchmarks print tables and JSON; they never pass or fail on a timing.
 #include <CLI/CLI.hpp>
 
@@ -13,6 +13,7 @@
 #include "tools/bench/bench_nn.h"
 #include "tools/bench/bench_peak.h"
 #include "tools/bench/bench_system.h"
+#include "tools/bench/bench_winograd_error.h"
 
 int main(int argc, char** argv) {
   // Under mpirun/srun `rcac-bench nn` times the data-parallel update; a plain start never touches MPI.
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   rcac::bench::add_ipc_command(app);
   rcac::bench::add_system_command(app);
   rcac::bench::add_peak_command(app);
+  rcac::bench::add_winograd_error_command(app);
   try {
     RCAC_PARSE(app, argc, argv);
   } catch (const std::exception& e) {

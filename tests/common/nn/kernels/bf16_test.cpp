@@ -19,7 +19,7 @@
 #include "common/nn/kernels/conv3x3_bf16.h"
 #include "common/nn/conv_transpose2d.h"
 #include "common/numpy_random.h"
-#include "tests/common/nn/kernels/accuracy.h"
+#include "common/nn/accuracy.h"
 
 namespace rcac::nn {
 namespace {
@@ -85,8 +85,8 @@ Pair random_pair(size_t n, NumpyRandomState& rng, bool relu = false) {
   }
   return p;
 }
-using test::cosine;
-using test::err_over_rms;
+using accuracy::cosine;
+using accuracy::err_over_rms;
 
 struct ImplScope {
   explicit ImplScope(bf16::Impl i) : saved(bf16::impl()) { bf16::set_impl(i); }

@@ -16,7 +16,7 @@
 #include "common/nn/kernels/gemm_bf16.h"
 #include "common/nn/linear.h"
 #include "common/numpy_random.h"
-#include "tests/common/nn/kernels/accuracy.h"
+#include "common/nn/accuracy.h"
 
 namespace rcac::nn {
 namespace {
@@ -30,8 +30,8 @@ std::vector<float> rounded(std::vector<float> v) {
   for (auto& x : v) x = bf16::round(x);
   return v;
 }
-using test::cosine;
-using test::err_over_rms;
+using accuracy::cosine;
+using accuracy::err_over_rms;
 // C = op(A)·op(B) in double, on the stored layouts of gemm().
 std::vector<double> reference(const std::vector<float>& A, const std::vector<float>& B, int M, int N, int K, bool ta,
                               bool tb) {

@@ -1,13 +1,13 @@
-// accuracy.h — the two measures the bf16 kernel tests hold a float result against its double reference by
-// (bf16_test.cpp, gemm_bf16_test.cpp): the worst error over the reference's RMS, and the cosine of the two.
-// Tests only; never changes the vectors it reads.
+// accuracy.h — the two measures a float result is held against its double reference by (the bf16 kernel tests and
+// `rcac-bench winograd-error`): the worst error over the reference's RMS, and the cosine of the two. Never changes
+// the vectors it reads; not used by a layer.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-namespace rcac::nn::test {
+namespace rcac::nn::accuracy {
 
 // max |f − d| over the RMS of d.
 inline double err_over_rms(const std::vector<float>& f, const std::vector<double>& d) {
@@ -24,4 +24,4 @@ inline double cosine(const std::vector<float>& f, const std::vector<double>& d) 
   return fd / std::sqrt(ff * dd);
 }
 
-}  // namespace rcac::nn::test
+}  // namespace rcac::nn::accuracy
