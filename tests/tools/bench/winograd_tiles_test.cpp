@@ -88,10 +88,11 @@ TEST(WinogradTiles, TheFloatModelsComputeWhatTheBf16KernelsCompute) {
     const double e_kernel = nn::accuracy::err_over_rms(kernel, ref), e_model = nn::accuracy::err_over_rms(model, ref);
     std::vector<double> model_d(model.begin(), model.end());
     const double apart = nn::accuracy::err_over_rms(kernel, model_d);
-    std::printf("[%s] kernel err/rms %.5f, model %.5f, kernel − model %.5f of the RMS\n",
+    std::printf("[%s] kernel err/rms %.5f, model %.5f, kernel − model %.2e of the RMS\n",
                 nn::bf16::variant_name(v), e_kernel, e_model, apart);
-    // Same rounded operands, fp32 sums in other orders: far closer to each other than either is to the reference.
-    EXPECT_LT(apart, 0.1 * e_kernel);
+    // Same rounded operands, fp32 sums in other orders (measured 1.3e-6 and 6.6e-7 of the RMS apart; one operand
+    // rounded the other way moves an output by ≈ 1e-4 of it): far closer than either is to the reference.
+    EXPECT_LT(apart, 1e-4);
     EXPECT_NEAR(e_model, e_kernel, 0.1 * e_kernel);
   }
   nn::bf16::set_variant(saved);
