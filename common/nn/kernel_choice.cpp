@@ -67,7 +67,9 @@ KernelChoice choose_kernels(const std::string& conv_kernel, const std::string& b
     if (k.impl == bf16::Impl::kAmx && !bf16::cpu_has_amx())
       throw std::invalid_argument("key 'bf16_kernel': " + bf16_kernel +
                                   " needs AMX-BF16 tiles, which this CPU (or kernel) does not give; a run started "
-                                  "on AMX resumes on AMX, or name another family (its bits will differ)");
+                                  "on AMX resumes on AMX, or on this machine with --set bf16_kernel=" +
+                                  bf16::impl_name(bf16::default_impl()) + "/" + parts[1] + "/" + parts[2] +
+                                  " (its bits will differ from the AMX run's)");
   }
   return k;
 }

@@ -153,6 +153,8 @@ TEST(Config, KernelKeysResolveToTheKernelsThatRunAndRefuseBadNames) {
     const std::string e =
         error_of([&] { load_config({kConfigs, "", {"precision=bf16", "bf16_kernel=amx/direct/all"}, ""}); });
     EXPECT_NE(e.find("AMX"), std::string::npos) << e;
+    if (nn::bf16::missing_isa().empty())  // the refusal names what to run here instead
+      EXPECT_NE(e.find("--set bf16_kernel=" + family + "/direct/all"), std::string::npos) << e;
   }
   // A run saved before the key existed rounded the convs only, on the direct kernel: resuming it keeps that.
   TrainConfig old = load_config({kConfigs, "", {"precision=bf16"}, ""});
