@@ -153,8 +153,10 @@ TEST(Config, KernelKeysResolveToTheKernelsThatRunAndRefuseBadNames) {
     const std::string e =
         error_of([&] { load_config({kConfigs, "", {"precision=bf16", "bf16_kernel=amx/direct/all"}, ""}); });
     EXPECT_NE(e.find("AMX"), std::string::npos) << e;
-    if (nn::bf16::missing_isa().empty())  // the refusal names what to run here instead
-      EXPECT_NE(e.find("--set bf16_kernel=" + family + "/direct/all"), std::string::npos) << e;
+    // The refusal names what runs here instead, and that name loads.
+    const std::string instead = "bf16_kernel=" + family + "/direct/all";
+    EXPECT_NE(e.find("--set " + instead), std::string::npos) << e;
+    EXPECT_EQ(load_config({kConfigs, "", {"precision=bf16", instead}, ""}).bf16_kernel, family + "/direct/all");
   }
   // A run saved before the key existed rounded the convs only, on the direct kernel: resuming it keeps that.
   TrainConfig old = load_config({kConfigs, "", {"precision=bf16"}, ""});

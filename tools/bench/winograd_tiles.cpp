@@ -32,15 +32,37 @@ T maybe_round(T v, bool round_bf16) {
   if constexpr (std::is_same_v<T, float>) return round_bf16 ? nn::bf16::round(v) : v;
   return v;
 }
+void check_shape(int I, int H, int W, int O) {
+  if (I < 1 || O < 1 || H < 3 || W < 3)
+    throw std::invalid_argument("winograd_tiles: a 3x3 valid correlation needs I, O >= 1 and H, W >= 3");
+}
+// v as hi (+ lo) in bf16 as r says; lo is 0 where r does not split this operand.
+template <class T>
+void split(T v, bool round_bf16, bool two_parts, T* hi, T* lo) {
+  *hi = maybe_round(v, round_bf16);
+  *lo = two_parts ? maybe_round(static_cast<T>(v - *hi), round_bf16) : T(0);
+}
 }  // namespace
+
+const char* rounding_name(Rounding r) {
+  switch (r) {
+    case Rounding::kNone: return "fp32";
+    case Rounding::kBf16: return "U, V in bf16";
+    case Rounding::kSplitV: return "U in bf16, V split";
+    case Rounding::kSplitUV: return "U, V split";
+  }
+  return "?";
+}
+int bf16_products(Rounding r) {
+  return r == Rounding::kNone ? 0 : r == Rounding::kBf16 ? 1 : r == Rounding::kSplitV ? 2 : 3;
+}
 
 // The linear convolution s = g ∗ h (g of 3 taps, h of m) by evaluation at the α − 1 points and ∞ and Lagrange
 // interpolation is s = C [(E_g g) ⊙ (E_h h)]; the correlation y_i = Σ_k g_k d_{i+k} is its transpose in h:
 // y = E_hᵀ [(E_g g) ⊙ (Cᵀ d)]. So Aᵀ = E_hᵀ, G = E_g with each row's Lagrange denominator, Bᵀ = Cᵀ without it.
 WinogradTransforms winograd_transforms(int m) {
   static const double kPoints[] = {0.0, 1.0, -1.0, 2.0, -2.0, 0.5, -0.5, 3.0, -3.0};
-  if (m < 2 || m > 8 || m % 2) throw std::invalid_argument("winograd_transforms: m must be 2, 4, 6 or 8, not " +
-                                                           std::to_string(m));
+  if (m < 2 || m > 8) throw std::invalid_argument("winograd_transforms: m must be 2 to 8, not " + std::to_string(m));
   WinogradTransforms t;
   t.m = m, t.alpha = m + 2;
   const int a = t.alpha, np = a - 1;  // finite points
@@ -66,13 +88,19 @@ WinogradTransforms winograd_transforms(int m) {
 }
 
 template <class T>
-std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, int O, int m, bool round_bf16) {
+std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, int O, int m, Rounding rounding) {
+  check_shape(I, H, W, O);
+  if (!std::is_same_v<T, float> && rounding != Rounding::kNone)
+    throw std::invalid_argument("winograd_correlate: only the float model rounds");
+  const bool round_bf16 = rounding != Rounding::kNone, split_u = rounding == Rounding::kSplitUV,
+             split_v = rounding == Rounding::kSplitV || rounding == Rounding::kSplitUV;
   const WinogradTransforms tr = winograd_transforms(m);
   const int a = tr.alpha, OH = H - 2, OW = W - 2, TY = (OH + m - 1) / m, TX = (OW + m - 1) / m;
   const size_t aa = static_cast<size_t>(a) * a, tiles = static_cast<size_t>(TY) * TX;
   std::vector<T> At(tr.At.begin(), tr.At.end()), G(tr.G.begin(), tr.G.end()), Bt(tr.Bt.begin(), tr.Bt.end());
-  // U[o][i] = G g Gᵀ and V[i][tile] = Bᵀ d B, each α × α, rounded where asked.
+  // U[o][i] = G g Gᵀ and V[i][tile] = Bᵀ d B, each α × α, as hi (+ lo) parts.
   std::vector<T> U(static_cast<size_t>(O) * I * aa), V(static_cast<size_t>(I) * tiles * aa), tmp(aa);
+  std::vector<T> Ulo(U.size()), Vlo(V.size());
   for (size_t oi = 0; oi < static_cast<size_t>(O) * I; ++oi) {
     const T* g = w + oi * 9;
     for (int r = 0; r < a; ++r)
@@ -85,7 +113,7 @@ std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, 
       for (int c = 0; c < a; ++c) {
         T s = 0;
         for (int k = 0; k < 3; ++k) s += tmp[r * 3 + k] * G[c * 3 + k];
-        U[oi * aa + r * a + c] = maybe_round(s, round_bf16);
+        split(s, round_bf16, split_u, &U[oi * aa + r * a + c], &Ulo[oi * aa + r * a + c]);
       }
   }
   std::vector<T> d(aa), bd(aa);
@@ -103,12 +131,12 @@ std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, 
             for (int k = 0; k < a; ++k) s += Bt[r * a + k] * d[k * a + c];
             bd[r * a + c] = s;
           }
-        T* v = V.data() + (static_cast<size_t>(i) * tiles + static_cast<size_t>(ty) * TX + tx) * aa;
+        const size_t at = (static_cast<size_t>(i) * tiles + static_cast<size_t>(ty) * TX + tx) * aa;
         for (int r = 0; r < a; ++r)
           for (int c = 0; c < a; ++c) {
             T s = 0;
             for (int k = 0; k < a; ++k) s += bd[r * a + k] * Bt[c * a + k];
-            v[r * a + c] = maybe_round(s, round_bf16);
+            split(s, round_bf16, split_v, &V[at + r * a + c], &Vlo[at + r * a + c]);
           }
       }
   std::vector<T> out(static_cast<size_t>(O) * OH * OW), acc(aa), am(static_cast<size_t>(tr.m) * a);
@@ -116,9 +144,12 @@ std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, 
     for (size_t tile = 0; tile < tiles; ++tile) {
       std::fill(acc.begin(), acc.end(), T(0));
       for (int i = 0; i < I; ++i) {
-        const T* u = U.data() + (static_cast<size_t>(o) * I + i) * aa;
-        const T* v = V.data() + (static_cast<size_t>(i) * tiles + tile) * aa;
-        for (size_t e = 0; e < aa; ++e) acc[e] += u[e] * v[e];
+        const size_t ui = (static_cast<size_t>(o) * I + i) * aa, vi = (static_cast<size_t>(i) * tiles + tile) * aa;
+        for (size_t e = 0; e < aa; ++e) {
+          acc[e] += U[ui + e] * V[vi + e];  // each product exact in fp32 where both are bf16
+          if (split_v) acc[e] += U[ui + e] * Vlo[vi + e];
+          if (split_u) acc[e] += Ulo[ui + e] * V[vi + e];
+        }
       }
       for (int r = 0; r < m; ++r)  // Aᵀ acc A
         for (int c = 0; c < a; ++c) {
@@ -141,6 +172,7 @@ std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, 
 
 template <class T>
 std::vector<T> direct_correlate(const T* in, const T* w, int I, int H, int W, int O, bool round_bf16) {
+  check_shape(I, H, W, O);
   const int OH = H - 2, OW = W - 2;
   std::vector<T> x(in, in + static_cast<size_t>(I) * H * W), k(w, w + static_cast<size_t>(O) * I * 9);
   for (T& v : x) v = maybe_round(v, round_bf16);
@@ -158,8 +190,8 @@ std::vector<T> direct_correlate(const T* in, const T* w, int I, int H, int W, in
   return out;
 }
 
-template std::vector<float> winograd_correlate(const float*, const float*, int, int, int, int, int, bool);
-template std::vector<double> winograd_correlate(const double*, const double*, int, int, int, int, int, bool);
+template std::vector<float> winograd_correlate(const float*, const float*, int, int, int, int, int, Rounding);
+template std::vector<double> winograd_correlate(const double*, const double*, int, int, int, int, int, Rounding);
 template std::vector<float> direct_correlate(const float*, const float*, int, int, int, int, bool);
 template std::vector<double> direct_correlate(const double*, const double*, int, int, int, int, bool);
 

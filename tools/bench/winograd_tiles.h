@@ -1,7 +1,8 @@
-// winograd_tiles.h — the Winograd F(m, 3) transforms for any even output tile m (Cook–Toom on the points 0, ±1,
-// ±2, ±1/2, … and ∞) and a scalar model of a stride-1 3×3 valid correlation through F(m×m, 3×3), with the
-// transformed operands U = G g Gᵀ and V = Bᵀ d B rounded to bf16 as the bf16 Winograd kernel rounds them (or not);
-// beside it the same correlation direct, its operands x and w rounded to bf16 (or not). For `rcac-bench
+// winograd_tiles.h — the Winograd F(m, 3) transforms for any output tile m from 2 to 8 (Cook–Toom on the points 0,
+// ±1, ±2, ±1/2, ±3, the first m + 1 of them, and ∞) and a scalar model of a stride-1 3×3 valid correlation through
+// F(m×m, 3×3) whose transformed operands U = G g Gᵀ and V = Bᵀ d B are kept in fp32, rounded to bf16 once (as the
+// bf16 Winograd kernel rounds them), or split into a bf16 high part and a bf16 remainder (two or three products
+// where one would do); beside it the same correlation direct, x and w rounded to bf16 or not. For `rcac-bench
 // winograd-error` and its test: slow scalar loops, never used by a layer.
 #pragma once
 
@@ -15,14 +16,24 @@ struct WinogradTransforms {
   std::vector<double> G;   // α × 3: the weight transform
   std::vector<double> Bt;  // α × α: the input transform
 };
-// m ∈ {2, 4, 6, 8}: the points 0, 1, −1, 2, −2, 1/2, −1/2, 3, −3 (the first m + 1 of them) and ∞.
+// m from 2 to 8; throws std::invalid_argument otherwise.
 WinogradTransforms winograd_transforms(int m);
 
-// out (O planes of (H−2)×(W−2)) = the valid correlation of in (I planes H×W) with w (O × I × 3 × 3), no bias.
-// T = double: exact arithmetic for the construction's check. T = float: fp32 transforms and sums, the
-// transformed operands rounded to bf16 where round_bf16 (the model of bf16::conv3x3_winograd).
+// How the transformed operands enter the products.
+enum class Rounding {
+  kNone,     // fp32 U and V: one fp32 product
+  kBf16,     // U and V rounded to bf16: one bf16 product (bf16::conv3x3_winograd for m = 2)
+  kSplitV,   // U in bf16, V = V_hi + V_lo in bf16: U·V_hi + U·V_lo, two bf16 products
+  kSplitUV,  // both split: U_hi·V_hi + U_hi·V_lo + U_lo·V_hi, three bf16 products
+};
+const char* rounding_name(Rounding r);
+int bf16_products(Rounding r);  // bf16 products per transformed element (0 for kNone)
+
+// out (O planes of (H−2)×(W−2)) = the valid correlation of in (I planes H×W, H, W ≥ 3) with w (O × I × 3 × 3), no
+// bias. T = double: exact arithmetic (the construction's check; r must be kNone). T = float: fp32 transforms and
+// sums, the transformed operands as r says.
 template <class T>
-std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, int O, int m, bool round_bf16);
+std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, int O, int m, Rounding r);
 // The same, direct: in and w rounded to bf16 where round_bf16 (the model of the direct bf16 kernels), sums in T.
 template <class T>
 std::vector<T> direct_correlate(const T* in, const T* w, int I, int H, int W, int O, bool round_bf16);

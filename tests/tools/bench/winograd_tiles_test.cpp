@@ -8,11 +8,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 #include <vector>
 
 #include "common/nn/accuracy.h"
 #include "common/nn/bf16.h"
 #include "common/nn/conv2d.h"
+#include "common/nn/conv_transpose2d.h"
 #include "common/nn/kernels/conv3x3_avx512.h"
 #include "common/numpy_random.h"
 
@@ -32,14 +35,17 @@ TEST(WinogradTiles, EveryTileIsExactInDouble) {
   const auto ref = direct_correlate(x.data(), w.data(), I, H, W, O, false);
   double scale = 0;
   for (const double v : ref) scale = std::max(scale, std::abs(v));
-  for (const int m : {2, 4, 6, 8}) {
-    const auto y = winograd_correlate(x.data(), w.data(), I, H, W, O, m, false);
+  for (int m = 2; m <= 8; ++m) {
+    const auto y = winograd_correlate(x.data(), w.data(), I, H, W, O, m, Rounding::kNone);
     ASSERT_EQ(y.size(), ref.size());
     double worst = 0;
     for (size_t i = 0; i < y.size(); ++i) worst = std::max(worst, std::abs(y[i] - ref[i]));
     EXPECT_LT(worst, 1e-12 * scale) << "F(" << m << "x" << m << ",3x3)";
   }
-  EXPECT_THROW(winograd_transforms(3), std::invalid_argument);
+  EXPECT_THROW(winograd_transforms(1), std::invalid_argument);
+  EXPECT_THROW(winograd_transforms(9), std::invalid_argument);
+  EXPECT_THROW(winograd_correlate(x.data(), w.data(), I, 2, W, O, 2, Rounding::kNone), std::invalid_argument);
+  EXPECT_THROW(direct_correlate(x.data(), w.data(), I, H, 2, O, false), std::invalid_argument);
 }
 
 // Lavin & Gray's F(2, 3), up to signs: row r of Bᵀ may flip with row r of G or with column r of Aᵀ.
@@ -64,38 +70,85 @@ TEST(WinogradTiles, TheF2TransformsAreTheTextbookOnesUpToSigns) {
   }
 }
 
-// The float models against the kernels themselves, on one layer of the bf16 test's shape.
-TEST(WinogradTiles, TheFloatModelsComputeWhatTheBf16KernelsCompute) {
-  if (!nn::avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+// The float models against the kernels themselves, on layers of the bf16 test's shape: the conv (valid
+// correlation of the input) and the transposed conv (of the input zero-padded by 2, with the transposed, rotated
+// kernel), each through the direct bf16 kernel and the F(2×2) Winograd variant.
+void expect_models_match_kernels(bool transposed) {
   NumpyRandomState rng(31);
-  const int I = 32, H = 41, W = 41, O = 32, OH = H - 2, OW = W - 2;
-  const auto xd = randn(static_cast<size_t>(I) * H * W, rng, 1.0, true);
-  const auto wd = randn(static_cast<size_t>(O) * I * 9, rng, 1.0 / std::sqrt(9.0 * I));
-  const std::vector<float> x(xd.begin(), xd.end()), w(wd.begin(), wd.end()), zero(O, 0.0f);
-  const auto ref = direct_correlate(xd.data(), wd.data(), I, H, W, O, false);
+  const int C = 32, side = transposed ? 39 : 41, H = transposed ? side + 4 : side, W = H, OH = H - 2, OW = W - 2;
+  const auto xd = randn(static_cast<size_t>(C) * side * side, rng, 1.0, true);
+  const auto wd = randn(static_cast<size_t>(C) * C * 9, rng, 1.0 / std::sqrt(9.0 * C));
+  const std::vector<float> x(xd.begin(), xd.end()), w(wd.begin(), wd.end()), zero(C, 0.0f);
+  // What the models correlate: x itself, or x zero-padded by 2 with w'[o][i][t] = w[i][o][8 − t].
+  std::vector<double> md(static_cast<size_t>(C) * H * W, 0.0), kd(wd.size());
+  for (int c = 0; c < C; ++c)
+    for (int y = 0; y < side; ++y)
+      for (int xx = 0; xx < side; ++xx) {
+        const int p = transposed ? 2 : 0;
+        md[(static_cast<size_t>(c) * H + y + p) * W + xx + p] = xd[(static_cast<size_t>(c) * side + y) * side + xx];
+      }
+  for (int o = 0; o < C; ++o)
+    for (int i = 0; i < C; ++i)
+      for (int t = 0; t < 9; ++t)
+        kd[(static_cast<size_t>(o) * C + i) * 9 + t] =
+            transposed ? wd[(static_cast<size_t>(i) * C + o) * 9 + 8 - t] : wd[(static_cast<size_t>(o) * C + i) * 9 + t];
+  const std::vector<float> mf(md.begin(), md.end()), kf(kd.begin(), kd.end());
+  const auto ref = direct_correlate(md.data(), kd.data(), C, H, W, C, false);
   const nn::bf16::Variant saved = nn::bf16::variant();
   for (const nn::bf16::Variant v : {nn::bf16::Variant::kDirect, nn::bf16::Variant::kWinograd}) {
-    SCOPED_TRACE(nn::bf16::variant_name(v));
+    SCOPED_TRACE(std::string(transposed ? "deconv " : "conv ") + nn::bf16::variant_name(v));
     nn::bf16::set_variant(v);
-    nn::Conv2dShape s{1, I, H, W, O, 1};
-    s.bf16 = true;
     nn::Scratch<float> ws;
-    std::vector<float> kernel(static_cast<size_t>(O) * OH * OW);
-    nn::conv2d_forward(kernel.data(), x.data(), w.data(), zero.data(), s, ws);
+    std::vector<float> kernel(static_cast<size_t>(C) * OH * OW);
+    if (transposed) {
+      nn::ConvTranspose2dShape s{1, C, side, side, C, 1, 0};
+      s.bf16 = true;
+      nn::conv_transpose2d_forward(kernel.data(), x.data(), w.data(), zero.data(), s, ws);
+    } else {
+      nn::Conv2dShape s{1, C, H, W, C, 1};
+      s.bf16 = true;
+      nn::conv2d_forward(kernel.data(), x.data(), w.data(), zero.data(), s, ws);
+    }
     const auto model = v == nn::bf16::Variant::kDirect
-                           ? direct_correlate(x.data(), w.data(), I, H, W, O, true)
-                           : winograd_correlate(x.data(), w.data(), I, H, W, O, 2, true);
-    const double e_kernel = nn::accuracy::err_over_rms(kernel, ref), e_model = nn::accuracy::err_over_rms(model, ref);
-    std::vector<double> model_d(model.begin(), model.end());
-    const double apart = nn::accuracy::err_over_rms(kernel, model_d);
-    std::printf("[%s] kernel err/rms %.5f, model %.5f, kernel − model %.2e of the RMS\n",
-                nn::bf16::variant_name(v), e_kernel, e_model, apart);
-    // Same rounded operands, fp32 sums in other orders (measured 1.3e-6 and 6.6e-7 of the RMS apart; one operand
-    // rounded the other way moves an output by ≈ 1e-4 of it): far closer than either is to the reference.
-    EXPECT_LT(apart, 1e-4);
-    EXPECT_NEAR(e_model, e_kernel, 0.1 * e_kernel);
+                           ? direct_correlate(mf.data(), kf.data(), C, H, W, C, true)
+                           : winograd_correlate(mf.data(), kf.data(), C, H, W, C, 2, Rounding::kBf16);
+    const double e_kernel = nn::accuracy::err_over_rms(kernel, ref);
+    const double apart = nn::accuracy::err_over_rms(kernel, std::vector<double>(model.begin(), model.end()));
+    std::printf("[%s %s] kernel err/rms %.5f, kernel − model %.2e of the RMS\n", transposed ? "deconv" : "conv",
+                nn::bf16::variant_name(v), e_kernel, apart);
+    // The direct model rounds the same x and w and sums in another order (measured ≤ 1.4e-6 of the RMS apart).
+    // The Winograd model's fp32 transforms run in another order than the kernel's: a transformed operand within a
+    // float ulp of a bf16 rounding boundary may round the other way, moving an output by ≈ 1e-4 of the RMS
+    // (measured 6.6e-7 for the conv, 2.0e-4 for the padded deconv). A model that did not round at all would be
+    // ≈ 1e-2 away (its error against the reference).
+    EXPECT_LT(apart, v == nn::bf16::Variant::kDirect ? 1e-5 : 1e-3);
   }
   nn::bf16::set_variant(saved);
+}
+
+TEST(WinogradTiles, TheFloatModelsComputeWhatTheBf16KernelsCompute) {
+  if (!nn::avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  expect_models_match_kernels(false);
+  expect_models_match_kernels(true);
+}
+
+// Splitting an operand into a bf16 high part and a bf16 remainder takes its rounding error from 2⁻⁹ to ≈ 2⁻¹⁷ of
+// it: each split cuts the model's error, both together by far more than the larger tile's magnification.
+TEST(WinogradTiles, SplittingTheOperandsCutsTheError) {
+  NumpyRandomState rng(7);
+  const int I = 8, H = 18, W = 18, O = 4;
+  const auto xd = randn(static_cast<size_t>(I) * H * W, rng, 1.0, true);
+  const auto wd = randn(static_cast<size_t>(O) * I * 9, rng, 1.0 / std::sqrt(9.0 * I));
+  const std::vector<float> x(xd.begin(), xd.end()), w(wd.begin(), wd.end());
+  const auto ref = direct_correlate(xd.data(), wd.data(), I, H, W, O, false);
+  const auto err = [&](Rounding r) {
+    return nn::accuracy::err_over_rms(winograd_correlate(x.data(), w.data(), I, H, W, O, 4, r), ref);
+  };
+  const double once = err(Rounding::kBf16), split_v = err(Rounding::kSplitV), split_uv = err(Rounding::kSplitUV);
+  EXPECT_LT(split_v, 0.8 * once);
+  EXPECT_LT(split_uv, 0.01 * once);
+  EXPECT_LT(err(Rounding::kNone), split_uv);
+  EXPECT_THROW(winograd_correlate(xd.data(), wd.data(), I, H, W, O, 4, Rounding::kBf16), std::invalid_argument);
 }
 
 }  // namespace

@@ -134,7 +134,7 @@ class Bf16Layer : public ::testing::TestWithParam<Case> {};
 // direct kernel's 0.0083 there), so its forward bound is 1.5e-2, the direct kernel's 1e-2. Its gradients meet the
 // same cosine bound.
 struct Errors {
-  double forward_bound = 1e-2;
+  double forward_bound = accuracy::kBf16ForwardBound;
   std::vector<std::string> what;
   std::vector<double> value;
   void forward(const std::string& w, const std::vector<float>& f, const std::vector<double>& d) {
@@ -171,7 +171,7 @@ TEST_P(Bf16Layer, EveryBf16PassStaysWithinItsBoundsOfTheDoubleLayer) {
     Scratch<float> wsf;
     Scratch<double> wsd;
     Errors e;
-    if (kernel.variant == bf16::Variant::kWinograd) e.forward_bound = 1.5e-2;
+    if (kernel.variant == bf16::Variant::kWinograd) e.forward_bound = accuracy::kBf16WinogradForwardBound;
     std::vector<float> yf(ny), dxf(nx), dwf(w.f.size(), 0.f), dbf(c.out_c, 0.f);
     std::vector<double> yd(ny), dxd(nx), dwd(w.d.size(), 0.0), dbd(c.out_c, 0.0);
     conv2d_forward(yf.data(), x.f.data(), w.f.data(), b.f.data(), s, wsf);

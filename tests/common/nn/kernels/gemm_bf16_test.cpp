@@ -155,7 +155,7 @@ TEST(Bf16Linear, EveryPassRoundsItsOperandsAndStaysWithinTheBounds) {
     EXPECT_GT(err_over_rms(y, y_u), 1e-4) << "forward: not rounded";
     EXPECT_GT(err_over_rms(dx, dx_u), 1e-4) << "input gradient: not rounded";
     EXPECT_GT(err_over_rms(dW, dw_u), 1e-4) << "weight gradient: not rounded";
-    EXPECT_LE(err_over_rms(y, y_u), 1e-2) << "forward bound";
+    EXPECT_LE(err_over_rms(y, y_u), accuracy::kBf16ForwardBound) << "forward bound";
     EXPECT_GE(cosine(dx, dx_u), 0.999) << "input gradient bound";
     EXPECT_GE(cosine(dW, dw_u), 0.999) << "weight gradient bound";
     // the fp32 layer is unchanged by the flag's existence: the same call without it is the fp32 GEMM
