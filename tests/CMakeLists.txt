@@ -69,6 +69,9 @@ rcac_test(tools_rank_env_test SOURCES tools/launch/rank_env_test.cpp LABEL unit)
 rcac_test(tools_format_test SOURCES tools/cli/format_test.cpp LABEL unit)
 rcac_test(tools_winograd_tiles_test SOURCES tools/bench/winograd_tiles_test.cpp
           ${PROJECT_SOURCE_DIR}/tools/bench/winograd_tiles.cpp LABEL unit)
+rcac_test(tools_winograd_error_test SOURCES tools/bench/winograd_error_test.cpp LABEL cli LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(tools_winograd_error_test PRIVATE RCAC_BENCH_BIN="$<TARGET_FILE:rcac-bench>")
+add_dependencies(tools_winograd_error_test rcac-bench)
 rcac_test(tools_run_args_test SOURCES tools/cli/run_args_test.cpp LABEL unit LIBS CLI11::CLI11)
 rcac_test(tools_inspect_view_test SOURCES tools/inspect/inspect_view_test.cpp ${PROJECT_SOURCE_DIR}/tools/inspect/inspect_view.cpp LABEL unit
           LIBS rcac_ipc nlohmann_json::nlohmann_json)

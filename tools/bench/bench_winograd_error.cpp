@@ -84,16 +84,17 @@ void add_winograd_error_command(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   auto* cmd = app.add_subcommand("winograd-error",
-                                 "forward error of bf16 products in the Winograd domain for tiles F(2x2) to F(8x8), "
-                                 "rounded once or split, beside the direct bf16 kernel's (scalar models against a "
-                                 "double reference)");
+                                 "forward error of bf16 products in the Winograd domain for tiles F(2x2), F(3x3), "
+                                 "F(4x4), F(6x6), F(8x8), rounded once or split, beside the direct bf16 kernel's "
+                                 "(scalar models against a double reference)");
   cmd->add_option("--seeds", o->seeds, "random layers per case (the worst is reported)")->check(CLI::Range(1, 100));
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->callback([o] {
     std::vector<Row> rows{{0, Rounding::kBf16, 9}};
     for (const int m : {2, 3, 4, 6, 8}) {
       const double per_product = static_cast<double>(m + 2) * (m + 2) / (m * m);
-      for (const Rounding r : {Rounding::kNone, Rounding::kBf16, Rounding::kSplitV, Rounding::kSplitUV})
+      for (const Rounding r :
+           {Rounding::kNone, Rounding::kBf16, Rounding::kSplitU, Rounding::kSplitV, Rounding::kSplitUV})
         rows.push_back({m, r, per_product * std::max(1, bf16_products(r))});
     }
     for (int s = 0; s < o->seeds; ++s)

@@ -48,13 +48,14 @@ const char* rounding_name(Rounding r) {
   switch (r) {
     case Rounding::kNone: return "fp32";
     case Rounding::kBf16: return "U, V in bf16";
+    case Rounding::kSplitU: return "U split, V in bf16";
     case Rounding::kSplitV: return "U in bf16, V split";
     case Rounding::kSplitUV: return "U, V split";
   }
   return "?";
 }
 int bf16_products(Rounding r) {
-  return r == Rounding::kNone ? 0 : r == Rounding::kBf16 ? 1 : r == Rounding::kSplitV ? 2 : 3;
+  return r == Rounding::kNone ? 0 : r == Rounding::kBf16 ? 1 : r == Rounding::kSplitUV ? 3 : 2;
 }
 
 // The linear convolution s = g ∗ h (g of 3 taps, h of m) by evaluation at the α − 1 points and ∞ and Lagrange
@@ -92,7 +93,8 @@ std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, 
   check_shape(I, H, W, O);
   if (!std::is_same_v<T, float> && rounding != Rounding::kNone)
     throw std::invalid_argument("winograd_correlate: only the float model rounds");
-  const bool round_bf16 = rounding != Rounding::kNone, split_u = rounding == Rounding::kSplitUV,
+  const bool round_bf16 = rounding != Rounding::kNone,
+             split_u = rounding == Rounding::kSplitU || rounding == Rounding::kSplitUV,
              split_v = rounding == Rounding::kSplitV || rounding == Rounding::kSplitUV;
   const WinogradTransforms tr = winograd_transforms(m);
   const int a = tr.alpha, OH = H - 2, OW = W - 2, TY = (OH + m - 1) / m, TX = (OW + m - 1) / m;

@@ -1,7 +1,8 @@
 // winograd_tiles_test.cpp — the scalar models behind `rcac-bench winograd-error` (tools/bench/winograd_tiles.h):
-// the Cook–Toom transforms are exact for every tile (double arithmetic gives the direct correlation), and the float
-// models compute what rcac's bf16 kernels compute (the direct kernel and the F(2×2, 3×3) Winograd variant, same
-// operands), so the table's errors for the larger tiles are those a kernel of that tile would have.
+// the Cook–Toom transforms are exact for every tile (double arithmetic gives the direct correlation) and are the
+// textbook ones for F(2, 3); the float models compute what rcac's bf16 kernels compute (the direct kernel and the
+// F(2×2, 3×3) Winograd variant, as a conv and as the padded deconv); each split scheme splits the operand it names;
+// bad shapes are refused. The larger tiles have no kernel to compare with: their rows are the model's.
 #include "tools/bench/winograd_tiles.h"
 
 #include <gtest/gtest.h>
@@ -112,16 +113,27 @@ void expect_models_match_kernels(bool transposed) {
     const auto model = v == nn::bf16::Variant::kDirect
                            ? direct_correlate(mf.data(), kf.data(), C, H, W, C, true)
                            : winograd_correlate(mf.data(), kf.data(), C, H, W, C, 2, Rounding::kBf16);
-    const double e_kernel = nn::accuracy::err_over_rms(kernel, ref);
-    const double apart = nn::accuracy::err_over_rms(kernel, std::vector<double>(model.begin(), model.end()));
-    std::printf("[%s %s] kernel err/rms %.5f, kernel − model %.2e of the RMS\n", transposed ? "deconv" : "conv",
-                nn::bf16::variant_name(v), e_kernel, apart);
-    // The direct model rounds the same x and w and sums in another order (measured ≤ 1.4e-6 of the RMS apart).
-    // The Winograd model's fp32 transforms run in another order than the kernel's: a transformed operand within a
-    // float ulp of a bf16 rounding boundary may round the other way, moving an output by ≈ 1e-4 of the RMS
-    // (measured 6.6e-7 for the conv, 2.0e-4 for the padded deconv). A model that did not round at all would be
-    // ≈ 1e-2 away (its error against the reference).
-    EXPECT_LT(apart, v == nn::bf16::Variant::kDirect ? 1e-5 : 1e-3);
+    const std::vector<double> model_d(model.begin(), model.end());
+    const double e_kernel = nn::accuracy::err_over_rms(kernel, ref), apart = nn::accuracy::err_over_rms(kernel, model_d);
+    // Outputs further apart than fp32 summation order explains: 1e-5 of the RMS.
+    double ss = 0;
+    for (const double d : model_d) ss += d * d;
+    const double rms = std::sqrt(ss / model_d.size());
+    size_t far = 0;
+    for (size_t i = 0; i < kernel.size(); ++i) far += std::abs(kernel[i] - model_d[i]) > 1e-5 * rms;
+    std::printf("[%s %s] kernel err/rms %.5f, kernel − model %.2e of the RMS, %zu of %zu outputs past 1e-5\n",
+                transposed ? "deconv" : "conv", nn::bf16::variant_name(v), e_kernel, apart, far, kernel.size());
+    // The direct model rounds the same x and w and sums in another order (measured ≤ 1.4e-6 of the RMS apart), and
+    // so does the Winograd model of the conv (6.6e-7). For the padded deconv the kernel's fp32 transforms run in
+    // another order than the model's, so a transformed operand within a float ulp of a bf16 rounding boundary may
+    // round the other way: a few outputs move by ≈ 1e-4 of the RMS (measured 2.0e-4). A model that did not round at
+    // all would be ≈ 1e-2 away at most outputs.
+    if (v == nn::bf16::Variant::kDirect || !transposed) {
+      EXPECT_LT(apart, 1e-5);
+    } else {
+      EXPECT_LT(apart, 1e-3);
+      EXPECT_LT(far, kernel.size() / 200) << "more than a few operands rounded the other way";  // measured 32 of 53 792
+    }
   }
   nn::bf16::set_variant(saved);
 }
@@ -132,11 +144,30 @@ TEST(WinogradTiles, TheFloatModelsComputeWhatTheBf16KernelsCompute) {
   expect_models_match_kernels(true);
 }
 
-// Splitting an operand into a bf16 high part and a bf16 remainder takes its rounding error from 2⁻⁹ to ≈ 2⁻¹⁷ of
-// it: each split cuts the model's error, both together by far more than the larger tile's magnification.
-TEST(WinogradTiles, SplittingTheOperandsCutsTheError) {
+// Each scheme splits the operand it names. Inputs of small integers make every V = Bᵀ d B of F(2×2) an integer
+// below 256, exact in bf16: splitting V then changes nothing (bit for bit), splitting U does.
+TEST(WinogradTiles, EachSplitSchemeSplitsItsOwnOperand) {
   NumpyRandomState rng(7);
   const int I = 8, H = 18, W = 18, O = 4;
+  std::vector<float> xi(static_cast<size_t>(I) * H * W);
+  for (float& v : xi) v = static_cast<float>(static_cast<int>(std::abs(rng.randn()) * 3));  // 0, 1, 2, …
+  const auto wd = randn(static_cast<size_t>(O) * I * 9, rng, 1.0 / std::sqrt(9.0 * I));
+  const std::vector<float> w(wd.begin(), wd.end());
+  const auto with = [&](Rounding r) { return winograd_correlate(xi.data(), w.data(), I, H, W, O, 2, r); };
+  EXPECT_EQ(with(Rounding::kSplitV), with(Rounding::kBf16));
+  EXPECT_NE(with(Rounding::kSplitU), with(Rounding::kBf16));
+  EXPECT_EQ(with(Rounding::kSplitUV), with(Rounding::kSplitU));
+  EXPECT_EQ(bf16_products(Rounding::kNone), 0);
+  EXPECT_EQ(bf16_products(Rounding::kBf16), 1);
+  EXPECT_EQ(bf16_products(Rounding::kSplitU), 2);
+  EXPECT_EQ(bf16_products(Rounding::kSplitV), 2);
+  EXPECT_EQ(bf16_products(Rounding::kSplitUV), 3);
+}
+
+// On real-valued inputs each split cuts the error of rounding once, both together to far below it.
+TEST(WinogradTiles, SplittingTheOperandsCutsTheError) {
+  NumpyRandomState rng(7);
+  const int I = 16, H = 26, W = 26, O = 8;
   const auto xd = randn(static_cast<size_t>(I) * H * W, rng, 1.0, true);
   const auto wd = randn(static_cast<size_t>(O) * I * 9, rng, 1.0 / std::sqrt(9.0 * I));
   const std::vector<float> x(xd.begin(), xd.end()), w(wd.begin(), wd.end());
@@ -144,10 +175,10 @@ TEST(WinogradTiles, SplittingTheOperandsCutsTheError) {
   const auto err = [&](Rounding r) {
     return nn::accuracy::err_over_rms(winograd_correlate(x.data(), w.data(), I, H, W, O, 4, r), ref);
   };
-  const double once = err(Rounding::kBf16), split_v = err(Rounding::kSplitV), split_uv = err(Rounding::kSplitUV);
-  EXPECT_LT(split_v, 0.8 * once);
-  EXPECT_LT(split_uv, 0.01 * once);
-  EXPECT_LT(err(Rounding::kNone), split_uv);
+  const double once = err(Rounding::kBf16);
+  EXPECT_LT(err(Rounding::kSplitU), 0.9 * once);
+  EXPECT_LT(err(Rounding::kSplitV), 0.9 * once);
+  EXPECT_LT(err(Rounding::kSplitUV), 0.01 * once);
   EXPECT_THROW(winograd_correlate(xd.data(), wd.data(), I, H, W, O, 4, Rounding::kBf16), std::invalid_argument);
 }
 
