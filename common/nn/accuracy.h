@@ -1,7 +1,7 @@
 // accuracy.h — how a float result is held against its double reference by the bf16 kernel tests and `rcac-bench
 // winograd-error`: the worst error over the reference's RMS, the cosine of the two, and the bf16 mode's forward
-// bounds. Never changes the vectors it reads; throws on vectors of different sizes or a zero reference; not used
-// by a layer.
+// bounds. Never changes the vectors it reads; throws on vectors of different sizes or all-zero ones it would divide
+// by; not used by a layer.
 #pragma once
 
 #include <algorithm>

@@ -4,7 +4,8 @@
 // the 16 products per tile summed in fp32 on vdpbf16ps (or its emulation, bf16::impl()). 16 multiply-adds per tile
 // and channel pair where the direct kernel needs 36. What it rounds are the transformed operands, not x and w: its
 // results are not the direct bf16 kernel's, and its worst forward error is larger (0.0117 of the RMS measured,
-// against the direct kernel's 1e-2 bound; F(2×2, 3×3) is the smallest Winograd tile, so no tile keeps that bound):
+// against the direct kernel's 1e-2 bound; F(2×2, 3×3) is the smallest Winograd tile, so no tile rounded once keeps
+// that bound — `rcac-bench winograd-error` models the others):
 // its tests hold it to 1.5e-2 and the gradients' cosine bound. Opt-in (bf16_kernel …/winograd/…).
 // Never reads outside its inputs; deterministic (a fixed summation order).
 #pragma once

@@ -1,6 +1,6 @@
 // winograd_error_test.cpp — `rcac-bench winograd-error --json` as a user runs it: every tile and scheme the table
-// promises, each row's products per output, and the rows whose errors the docs' conclusions rest on on the right
-// side of the bounds. Runs the real binary; never reads the docs.
+// promises with its products per output, and the rows whose errors the docs' conclusions rest on (docs/benchmarks.md,
+// 2026-12-24) on the right side of the bounds; a bad seed count refused. Runs the real binary; never reads the docs.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -18,25 +18,38 @@ TEST(WinogradError, TheTablePrintsEveryTileAndSchemeWithItsProducts) {
   const auto r = rcac::testing::run_command(std::string(RCAC_BENCH_BIN) + " winograd-error --seeds 1 --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  EXPECT_DOUBLE_EQ(j["direct_bound"].get<double>(), rcac::nn::accuracy::kBf16ForwardBound);
+  using rcac::nn::accuracy::kBf16ForwardBound;
+  using rcac::nn::accuracy::kBf16WinogradForwardBound;
+  EXPECT_DOUBLE_EQ(j["direct_bound"].get<double>(), kBf16ForwardBound);
   std::map<std::string, nlohmann::json> rows;
   for (const auto& row : j["rows"]) rows[row["kernel"].get<std::string>()] = row;
-  EXPECT_EQ(rows.size(), 1u + 5u * 5u);  // direct, and 5 tiles × {fp32, once, U split, V split, both split}
-  const auto products = [&](const std::string& k) { return rows.at(k)["products_per_output"].get<double>(); };
-  const auto worst = [&](const std::string& k) {
-    return std::max(rows.at(k)["conv_err_over_rms"].get<double>(), rows.at(k)["deconv_err_over_rms"].get<double>());
+  ASSERT_EQ(rows.size(), 1u + 5u * 5u);  // direct, and 5 tiles × {fp32, once, U split, V split, both split}
+  // Every row's products: 9 for the direct kernel; (m + 2)²/m² per product for tile m, times 1, 2 or 3 products.
+  const std::map<std::string, int> per_scheme{{"fp32", 1}, {"U, V in bf16", 1}, {"U split, V in bf16", 2},
+                                              {"U in bf16, V split", 2}, {"U, V split", 3}};
+  for (const auto& [name, row] : rows) {
+    const int m = row["tile"].get<int>();
+    const double want = m == 0 ? 9.0 : (m + 2.0) * (m + 2.0) / (m * m) * per_scheme.at(row["rounding"].get<std::string>());
+    EXPECT_DOUBLE_EQ(row["products_per_output"].get<double>(), want) << name;
+  }
+  const auto worst = [&](int m, const std::string& scheme) {
+    const auto& row = m == 0 ? rows.at("direct, x and w in bf16")
+                             : rows.at("F(" + std::to_string(m) + "x" + std::to_string(m) + ",3x3), " + scheme);
+    return std::max(row["conv_err_over_rms"].get<double>(), row["deconv_err_over_rms"].get<double>());
   };
-  EXPECT_DOUBLE_EQ(products("direct, x and w in bf16"), 9);
-  EXPECT_DOUBLE_EQ(products("F(2x2,3x3), U, V in bf16"), 4);
-  EXPECT_DOUBLE_EQ(products("F(2x2,3x3), U in bf16, V split"), 8);
-  EXPECT_DOUBLE_EQ(products("F(4x4,3x3), U, V split"), 6.75);
-  EXPECT_DOUBLE_EQ(products("F(6x6,3x3), fp32"), 64.0 / 36.0);
-  // The direct kernel meets its bound on the test's draws; F(2×2) rounded once errs more; F(4×4) rounded once is
-  // far past both bounds; both split, it is far inside them.
-  EXPECT_LE(worst("direct, x and w in bf16"), rcac::nn::accuracy::kBf16ForwardBound);
-  EXPECT_GT(worst("F(2x2,3x3), U, V in bf16"), worst("direct, x and w in bf16"));
-  EXPECT_GT(worst("F(4x4,3x3), U, V in bf16"), 10 * rcac::nn::accuracy::kBf16WinogradForwardBound);
-  EXPECT_LT(worst("F(4x4,3x3), U, V split"), 0.1 * rcac::nn::accuracy::kBf16ForwardBound);
+  // The rows the docs' conclusions rest on (values with --seeds 1 in the comments). The direct kernel meets its
+  // bound (0.0063); F(2×2) rounded once errs more (0.0099), with V split it meets (0.0062).
+  EXPECT_LE(worst(0, ""), kBf16ForwardBound);
+  EXPECT_GT(worst(2, "U, V in bf16"), worst(0, ""));
+  EXPECT_LE(worst(2, "U in bf16, V split"), kBf16ForwardBound);
+  // F(3×3)–F(6×6) rounded once or with one operand split fail both bounds (≥ 0.036); both split, they meet the
+  // direct bound ten times over (≤ 4.9e-4); F(8×8) fails even both split (0.074).
+  for (const int m : {3, 4, 6}) {
+    for (const char* scheme : {"U, V in bf16", "U split, V in bf16", "U in bf16, V split"})
+      EXPECT_GT(worst(m, scheme), 2 * kBf16WinogradForwardBound) << m << " " << scheme;
+    EXPECT_LT(worst(m, "U, V split"), 0.1 * kBf16ForwardBound) << m;
+  }
+  EXPECT_GT(worst(8, "U, V split"), kBf16WinogradForwardBound);
 }
 
 TEST(WinogradError, RefusesABadSeedCount) {

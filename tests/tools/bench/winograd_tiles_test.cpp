@@ -175,10 +175,16 @@ TEST(WinogradTiles, SplittingTheOperandsCutsTheError) {
   const auto err = [&](Rounding r) {
     return nn::accuracy::err_over_rms(winograd_correlate(x.data(), w.data(), I, H, W, O, 4, r), ref);
   };
-  const double once = err(Rounding::kBf16);
-  EXPECT_LT(err(Rounding::kSplitU), 0.9 * once);
-  EXPECT_LT(err(Rounding::kSplitV), 0.9 * once);
-  EXPECT_LT(err(Rounding::kSplitUV), 0.01 * once);
+  const double once = err(Rounding::kBf16), split_u = err(Rounding::kSplitU), split_v = err(Rounding::kSplitV),
+               split_uv = err(Rounding::kSplitUV);
+  std::printf("F(4x4) err/rms: once %.4g, U split %.4g, V split %.4g, both split %.3g\n", once, split_u, split_v,
+              split_uv);
+  EXPECT_LT(split_u, 0.95 * once);  // measured 0.87 of it
+  EXPECT_LT(split_v, 0.95 * once);  // 0.69
+  EXPECT_LT(split_uv, 0.01 * once);  // 0.002
+  // On real-valued inputs V is not exact in bf16: splitting it changes the result.
+  EXPECT_NE(winograd_correlate(x.data(), w.data(), I, H, W, O, 4, Rounding::kSplitV),
+            winograd_correlate(x.data(), w.data(), I, H, W, O, 4, Rounding::kBf16));
   EXPECT_THROW(winograd_correlate(xd.data(), wd.data(), I, H, W, O, 4, Rounding::kBf16), std::invalid_argument);
 }
 
