@@ -90,7 +90,9 @@ class SlurmSweep(unittest.TestCase):
     def status(self, grid, out):
         r = run([sys.executable, SWEEP, grid, "--out", out, "--status"], self.env)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-        return {line.split()[0]: line.split()[2] for line in r.stdout.splitlines()[1:] if len(line.split()) > 2}
+        # The header, one line per cell, then the counts ("2 queued, 2 running"): only the cells' lines.
+        lines = r.stdout.splitlines()[1:-1]
+        return {line.split()[0]: line.split()[2] for line in lines if len(line.split()) > 2}
 
     def test_a_grid_runs_as_a_job_array_with_the_local_runners_results(self):
         g = self.grid("grid", tasks="cartpole_swingup, reacher_easy", seeds="1, 2")
