@@ -21,13 +21,19 @@ inline void check_sizes(const std::vector<float>& f, const std::vector<double>& 
   if (f.size() != d.size() || d.empty()) throw std::invalid_argument("accuracy: vectors of different or no size");
 }
 
+// The RMS of d (not empty, not all zeros).
+inline double rms(const std::vector<double>& d) {
+  double ss = 0;
+  for (double v : d) ss += v * v;
+  if (ss == 0) throw std::invalid_argument("accuracy: the reference is all zeros");
+  return std::sqrt(ss / d.size());
+}
+
 // max |f − d| over the RMS of d.
 inline double err_over_rms(const std::vector<float>& f, const std::vector<double>& d) {
   check_sizes(f, d);
-  double ss = 0, worst = 0;
-  for (double v : d) ss += v * v;
-  if (ss == 0) throw std::invalid_argument("accuracy: the reference is all zeros");
-  const double rms = std::sqrt(ss / d.size());
+  double worst = 0;
+  const double rms = accuracy::rms(d);
   for (size_t i = 0; i < d.size(); ++i) worst = std::max(worst, std::abs(f[i] - d[i]));
   return worst / rms;
 }

@@ -42,6 +42,17 @@ void split(T v, bool round_bf16, bool two_parts, T* hi, T* lo) {
   *hi = maybe_round(v, round_bf16);
   *lo = two_parts ? maybe_round(static_cast<T>(v - *hi), round_bf16) : T(0);
 }
+// C (R×N) = A (R×K) · op(B): op(B)[k][c] = B[c·K + k] where tb (B stored N×K), else B[k·N + c]; each sum from
+// k = 0 up, in T.
+template <class T>
+void mul(const T* A, const T* B, int R, int N, int K, bool tb, T* C) {
+  for (int r = 0; r < R; ++r)
+    for (int c = 0; c < N; ++c) {
+      T s = 0;
+      for (int k = 0; k < K; ++k) s += A[r * K + k] * (tb ? B[c * K + k] : B[k * N + c]);
+      C[r * N + c] = s;
+    }
+}
 }  // namespace
 
 const char* rounding_name(Rounding r) {
@@ -101,24 +112,14 @@ std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, 
   const size_t aa = static_cast<size_t>(a) * a, tiles = static_cast<size_t>(TY) * TX;
   std::vector<T> At(tr.At.begin(), tr.At.end()), G(tr.G.begin(), tr.G.end()), Bt(tr.Bt.begin(), tr.Bt.end());
   // U[o][i] = G g Gᵀ and V[i][tile] = Bᵀ d B, each α × α, as hi (+ lo) parts.
-  std::vector<T> U(static_cast<size_t>(O) * I * aa), V(static_cast<size_t>(I) * tiles * aa), tmp(aa);
+  std::vector<T> U(static_cast<size_t>(O) * I * aa), V(static_cast<size_t>(I) * tiles * aa), tmp(aa), full(aa);
   std::vector<T> Ulo(U.size()), Vlo(V.size());
   for (size_t oi = 0; oi < static_cast<size_t>(O) * I; ++oi) {
-    const T* g = w + oi * 9;
-    for (int r = 0; r < a; ++r)
-      for (int c = 0; c < 3; ++c) {
-        T s = 0;
-        for (int k = 0; k < 3; ++k) s += G[r * 3 + k] * g[k * 3 + c];
-        tmp[r * 3 + c] = s;
-      }
-    for (int r = 0; r < a; ++r)
-      for (int c = 0; c < a; ++c) {
-        T s = 0;
-        for (int k = 0; k < 3; ++k) s += tmp[r * 3 + k] * G[c * 3 + k];
-        split(s, round_bf16, split_u, &U[oi * aa + r * a + c], &Ulo[oi * aa + r * a + c]);
-      }
+    mul(G.data(), w + oi * 9, a, 3, 3, false, tmp.data());  // G g
+    mul(tmp.data(), G.data(), a, a, 3, true, full.data());  // (G g) Gᵀ
+    for (size_t e = 0; e < aa; ++e) split(full[e], round_bf16, split_u, &U[oi * aa + e], &Ulo[oi * aa + e]);
   }
-  std::vector<T> d(aa), bd(aa);
+  std::vector<T> d(aa);
   for (int i = 0; i < I; ++i)
     for (int ty = 0; ty < TY; ++ty)
       for (int tx = 0; tx < TX; ++tx) {
@@ -127,21 +128,12 @@ std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, 
             const int y = ty * m + r, x = tx * m + c;
             d[r * a + c] = y < H && x < W ? in[(static_cast<size_t>(i) * H + y) * W + x] : T(0);
           }
-        for (int r = 0; r < a; ++r)
-          for (int c = 0; c < a; ++c) {
-            T s = 0;
-            for (int k = 0; k < a; ++k) s += Bt[r * a + k] * d[k * a + c];
-            bd[r * a + c] = s;
-          }
+        mul(Bt.data(), d.data(), a, a, a, false, tmp.data());      // Bᵀ d
+        mul(tmp.data(), Bt.data(), a, a, a, true, full.data());    // (Bᵀ d) B
         const size_t at = (static_cast<size_t>(i) * tiles + static_cast<size_t>(ty) * TX + tx) * aa;
-        for (int r = 0; r < a; ++r)
-          for (int c = 0; c < a; ++c) {
-            T s = 0;
-            for (int k = 0; k < a; ++k) s += bd[r * a + k] * Bt[c * a + k];
-            split(s, round_bf16, split_v, &V[at + r * a + c], &Vlo[at + r * a + c]);
-          }
+        for (size_t e = 0; e < aa; ++e) split(full[e], round_bf16, split_v, &V[at + e], &Vlo[at + e]);
       }
-  std::vector<T> out(static_cast<size_t>(O) * OH * OW), acc(aa), am(static_cast<size_t>(tr.m) * a);
+  std::vector<T> out(static_cast<size_t>(O) * OH * OW), acc(aa), am(static_cast<size_t>(m) * a), y(m * m);
   for (int o = 0; o < O; ++o)
     for (size_t tile = 0; tile < tiles; ++tile) {
       std::fill(acc.begin(), acc.end(), T(0));
@@ -153,21 +145,13 @@ std::vector<T> winograd_correlate(const T* in, const T* w, int I, int H, int W, 
           if (split_u) acc[e] += Ulo[ui + e] * V[vi + e];
         }
       }
-      for (int r = 0; r < m; ++r)  // Aᵀ acc A
-        for (int c = 0; c < a; ++c) {
-          T s = 0;
-          for (int k = 0; k < a; ++k) s += At[r * a + k] * acc[k * a + c];
-          am[r * a + c] = s;
-        }
+      mul(At.data(), acc.data(), m, a, a, false, am.data());  // Aᵀ acc
+      mul(am.data(), At.data(), m, m, a, true, y.data());     // (Aᵀ acc) A
       const int ty = static_cast<int>(tile) / TX, tx = static_cast<int>(tile) % TX;
       for (int r = 0; r < m; ++r)
-        for (int c = 0; c < m; ++c) {
-          const int y = ty * m + r, x = tx * m + c;
-          if (y >= OH || x >= OW) continue;
-          T s = 0;
-          for (int k = 0; k < a; ++k) s += am[r * a + k] * At[c * a + k];
-          out[(static_cast<size_t>(o) * OH + y) * OW + x] = s;
-        }
+        for (int c = 0; c < m; ++c)
+          if (ty * m + r < OH && tx * m + c < OW)
+            out[(static_cast<size_t>(o) * OH + ty * m + r) * OW + tx * m + c] = y[r * m + c];
     }
   return out;
 }

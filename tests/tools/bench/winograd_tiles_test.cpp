@@ -116,9 +116,7 @@ void expect_models_match_kernels(bool transposed) {
     const std::vector<double> model_d(model.begin(), model.end());
     const double e_kernel = nn::accuracy::err_over_rms(kernel, ref), apart = nn::accuracy::err_over_rms(kernel, model_d);
     // Outputs further apart than fp32 summation order explains: 1e-5 of the RMS.
-    double ss = 0;
-    for (const double d : model_d) ss += d * d;
-    const double rms = std::sqrt(ss / model_d.size());
+    const double rms = nn::accuracy::rms(model_d);
     size_t far = 0;
     for (size_t i = 0; i < kernel.size(); ++i) far += std::abs(kernel[i] - model_d[i]) > 1e-5 * rms;
     std::printf("[%s %s] kernel err/rms %.5f, kernel − model %.2e of the RMS, %zu of %zu outputs past 1e-5\n",
