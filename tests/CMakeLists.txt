@@ -37,6 +37,10 @@ rcac_test(common_nn_determinism_test SOURCES common/nn/determinism_test.cpp LABE
 rcac_test(common_nn_conv_direct_test SOURCES common/nn/kernels/conv_direct_test.cpp LABEL unit)
 rcac_test(common_nn_bf16_test SOURCES common/nn/kernels/bf16_test.cpp LABEL unit)
 rcac_test(common_nn_gemm_bf16_test SOURCES common/nn/kernels/gemm_bf16_test.cpp LABEL unit)
+rcac_test(common_nn_bf16_dot_test SOURCES common/nn/kernels/bf16_dot_test.cpp LABEL unit)
+if(RCAC_HAVE_MAVX512BF16)  # the native family's conversions are compiled into the test itself
+  set_source_files_properties(common/nn/kernels/bf16_dot_test.cpp PROPERTIES COMPILE_OPTIONS -mavx512bf16)
+endif()
 
 rcac_test(ipc_segment_test SOURCES ipc/segment_test.cpp LABEL unit LIBS rcac_ipc)
 rcac_test(ipc_replay_test SOURCES ipc/replay_test.cpp LABEL unit LIBS rcac_ipc)

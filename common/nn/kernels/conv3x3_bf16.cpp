@@ -1,6 +1,6 @@
-// conv3x3_bf16.cpp — the conversions into the bf16 kernels' layouts (round to nearest even, bf16.h), weight
-// packing, the emulated instantiation of conv3x3_bf16_kernels.h and the choice between it and the native one
-// (conv3x3_bf16_native.cpp). Never calls a native kernel unless the CPU said it has AVX512-BF16.
+// conv3x3_bf16.cpp — the bf16 conv entry points: weight packing, the emulated instantiations of
+// conv3x3_bf16_kernels.h and conv3x3_bf16_layouts.h (round to nearest even, bf16.h) and the choice between them and
+// the native ones (conv3x3_bf16_native.cpp). Never calls a native kernel unless the CPU said it has AVX512-BF16.
 #include "common/nn/kernels/conv3x3_bf16.h"
 
 #include <algorithm>
@@ -13,6 +13,7 @@
 #include "common/nn/kernels/conv3x3_amx.h"
 #include "common/nn/kernels/conv3x3_avx512.h"
 #include "common/nn/kernels/conv3x3_bf16_kernels.h"
+#include "common/nn/kernels/conv3x3_bf16_layouts.h"
 
 #if defined(__x86_64__)
 #include <cpuid.h>
@@ -41,6 +42,10 @@ void valid(float* out, const uint32_t* in, size_t chan_stride, const int* off, i
            bool relu, const float* gate);
 void wgrad(float* dK, const uint32_t* at2, int na, const uint16_t* B, int nb, int OH, int XP, size_t bplane, int W,
            const int* off);
+void to_pairs(uint32_t* pairs, const float* src, int C, size_t plane, size_t stride);
+void pad2_pairs(uint32_t* pairs, const float* src, int C, int H, int W);
+void pair_transposed(float* at, int na, int OH, int OW);
+void to_b16(uint16_t* d, const float* src, size_t n);
 }  // namespace bf16::native
 constexpr bool kNativeBuilt = true;
 #else
@@ -155,20 +160,6 @@ void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_fli
 #if defined(__AVX512F__)
 
 namespace {
-// The pair (lo, hi) of each lane: bf16(lo) in the low half, bf16(hi) in the high half.
-inline __m512i pair(__m512 lo, __m512 hi) { return _mm512_or_si512(_mm512_srli_epi32(round_hi(lo), 16), round_hi(hi)); }
-
-// n positions of two float rows (hi may be null: zeros) as pairs at dst.
-inline void pair_row(void* dst, const float* lo, const float* hi, size_t n) {
-  auto* d = static_cast<uint32_t*>(dst);
-  for (size_t p = 0; p < n; p += 16) {
-    const __mmask16 m = avx512::tail_mask(static_cast<int>(std::min<size_t>(16, n - p)));
-    const __m512 a = _mm512_maskz_loadu_ps(m, lo + p);
-    const __m512 b = hi ? _mm512_maskz_loadu_ps(m, hi + p) : _mm512_setzero_ps();
-    _mm512_mask_storeu_epi32(d + p, m, pair(a, b));
-  }
-}
-
 void valid_any(float* out, const uint32_t* in, size_t chan_stride, const int* off, int pitch, int OH, int OW,
                const uint32_t* packed, const float* bias, int I2, int O, float* temp, int block_begin, int block_end,
                bool relu, const float* gate) {
@@ -196,54 +187,38 @@ void wgrad_any(float* dK, const uint32_t* at2, int na, const uint16_t* B, int nb
   wgrad_core<EmulatedDot>(dK, at2, na, B, nb, OH, XP, bplane, W, off);
 }
 
+// A layout on the native conversions where the CPU runs the native kernels (the same bits: bf16_dot.h).
+#if defined(RCAC_BF16_NATIVE_TU)
+#define RCAC_LAYOUT(fn, ...) \
+  (impl() != Impl::kEmulated ? native::fn(__VA_ARGS__) : fn##_core<EmulatedDot>(__VA_ARGS__))
+#else
+#define RCAC_LAYOUT(fn, ...) fn##_core<EmulatedDot>(__VA_ARGS__)
+#endif
+
 // A (na planes of OH×OW) as at2[y][xp][plane] pairs of positions (y, 2xp), (y, 2xp+1) — 0 past a row's end —
-// built in place over A's transpose at[p][plane] (an entry never overwrites one still to be read: q ≤ p).
+// built in place over A's transpose at[p][plane].
 const uint32_t* transpose_pairs(float* scratch, const float* A, int na, int OH, int OW) {
-  const int na_pad = up_to(na, 16), XP = (OW + 1) / 2;
   avx512::transpose_planes(scratch, A, na, static_cast<size_t>(OH) * OW);
-  auto* at2 = reinterpret_cast<uint32_t*>(scratch);
-  for (int y = 0; y < OH; ++y)
-    for (int xp = 0; xp < XP; ++xp) {
-      const float* lo = scratch + (static_cast<size_t>(y) * OW + 2 * xp) * na_pad;
-      const bool has_hi = 2 * xp + 1 < OW;
-      for (int a0 = 0; a0 < na_pad; a0 += 16) {
-        const __m512 a = _mm512_loadu_ps(lo + a0);
-        const __m512 b = has_hi ? _mm512_loadu_ps(lo + na_pad + a0) : _mm512_setzero_ps();
-        _mm512_storeu_si512(at2 + (static_cast<size_t>(y) * XP + xp) * na_pad + a0, pair(a, b));
-      }
-    }
-  return at2;
+  RCAC_LAYOUT(pair_transposed, scratch, na, OH, OW);
+  return reinterpret_cast<const uint32_t*>(scratch);
 }
 
 // n floats as bf16 values, then 4 zeros (the weight gradient's last pair may read one past a plane's end).
 const uint16_t* to_b16(float* dst, const float* src, size_t n) {
   auto* d = reinterpret_cast<uint16_t*>(dst);
-  for (size_t i = 0; i < n; i += 16) {
-    const __mmask16 m = avx512::tail_mask(static_cast<int>(std::min<size_t>(16, n - i)));
-    _mm512_mask_cvtepi32_storeu_epi16(d + i, m, _mm512_srli_epi32(round_hi(_mm512_maskz_loadu_ps(m, src + i)), 16));
-  }
-  _mm512_mask_cvtepi32_storeu_epi16(d + n, avx512::tail_mask(4), _mm512_setzero_si512());
+  RCAC_LAYOUT(to_b16, d, src, n);
   return d;
 }
 }  // namespace
 
 void to_pairs(float* pairs, const float* src, int C, size_t plane, size_t stride) {
-  for (int c2 = 0; c2 < pairs_of(C); ++c2)
-    pair_row(pairs + c2 * plane, src + 2 * c2 * stride, 2 * c2 + 1 < C ? src + (2 * c2 + 1) * stride : nullptr,
-             plane);
+  RCAC_LAYOUT(to_pairs, reinterpret_cast<uint32_t*>(pairs), src, C, plane, stride);
 }
 
 void pad2_pairs(float* pairs, const float* src, int C, int H, int W) {
-  const int PW = W + 4, PH = H + 4;
-  std::fill(pairs, pairs + padded_pairs_size(C, H, W), 0.0f);
-  for (int c2 = 0; c2 < pairs_of(C); ++c2) {
-    const float* lo = src + static_cast<size_t>(2 * c2) * H * W;
-    const float* hi = 2 * c2 + 1 < C ? lo + static_cast<size_t>(H) * W : nullptr;
-    for (int y = 0; y < H; ++y)
-      pair_row(pairs + (static_cast<size_t>(c2) * PH + y + 2) * PW + 2, lo + static_cast<size_t>(y) * W,
-               hi ? hi + static_cast<size_t>(y) * W : nullptr, W);
-  }
+  RCAC_LAYOUT(pad2_pairs, reinterpret_cast<uint32_t*>(pairs), src, C, H, W);
 }
+#undef RCAC_LAYOUT
 
 // AMX is chosen only where conv3x3_amx.cpp was built (cpu_has_amx() is false otherwise).
 // RCAC_RUN_AMX: the same for a product kernel, counted in kernel_calls.

@@ -1,7 +1,9 @@
-// conv3x3_bf16_native.cpp — the bf16 kernels on the CPU's own dot product (vdpbf16ps). Built with -mavx512bf16
-// where the compiler has it; conv3x3_bf16.cpp calls these only after bf16::impl() said the CPU runs them. Nothing
-// else may be compiled into this file: every instruction in it may be one an older CPU lacks.
+// conv3x3_bf16_native.cpp — the bf16 kernels and layouts on the CPU's own dot product and conversions (vdpbf16ps,
+// vcvtne2ps2bf16). Built with -mavx512bf16 where the compiler has it; conv3x3_bf16.cpp calls these only after
+// bf16::impl() said the CPU runs them. Nothing else may be compiled into this file: every instruction in it may be
+// one an older CPU lacks.
 #include "common/nn/kernels/conv3x3_bf16_kernels.h"
+#include "common/nn/kernels/conv3x3_bf16_layouts.h"
 
 #if !defined(__AVX512BF16__)
 #error "conv3x3_bf16_native.cpp must be built with -mavx512bf16"
@@ -21,6 +23,15 @@ void wgrad(float* dK, const uint32_t* at2, int na, const uint16_t* B, int nb, in
            const int* off) {
   wgrad_core<NativeDot>(dK, at2, na, B, nb, OH, XP, bplane, W, off);
 }
+
+void to_pairs(uint32_t* pairs, const float* src, int C, size_t plane, size_t stride) {
+  to_pairs_core<NativeDot>(pairs, src, C, plane, stride);
+}
+void pad2_pairs(uint32_t* pairs, const float* src, int C, int H, int W) {
+  pad2_pairs_core<NativeDot>(pairs, src, C, H, W);
+}
+void pair_transposed(float* at, int na, int OH, int OW) { pair_transposed_core<NativeDot>(at, na, OH, OW); }
+void to_b16(uint16_t* d, const float* src, size_t n) { to_b16_core<NativeDot>(d, src, n); }
 
 }  // namespace rcac::nn::bf16::native
 #endif

@@ -1,11 +1,12 @@
-// gemm_bf16_kernels.h — the body of the bf16 matrix product (gemm_bf16.h), written once over the dot product `Dot`
-// (bf16_dot.h) and instantiated twice: native (gemm_bf16_native.cpp, built with -mavx512bf16) and emulated
-// (gemm_bf16.cpp). Operands are rounded to bf16 while they are packed, as pairs along the summed index k (one
-// 32-bit word holds k = 2p in its low half, 2p+1 in its high half; an odd last k pairs with 0); every sum is fp32.
-// Blocking in the GotoBLAS order: a block of op(B) (up to kKc2 pairs × as many columns as fill kBWords) packed as 16·NV-wide panels, a
-// block of op(A) as rows of pairs (6 rows per tile), and a 6 × 64 register tile (24 accumulators). Operands are
-// transposed where needed 16 × 16 words at a time in registers. Internal linkage only (see
-// bf16_dot.h). Never reads outside its operands; a fixed summation order: results depend on nothing but the shapes.
+// gemm_bf16_kernels.h — the body of the bf16 matrix product (gemm_bf16.h), written once over a family's
+// arithmetic `Dot` (bf16_dot.h: its dot product and its rounding) and instantiated twice: native
+// (gemm_bf16_native.cpp, built with -mavx512bf16) and emulated (gemm_bf16.cpp). Operands are rounded to bf16 while
+// they are packed, as pairs along the summed index k (one 32-bit word holds k = 2p in its low half, 2p+1 in its high
+// half; an odd last k pairs with 0); every sum is fp32. Blocking in the GotoBLAS order: a block of op(B) (up to kKc2
+// pairs × as many columns as fill kBWords) packed as 16·NV-wide panels, a block of op(A) as rows of pairs (6 rows
+// per tile), and a 6 × 64 register tile (24 accumulators). Operands are transposed where needed 16 × 16 words at a
+// time in registers. Internal linkage only (see bf16_dot.h). Never reads outside its operands; a fixed summation
+// order: results depend on nothing but the shapes.
 #pragma once
 
 #if defined(__AVX512F__)
@@ -31,19 +32,16 @@ constexpr int kMc = 96;     // rows of op(A) per packed block
 inline __mmask16 lanes_mask(int n) { return n >= 16 ? __mmask16(0xffff) : n <= 0 ? __mmask16(0) : __mmask16((1u << n) - 1); }
 
 // The 16 pairs (src[2q], src[2q+1]), q < 16, of n values (an odd n pairs with 0; none past n are read).
+template <class Dot>
 inline __m512i pairs16(const float* src, int n) {
-  const __m512 f0 = _mm512_maskz_loadu_ps(lanes_mask(n), src);
-  const __m512 f1 = _mm512_maskz_loadu_ps(lanes_mask(n - 16), src + 16);
-  const __m256i h0 = _mm512_cvtepi32_epi16(_mm512_srli_epi32(round_hi(f0), 16));
-  const __m256i h1 = _mm512_cvtepi32_epi16(_mm512_srli_epi32(round_hi(f1), 16));
-  return _mm512_inserti64x4(_mm512_castsi256_si512(h0), h1, 1);
+  return Dot::halves(_mm512_maskz_loadu_ps(lanes_mask(n), src), _mm512_maskz_loadu_ps(lanes_mask(n - 16), src + 16));
 }
 
 // The 16 pairs (lo[j], hi[j]) of lanes j < n (hi may be null: zeros), 0 past n.
+template <class Dot>
 inline __m512i pairs_of_rows16(const float* lo, const float* hi, int n) {
   const __mmask16 m = lanes_mask(n);
-  const __m512i a = _mm512_srli_epi32(round_hi(_mm512_maskz_loadu_ps(m, lo)), 16);
-  return hi ? _mm512_or_si512(a, round_hi(_mm512_maskz_loadu_ps(m, hi))) : a;
+  return Dot::pair(_mm512_maskz_loadu_ps(m, lo), hi ? _mm512_maskz_loadu_ps(m, hi) : _mm512_setzero_ps());
 }
 
 // r[i][l] ← r[l][i]: the 16×16 matrix of 32-bit words transposed by swapping its off-diagonal blocks of 8, 4, 2, 1.
@@ -72,6 +70,7 @@ inline void transpose16(__m512i r[16]) {
 
 // op(B)[k0 : k0 + kc][j0 : j0 + nc] as panels of `width` = 16·ceil(min(64, left)/16) columns: panel q holds
 // [kc2][width] words (lanes along j), columns past nc and a k past kc zero.
+template <class Dot>
 inline void pack_b(uint32_t* dst, const float* B, int ldb, bool tb, int k0, int kc, int j0, int nc) {
   const int kc2 = (kc + 1) / 2;
   if (!tb) {  // op(B) row k is B's row k: pair two rows, lanes along j — each pair of rows read once, end to end
@@ -82,7 +81,7 @@ inline void pack_b(uint32_t* dst, const float* B, int ldb, bool tb, int k0, int 
         const int cols = std::min(kNr, nc - q0), width = (cols + 15) / 16 * 16;
         uint32_t* row = dst + static_cast<size_t>(q0) * kc2 + static_cast<size_t>(p) * width;  // panels before: kNr wide
         for (int j = 0; j < width; j += 16)
-          _mm512_storeu_si512(row + j, pairs_of_rows16(lo + q0 + j, hi ? hi + q0 + j : nullptr, cols - j));
+          _mm512_storeu_si512(row + j, pairs_of_rows16<Dot>(lo + q0 + j, hi ? hi + q0 + j : nullptr, cols - j));
       }
     }
     return;
@@ -96,7 +95,7 @@ inline void pack_b(uint32_t* dst, const float* B, int ldb, bool tb, int k0, int 
       for (int p0 = 0; p0 < kc2; p0 += 16) {
         __m512i r[16];
         for (int jj = 0; jj < 16; ++jj)
-          r[jj] = j + jj < cols ? pairs16(B + static_cast<size_t>(j0 + q0 + j + jj) * ldb + k0 + 2 * p0, kc - 2 * p0)
+          r[jj] = j + jj < cols ? pairs16<Dot>(B + static_cast<size_t>(j0 + q0 + j + jj) * ldb + k0 + 2 * p0, kc - 2 * p0)
                                 : _mm512_setzero_si512();
         transpose16(r);
         for (int q = 0; q < 16 && p0 + q < kc2; ++q)
@@ -106,6 +105,7 @@ inline void pack_b(uint32_t* dst, const float* B, int ldb, bool tb, int k0, int 
 }
 
 // op(A)[i0 : i0 + mc][k0 : k0 + kc] as rows of kc2 words ([mc rounded up to 6][kc2]; rows past mc zero).
+template <class Dot>
 inline void pack_a(uint32_t* dst, const float* A, int lda, bool ta, int i0, int mc, int k0, int kc) {
   const int kc2 = (kc + 1) / 2, rows = (mc + kMr - 1) / kMr * kMr;
   if (!ta) {  // op(A) row i is A's row i: its pairs are contiguous
@@ -117,7 +117,7 @@ inline void pack_a(uint32_t* dst, const float* A, int lda, bool ta, int i0, int 
       }
       const float* src = A + static_cast<size_t>(i0 + r) * lda + k0;
       for (int p = 0; p < kc2; p += 16)
-        _mm512_mask_storeu_epi32(row + p, lanes_mask(kc2 - p), pairs16(src + 2 * p, kc - 2 * p));
+        _mm512_mask_storeu_epi32(row + p, lanes_mask(kc2 - p), pairs16<Dot>(src + 2 * p, kc - 2 * p));
     }
     return;
   }
@@ -132,7 +132,7 @@ inline void pack_a(uint32_t* dst, const float* A, int lda, bool ta, int i0, int 
           continue;
         }
         const float* lo = A + static_cast<size_t>(k0 + 2 * p) * lda + i0 + r0;
-        v[q] = pairs_of_rows16(lo, 2 * p + 1 < kc ? lo + lda : nullptr, mc - r0);
+        v[q] = pairs_of_rows16<Dot>(lo, 2 * p + 1 < kc ? lo + lda : nullptr, mc - r0);
       }
       transpose16(v);
       for (int r = 0; r < 16 && r0 + r < rows; ++r)
@@ -199,10 +199,10 @@ void gemm_core(float* C, int ldc, const float* A, int lda, const float* B, int l
     for (int k0 = 0; k0 < K; k0 += 2 * kc2_max) {
       const int kc = std::min(2 * kc2_max, K - k0), kc2 = (kc + 1) / 2;
       const bool add = accumulate || k0 > 0;
-      pack_b(bpack.data(), B, ldb, tb, k0, kc, j0, nc);
+      pack_b<Dot>(bpack.data(), B, ldb, tb, k0, kc, j0, nc);
       for (int i0 = 0; i0 < M; i0 += kMc) {
         const int mc = std::min(kMc, M - i0);
-        pack_a(apack.data(), A, lda, ta, i0, mc, k0, kc);
+        pack_a<Dot>(apack.data(), A, lda, ta, i0, mc, k0, kc);
         for (int q0 = 0; q0 < nc; q0 += kNr) {
           const int cols = std::min(kNr, nc - q0), width = (cols + 15) / 16 * 16;
           const uint32_t* bp = bpack.data() + static_cast<size_t>(q0) * kc2;
