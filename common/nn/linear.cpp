@@ -1,8 +1,9 @@
 // linear.cpp — Linear forward/backward as three GEMMs (gemm.h, or gemm_bf16.h for a bf16 float layer), split across
-// OpenMP threads by rows of the output.
+// OpenMP threads by rows of the output (a bf16 layer's GEMMs split themselves: gemm_parallel).
 #include "common/nn/linear.h"
 
 #include <algorithm>
+#include <type_traits>
 
 #include "common/nn/kernels/gemm.h"
 #include "common/nn/kernels/gemm_bf16.h"
@@ -10,7 +11,38 @@
 
 namespace rcac::nn {
 
+namespace {
+// out[i][j] += b[j] for every sample i, split by samples.
+template <class T>
+void add_bias(T* out, const T* b, const LinearShape& s) {
+#pragma omp parallel
+  {
+    const Block r = block_of(s.batch, omp_get_thread_num(), omp_get_num_threads());
+    for (int i = r.begin; i < r.end; ++i)
+      for (int j = 0; j < s.out; ++j) out[static_cast<size_t>(i) * s.out + j] += b[j];
+  }
+}
 
+// dW (+)= doutᵀ · in, db += Σ dout, din = dout · W for a bf16 float layer: each product on all threads, a wide op(B)
+// (in, then W) split by columns so that no thread packs another's; the same sums, in the same order, as the
+// per-thread split below.
+void linear_backward_bf16(float* din, float* dw, float* db, const float* dout, const float* in, const float* w,
+                          const LinearShape& s) {
+  bf16::gemm_parallel(dw, s.in, dout, s.out, in, s.in, s.out, s.in, s.batch, true, false, true);
+  if (db) {
+#pragma omp parallel
+    {
+      const Block o = block_of(s.out, omp_get_thread_num(), omp_get_num_threads());
+      for (int j = o.begin; j < o.end; ++j) {
+        float acc = 0;
+        for (int i = 0; i < s.batch; ++i) acc += dout[static_cast<size_t>(i) * s.out + j];
+        db[j] += acc;
+      }
+    }
+  }
+  if (din) bf16::gemm_parallel(din, s.in, dout, s.out, w, s.in, s.batch, s.in, s.out, false, false, false);
+}
+}  // namespace
 
 template <class T>
 void linear_forward(T* out, const T* in, const T* w, const T* b, const LinearShape& s) {
@@ -27,6 +59,13 @@ void linear_forward(T* out, const T* in, const T* w, const T* b, const LinearSha
       }
     }
     return;
+  }
+  if constexpr (std::is_same_v<T, float>) {
+    if (s.bf16) {  // each thread packs only its own columns of a wide W
+      bf16::gemm_parallel(out, s.out, in, s.in, w, s.in, s.batch, s.out, s.in, false, true, false);
+      if (b) add_bias(out, b, s);
+      return;
+    }
   }
 #pragma omp parallel
   {
@@ -45,6 +84,9 @@ void linear_forward(T* out, const T* in, const T* w, const T* b, const LinearSha
 
 template <class T>
 void linear_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* w, const LinearShape& s) {
+  if constexpr (std::is_same_v<T, float>) {
+    if (s.bf16) return linear_backward_bf16(din, dw, db, dout, in, w, s);
+  }
 #pragma omp parallel
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();

@@ -2,7 +2,8 @@
 // a bf16 learner: C (M×N, row stride ldc) = or += op(A) · op(B) with both operands rounded to bf16 (bf16.h: to
 // nearest, ties to even) and every sum in float. Runs on the CPU's vdpbf16ps where bf16::impl() is native or AMX
 // (every AMX CPU has AVX512-BF16), emulated with AVX-512F FMAs otherwise — the same products in the same order.
-// Single-threaded: callers split the work, as with gemm.h. Callers keep only float tensors.
+// gemm() is single-threaded (callers split the work, as with gemm.h); gemm_parallel() splits the work itself.
+// Callers keep only float tensors.
 #pragma once
 
 #include <type_traits>
@@ -15,6 +16,11 @@ namespace rcac::nn::bf16 {
 // tb; row stride ldb).
 void gemm(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K, bool ta, bool tb,
           bool accumulate);
+
+// The same product on all the NN threads (parallel.h) at once, from outside a parallel region: a wide op(B) split by
+// columns (each thread rounds and packs only its own), a narrow one by C's rows. The same bits as gemm().
+void gemm_parallel(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K, bool ta,
+                   bool tb, bool accumulate);
 
 // Dense, unstrided form.
 inline void gemm(float* C, const float* A, const float* B, int M, int N, int K, bool ta, bool tb, bool accumulate) {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "common/nn/kernels/bf16_dot.h"
+#include "common/nn/parallel.h"
 
 namespace rcac::nn::bf16 {
 namespace {
@@ -182,36 +183,91 @@ inline void tile_any(float* C, int ldc, const uint32_t* ap, const uint32_t* bp, 
   }
 }
 
-// C (M×N, row stride ldc) = or += op(A) · op(B) as gemm.h's gemm(), on bf16 operands with fp32 sums.
+// Blocks of op(B) of about kBWords: a narrow B (N ≤ 64·2) takes longer runs of k (up to kKc2Max pairs), a wide one
+// as many columns as fill the block at kKc2 pairs — so that every row of A and B is read in long runs. Depends on N
+// and K only: every split of C's rows sums each element in the same order.
+struct Blocking {
+  int kc2_max, nc_max;
+};
+inline Blocking blocking(int N, int K) {
+  const int n_pad = (std::min(N, 4096) + kNr - 1) / kNr * kNr;
+  const int kc2_max = std::min((K + 1) / 2, std::clamp(kBWords / n_pad, kKc2, kKc2Max));
+  return {kc2_max, std::max(kNr, kBWords / kc2_max / kNr * kNr)};
+}
+
+// The calling thread's buffer for packed rows of op(A).
+inline uint32_t* apack_for(int kc2_max) {
+  thread_local std::vector<uint32_t> apack;
+  apack.resize(static_cast<size_t>(kc2_max) * (kMc + 16));
+  return apack.data();
+}
+
+// Rows [i_begin, i_end) of C (+)= op(A) · the packed block of op(B) (columns j0 + [0, nc), k0 + [0, kc)).
+template <class Dot>
+inline void rows_times_block(float* C, int ldc, const float* A, int lda, bool ta, const uint32_t* bpack,
+                             uint32_t* apack, int i_begin, int i_end, int j0, int nc, int k0, int kc, bool add) {
+  const int kc2 = (kc + 1) / 2;
+  for (int i0 = i_begin; i0 < i_end; i0 += kMc) {
+    const int mc = std::min(kMc, i_end - i0);
+    pack_a<Dot>(apack, A, lda, ta, i0, mc, k0, kc);
+    for (int q0 = 0; q0 < nc; q0 += kNr) {
+      const int cols = std::min(kNr, nc - q0), width = (cols + 15) / 16 * 16;
+      const uint32_t* bp = bpack + static_cast<size_t>(q0) * kc2;
+      for (int r0 = 0; r0 < mc; r0 += kMr)
+        tile_any<Dot>(C + static_cast<size_t>(i0 + r0) * ldc + j0 + q0, ldc, apack + static_cast<size_t>(r0) * kc2,
+                      bp, width, kc2, std::min(kMr, mc - r0), cols, add);
+    }
+  }
+}
+
+// C (M×N, row stride ldc) = or += op(A) · op(B) as gemm.h's gemm(), on bf16 operands with fp32 sums, blocked as
+// `bl` (blocking(N, K) unless a caller computing a part of a wider product passes the whole product's).
+template <class Dot>
+void gemm_core(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K, bool ta,
+               bool tb, bool accumulate, Blocking bl) {
+  thread_local std::vector<uint32_t> bpack;
+  bpack.resize(static_cast<size_t>(bl.kc2_max) * bl.nc_max);
+  uint32_t* apack = apack_for(bl.kc2_max);
+  for (int j0 = 0; j0 < N; j0 += bl.nc_max) {
+    const int nc = std::min(bl.nc_max, N - j0);
+    for (int k0 = 0; k0 < K; k0 += 2 * bl.kc2_max) {
+      const int kc = std::min(2 * bl.kc2_max, K - k0);
+      pack_b<Dot>(bpack.data(), B, ldb, tb, k0, kc, j0, nc);
+      rows_times_block<Dot>(C, ldc, A, lda, ta, bpack.data(), apack, 0, M, j0, nc, k0, kc, accumulate || k0 > 0);
+    }
+  }
+}
 template <class Dot>
 void gemm_core(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K, bool ta,
                bool tb, bool accumulate) {
-  thread_local std::vector<uint32_t> bpack, apack;
-  // Blocks of op(B) of about kBWords: a narrow B (N ≤ 64·2) takes longer runs of k (up to kKc2Max pairs), a wide one
-  // as many columns as fill the block at kKc2 pairs — so that every row of A and B is read in long runs.
-  const int n_pad = (std::min(N, 4096) + kNr - 1) / kNr * kNr;
-  const int kc2_max = std::min((K + 1) / 2, std::clamp(kBWords / n_pad, kKc2, kKc2Max));
-  const int nc_max = std::max(kNr, kBWords / kc2_max / kNr * kNr);
-  bpack.resize(static_cast<size_t>(kc2_max) * nc_max);
-  apack.resize(static_cast<size_t>(kc2_max) * (kMc + 16));
-  for (int j0 = 0; j0 < N; j0 += nc_max) {
-    const int nc = std::min(nc_max, N - j0);
-    for (int k0 = 0; k0 < K; k0 += 2 * kc2_max) {
-      const int kc = std::min(2 * kc2_max, K - k0), kc2 = (kc + 1) / 2;
-      const bool add = accumulate || k0 > 0;
-      pack_b<Dot>(bpack.data(), B, ldb, tb, k0, kc, j0, nc);
-      for (int i0 = 0; i0 < M; i0 += kMc) {
-        const int mc = std::min(kMc, M - i0);
-        pack_a<Dot>(apack.data(), A, lda, ta, i0, mc, k0, kc);
-        for (int q0 = 0; q0 < nc; q0 += kNr) {
-          const int cols = std::min(kNr, nc - q0), width = (cols + 15) / 16 * 16;
-          const uint32_t* bp = bpack.data() + static_cast<size_t>(q0) * kc2;
-          for (int r0 = 0; r0 < mc; r0 += kMr)
-            tile_any<Dot>(C + static_cast<size_t>(i0 + r0) * ldc + j0 + q0, ldc,
-                          apack.data() + static_cast<size_t>(r0) * kc2, bp, width, kc2, std::min(kMr, mc - r0), cols,
-                          add);
-        }
-      }
+  gemm_core<Dot>(C, ldc, A, lda, B, ldb, M, N, K, ta, tb, accumulate, blocking(N, K));
+}
+
+// The same product on every thread of a new OpenMP team. Where op(B) is wide (at least two 64-column panels per
+// thread), split by columns: each thread rounds and packs only its own panels, where splitting C's rows would have
+// every thread pack all of op(B) — unless op(B) is transposed and smaller than C (K ≤ M), the decoder's forward
+// 128 × 39 200 × 50, which a column split makes 1.3× slower on Zen 5 (rcac-bench nn). Otherwise by C's rows, as
+// block_of (parallel.h) splits them.
+// Either way every element is summed over the same blocks of k in the same order: the same bits as gemm_core.
+template <class Dot>
+void gemm_team(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K, bool ta,
+               bool tb, bool accumulate) {
+  const Blocking bl = blocking(N, K);
+  const int panels = (N + kNr - 1) / kNr;
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    if (panels >= 2 * nt && (!tb || K > M)) {
+      const Block mine = block_of(panels, t, nt);
+      const int c0 = mine.begin * kNr, c1 = std::min(N, mine.end * kNr);
+      const float* Bc = tb ? B + static_cast<size_t>(c0) * ldb : B + c0;
+      gemm_core<Dot>(C + c0, ldc, A, lda, Bc, ldb, M, c1 - c0, K, ta, tb, accumulate, bl);
+    } else {
+      const Block rows = block_of(M, t, nt);
+      const float* Ar = ta ? A + rows.begin : A + static_cast<size_t>(rows.begin) * lda;
+      if (rows.end > rows.begin)
+        gemm_core<Dot>(C + static_cast<size_t>(rows.begin) * ldc, ldc, Ar, lda, B, ldb, rows.end - rows.begin, N, K, ta,
+                       tb, accumulate, bl);
     }
   }
 }

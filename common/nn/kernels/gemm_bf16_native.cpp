@@ -13,5 +13,9 @@ void gemm(float* C, int ldc, const float* A, int lda, const float* B, int ldb, i
           bool accumulate) {
   gemm_core<NativeDot>(C, ldc, A, lda, B, ldb, M, N, K, ta, tb, accumulate);
 }
+void gemm_parallel(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K,
+                        bool ta, bool tb, bool accumulate) {
+  gemm_team<NativeDot>(C, ldc, A, lda, B, ldb, M, N, K, ta, tb, accumulate);
+}
 
 }  // namespace rcac::nn::bf16::native
