@@ -2,7 +2,8 @@
 // for every operand layout and shapes that cross each blocking edge (odd K, K past one packed block, M past one
 // row block and not a multiple of the 6-row tile, N past one column block and not a multiple of 16), the product
 // equals the double product of the bf16-rounded operands to float summation error, and is measurably away from
-// the one of the unrounded operands; the native and emulated dot products give the same bits; the Linear layer's
+// the one of the unrounded operands; the native and emulated dot products give the same bits; gemm_parallel gives
+// the bits of each thread's rows; the Linear layer's
 // forward, input gradient and weight gradient each round their own operands and stay inside the bf16 mode's
 // bounds of the double layer (forward ≤ 1e-2 of the RMS, gradients' cosine ≥ 0.999).
 #include <gtest/gtest.h>
@@ -15,6 +16,7 @@
 #include "common/nn/kernels/conv3x3_avx512.h"
 #include "common/nn/kernels/gemm_bf16.h"
 #include "common/nn/linear.h"
+#include "common/nn/parallel.h"
 #include "common/numpy_random.h"
 #include "common/nn/accuracy.h"
 
@@ -124,6 +126,46 @@ TEST(Bf16Gemm, NativeAndEmulatedDotProductsGiveTheSameBits) {
     ++n;
   }
   EXPECT_EQ(c[0], c[1]);
+}
+
+// gemm_parallel (each product on all threads: a wide op(B) split by columns, otherwise C's rows) gives the bits of
+// gemm() run by each thread on its rows as block_of splits them — the split the Linear layers used before — for
+// shapes that take each path (wide, wide transposed and larger than C, wide transposed and smaller: rows; narrow),
+// past one packed block of k (1200 columns: a thread's 600 alone would be blocked in longer runs of k), on 2 and 3 threads, accumulating or not.
+TEST(Bf16Gemm, TheParallelProductGivesTheBitsOfEachThreadsRows) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  const int saved = omp_get_max_threads();
+  const Shape shapes[] = {{50, 4200, 130}, {128, 4200, 50}, {40, 1200, 500}, {128, 50, 4100}, {5, 300, 7}};
+  for (const bf16::Impl impl : dot_impls()) {
+    ImplScope scope(impl);
+    for (const int nt : {2, 3}) {
+      omp_set_num_threads(nt);
+      for (const Shape s : shapes)
+        for (const bool ta : {false, true})
+          for (const bool tb : {false, true})
+            for (const bool acc : {false, true}) {
+              SCOPED_TRACE(std::string(bf16::impl_name(impl)) + " " + std::to_string(nt) + " threads " +
+                           std::to_string(s.M) + "x" + std::to_string(s.N) + "x" + std::to_string(s.K) +
+                           (ta ? " ta" : "") + (tb ? " tb" : "") + (acc ? " accumulate" : ""));
+              NumpyRandomState rng(5);
+              const std::vector<float> A = randn(static_cast<size_t>(s.M) * s.K, rng),
+                                       B = randn(static_cast<size_t>(s.K) * s.N, rng),
+                                       C0 = randn(static_cast<size_t>(s.M) * s.N, rng);
+              const int lda = ta ? s.M : s.K, ldb = tb ? s.K : s.N;
+              std::vector<float> rows = C0, team = C0;
+              for (int t = 0; t < nt; ++t) {
+                const Block r = block_of(s.M, t, nt);
+                if (r.end == r.begin) continue;
+                const float* Ar = ta ? A.data() + r.begin : A.data() + static_cast<size_t>(r.begin) * lda;
+                bf16::gemm(rows.data() + static_cast<size_t>(r.begin) * s.N, s.N, Ar, lda, B.data(), ldb,
+                           r.end - r.begin, s.N, s.K, ta, tb, acc);
+              }
+              bf16::gemm_parallel(team.data(), s.N, A.data(), lda, B.data(), ldb, s.M, s.N, s.K, ta, tb, acc);
+              EXPECT_EQ(team, rows);
+            }
+    }
+  }
+  omp_set_num_threads(saved);
 }
 
 // The bf16 Linear layer: each pass against the double product of its own rounded operands (forward: x and W;
