@@ -123,14 +123,29 @@ void conv3x3_valid(float* out, const float* in, const float* packed, const float
 void to_phases(float* phases, const float* in, int C, int H, int W) {
   const int PH = (H + 1) / 2, PW = (W + 1) / 2;
   const size_t plane = static_cast<size_t>(PH) * PW;
-  std::fill(phases, phases + static_cast<size_t>(C) * 4 * plane, 0.0f);
+  // An odd H or W leaves the last row or column of some phase planes without a source: those stay zero.
+  if ((H | W) & 1) std::fill(phases, phases + static_cast<size_t>(C) * 4 * plane, 0.0f);
+  // 32 floats of a row (two vectors) split into their 16 even and 16 odd columns by two permutes.
+  const __m512i even_idx = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd_idx = _mm512_add_epi32(even_idx, _mm512_set1_epi32(1));
   for (int c = 0; c < C; ++c)
     for (int y = 0; y < H; ++y) {
       const float* row = in + (static_cast<size_t>(c) * H + y) * W;
       float* even = phases + (static_cast<size_t>(c) * 4 + (y & 1) * 2) * plane + static_cast<size_t>(y >> 1) * PW;
       float* odd = even + plane;
-      for (int x = 0; x + 1 < W; x += 2) even[x >> 1] = row[x], odd[x >> 1] = row[x + 1];
-      if (W & 1) even[W >> 1] = row[W - 1];
+      int x = 0;
+      for (; x + 32 <= W; x += 32) {
+        const __m512 a = _mm512_loadu_ps(row + x), b = _mm512_loadu_ps(row + x + 16);
+        _mm512_storeu_ps(even + x / 2, _mm512_permutex2var_ps(a, even_idx, b));
+        _mm512_storeu_ps(odd + x / 2, _mm512_permutex2var_ps(a, odd_idx, b));
+      }
+      if (x < W) {
+        const int r = W - x;
+        const __m512 a = _mm512_maskz_loadu_ps(tail_mask(r), row + x);
+        const __m512 b = _mm512_maskz_loadu_ps(tail_mask(r - 16), row + x + 16);
+        _mm512_mask_storeu_ps(even + x / 2, tail_mask((r + 1) / 2), _mm512_permutex2var_ps(a, even_idx, b));
+        _mm512_mask_storeu_ps(odd + x / 2, tail_mask(r / 2), _mm512_permutex2var_ps(a, odd_idx, b));
+      }
     }
 }
 

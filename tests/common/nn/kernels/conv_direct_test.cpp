@@ -134,6 +134,31 @@ TEST_P(DirectConvStride2, PhasePlaneKernelsAgreeWithTheVerifiedDoubleLayer) {
   EXPECT_LT(rel_diff(dbf, dbd), 1e-5) << "stride-2 bias gradient";
 }
 
+// to_phases (two permutes per 32 floats, masked tails) against the definition: phase (py, px) of channel c holds
+// in[c][2y + py][2x + px], 0 where that is past the input — for widths below one vector, across one and two vectors
+// with tails, and odd and even heights and widths, over a buffer that held other values.
+TEST(Phases, EveryPhasePlaneHoldsItsRowsAndColumnsAndZerosPastTheInput) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  NumpyRandomState rng(2);
+  for (const auto& [H, W] : {std::pair{5, 7}, {6, 16}, {9, 31}, {84, 84}, {11, 33}, {4, 65}}) {
+    SCOPED_TRACE(std::to_string(H) + "x" + std::to_string(W));
+    const int C = 3, PH = (H + 1) / 2, PW = (W + 1) / 2;
+    const std::vector<float> in = random_pair(static_cast<size_t>(C) * H * W, rng).f;
+    std::vector<float> phases(avx512::phases_size(C, H, W), -9.f);
+    avx512::to_phases(phases.data(), in.data(), C, H, W);
+    ASSERT_EQ(phases.size(), static_cast<size_t>(C) * 4 * PH * PW);
+    for (int c = 0; c < C; ++c)
+      for (int ph = 0; ph < 4; ++ph)
+        for (int y = 0; y < PH; ++y)
+          for (int x = 0; x < PW; ++x) {
+            const int sy = 2 * y + ph / 2, sx = 2 * x + ph % 2;
+            const float want = sy < H && sx < W ? in[(static_cast<size_t>(c) * H + sy) * W + sx] : 0.f;
+            ASSERT_EQ(phases[((static_cast<size_t>(c) * 4 + ph) * PH + y) * PW + x], want)
+                << "channel " << c << " phase " << ph << " at " << y << "," << x;
+          }
+  }
+}
+
 TEST(DirectConvFrozen, FrozenWeightsReuseTheirPackingUntilFrozenAgain) {
   if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
   const Conv2dShape s{1, 4, 9, 9, 8, 1};
