@@ -37,9 +37,13 @@ rcac_test(common_nn_determinism_test SOURCES common/nn/determinism_test.cpp LABE
 rcac_test(common_nn_conv_direct_test SOURCES common/nn/kernels/conv_direct_test.cpp LABEL unit)
 rcac_test(common_nn_bf16_test SOURCES common/nn/kernels/bf16_test.cpp LABEL unit)
 rcac_test(common_nn_gemm_bf16_test SOURCES common/nn/kernels/gemm_bf16_test.cpp LABEL unit)
-rcac_test(common_nn_bf16_dot_test SOURCES common/nn/kernels/bf16_dot_test.cpp LABEL unit)
-if(RCAC_HAVE_MAVX512BF16)  # the native family's conversions are compiled into the test itself
-  set_source_files_properties(common/nn/kernels/bf16_dot_test.cpp PROPERTIES COMPILE_OPTIONS -mavx512bf16)
+if(RCAC_HAVE_MAVX512BF16)  # the native family's conversions in a unit of their own, as in the library
+  rcac_test(common_nn_bf16_dot_test SOURCES common/nn/kernels/bf16_dot_test.cpp common/nn/kernels/bf16_dot_native.cpp
+            LABEL unit)
+  set_source_files_properties(common/nn/kernels/bf16_dot_native.cpp PROPERTIES COMPILE_OPTIONS -mavx512bf16)
+  target_compile_definitions(common_nn_bf16_dot_test PRIVATE RCAC_BF16_DOT_NATIVE)
+else()
+  rcac_test(common_nn_bf16_dot_test SOURCES common/nn/kernels/bf16_dot_test.cpp LABEL unit)
 endif()
 
 rcac_test(ipc_segment_test SOURCES ipc/segment_test.cpp LABEL unit LIBS rcac_ipc)

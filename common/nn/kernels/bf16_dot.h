@@ -51,10 +51,11 @@ struct NativeDot {
   static __m512 dp(__m512 acc, __m512i a, __m512i b) {
     return _mm512_dpbf16_ps(acc, reinterpret_cast<__m512bh&>(a), reinterpret_cast<__m512bh&>(b));
   }
-  // EmulatedDot's conversions in one or two instructions. vcvtne(2)ps2bf16 rounds to nearest even as round_hi does
-  // (NaN and ±Inf included) but treats a float denormal as zero, where round_hi rounds it (to a bf16 denormal, or
-  // up to the smallest normal from 0x007f8000 on); so any vector holding a denormal — none in a real run — takes
-  // round_hi. bf16_test checks the equality on every float.
+  // EmulatedDot's conversions in one or two instructions. On every normal float, ±0, ±Inf and NaN vcvtne(2)ps2bf16
+  // gives round_hi's bits (to nearest even, NaN made quiet); a float denormal it treats as zero, where round_hi
+  // rounds it (to a bf16 denormal, or up to the smallest normal from 0x007f8000 on); so any vector holding a
+  // denormal — none in a run, whose threads flush them (parallel.h) — takes round_hi. bf16_dot_test checks the
+  // equality of all four conversions on every float.
   static __mmask16 denormals(__m512 x) {  // exponent field 0, fraction not: AVX-512F's tests (fpclass needs DQ)
     const __m512i u = _mm512_castps_si512(x);
     return _mm512_mask_test_epi32_mask(_mm512_testn_epi32_mask(u, _mm512_set1_epi32(0x7f800000)), u,

@@ -1,8 +1,8 @@
 // conv3x3_bf16_layouts.h — the float-to-bf16 layouts the dot-product conv kernels read (conv3x3_bf16.h): channel
 // pairs (optionally zero-padded by 2), A paired along x for the weight gradient, and plain bf16 planes. Written once
 // over a family's arithmetic `Dot` (bf16_dot.h) and instantiated twice, as conv3x3_bf16_kernels.h is: emulated in
-// conv3x3_bf16.cpp, native in conv3x3_bf16_native.cpp. Both give the same bits on every input. Internal linkage
-// only; never reads outside its inputs.
+// conv3x3_bf16.cpp, native in conv3x3_bf16_native.cpp; both give the same bits (bf16_dot.h). AVX-512F only (the
+// native unit adds what -mavx512bf16 implies). Internal linkage only; never reads outside its inputs.
 #pragma once
 
 #if defined(__AVX512F__)
@@ -23,7 +23,8 @@ template <class Dot>
 inline void pair_row(uint32_t* dst, const float* lo, const float* hi, size_t n) {
   size_t p = 0;
   for (; p + 16 <= n; p += 16)
-    _mm512_storeu_si512(dst + p, Dot::pair(_mm512_loadu_ps(lo + p), hi ? _mm512_loadu_ps(hi + p) : _mm512_setzero_ps()));
+    _mm512_storeu_si512(dst + p,
+                        Dot::pair(_mm512_loadu_ps(lo + p), hi ? _mm512_loadu_ps(hi + p) : _mm512_setzero_ps()));
   if (p < n) {
     const __mmask16 m = avx512::tail_mask(static_cast<int>(n - p));
     const __m512 b = hi ? _mm512_maskz_loadu_ps(m, hi + p) : _mm512_setzero_ps();
@@ -81,10 +82,12 @@ void pair_transposed_core(float* at, int na, int OH, int OW) {
 template <class Dot>
 void to_b16_core(uint16_t* d, const float* src, size_t n) {
   size_t i = 0;
-  for (; i + 16 <= n; i += 16) _mm256_storeu_si256(reinterpret_cast<__m256i*>(d + i), Dot::half(_mm512_loadu_ps(src + i)));
+  for (; i + 16 <= n; i += 16)
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(d + i), Dot::half(_mm512_loadu_ps(src + i)));
   if (i < n) {
     const __mmask16 m = avx512::tail_mask(static_cast<int>(n - i));
-    _mm256_mask_storeu_epi16(d + i, m, Dot::half(_mm512_maskz_loadu_ps(m, src + i)));
+    // widened back to 32-bit lanes for AVX-512F's masked narrowing store (a masked 16-bit store needs BW and VL)
+    _mm512_mask_cvtepi32_storeu_epi16(d + i, m, _mm512_cvtepu16_epi32(Dot::half(_mm512_maskz_loadu_ps(m, src + i))));
   }
   std::fill(d + n, d + n + 4, uint16_t{0});
 }

@@ -1,6 +1,6 @@
-// gemm_bf16.cpp — the bf16 matrix product's entry point: the emulated instantiation of gemm_bf16_kernels.h and the
-// choice between it and the native one (gemm_bf16_native.cpp). Never calls the native kernel unless the CPU said it
-// has AVX512-BF16.
+// gemm_bf16.cpp — the bf16 matrix product's entry points (gemm, gemm_parallel): the emulated instantiations of
+// gemm_bf16_kernels.h and the choice between them and the native ones (gemm_bf16_native.cpp). Never calls a native
+// kernel unless the CPU said it has AVX512-BF16.
 #include "common/nn/kernels/gemm_bf16.h"
 
 #include <algorithm>

@@ -17,8 +17,9 @@ namespace rcac::nn::bf16 {
 void gemm(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K, bool ta, bool tb,
           bool accumulate);
 
-// The same product on all the NN threads (parallel.h) at once, from outside a parallel region: a wide op(B) split by
-// columns (each thread rounds and packs only its own), a narrow one by C's rows. The same bits as gemm().
+// The same product on all the NN threads (parallel.h) at once, from outside a parallel region (it opens its own): a
+// wide op(B) split by columns (each thread rounds and packs only its own), unless op(B) is transposed (tb) and K ≤ M;
+// otherwise — and for a narrow op(B) — by C's rows. The same bits as gemm().
 void gemm_parallel(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K, bool ta,
                    bool tb, bool accumulate);
 

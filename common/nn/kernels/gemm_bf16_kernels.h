@@ -5,8 +5,9 @@
 // half; an odd last k pairs with 0); every sum is fp32. Blocking in the GotoBLAS order: a block of op(B) (up to kKc2
 // pairs × as many columns as fill kBWords) packed as 16·NV-wide panels, a block of op(A) as rows of pairs (6 rows
 // per tile), and a 6 × 64 register tile (24 accumulators). Operands are transposed where needed 16 × 16 words at a
-// time in registers. Internal linkage only (see bf16_dot.h). Never reads outside its operands; a fixed summation
-// order: results depend on nothing but the shapes.
+// time in registers. gemm_core runs on the calling thread; gemm_team opens an OpenMP team and splits the product
+// by columns or rows with the whole product's Blocking. Internal linkage only (see bf16_dot.h). Never reads outside
+// its operands; a fixed summation order: results depend on nothing but the shapes.
 #pragma once
 
 #if defined(__AVX512F__)
@@ -96,7 +97,8 @@ inline void pack_b(uint32_t* dst, const float* B, int ldb, bool tb, int k0, int 
       for (int p0 = 0; p0 < kc2; p0 += 16) {
         __m512i r[16];
         for (int jj = 0; jj < 16; ++jj)
-          r[jj] = j + jj < cols ? pairs16<Dot>(B + static_cast<size_t>(j0 + q0 + j + jj) * ldb + k0 + 2 * p0, kc - 2 * p0)
+          r[jj] = j + jj < cols
+                      ? pairs16<Dot>(B + static_cast<size_t>(j0 + q0 + j + jj) * ldb + k0 + 2 * p0, kc - 2 * p0)
                                 : _mm512_setzero_si512();
         transpose16(r);
         for (int q = 0; q < 16 && p0 + q < kc2; ++q)

@@ -1,6 +1,7 @@
-// gemm_bf16_native.cpp — the bf16 matrix product on the CPU's own dot product (vdpbf16ps). Built with
-// -mavx512bf16; gemm_bf16.cpp calls it only after bf16::impl() said the CPU runs it. Nothing else may be compiled
-// into this file: every instruction in it may be one an older CPU lacks.
+// gemm_bf16_native.cpp — the bf16 matrix product (single-threaded, and on an OpenMP team) on the CPU's own dot
+// product and conversions (vdpbf16ps, vcvtne2ps2bf16). Built with -mavx512bf16; gemm_bf16.cpp calls it only after
+// bf16::impl() said the CPU runs it. Nothing else may be compiled into this file: every instruction in it may be one
+// an older CPU lacks.
 #include "common/nn/kernels/gemm_bf16_kernels.h"
 
 #if !defined(__AVX512BF16__)

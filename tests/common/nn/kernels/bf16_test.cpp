@@ -72,6 +72,54 @@ TEST(Bf16Round, TheKernelsConversionMatchesTheScalarRounding) {
     }
 }
 
+// to_pairs and pad2_pairs under every implementation the CPU has (each picks its own conversions) give the scalar
+// rounding's bits: channel 2c in the low half, 2c+1 (or 0) in the high half; pad2_pairs writes zeros on its border of
+// 2 over a buffer that held NaNs (it zeroes only the border, so a layer's scratch reused at another size must not
+// keep a value there), for odd and even sizes and widths across one vector.
+TEST(Bf16Round, EveryImplementationsLayoutsGiveTheScalarRoundingsBits) {
+  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  std::vector<bf16::Impl> which{bf16::Impl::kEmulated};
+  if (bf16::missing_isa().empty()) which.push_back(bf16::Impl::kNative);
+  const uint32_t nan_bits = 0x7fc00001u;
+  for (const bf16::Impl impl : which) {
+    SCOPED_TRACE(bf16::impl_name(impl));
+    const bf16::Impl saved = bf16::impl();
+    bf16::set_impl(impl);
+    for (const auto& [H, W] : {std::pair{5, 7}, {6, 16}, {3, 33}}) {
+      SCOPED_TRACE(std::to_string(H) + "x" + std::to_string(W));
+      const int C = 3, PH = H + 4, PW = W + 4;
+      NumpyRandomState rng(7);
+      std::vector<float> src(static_cast<size_t>(C) * H * W);
+      for (auto& v : src) v = static_cast<float>(rng.randn());
+      auto expect = [&](uint32_t word, int c2, int y, int x) {  // the pair of src at (y, x), or 0 outside
+        uint32_t want = 0;
+        if (y >= 0 && y < H && x >= 0 && x < W) {
+          want = bf16::round_bits(src[(static_cast<size_t>(2 * c2) * H + y) * W + x]);
+          if (2 * c2 + 1 < C)
+            want |= uint32_t{bf16::round_bits(src[(static_cast<size_t>(2 * c2 + 1) * H + y) * W + x])} << 16;
+        }
+        return word == want;
+      };
+      std::vector<uint32_t> flat(bf16::pairs_size(C, static_cast<size_t>(H) * W), nan_bits);
+      bf16::to_pairs(reinterpret_cast<float*>(flat.data()), src.data(), C, static_cast<size_t>(H) * W,
+                     static_cast<size_t>(H) * W);
+      std::vector<uint32_t> padded(bf16::padded_pairs_size(C, H, W), nan_bits);
+      bf16::pad2_pairs(reinterpret_cast<float*>(padded.data()), src.data(), C, H, W);
+      int bad_flat = 0, bad_padded = 0;
+      for (int c2 = 0; c2 < 2; ++c2) {
+        for (int y = 0; y < H; ++y)
+          for (int x = 0; x < W; ++x) bad_flat += !expect(flat[(static_cast<size_t>(c2) * H + y) * W + x], c2, y, x);
+        for (int y = 0; y < PH; ++y)
+          for (int x = 0; x < PW; ++x)
+            bad_padded += !expect(padded[(static_cast<size_t>(c2) * PH + y) * PW + x], c2, y - 2, x - 2);
+      }
+      EXPECT_EQ(bad_flat, 0) << "to_pairs";
+      EXPECT_EQ(bad_padded, 0) << "pad2_pairs";
+    }
+    bf16::set_impl(saved);
+  }
+}
+
 struct Pair {
   std::vector<double> d;
   std::vector<float> f;
@@ -226,40 +274,56 @@ INSTANTIATE_TEST_SUITE_P(Shapes, Bf16Layer,
                                            Case{"odd_stride2", 2, 3, 15, 17, 9, 2}),
                          [](const auto& info) { return std::string(info.param.name); });
 
-// The implementations multiply the same rounded operands: native and emulated in the same order, AMX in its own
-// (tile) order, so all agree to float rounding of the sums.
+// The implementations multiply the same rounded operands: native and emulated in the same order — so with the same
+// bits, every layout's rounding included (native: the conversion instructions) — AMX in its own (tile) order, so
+// all agree to float rounding of the sums. Stride 1 and the stride-2 first layer (its input gradient is not
+// computed: the learner never asks for it).
 TEST(Bf16Impl, EveryImplementationComputesTheSameProducts) {
   if (!bf16::missing_isa().empty()) GTEST_SKIP() << "no native bf16 here: " << bf16::missing_isa();
-  Conv2dShape s{2, 32, 23, 23, 32, 1};
-  s.bf16 = true;
-  NumpyRandomState rng(9);
-  const size_t nx = 2 * 32 * 23 * 23, ny = 2 * 32 * 21 * 21;
-  auto x = random_pair(nx, rng), w = random_pair(32 * 32 * 9, rng), b = random_pair(32, rng), g = random_pair(ny, rng);
-  Scratch<float> ws;
-  std::vector<std::vector<float>> y(3), dx(3), dw(3), db(3);
-  const std::vector<bf16::Impl> which = impls();
-  for (size_t k = 0; k < which.size(); ++k) {
-    ImplScope scope(which[k]);
-    y[k].resize(ny), dx[k].resize(nx), dw[k].assign(w.f.size(), 0.f), db[k].assign(32, 0.f);
-    conv2d_forward(y[k].data(), x.f.data(), w.f.data(), b.f.data(), s, ws);
-    conv2d_backward(dx[k].data(), dw[k].data(), db[k].data(), g.f.data(), x.f.data(), w.f.data(), s, ws);
-  }
-  auto worst = [](const std::vector<float>& a, const std::vector<float>& c) {
-    double m = 0, scale = 1e-30;
-    for (size_t i = 0; i < a.size(); ++i)
-      m = std::max(m, double(std::abs(a[i] - c[i]))), scale = std::max(scale, double(std::abs(c[i])));
-    return m / scale;
-  };
-  for (size_t k = 1; k < which.size(); ++k) {
-    SCOPED_TRACE(bf16::impl_name(which[k]));
-    EXPECT_LT(worst(y[k], y[0]), 1e-5);
-    EXPECT_LT(worst(dx[k], dx[0]), 1e-5);
-    EXPECT_LT(worst(dw[k], dw[0]), 1e-5);
-  }
-  if (which.back() == bf16::Impl::kAmx) {  // summed in another order: the switch really changed the kernels
-    EXPECT_NE(y[0], y[which.size() - 1]) << "forward";
-    EXPECT_NE(dx[0], dx[which.size() - 1]) << "input gradient";
-    EXPECT_NE(dw[0], dw[which.size() - 1]) << "weight gradient";
+  for (const Conv2dShape shape : {Conv2dShape{2, 32, 23, 23, 32, 1}, Conv2dShape{2, 9, 24, 23, 32, 2}}) {
+    Conv2dShape s = shape;
+    s.bf16 = true;
+    SCOPED_TRACE("stride " + std::to_string(s.stride));
+    const bool with_dx = s.stride == 1;
+    NumpyRandomState rng(9);
+    const size_t nx = static_cast<size_t>(s.batch) * s.in_c * s.in_h * s.in_w,
+                 ny = static_cast<size_t>(s.batch) * s.out_c * s.out_h() * s.out_w();
+    auto x = random_pair(nx, rng), w = random_pair(static_cast<size_t>(s.out_c) * s.in_c * 9, rng),
+         b = random_pair(s.out_c, rng), g = random_pair(ny, rng);
+    Scratch<float> ws;
+    std::vector<std::vector<float>> y(3), dx(3), dw(3), db(3);
+    const std::vector<bf16::Impl> which = impls();
+    for (size_t k = 0; k < which.size(); ++k) {
+      ImplScope scope(which[k]);
+      y[k].resize(ny), dx[k].assign(nx, 0.f), dw[k].assign(w.f.size(), 0.f), db[k].assign(s.out_c, 0.f);
+      conv2d_forward(y[k].data(), x.f.data(), w.f.data(), b.f.data(), s, ws);
+      conv2d_backward(with_dx ? dx[k].data() : nullptr, dw[k].data(), db[k].data(), g.f.data(), x.f.data(),
+                      w.f.data(), s, ws);
+    }
+    auto worst = [](const std::vector<float>& a, const std::vector<float>& c) {
+      double m = 0, scale = 1e-30;
+      for (size_t i = 0; i < a.size(); ++i)
+        m = std::max(m, double(std::abs(a[i] - c[i]))), scale = std::max(scale, double(std::abs(c[i])));
+      return m / scale;
+    };
+    for (size_t k = 1; k < which.size(); ++k) {
+      SCOPED_TRACE(bf16::impl_name(which[k]));
+      EXPECT_LT(worst(y[k], y[0]), 1e-5);
+      if (with_dx) {
+        EXPECT_LT(worst(dx[k], dx[0]), 1e-5);
+      }
+      EXPECT_LT(worst(dw[k], dw[0]), 1e-5);
+      if (which[k] == bf16::Impl::kNative) {
+        EXPECT_EQ(y[k], y[0]) << "forward";
+        EXPECT_EQ(dx[k], dx[0]) << "input gradient";
+        EXPECT_EQ(dw[k], dw[0]) << "weight gradient";
+      }
+    }
+    if (which.back() == bf16::Impl::kAmx && s.stride == 1) {  // summed in another order: the switch really changed
+      EXPECT_NE(y[0], y[which.size() - 1]) << "forward";    // the kernels
+      EXPECT_NE(dx[0], dx[which.size() - 1]) << "input gradient";
+      EXPECT_NE(dw[0], dw[which.size() - 1]) << "weight gradient";
+    }
   }
 }
 

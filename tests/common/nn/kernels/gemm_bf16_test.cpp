@@ -3,8 +3,8 @@
 // row block and not a multiple of the 6-row tile, N past one column block and not a multiple of 16), the product
 // equals the double product of the bf16-rounded operands to float summation error, and is measurably away from
 // the one of the unrounded operands; the native and emulated dot products give the same bits; gemm_parallel gives
-// the bits of each thread's rows; the Linear layer's
-// forward, input gradient and weight gradient each round their own operands and stay inside the bf16 mode's
+// the bits of each thread's rows; the Linear layer's forward, input gradient and weight gradient each round their
+// own operands and stay inside the bf16 mode's
 // bounds of the double layer (forward ≤ 1e-2 of the RMS, gradients' cosine ≥ 0.999).
 #include <gtest/gtest.h>
 
@@ -130,15 +130,17 @@ TEST(Bf16Gemm, NativeAndEmulatedDotProductsGiveTheSameBits) {
 
 // gemm_parallel (each product on all threads: a wide op(B) split by columns, otherwise C's rows) gives the bits of
 // gemm() run by each thread on its rows as block_of splits them — the split the Linear layers used before — for
-// shapes that take each path (wide, wide transposed and larger than C, wide transposed and smaller: rows; narrow),
-// past one packed block of k (1200 columns: a thread's 600 alone would be blocked in longer runs of k), on 2 and 3 threads, accumulating or not.
+// shapes that take each path (wide, wide transposed and larger than C, wide transposed and smaller: rows; narrow;
+// fewer rows than threads), past one packed block of k (1200 columns: a thread's 600 alone would be blocked in
+// longer runs of k), on 1, 2 and 3 threads, accumulating or not.
 TEST(Bf16Gemm, TheParallelProductGivesTheBitsOfEachThreadsRows) {
   if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
   const int saved = omp_get_max_threads();
-  const Shape shapes[] = {{50, 4200, 130}, {128, 4200, 50}, {40, 1200, 500}, {128, 50, 4100}, {5, 300, 7}};
+  const Shape shapes[] = {{50, 4200, 130}, {128, 4200, 50}, {40, 1200, 500},
+                          {128, 50, 4100}, {5, 300, 7},     {2, 50, 300}};
   for (const bf16::Impl impl : dot_impls()) {
     ImplScope scope(impl);
-    for (const int nt : {2, 3}) {
+    for (const int nt : {1, 2, 3}) {
       omp_set_num_threads(nt);
       for (const Shape s : shapes)
         for (const bool ta : {false, true})
