@@ -315,7 +315,9 @@ TEST(Bf16Impl, EveryImplementationComputesTheSameProducts) {
       EXPECT_LT(worst(dw[k], dw[0]), 1e-5);
       if (which[k] == bf16::Impl::kNative) {
         EXPECT_EQ(y[k], y[0]) << "forward";
-        EXPECT_EQ(dx[k], dx[0]) << "input gradient";
+        if (with_dx) {
+          EXPECT_EQ(dx[k], dx[0]) << "input gradient";
+        }
         EXPECT_EQ(dw[k], dw[0]) << "weight gradient";
       }
     }
