@@ -80,7 +80,8 @@ const char* DiagnosticsCsv::header() {
   return "env_steps,agent_steps,updates,transitions,coverage,coverage_task,coverage_cure,probe_error,"
          "rcure_random,rcure_task,rcure_cure,n_random,n_task,n_cure,"
          "rcure_reset,n_reset,states_task,states_cure,coverage_task_only,coverage_cure_only,"
-         "coverage_task_matched,coverage_cure_matched,states_matched,cure_acted,probe_floor";
+         "coverage_task_matched,coverage_cure_matched,states_matched,cure_acted,probe_floor,"
+         "rcure_new_random,rcure_new_task,rcure_new_cure,rcure_new_reset";
 }
 
 namespace {
@@ -114,11 +115,13 @@ void DiagnosticsCsv::add(const DiagnosticsRow& r) {
                r.coverage_task, r.coverage_cure, r.probe_error, q.mean(S::kRandom), q.mean(S::kTask),
                q.mean(S::kCurious), static_cast<long long>(q.count(S::kRandom)),
                static_cast<long long>(q.count(S::kTask)), static_cast<long long>(q.count(S::kCurious)));
-  std::fprintf(f_, "%.8f,%lld,%llu,%llu,%.6f,%.6f,%.6f,%.6f,%llu,%d,%.8f\n", q.mean(S::kReset),
+  std::fprintf(f_, "%.8f,%lld,%llu,%llu,%.6f,%.6f,%.6f,%.6f,%llu,%d,%.8f,", q.mean(S::kReset),
                static_cast<long long>(q.count(S::kReset)), static_cast<unsigned long long>(r.states_task),
                static_cast<unsigned long long>(r.states_cure), r.coverage_task_only, r.coverage_cure_only,
                r.matched.task, r.matched.cure, static_cast<unsigned long long>(r.matched.n),
                curious_acted(r) ? 1 : 0, r.probe_floor);
+  std::fprintf(f_, "%.8f,%.8f,%.8f,%.8f\n", q.mean_newest(S::kRandom), q.mean_newest(S::kTask),
+               q.mean_newest(S::kCurious), q.mean_newest(S::kReset));
   std::fflush(f_);
 }
 

@@ -34,17 +34,24 @@ void rae_target(float* target, const uint8_t* obs, size_t n, int bits, uint64_t 
 }
 
 double rae_loss(float* J, float* drec, float* dz, const float* rec, const float* target, const float* z, int B,
-                size_t P, int F, double lambda_z) {
+                size_t P, int F, double lambda_z, float* J_newest, size_t newest_from) {
+  const size_t split = J_newest ? newest_from : P;  // J's sum runs over [0, split) then [split, P): the same order
   const float g = 2.0f / (static_cast<float>(P) * static_cast<float>(B));
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < B; ++i) {
     const float* r = rec + i * P;
     const float* t = target + i * P;
     float* d = drec + i * P;
-    double s = 0;
-    for (size_t p = 0; p < P; ++p) {
+    double s = 0, s_new = 0;
+    for (size_t p = 0; p < split; ++p) {
       const float e = r[p] - t[p];
       s += static_cast<double>(e) * e;
+      d[p] = g * e;
+    }
+    for (size_t p = split; p < P; ++p) {
+      const float e = r[p] - t[p];
+      const double e2 = static_cast<double>(e) * e;
+      s += e2, s_new += e2;
       d[p] = g * e;
     }
     double zz = 0;
@@ -54,6 +61,7 @@ double rae_loss(float* J, float* drec, float* dz, const float* rec, const float*
       dz[static_cast<size_t>(i) * F + f] = static_cast<float>(lambda_z / B) * zf;
     }
     J[i] = static_cast<float>(s / static_cast<double>(P) + lambda_z * 0.5 * zz);
+    if (J_newest) J_newest[i] = split == 0 ? J[i] : static_cast<float>(s_new / static_cast<double>(P - split) + lambda_z * 0.5 * zz);
   }
   double mean = 0;
   for (int i = 0; i < B; ++i) mean += J[i];

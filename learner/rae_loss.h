@@ -20,8 +20,10 @@ void rae_target(float* target, const uint8_t* obs, size_t n, int bits, uint64_t 
 inline double rae_dither_floor(int bits) { return 1.0 / (12.0 * static_cast<double>(1ull << (2 * bits))); }
 
 // rec, target: B×P; z: B×F. Writes J (B), drec = ∂loss/∂rec (B×P) and dz = ∂loss/∂z from the latent term (B×F).
-// Returns mean_i J_i.
+// Returns mean_i J_i. J_newest (B, optional, a measurement only): the same objective over each sample's pixels from
+// newest_from to P alone (the newest frame of a stack: mean over those pixels + the same latent term); it changes
+// no other output, and equals J where newest_from is 0.
 double rae_loss(float* J, float* drec, float* dz, const float* rec, const float* target, const float* z, int B,
-                size_t P, int F, double lambda_z);
+                size_t P, int F, double lambda_z, float* J_newest = nullptr, size_t newest_from = 0);
 
 }  // namespace rcac::learner

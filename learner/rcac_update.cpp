@@ -94,7 +94,7 @@ RcacLearner::RcacLearner(const TrainConfig& c, int obs_dim, int action_dim, Data
     task_ = std::make_unique<SacAgent>("task", n, static_cast<size_t>(obs_dim), sac_config(c), init_rng);
     state_.resize(static_cast<size_t>(B) * obs_dim), state_next_.resize(state_.size());
   }
-  J_.resize(B), r_cure_.resize(B), reward_.resize(B), eps_.resize(static_cast<size_t>(B) * A_);
+  J_.resize(B), J_newest_.resize(B), r_cure_.resize(B), reward_.resize(B), eps_.resize(static_cast<size_t>(B) * A_);
   task_->set_reducer(dp.reducer);
   if (cure_) cure_->set_reducer(dp.reducer);
 }
@@ -203,7 +203,10 @@ void RcacLearner::rae_step(const ipc::SampleBatch& b, UpdateStats& s) {
   // The dither of the global batch's pixels: this rank's rows start at pixel rank·B·P.
   rae_target(target_.data(), b.obs.data(), P * B, static_cast<int>(c_.rae_bits), static_cast<uint64_t>(c_.seed),
              static_cast<uint64_t>(updates_), static_cast<size_t>(dp_.rank) * B * P);
-  s.rae_loss = rae_loss(J_.data(), drec_.data(), dz_.data(), rec_, target_.data(), z, B, P, F, c_.decoder_latent_lambda);
+  // J over o's newest frame alone (the stack's last 3·H·W pixels) as well: a measurement, J and the gradients unchanged.
+  const size_t newest_from = P - P / static_cast<size_t>(c_.frame_stack);
+  s.rae_loss = rae_loss(J_.data(), drec_.data(), dz_.data(), rec_, target_.data(), z, B, P, F,
+                        c_.decoder_latent_lambda, J_newest_.data(), newest_from);
   check_local(dp_.reducer, "rae_loss", s.rae_loss);
   dec_->backward(drec_.data(), dz2_.data(), B);
   for (size_t i = 0; i < dz_.size(); ++i) dz_[i] += dz2_[i];
@@ -301,6 +304,7 @@ void RcacLearner::pixel_update(const ipc::SampleBatch& b, UpdateStats& s) {
     // never show that π_cure's states are reconstructed worse).
     const int k = b.obs_source.size() == static_cast<size_t>(B) ? static_cast<int>(b.obs_source[i]) : 0;
     by_source_.sum[k] += c_.cure_reward_scale * J_[i], ++by_source_.n[k];
+    by_source_.sum_new[k] += c_.cure_reward_scale * J_newest_[i], ++by_source_.n_new[k];
   }
   if (cure_) curious_reward(B, s);
   const float* z_target_next = enc_target_->forward(x_next_.data(), B);  // ḡ(o′): both critics' targets

@@ -40,22 +40,34 @@ static_assert(sizeof(UpdateStats) == 8 + 8 + 14 * 8, "UpdateStats must have no i
 
 // r_cure (cure_reward_scale · J(o), before any normalisation) of one batch's transitions, summed by who chose the
 // action that led to o (ActionSource: random warm-up, π_task, π_cure, or kReset for an episode's first state:
-// SampleBatch::obs_source). Pixel modes, sac_ae included; zeros in state mode.
+// SampleBatch::obs_source). Pixel modes, sac_ae included; zeros in state mode. sum_new / n_new: the same with J over
+// o's newest frame alone (the frame that action produced; the older frames of the stack came from earlier actions,
+// drawn by coins of their own). n_new equals n except in a window resumed from a checkpoint written before sum_new
+// existed (its newest-frame means then count only the updates after the resume).
 struct RcureBySource {
   double sum[kActionSources] = {0, 0, 0, 0};
   int64_t n[kActionSources] = {0, 0, 0, 0};
+  double sum_new[kActionSources] = {0, 0, 0, 0};
+  int64_t n_new[kActionSources] = {0, 0, 0, 0};
   double mean(ActionSource s) const {
     const int i = static_cast<int>(s);
     return n[i] ? sum[i] / static_cast<double>(n[i]) : 0.0;
   }
+  double mean_newest(ActionSource s) const {
+    const int i = static_cast<int>(s);
+    return n_new[i] ? sum_new[i] / static_cast<double>(n_new[i]) : 0.0;
+  }
   int64_t count(ActionSource s) const { return n[static_cast<int>(s)]; }
   void add(const RcureBySource& o) {
-    for (int i = 0; i < kActionSources; ++i) sum[i] += o.sum[i], n[i] += o.n[i];
+    for (int i = 0; i < kActionSources; ++i)
+      sum[i] += o.sum[i], n[i] += o.n[i], sum_new[i] += o.sum_new[i], n_new[i] += o.n_new[i];
   }
 };
-// Checkpointed as bytes (rcac-train's "loop.rcure_window.v2"; v1 was the 48-byte block of three classes booked by
-// the action taken at o, which is not read back).
-static_assert(sizeof(RcureBySource) == 64, "RcureBySource is checkpointed as bytes");
+// Checkpointed as bytes (rcac-train's "loop.rcure_window.v3"; v2 was its first 64 bytes, the whole-stack split
+// alone, read back into them; v1 was the 48-byte block of three classes booked by the action taken at o, which is
+// not read back).
+static_assert(sizeof(RcureBySource) == 128, "RcureBySource is checkpointed as bytes");
+inline constexpr size_t kRcureBySourceV2Bytes = 64;  // sum and n: the layout of "loop.rcure_window.v2"
 
 class RcacLearner {
  public:
@@ -78,8 +90,10 @@ class RcacLearner {
   size_t policy_floats() const;
   void write_policy(std::span<float> out) const;  // the actor-side block of common/policy.h
 
-  // r_cure of the last batch (pixels; before scaling) and the decoder's output for its first samples.
+  // r_cure of the last batch (pixels; before scaling), the same over each o's newest frame alone, and the decoder's
+  // output for its first samples.
   std::span<const float> last_rae_objective() const { return J_; }
+  std::span<const float> last_rae_objective_newest() const { return J_newest_; }
   const float* last_reconstruction() const { return rec_; }
   const RcureBySource& last_rcure_by_source() const { return by_source_; }
   // The RAE's mean objective J (the quantity r_cure scales) on n observations laid out as a batch's obs
@@ -132,7 +146,7 @@ class RcacLearner {
   // agents
   std::unique_ptr<SacAgent> task_, cure_;
   // buffers
-  std::vector<float> x_, x_next_, target_, drec_, dz_, dz2_, J_, r_cure_, eps_, reward_, state_, state_next_;
+  std::vector<float> x_, x_next_, target_, drec_, dz_, dz2_, J_, J_newest_, r_cure_, eps_, reward_, state_, state_next_;
   const float* rec_ = nullptr;
   RcureBySource by_source_;
   // running normalisation of r_cure (Welford), used only with cure_reward_normalize

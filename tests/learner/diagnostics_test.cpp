@@ -162,6 +162,72 @@ TEST(Diagnostics, RcureBySourceShowsThatTheStatesPiCureLedToAreReconstructedWors
   EXPECT_GT(cure - task, 0.5 / 12) << "π_cure " << cure << ", π_task " << task;
 }
 
+// The same at frame_stack 3: each step's frame is noise where π_cure's action produced it, flat grey otherwise, the
+// policy of each step a fair coin. o's newest frame is the one the action that led to o produced, but its two older
+// frames came from earlier coins, so J over the whole stack separates the classes by only about a third of the
+// noise's error (≈ 0.028); J over the newest frame alone (rcure_new_*) separates them by the whole of it (≈ 0.083).
+// Booking the whole stack's J into the newest-frame split fails the first expectation.
+TEST(Diagnostics, TheNewestFrameSplitSeesWhatTheActionThatLedToOProduced) {
+  TrainConfig c = test_shapes::tiny("sac_ae");
+  c.frame_stack = 3;
+  c.batch_size = 32;
+  const std::string id = "diag-new-" + std::to_string(::getpid());
+  ipc::ReplayConfig rc;
+  rc.run_id = id, rc.capacity = 600, rc.height = rc.width = 16, rc.frame_stack = 3, rc.action_dim = 1;
+  ipc::Segment::remove(id, ipc::SegmentKind::kReplay);
+  ipc::Replay replay = ipc::Replay::create(rc);
+  ipc::LaneWriter w(replay, 0);
+  NumpyRandomState rng(12);
+  std::vector<uint8_t> grey(3 * 16 * 16, 128), noise(grey.size());
+  const float a = 0.25f;
+  for (int episode = 0; episode < 2; ++episode) {
+    w.append(grey.data(), nullptr, 0, true);
+    for (int t = 0; t < 250; ++t) {
+      const bool cure = rng.random_sample() < 0.5;
+      for (auto& v : noise) v = static_cast<uint8_t>(rng.random_sample() * 256);
+      w.append(cure ? noise.data() : grey.data(), &a, 0, false, nullptr,
+               cure ? ActionSource::kCurious : ActionSource::kTask);
+    }
+  }
+  ipc::ReplaySampler sampler(replay, 4);
+  RcacLearner L(c, 0, 1);
+  RcureBySource window;
+  ipc::SampleBatch b;
+  for (int u = 0; u < 8; ++u) {
+    ASSERT_TRUE(sampler.sample(b, 32));
+    L.update(b);
+    window.add(L.last_rcure_by_source());
+  }
+  ipc::Segment::remove(id, ipc::SegmentKind::kReplay);
+  using S = ActionSource;
+  ASSERT_GT(window.count(S::kCurious), 80);
+  ASSERT_GT(window.count(S::kTask), 80);
+  for (int k = 0; k < kActionSources; ++k) EXPECT_EQ(window.n_new[k], window.n[k]);
+  const double gap_new = window.mean_newest(S::kCurious) - window.mean_newest(S::kTask);
+  const double gap_stack = window.mean(S::kCurious) - window.mean(S::kTask);
+  EXPECT_GT(gap_new, 0.75 / 12) << "newest frame: π_cure " << window.mean_newest(S::kCurious) << ", π_task "
+                                << window.mean_newest(S::kTask);
+  EXPECT_LT(gap_stack, 0.5 / 12) << "whole stack: π_cure " << window.mean(S::kCurious) << ", π_task "
+                                 << window.mean(S::kTask);
+  EXPECT_GT(gap_stack, 0.1 / 12);
+}
+
+// At frame_stack 1 the newest frame is the whole stack: both splits are the same numbers.
+TEST(Diagnostics, AtFrameStackOneTheNewestFrameSplitIsTheWholeStacks) {
+  TrainConfig c = tiny_scaled("rcac");
+  c.frame_stack = 1;
+  RcacLearner L(c, 0, 1);
+  L.update(pixel_batch(c, 3));
+  const auto J = L.last_rae_objective(), Jn = L.last_rae_objective_newest();
+  ASSERT_EQ(J.size(), Jn.size());
+  for (size_t i = 0; i < J.size(); ++i) EXPECT_EQ(J[i], Jn[i]);
+  const RcureBySource& r = L.last_rcure_by_source();
+  for (int k = 0; k < kActionSources; ++k) {
+    EXPECT_EQ(r.sum_new[k], r.sum[k]);
+    EXPECT_EQ(r.n_new[k], r.n[k]);
+  }
+}
+
 // An episode of one step: its only transition's o is the reset state, booked as kReset (not as the random warm-up,
 // whose source value a reset slot's flags share).
 TEST(Diagnostics, AnEpisodesFirstStateIsItsOwnClass) {

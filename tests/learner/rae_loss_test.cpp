@@ -1,4 +1,5 @@
-// rae_loss_test.cpp — the RAE's 5-bit noisy target and the per-sample objective J_i (= r_cure) with its gradients.
+// rae_loss_test.cpp — the RAE's 5-bit noisy target and the per-sample objective J_i (= r_cure) with its gradients, and
+// the same objective over a stack's newest frame alone (a measurement that changes none of them).
 #include "learner/rae_loss.h"
 
 #include <gtest/gtest.h>
@@ -66,6 +67,27 @@ TEST(RaeLoss, PerSampleObjectiveIsPixelMeanSquaredErrorPlusLatentPenalty) {
     const double dn = rae_loss(j.data(), d1.data(), d2.data(), r.data(), tgt.data(), z.data(), B, P, F, lz);
     EXPECT_NEAR(drec[k], (up - dn) / (2 * h), 1e-5) << k;
   }
+}
+
+TEST(RaeLoss, TheNewestFrameObjectiveIsTheLastPixelsMeanAndChangesNothingElse) {
+  const int B = 2, F = 3;
+  const size_t P = 6, from = 4;  // a "stack" of three 2-pixel frames: the newest is pixels 4 and 5
+  const std::vector<float> rec{0.1f, 0.2f, 0.3f, 0.4f, 0.7f, -0.3f, -0.1f, 0.0f, 0.5f, 0.2f, 0.9f, 0.0f};
+  const std::vector<float> tgt{0.0f, 0.2f, 0.1f, 0.4f, 0.1f, 0.1f, 0.1f, 0.1f, 0.1f, 0.1f, -0.2f, 0.3f};
+  const std::vector<float> z{1.0f, -2.0f, 0.5f, 0.0f, 3.0f, 1.0f};
+  const double lz = 1e-2;
+  std::vector<float> J(B), drec(B * P), dz(B * F), J2(B), drec2(B * P), dz2(B * F), Jn(B);
+  const double loss = rae_loss(J.data(), drec.data(), dz.data(), rec.data(), tgt.data(), z.data(), B, P, F, lz);
+  const double loss2 = rae_loss(J2.data(), drec2.data(), dz2.data(), rec.data(), tgt.data(), z.data(), B, P, F, lz,
+                                Jn.data(), from);
+  EXPECT_EQ(loss, loss2);
+  EXPECT_EQ(J, J2);
+  EXPECT_EQ(drec, drec2);
+  EXPECT_EQ(dz, dz2);
+  EXPECT_NEAR(Jn[0], (0.36 + 0.16) / 2 + lz * 0.5 * (1 + 4 + 0.25), 1e-7);
+  EXPECT_NEAR(Jn[1], (1.21 + 0.09) / 2 + lz * 0.5 * (0 + 9 + 1), 1e-7);
+  rae_loss(J2.data(), drec2.data(), dz2.data(), rec.data(), tgt.data(), z.data(), B, P, F, lz, Jn.data(), 0);
+  EXPECT_EQ(Jn, J);  // from 0: the newest "frame" is the whole stack
 }
 
 }  // namespace

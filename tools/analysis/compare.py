@@ -195,6 +195,16 @@ def print_task(task, modes):
             print(f"| {mode} | {d['env_steps']:,} | {or_dash(d['coverage'], 3)} | {or_dash(d['coverage_task'], 3)} | "
                   f"{or_dash(d['coverage_cure'], 3)} | {or_dash(d['probe_error'], 5)}{floor_note(d)} | {or_dash(d['rcure_task'], 5)} | "
                   f"{or_dash(d['rcure_cure'], 5)} | {or_dash(d['rcure_random'], 5)} | {or_dash(d['rcure_reset'], 5)} |")
+        if any(d["rcure_new_task"] is not None for d in diag.values()):
+            print("\n| mode | at env steps | r_cure newest frame π_task | π_cure | random | reset |")
+            print("|---|---|---|---|---|---|")
+            for mode, d in diag.items():
+                print(f"| {mode} | {d['env_steps']:,} | {or_dash(d['rcure_new_task'], 5)} | "
+                      f"{or_dash(d['rcure_new_cure'], 5)} | {or_dash(d['rcure_new_random'], 5)} | "
+                      f"{or_dash(d['rcure_new_reset'], 5)} |")
+            print("r_cure on the newest frame: J over o's newest frame alone (the frame the action that led to o "
+                  "produced), booked the same way; the whole-stack split above mixes in two older frames that earlier "
+                  "actions, drawn by coins of their own, produced.")
         if any(d["rcure_reset"] is None for d in diag.values()):
             print("r_cure by source of files without the r_cure reset column was booked under the action taken at o "
                   "(the older labelling, a coin independent of o): its π_task / π_cure split measures nothing "

@@ -11,7 +11,8 @@ written by `rcac-inspect --frames`.
 
 --metric draws a curiosity diagnostic of diagnostics.csv (coverage, coverage_task, coverage_cure, coverage_task_only,
 coverage_cure_only, coverage_task_matched, coverage_cure_matched, states_task, states_cure, states_matched,
-probe_error, rcure_task, rcure_cure, rcure_random, rcure_reset, ...) or a column of train.csv (critic_loss,
+probe_error, rcure_task, rcure_cure, rcure_random, rcure_reset, and the same on the newest frame alone:
+rcure_new_task, rcure_new_cure, rcure_new_random, rcure_new_reset, ...) or a column of train.csv (critic_loss,
 rcure_mean, q_mean, ...) instead of the evaluation return; π_cure's columns draw no line for a mode without π_cure
 (sac_ae), and a column older files lack draws no line for their group. train.csv rows of seeds logged at different
 env steps are interpolated onto one step grid (rcac_runs.resampled). --by groups the lines by another config key

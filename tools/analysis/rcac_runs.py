@@ -94,9 +94,10 @@ def load_run(path):
 DIAGNOSTICS = ("coverage", "coverage_task", "coverage_cure", "probe_error", "rcure_random", "rcure_task",
                "rcure_cure", "rcure_reset", "n_reset", "states_task", "states_cure", "coverage_task_only",
                "coverage_cure_only", "coverage_task_matched", "coverage_cure_matched", "states_matched",
-               "cure_acted", "probe_floor")
+               "cure_acted", "probe_floor", "rcure_new_random", "rcure_new_task", "rcure_new_cure",
+               "rcure_new_reset")
 # About π_cure's transitions (or, for the matched columns, a count set by them): empty for a mode without π_cure.
-CURE_COLUMNS = ("coverage_cure", "rcure_cure", "states_cure", "coverage_cure_only", "coverage_task_matched",
+CURE_COLUMNS = ("coverage_cure", "rcure_cure", "rcure_new_cure", "states_cure", "coverage_cure_only", "coverage_task_matched",
                 "coverage_cure_matched", "states_matched")
 # eval.csv's series by metric name: "return" the mean over the episodes, "max_episode" the best one.
 EVAL_METRICS = ("return", "max_episode")

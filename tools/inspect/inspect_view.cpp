@@ -270,7 +270,7 @@ std::string render_diagnostics(const json& d) {
     std::snprintf(f, sizeof f, " (dither floor %.1e)", num("probe_floor"));
     floor_note = f;
   }  // r_cure booked under who led to o (older files: the action at o)
-  char buf[768];
+  char buf[1024];
   int n = std::snprintf(buf, sizeof buf,
                         "\ndiagnostics at %.0f env steps: replay coverage %.3f (π_task %.3f, π_cure %s)   probe error "
                         "%.5f%s\n",
@@ -286,12 +286,19 @@ std::string render_diagnostics(const json& d) {
                        cell("coverage_task_matched", "%.3f").c_str(), cell("coverage_cure_matched", "%.3f").c_str());
   clamp();
   if (v2)
-    std::snprintf(buf + n, sizeof buf - n, "  r_cure by who led to o: π_task %.5f  π_cure %s  random %.5f  reset %.5f\n",
-                  num("rcure_task"), cell("rcure_cure", "%.5f").c_str(), num("rcure_random"), num("rcure_reset"));
+    n += std::snprintf(buf + n, sizeof buf - n,
+                       "  r_cure by who led to o: π_task %.5f  π_cure %s  random %.5f  reset %.5f\n", num("rcure_task"),
+                       cell("rcure_cure", "%.5f").c_str(), num("rcure_random"), num("rcure_reset"));
   else
+    n += std::snprintf(buf + n, sizeof buf - n,
+                       "  r_cure by the action taken at o (older labelling): π_task %.5f  π_cure %s  random %.5f\n",
+                       num("rcure_task"), cell("rcure_cure", "%.5f").c_str(), num("rcure_random"));
+  clamp();
+  if (d.contains("rcure_new_task"))
     std::snprintf(buf + n, sizeof buf - n,
-                  "  r_cure by the action taken at o (older labelling): π_task %.5f  π_cure %s  random %.5f\n",
-                  num("rcure_task"), cell("rcure_cure", "%.5f").c_str(), num("rcure_random"));
+                  "  r_cure on o's newest frame: π_task %.5f  π_cure %s  random %.5f  reset %.5f\n",
+                  num("rcure_new_task"), cell("rcure_new_cure", "%.5f").c_str(), num("rcure_new_random"),
+                  num("rcure_new_reset"));
   return buf;
 }
 

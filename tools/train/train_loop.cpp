@@ -164,9 +164,16 @@ int run_training(const TrainOptions& opts) {
       learner::get_rng(b, "loop.env_rng", env.env().random());
       st = learner::get_pod<LoopState>(b, "loop.state");
       csv_window = learner::get_pod<learner::TrainCsv::Window>(b, "loop.train_csv_window");
-      if (b.count("loop.rcure_window.v2"))
-        rcure_window = learner::get_pod<learner::RcureBySource>(b, "loop.rcure_window.v2");
-      else if (b.count("loop.rcure_window"))
+      if (b.count("loop.rcure_window.v3")) {
+        rcure_window = learner::get_pod<learner::RcureBySource>(b, "loop.rcure_window.v3");
+      } else if (b.count("loop.rcure_window.v2")) {
+        const std::string& v2 = learner::get_blob(b, "loop.rcure_window.v2");
+        if (v2.size() != learner::kRcureBySourceV2Bytes)
+          throw std::runtime_error("checkpoint entry 'loop.rcure_window.v2' has the wrong size");
+        std::memcpy(&rcure_window, v2.data(), v2.size());  // sum and n; the newest-frame split starts empty
+        log->warn("{} was written before the newest-frame r_cure split: the next diagnostics row's rcure_new_* "
+                  "columns count only the updates after the resume", rp.path);
+      } else if (b.count("loop.rcure_window"))
         log->warn("{} holds r_cure by source in the older labelling (by the action taken at o): the next diagnostics "
                   "row counts only the updates after the resume", rp.path);
       if (b.count("loop.evaluated_at")) evaluated_at = learner::get_pod<int64_t>(b, "loop.evaluated_at");
@@ -233,7 +240,7 @@ int run_training(const TrainOptions& opts) {
       learner::TrainCsv::Window w = train_csv.window();
       w.sum.update_ms = 0;  // wall time is not state: a checkpoint depends only on the seed and the config
       learner::put_pod(b, "loop.train_csv_window", w);
-      learner::put_pod(b, "loop.rcure_window.v2", rcure_window);
+      learner::put_pod(b, "loop.rcure_window.v3", rcure_window);
       learner::put_pod(b, "loop.evaluated_at", evaluated_at);
       if (N > 1) learner::put_pod<int64_t>(b, "loop.ranks", N);
       b["loop.sampler_rng"] = sampler.rng_state();

@@ -314,6 +314,7 @@ DIAG_OLD = ("env_steps,agent_steps,updates,transitions,coverage,coverage_task,co
             "rcure_random,rcure_task,rcure_cure,n_random,n_task,n_cure")
 DIAG_NEW = DIAG_OLD + (",rcure_reset,n_reset,states_task,states_cure,coverage_task_only,coverage_cure_only,"
                        "coverage_task_matched,coverage_cure_matched,states_matched,cure_acted,probe_floor")
+DIAG_NEWEST = DIAG_NEW + ",rcure_new_random,rcure_new_task,rcure_new_cure,rcure_new_reset"
 
 
 class OneGridAndScores(unittest.TestCase):
@@ -493,9 +494,33 @@ class OneGridAndScores(unittest.TestCase):
         text = self.text(new)
         self.assertIn("| rcac | 1,000 | 600 | 200 | 0.150 | 0.050 | 200 | 0.100 | 0.120 |", text)
         self.assertIn("| sac_ae | 1,000 | 600 | — | 0.150 | — | — | — | — |", text)
+        self.assertNotIn("r_cure newest frame", text)  # files without those columns: no such table
         s, _ = self.plot(new, "--metric", "coverage_cure_only")
         self.assertEqual([x["mode"] for x in s["panels"][0]["series"]], ["rcac"])
         self.assertEqual(s["panels"][0]["series"][0]["mean"], [0, 0.05])
+
+    def test_the_newest_frame_split_where_the_files_have_it(self):
+        root = os.path.join(self.root, "newest")
+        for name, mode, seed, acted in (("r1", "rcac", 1, 1), ("s1", "sac_ae", 1, 0)):
+            d = make_run(root, name, "cartpole_swingup", mode, seed, [0, 1000], [10, 20])
+            self.write_diag(d, DIAG_NEWEST, [
+                [0, 0, 0, 0, 0.1, 0.05, 0, 0.05, 0.3, 0.1, 0.2, 1, 2, 0, 0.4, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0.001,
+                 0.31, 0.11, 0, 0.41],
+                [1000, 125, 125, 800, 0.4, 0.2, 0.1 * acted, 0.02, 0.3, 0.1, 0.2, 1, 2, 2 * acted, 0.5, 3, 600,
+                 200 * acted, 0.15, 0.05 * acted, 0.1 * acted, 0.12 * acted, 200 * acted, acted, 0.001,
+                 0.32, 0.12, 0.25 * acted, 0.52]])
+        t = self.compare(root)["cartpole_swingup"]
+        rc, sa = t["rcac"]["diagnostics"], t["sac_ae"]["diagnostics"]
+        self.assertAlmostEqual(rc["rcure_new_cure"], 0.25)
+        self.assertAlmostEqual(rc["rcure_new_task"], 0.12)
+        self.assertIsNone(sa["rcure_new_cure"])
+        self.assertAlmostEqual(sa["rcure_new_reset"], 0.52)
+        text = self.text(root)
+        self.assertIn("| rcac | 1,000 | 0.12000 | 0.25000 | 0.32000 | 0.52000 |", text)
+        self.assertIn("| sac_ae | 1,000 | 0.12000 | — | 0.32000 | 0.52000 |", text)
+        s, _ = self.plot(root, "--metric", "rcure_new_cure")
+        self.assertEqual([x["mode"] for x in s["panels"][0]["series"]], ["rcac"])
+        self.assertEqual(s["panels"][0]["series"][0]["mean"], [0, 0.25])
 
     def test_a_train_csv_metric_of_seeds_logged_at_different_env_steps(self):
         # Seed 1 logs every 800 env steps from 8 000, seed 2 every 808 from 8 004 (launched runs: no two rows at one

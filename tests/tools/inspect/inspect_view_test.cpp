@@ -1,6 +1,7 @@
 // inspect_view_test.cpp — rcac-inspect's text of a diagnostics.csv row: π_cure's columns shown where the learner's
 // cure_acted says π_cure acted, a dash where it did not (sac_ae), the older files' rules where that column is
-// missing; the exclusive and matched coverage, r_cure by who led to o, the reset class and the dither floor.
+// missing; the exclusive and matched coverage, r_cure by who led to o (whole stack and newest frame), the reset class
+// and the dither floor.
 #include "tools/inspect/inspect_view.h"
 
 #include <gtest/gtest.h>
@@ -41,12 +42,19 @@ TEST(InspectView, TheRowsCureActedDecidesAndTheNewColumnsShow) {
                       "π_cure 0.125"), std::string::npos) << rcac;
   EXPECT_NE(rcac.find("r_cure by who led to o: π_task 0.00200  π_cure 0.00300  random 0.00400  reset 0.00500"),
             std::string::npos) << rcac;
+  EXPECT_EQ(rcac.find("newest frame"), std::string::npos) << rcac;  // a file without the newest-frame columns
+  r.update({{"rcure_new_random", 0.0041}, {"rcure_new_task", 0.0021}, {"rcure_new_cure", 0.0091},
+            {"rcure_new_reset", 0.0051}});
+  const std::string with_new = render_diagnostics(r);
+  EXPECT_NE(with_new.find("r_cure on o's newest frame: π_task 0.00210  π_cure 0.00910  random 0.00410  reset 0.00510"),
+            std::string::npos) << with_new;
   r["cure_acted"] = 0.0;  // the learner's rule said no: every π_cure number is a dash, whatever the others hold
   const std::string none = render_diagnostics(r);
   EXPECT_NE(none.find("(π_task 0.250, π_cure —)"), std::string::npos) << none;
   EXPECT_NE(none.find("cells only π_cure visited —"), std::string::npos) << none;
   EXPECT_NE(none.find("π_task —, π_cure —"), std::string::npos) << none;
   EXPECT_NE(none.find("π_cure —  random"), std::string::npos) << none;
+  EXPECT_NE(none.find("newest frame: π_task 0.00210  π_cure —  random"), std::string::npos) << none;
   // A file of the older labelling says so.
   EXPECT_NE(render_diagnostics(row(0.125, 7)).find("by the action taken at o (older labelling)"), std::string::npos);
 }
