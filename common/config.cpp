@@ -295,6 +295,14 @@ void validate(const TrainConfig& c) {
     throw ConfigError("actor_log_std_min (" + format_double(c.actor_log_std_min) +
                       ") must be below actor_log_std_max (" + format_double(c.actor_log_std_max) + ")");
   if (c.batch_size > c.replay_capacity) throw ConfigError("batch_size must not exceed replay_capacity");
+  // The warm-up (init_steps agent steps of random actions, no update before its end): a run no longer than it
+  // would finish "done" having never trained.
+  const int64_t warmup = c.init_steps * c.action_repeat;
+  if (c.num_env_steps <= warmup)
+    throw ConfigError("num_env_steps " + std::to_string(c.num_env_steps) + " does not pass the warm-up: init_steps " +
+                      std::to_string(c.init_steps) + " agent steps × action_repeat " + std::to_string(c.action_repeat) +
+                      " = " + std::to_string(warmup) + " env steps of random actions before the first update; " +
+                      "raise num_env_steps above " + std::to_string(warmup) + " or lower init_steps");
   if (c.pixels()) {
     int s = static_cast<int>(c.image_size);
     s = (s - 3) / 2 + 1;

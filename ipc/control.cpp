@@ -52,7 +52,7 @@ Control Control::create(const ControlConfig& c) {
   b->slack = c.limiter.slack;
   if (c.limiter.resumed) {
     b->origin_steps = c.limiter.origin_steps, b->origin_updates = c.limiter.origin_updates;
-    b->refill_steps = c.limiter.refill_steps, b->burst_updates = 0;
+    b->refill_steps = c.limiter.refill_steps, b->burst_updates = c.limiter.burst_updates;
   } else {
     b->origin_steps = b->origin_updates = 0;
     b->refill_steps = c.limiter.init_steps;

@@ -69,14 +69,16 @@ struct alignas(64) EvalRecord {
 };
 
 // The limiter's schedule. A fresh run: nothing before init_steps agent steps, then a burst of init_steps updates,
-// then `ratio` per agent step. A resumed run (resumed = true) starts from the checkpoint's counters (origin) and
-// lets the actors collect refill_steps agent steps first when the replay contents were not restored; no burst.
+// then `ratio` per agent step. A resumed run (resumed = true) starts from the checkpoint's counters (origin), lets
+// the actors collect refill_steps agent steps first, then allows burst_updates at once (as given: 0 is none) and
+// the ratio after them; resumed_schedule (ipc/limiter.h) gives the values that continue the fresh run's schedule.
 struct LimiterParams {
   double ratio = 1.0;          // updates per agent step; 0 = no limit
   uint64_t init_steps = 1000;  // random steps before learning; the learner then does this many updates at once
   uint64_t slack = 8;          // how far actors may run ahead of the ratio, in agent steps
   // The init burst of a fresh run; 0: init_steps. A node of a run over N ranks collects init_steps / N agent steps
-  // and its learner joins the run's burst of init_steps updates.
+  // and its learner joins the run's burst of init_steps updates. A resumed run: the updates allowed at once after
+  // the refill (the rest of the burst), taken as given.
   uint64_t burst_updates = 0;
   bool resumed = false;
   uint64_t origin_steps = 0, origin_updates = 0, refill_steps = 0;

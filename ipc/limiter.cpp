@@ -2,6 +2,7 @@
 // before the condition, so progress made in between makes futex_wait return at once.
 #include "ipc/limiter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -30,6 +31,21 @@ uint64_t ReplayRatioLimiter::allowed_steps(uint64_t updates) const {
   const uint64_t after_burst = b_.origin_updates + b_.burst_updates;
   if (updates < after_burst) return start + b_.slack;
   return start + static_cast<uint64_t>(std::floor(static_cast<double>(updates - after_burst) / b_.ratio)) + b_.slack;
+}
+
+LimiterParams resumed_schedule(const LimiterParams& fresh, uint64_t steps, uint64_t updates, bool replay_restored) {
+  LimiterParams r = fresh;
+  r.resumed = true;
+  r.origin_steps = steps, r.origin_updates = updates;
+  const uint64_t init = fresh.init_steps, burst = fresh.burst_updates ? fresh.burst_updates : fresh.init_steps;
+  // The fresh schedule's allowance once the warm-up is complete (at the checkpoint, or at the warm-up's end).
+  const uint64_t learn_from = std::max(steps, init);
+  const uint64_t allowed =
+      fresh.ratio <= 0 ? updates
+                       : burst + static_cast<uint64_t>(std::floor(fresh.ratio * static_cast<double>(learn_from - init)));
+  r.burst_updates = allowed > updates ? allowed - updates : 0;
+  r.refill_steps = !replay_restored ? init : steps < init ? init - steps : 0;
+  return r;
 }
 
 template <class Pred>

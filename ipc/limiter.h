@@ -10,6 +10,15 @@
 
 namespace rcac::ipc {
 
+// The schedule a run resumed from a checkpoint taken at (steps, updates) continues with: the fresh run's
+// (`fresh`, resumed = false) from those counters on. The updates the fresh schedule allowed by `steps` that the
+// checkpoint had not done yet (the rest of an init burst the stop cut short; a learner a few updates behind the
+// ratio) are allowed at once; a run stopped before the warm-up's end collects the rest of it first. Without the
+// replay's contents the actors first refill init_steps agent steps, then the same updates are allowed. Exact where
+// ratio · steps is whole (ratio 1, the paper's); otherwise within one update. While the learner catches up, the
+// actors may take up to `slack` steps past the checkpoint.
+LimiterParams resumed_schedule(const LimiterParams& fresh, uint64_t steps, uint64_t updates, bool replay_restored);
+
 class ReplayRatioLimiter {
  public:
   explicit ReplayRatioLimiter(ControlBlock& block) : b_(block) {}

@@ -98,6 +98,19 @@ TEST(Config, CrossKeyChecks) {
             std::string::npos);
 }
 
+// A run that cannot pass its warm-up never trains: refused, naming the warm-up's env steps (cartpole: action repeat 8,
+// so 1 000 init steps are 8 000 env steps; the report's grid of num_env_steps 4 000 finished "done" with 0 updates).
+TEST(Config, ARunThatNeverPassesTheWarmUpIsRefusedNamingItsEnvSteps) {
+  const std::string e = error_of([&] { load_config({kConfigs, "", {"num_env_steps=4000"}, "cartpole_swingup"}); });
+  EXPECT_NE(e.find("num_env_steps 4000 does not pass the warm-up"), std::string::npos) << e;
+  EXPECT_NE(e.find("1000 agent steps × action_repeat 8 = 8000 env steps"), std::string::npos) << e;
+  EXPECT_FALSE(error_of([&] { load_config({kConfigs, "", {"num_env_steps=8000"}, "cartpole_swingup"}); }).empty());
+  EXPECT_TRUE(error_of([&] { load_config({kConfigs, "", {"num_env_steps=8008"}, "cartpole_swingup"}); }).empty());
+  EXPECT_TRUE(
+      error_of([&] { load_config({kConfigs, "", {"num_env_steps=4000", "init_steps=100"}, "cartpole_swingup"}); })
+          .empty());
+}
+
 // precision: bf16 where the CPU lacks AVX512-BF16 stops at validation naming the key and the instruction set (the
 // message for a given missing set is tested directly, so it is tested on every CPU); fp32 runs everywhere.
 TEST(Config, Bf16WithoutTheInstructionSetIsRefusedNamingTheKeyAndTheSet) {

@@ -1,5 +1,6 @@
 // limiter_test.cpp — the replay-ratio limiter's schedule worked by hand: SAC-AE's (wait, burst, ratio) for a fresh
-// run, and a resumed run's (the checkpoint's counters as origin, a refill of the replay first, no second burst).
+// run, and a resumed run's (the checkpoint's counters as origin, a refill of the replay first, no second burst), and
+// resumed_schedule continuing the fresh schedule from any checkpoint: inside the warm-up, inside the burst, after it.
 #include <gtest/gtest.h>
 
 #include "ipc/control.h"
@@ -64,6 +65,56 @@ TEST_F(LimiterSchedule, RatioZeroIsUnlimited) {
   ReplayRatioLimiter lim(control.block());
   EXPECT_GT(lim.allowed_updates(0), 1u << 30);
   EXPECT_GT(lim.allowed_steps(0), 1u << 30);
+}
+
+// Resumed from a checkpoint at every point of a fresh run's first 400 agent steps (each update count the fresh
+// schedule allows there, one behind it and a third of it), with the replay restored: the resumed limiter allows
+// exactly the fresh one's updates from there on, and its steps once the learner has caught up. Before the fix a resume inside the burst (at 100 steps and 37 updates)
+// allowed 37 + 1 per further step instead of the rest of the burst.
+TEST_F(LimiterSchedule, AResumedScheduleIsTheFreshOneFromTheCheckpointOn) {
+  const LimiterParams fresh{1.0, 100, 4};
+  Control f = make(fresh);
+  ReplayRatioLimiter lf(f.block());
+  const std::string fresh_run = run;
+  for (uint64_t steps = 0; steps < 400; steps += 7) {
+    const uint64_t allowed = lf.allowed_updates(steps);
+    for (uint64_t updates : {allowed, allowed > 0 ? allowed - 1 : 0, allowed / 3}) {
+      run = fresh_run + "-r";
+      Control r = make(resumed_schedule(fresh, steps, updates, true));
+      ReplayRatioLimiter lr(r.block());
+      EXPECT_EQ(r.block().agent_steps.load(), steps);
+      EXPECT_EQ(r.block().updates.load(), updates);
+      for (uint64_t s = steps; s < steps + 300; ++s)
+        ASSERT_EQ(lr.allowed_updates(s), lf.allowed_updates(s)) << "resumed at " << steps << "/" << updates << ", s " << s;
+      // Once the learner has caught up, the actors' allowance is the fresh one; while it catches up they may take
+      // at most `slack` steps past the checkpoint (the fresh schedule may already have held them back).
+      for (uint64_t u = updates; u < updates + 300; ++u) {
+        if (u >= allowed)
+          ASSERT_EQ(lr.allowed_steps(u), lf.allowed_steps(u)) << "resumed at " << steps << "/" << updates << ", u " << u;
+        else
+          ASSERT_EQ(lr.allowed_steps(u), std::max<uint64_t>(steps, 100) + 4) << "resumed at " << steps << ", u " << u;
+      }
+      Segment::remove(run, SegmentKind::kControl);
+    }
+  }
+  run = fresh_run;
+  // Inside the burst, by hand: the rest of it at once.
+  const LimiterParams mid = resumed_schedule(fresh, 100, 37, true);
+  EXPECT_EQ(mid.burst_updates, 63u);
+  EXPECT_EQ(mid.refill_steps, 0u);
+  // Stopped inside the warm-up (no update yet): the rest of the warm-up, then the whole burst.
+  const LimiterParams warm = resumed_schedule(fresh, 60, 0, true);
+  EXPECT_EQ(warm.refill_steps, 40u);
+  EXPECT_EQ(warm.burst_updates, 100u);
+  // The replay lost: a refill of init_steps first, then the same updates (the rest of the burst).
+  const LimiterParams lost = resumed_schedule(fresh, 100, 37, false);
+  EXPECT_EQ(lost.refill_steps, 100u);
+  EXPECT_EQ(lost.burst_updates, 63u);
+  // A run over N ranks: the node's warm-up (init_steps / N) and the run's burst (burst_updates).
+  LimiterParams node{2.0, 50, 4};
+  node.burst_updates = 100;
+  EXPECT_EQ(resumed_schedule(node, 50, 10, true).burst_updates, 90u);
+  EXPECT_EQ(resumed_schedule(node, 60, 110, true).burst_updates, 10u);  // 100 + 2·10 − 110
 }
 
 }  // namespace

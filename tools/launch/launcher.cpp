@@ -282,11 +282,9 @@ void create_segments(RunSegments& seg, const TrainConfig& c, const std::string& 
   cc.target_agent_steps = (static_cast<uint64_t>(c.num_env_steps / c.action_repeat) + N - 1) / N;
   cc.rank = static_cast<uint64_t>(rank), cc.ranks = N;
   cc.task = c.task, cc.mode = c.mode, cc.run_dir = fs::absolute(dir).string();
-  if (resume) {
-    cc.limiter.resumed = true;
-    cc.limiter.origin_steps = rs.agent_steps, cc.limiter.origin_updates = rs.updates;
-    cc.limiter.refill_steps = rs.replay.empty() ? cc.limiter.init_steps : 0;
-  }
+  // Resumed: the fresh schedule from the checkpoint's counters on (the rest of an init burst a stop cut short
+  // included), after a refill when the replay's contents did not come back.
+  if (resume) cc.limiter = ipc::resumed_schedule(cc.limiter, rs.agent_steps, rs.updates, !rs.replay.empty());
   // The replay first, restored, then the control segment: inspectors (and tests) find a run by its control
   // segment, and must never see a resumed run's replay before its contents are back.
   seg.replay = std::make_unique<ipc::Replay>(ipc::Replay::create(rc));

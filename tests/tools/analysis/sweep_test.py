@@ -312,6 +312,8 @@ class Sweep(unittest.TestCase):
             (TINY.format(steps=4000).replace("batch_size: 8", "batch_size: -8"), "batch_size"),
             (TINY.format(steps=4000).replace("num_env_steps: 4000", "num_env_steps: lots"), "num_env_steps"),
             ("tasks: cartpole_swingup\n", "'tasks' must be a non-empty list"),
+            # 40 init steps × action repeat 8 = 320 env steps of warm-up: a grid of 300 would never train.
+            (TINY.format(steps=300), "num_env_steps 300 does not pass the warm-up"),
         ]
         for i, (text, expect) in enumerate(cases):
             g = self.grid(text, f"bad{i}.yaml")

@@ -363,6 +363,63 @@ TEST(Launch, AResumeWithCheckpointReplayRestoresTheReplayAndNeedsNoRefill) {
   EXPECT_NE(slurp(dir + "/launch.log").find("replay restored from the checkpoint"), std::string::npos);
 }
 
+// Stopped inside its init burst, a resumed launch does the rest of the burst before the ratio goes on, as the
+// uninterrupted run would: the learner reaches init_steps updates with the actors still at the warm-up's end (+ the
+// limiter's slack). Before the fix the resume set the burst to 0, so the rest of it went at one update per agent
+// step (update 137 at agent step 1 020 … update 173 at 1 056 in the report).
+TEST(Launch, AResumeInsideTheInitBurstDoesTheRestOfTheBurstAtOnce) {
+  const std::string dir = fresh_dir("burstresume");
+  // Updates of ~10 ms (84² would be slower still): a 600-update burst lasts seconds, long enough to stop inside.
+  const std::vector<std::string> sizes = {"--set", "init_steps=600", "--set", "image_size=32", "--set",
+                                          "batch_size=128", "--set", "checkpoint_replay=true",
+                                          "--set", "eval_every=100000"};
+  const pid_t first = launch(dir, sizes, dir + ".out");
+  {
+    LiveRun live = attach_live(dir);
+    ASSERT_NE(live.control, nullptr);
+    ASSERT_TRUE(wait_until([&] { return live.b().updates.load() >= 20; }, 180)) << slurp(dir + "/launch.log");
+  }
+  kill(first, SIGINT);
+  ASSERT_EQ(wait_exit(first, 120), 0) << slurp(dir + "/launch.log");
+  const auto ckpts = learner::list_checkpoints(dir);
+  ASSERT_FALSE(ckpts.empty());
+  const uint64_t at = std::stoull(fs::path(ckpts.front()).stem().string().substr(5));
+  ASSERT_LT(at, 600u) << "the stop came after the burst: the test needs a longer one";
+  const pid_t again = spawn_process({RCAC_LAUNCH_BIN, "--resume", dir, "--quiet"}, dir + ".out2");
+  uint64_t origin_steps = 0;
+  {
+    LiveRun run = attach_live(dir);
+    ASSERT_NE(run.control, nullptr);
+    origin_steps = run.b().origin_steps;
+    EXPECT_EQ(run.b().origin_updates, at);
+    EXPECT_EQ(run.b().refill_steps, 0u);
+    // What the uninterrupted schedule allowed at the checkpoint's agent steps (the burst, and one per step the
+    // actors took past the warm-up within the limiter's slack), less the updates done.
+    EXPECT_EQ(run.b().burst_updates, 600u + (origin_steps - std::min<uint64_t>(origin_steps, 600)) - at)
+        << "the rest of the burst";
+    EXPECT_TRUE(wait_until([&] { return run.b().updates.load() >= 620; }, 300)) << slurp(dir + "/learner.log");
+  }
+  kill(again, SIGINT);
+  EXPECT_EQ(wait_exit(again, 120), 0) << slurp(dir + "/launch.log");
+  EXPECT_LE(origin_steps, 600u + 16u);  // the warm-up and the slack (two actors may race it by one)
+  // train.csv (a row every 10 updates): the row at the burst's end was written with the actors where the warm-up
+  // left them (+ the slack); one update per agent step would put it about 600 − at agent steps later.
+  std::istringstream csv(slurp(dir + "/train.csv"));
+  std::string line;
+  std::getline(csv, line);
+  bool seen = false;
+  while (std::getline(csv, line)) {
+    std::vector<int64_t> v;
+    std::istringstream row(line);
+    for (std::string cell; v.size() < 3 && std::getline(row, cell, ',');) v.push_back(std::stoll(cell));
+    if (v[0] >= 590 && v[0] <= 600) {
+      EXPECT_LE(v[2], static_cast<int64_t>(origin_steps) + 16) << line;  // the slack (8), two actors racing it
+      seen = true;
+    }
+  }
+  EXPECT_TRUE(seen) << "train.csv has no row at the burst's end";
+}
+
 // A SIGKILLed launcher: its children get SIGTERM from the kernel (PR_SET_PDEATHSIG), the learner still writes its
 // final checkpoint, the segments are left stale, and the next launch reports and removes them and resumes.
 TEST(Launch, ASigkilledLauncherStillLeavesACheckpointAndItsStaleSegmentsAreCleaned) {
