@@ -57,7 +57,7 @@ RunSegments attach_run(const TrainConfig& c, const std::string& run_id, int obs_
   cc.config_hash = config_hash(c);
   ipc::Control control = ipc::Control::attach(cc, ipc::Access::kReadWrite);
   const Policy probe(c, obs_dim, action_dim);
-  ipc::WeightBoard board = ipc::WeightBoard::attach({run_id, cc.config_hash, probe.floats(), 3}, ipc::Access::kReadOnly);
+  ipc::WeightBoard board = ipc::WeightBoard::attach({run_id, cc.config_hash, probe.floats(), ipc::kRunWeightBuffers}, ipc::Access::kReadOnly);
   return {std::move(control), std::move(board)};
 }
 
@@ -264,17 +264,25 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
       if (end_env_steps > 0 && last_eval >= end_env_steps) break;  // the final evaluation is done
       // Every eval_every env steps, and at the run's end whatever eval_every is: eval.csv's last row is the end.
       const int64_t due = end_env_steps > 0 ? std::min(next_eval, end_env_steps) : next_eval;
+      // Due once the run has passed `due` and the learner has published weights made at or after it: the row is
+      // stamped with the env steps and updates those weights were made at (ipc::WeightStamp), never with the moment
+      // the evaluation ran (a fresh run's untrained weights are evaluated at 0, not after the warm-up).
       const int64_t agent_steps = static_cast<int64_t>(control.run_agent_steps());
-      if (agent_steps * R < due || (snapshot.refresh(), snapshot.version() == 0)) {
+      // The evaluation at 0 takes the run's first publication (the untrained weights, which the board keeps); the
+      // others the newest.
+      const bool first = due == 0 && snapshot.version() == 0;
+      if (agent_steps * R < due || (first ? snapshot.take_first() : snapshot.refresh(), snapshot.version() == 0) ||
+          static_cast<int64_t>(snapshot.stamp().agent_steps) * R < due) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
         continue;
       }
+      const ipc::WeightStamp stamp = snapshot.stamp();
       policy.load(snapshot.weights());
       me.weight_version.store(snapshot.version(), std::memory_order_relaxed);
       me.status.store(static_cast<uint32_t>(ipc::ProcStatus::kRunning), std::memory_order_relaxed);
       EvalRow row;
-      row.env_steps = agent_steps * R, row.agent_steps = agent_steps;
-      row.updates = static_cast<int64_t>(cb.updates.load(std::memory_order_acquire));
+      row.agent_steps = static_cast<int64_t>(stamp.agent_steps), row.env_steps = row.agent_steps * R;
+      row.updates = static_cast<int64_t>(stamp.updates);
       std::string frames_dir;
       int frame_no = 0;
       Evaluator::FrameSink sink;

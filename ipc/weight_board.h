@@ -14,12 +14,12 @@
 
 namespace rcac::ipc {
 
-inline constexpr uint32_t kWeightsLayoutVersion = 1;
+inline constexpr uint32_t kWeightsLayoutVersion = 2;  // 2: each buffer carries the stamp of its weights
 
 struct alignas(64) BoardHeader {
   uint64_t floats;
   uint32_t buffers;
-  uint32_t pad0;
+  uint32_t keep_first;  // 1: buffer 0 keeps the first publication for good (later ones cycle over the others)
   uint64_t buffer_stride;  // bytes from one buffer's header to the next
   char pad1[40];
   std::atomic<uint64_t> latest;  // (version << 8) | buffer index; 0 = nothing published
@@ -30,10 +30,21 @@ static_assert(sizeof(BoardHeader) == 128);
 struct alignas(64) BufferHeader {
   std::atomic<uint64_t> seq;  // odd while being written
   std::atomic<uint64_t> version;
-  char pad[48];
+  std::atomic<uint64_t> stamp_agent_steps, stamp_updates;  // WeightStamp, under the same sequence word
+  char pad[32];
 };
 static_assert(sizeof(BufferHeader) == 64);
 static_assert(std::atomic<uint64_t>::is_always_lock_free);
+
+// When the published weights were made: the run's agent steps (all ranks) at the update that produced them, and the
+// updates they include. An evaluation of these weights belongs at these env steps, not at the moment it ran.
+struct WeightStamp {
+  uint64_t agent_steps = 0, updates = 0;
+};
+
+// A run's weights board (rcac-launch makes it, the learner and the actors attach): buffer 0 keeps the first
+// publication, three cycle.
+inline constexpr uint32_t kRunWeightBuffers = 4;
 
 struct BoardConfig {
   std::string run_id;
@@ -41,6 +52,9 @@ struct BoardConfig {
   uint64_t floats = 0;
   uint32_t buffers = 3;
   SegmentKind kind = SegmentKind::kWeights;  // kGallery: the learner's reconstructions (ipc/gallery.h)
+  // Buffer 0 keeps the first publication (a run's starting weights) readable for the whole run (read_first); the
+  // later ones cycle over the other buffers (at least 3 in all).
+  bool keep_first = false;
 };
 
 class WeightBoard {
@@ -52,12 +66,17 @@ class WeightBoard {
   static SegmentSpec spec(const BoardConfig& c);
   WeightBoard(WeightBoard&& o) noexcept : seg_(std::move(o.seg_)), header_(o.header_), torn_(o.torn_.load()) {}
 
-  // Publisher: copies `params` (floats() of them) into the next buffer and publishes `version` (> 0, increasing).
-  void publish(std::span<const float> params, uint64_t version);
+  // Publisher: copies `params` (floats() of them) into the next buffer and publishes `version` (> 0, increasing)
+  // with its stamp.
+  void publish(std::span<const float> params, uint64_t version, WeightStamp stamp = {});
   // Reader: if a version newer than `have` is published, copies it into `out` and returns its version; returns
   // `have` when nothing newer is there or every attempt was torn, in which case `out` holds garbage: use
   // WeightSnapshot, which copies into scratch and keeps the last good copy.
-  uint64_t read(std::span<float> out, uint64_t have, int attempts = 4) const;
+  // `stamp` (optional) receives the copied version's stamp.
+  uint64_t read(std::span<float> out, uint64_t have, int attempts = 4, WeightStamp* stamp = nullptr) const;
+  // The first publication, where the board keeps it (BoardConfig::keep_first): its version (0: none, or torn
+  // `attempts` times) into `out` and `stamp`.
+  uint64_t read_first(std::span<float> out, WeightStamp* stamp = nullptr, int attempts = 4) const;
   uint64_t latest_version() const { return header_->latest.load(std::memory_order_acquire) >> 8; }
   uint64_t floats() const { return header_->floats; }
   uint64_t torn_reads() const { return torn_.load(std::memory_order_relaxed); }
@@ -79,13 +98,16 @@ class WeightSnapshot {
  public:
   explicit WeightSnapshot(const WeightBoard& board);
   bool refresh();  // true if a newer complete version was copied
+  bool take_first();  // replaces the copy with the board's kept first publication (read_first); false: none
   std::span<const float> weights() const { return good_; }
   uint64_t version() const { return version_; }
+  WeightStamp stamp() const { return stamp_; }  // of the copy held (zeros before the first)
 
  private:
   const WeightBoard& board_;
   std::vector<float> good_, scratch_;
   uint64_t version_ = 0;
+  WeightStamp stamp_;
 };
 
 }  // namespace rcac::ipc

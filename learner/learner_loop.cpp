@@ -117,7 +117,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
     }
     RcacLearner learner(c, static_cast<int>(rh.state_dim), static_cast<int>(rh.action_dim),
                         group ? DataParallel{group->rank(), static_cast<int>(N), &group->reducer()} : DataParallel{});
-    ipc::BoardConfig bc{o.run_id, cc.config_hash, learner.policy_floats(), 3};
+    ipc::BoardConfig bc{o.run_id, cc.config_hash, learner.policy_floats(), ipc::kRunWeightBuffers};
     ipc::WeightBoard board = ipc::WeightBoard::attach(bc, ipc::Access::kReadWrite);
     std::unique_ptr<ipc::WeightBoard> gallery;  // optional: made by rcac-launch for pixel runs
     if (c.pixels()) {
@@ -165,13 +165,17 @@ int run_learner_process(const LearnerProcessOptions& o) {
     }
     std::vector<float> weights(learner.policy_floats());
     uint64_t version = board.latest_version();
-    auto publish = [&] {
+    // Each publication is stamped with the run's agent steps at the update that made it (the first, with the counts
+    // the run starts from: a fresh run's untrained weights belong at 0 env steps, whatever the actors did since).
+    uint64_t published_at = 0;  // the newest publication's stamp (run agent steps)
+    auto publish = [&](uint64_t agent_steps) {
+      published_at = agent_steps;
       learner.write_policy(weights);
-      board.publish(weights, ++version);
+      board.publish(weights, ++version, {agent_steps, static_cast<uint64_t>(learner.updates())});
       cb.learner.published_version.store(version, std::memory_order_relaxed);
       me.weight_version.store(version, std::memory_order_relaxed);
     };
-    publish();  // actors act with the initial policy after init_steps
+    publish(cb.origin_steps * std::max<uint64_t>(1, cb.ranks));  // actors act with the initial policy after init_steps
     ipc::ReplayRatioLimiter limiter(cb);
     // Each rank draws its own rows from its own shard (rank 0: a one-node run's draws); the networks' initialisation
     // and the update's noise stay shared.
@@ -260,6 +264,13 @@ int run_learner_process(const LearnerProcessOptions& o) {
       }
       const uint64_t done = cb.updates.load(std::memory_order_acquire);
       const bool allowed = limiter.wait_for_update(done + 1, 100000);
+      // The run's end reached and no update left to do: the weights are the run's final ones. Published again with
+      // the end's stamp where the newest publication is older (a ratio below 1, publish_every above 1), so that the
+      // final evaluation, which waits for weights made at the end, has them.
+      if (!allowed && end_env_steps > 0 && static_cast<int64_t>(published_at) * c.action_repeat < end_env_steps) {
+        const uint64_t now = control->run_agent_steps();
+        if (static_cast<int64_t>(now) * c.action_repeat >= end_env_steps) publish(now);
+      }
       if (group) {
         // Every rank makes the same collectives in the same order: one agreement per iteration, then (all ready)
         // the update's gradient means. A rank that stopped or sampled alone would leave the others waiting.
@@ -286,8 +297,11 @@ int run_learner_process(const LearnerProcessOptions& o) {
       rcure_window.add(learner.last_rcure_by_source());
       cb.learner.update_ms.store(s.update_ms, std::memory_order_relaxed);  // before the count names this update
       limiter.update_done();
-      if (learner.updates() % c.publish_every == 0) publish();
       const uint64_t agent_steps = control->run_agent_steps();
+      // Every publish_every updates, and every update once the run's end is reached: the final evaluation waits for
+      // weights made at the end.
+      const bool at_end = end_env_steps > 0 && static_cast<int64_t>(agent_steps) * c.action_repeat >= end_env_steps;
+      if (learner.updates() % c.publish_every == 0 || at_end) publish(agent_steps);
       if (train_csv) train_csv->add(s, {static_cast<int64_t>(agent_steps) * c.action_repeat, static_cast<int64_t>(agent_steps)});
       ipc::LearnerStats& ls = cb.learner;
       ls.critic_loss.store(s.critic_loss, std::memory_order_relaxed);

@@ -27,6 +27,66 @@ TEST(WeightBoard, ReadersGetTheNewestCompleteVersionAndKeepTheirCopyOtherwise) {
   Segment::remove(c.run_id, SegmentKind::kWeights);
 }
 
+// A version's stamp (when its weights were made) travels with it under the same sequence word.
+TEST(WeightBoard, ASnapshotHoldsTheStampOfTheVersionItCopied) {
+  BoardConfig c;
+  c.run_id = testing::unique_run("boardstamp");
+  c.floats = 4;
+  WeightBoard board = WeightBoard::create(c);
+  WeightSnapshot snap(board);
+  EXPECT_EQ(snap.stamp().agent_steps, 0u);
+  board.publish(std::vector<float>(4, 1.f), 1, {0, 0});
+  board.publish(std::vector<float>(4, 2.f), 2, {1250, 1249});
+  ASSERT_TRUE(snap.refresh());
+  EXPECT_EQ(snap.version(), 2u);
+  EXPECT_EQ(snap.stamp().agent_steps, 1250u);
+  EXPECT_EQ(snap.stamp().updates, 1249u);
+  board.publish(std::vector<float>(4, 3.f), 3, {1251, 1250});
+  std::vector<float> out(4);
+  WeightStamp st;
+  EXPECT_EQ(board.read(out, 0, 4, &st), 3u);
+  EXPECT_EQ(st.agent_steps, 1251u);
+  EXPECT_EQ(st.updates, 1250u);
+  EXPECT_EQ(snap.stamp().agent_steps, 1250u) << "the snapshot keeps its own copy's stamp until it refreshes";
+  Segment::remove(c.run_id, SegmentKind::kWeights);
+}
+
+// A board that keeps its first publication: buffer 0 holds version 1 (the run's starting weights) however many
+// versions follow, the others cycle over the remaining buffers, and a reader still gets the newest.
+TEST(WeightBoard, AKeptFirstPublicationStaysReadableWhileTheOthersCycle) {
+  BoardConfig c;
+  c.run_id = testing::unique_run("boardfirst");
+  c.floats = 2;
+  c.buffers = 3;
+  c.keep_first = true;
+  WeightBoard board = WeightBoard::create(c);
+  std::vector<float> out(2);
+  EXPECT_EQ(board.read_first(out), 0u) << "nothing published yet";
+  for (uint64_t v = 1; v <= 9; ++v) board.publish(std::vector<float>(2, static_cast<float>(v)), v, {10 * v, v - 1});
+  WeightStamp st;
+  EXPECT_EQ(board.read_first(out, &st), 1u);
+  EXPECT_EQ(out[0], 1.0f);
+  EXPECT_EQ(st.agent_steps, 10u);
+  EXPECT_EQ(st.updates, 0u);
+  WeightSnapshot snap(board);
+  ASSERT_TRUE(snap.take_first());
+  EXPECT_EQ(snap.version(), 1u);
+  EXPECT_EQ(snap.weights()[1], 1.0f);
+  ASSERT_TRUE(snap.refresh());
+  EXPECT_EQ(snap.version(), 9u);
+  EXPECT_EQ(snap.weights()[0], 9.0f);
+  EXPECT_EQ(snap.stamp().agent_steps, 90u);
+  Segment::remove(c.run_id, SegmentKind::kWeights);
+  // A board that does not keep it has none to give; one of two buffers cannot keep it.
+  c.keep_first = false;
+  WeightBoard plain = WeightBoard::create(c);
+  plain.publish(std::vector<float>(2, 1.f), 1);
+  EXPECT_EQ(plain.read_first(out), 0u);
+  Segment::remove(c.run_id, SegmentKind::kWeights);
+  c.keep_first = true, c.buffers = 2;
+  EXPECT_THROW(WeightBoard::create(c), SegmentError);
+}
+
 TEST(WeightBoard, APublisherAfterOneKilledMidWriteStillPublishesReadableVersions) {
   BoardConfig c;
   c.run_id = testing::unique_run("boardcrash");

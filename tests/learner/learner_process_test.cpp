@@ -67,7 +67,7 @@ TEST(LearnerProcess, WaitsBurstsFollowsTheRatioPublishesAndStopsWithACheckpoint)
   ipc::Control control = ipc::Control::create(ctl);
   ipc::Replay replay = ipc::Replay::create({run_id, hash, 1, 400, 16, 16, 3, 2, 0});
   Policy policy(c, 0, 2);
-  ipc::WeightBoard board = ipc::WeightBoard::create({run_id, hash, policy.floats(), 3});
+  ipc::WeightBoard board = ipc::WeightBoard::create({run_id, hash, policy.floats(), ipc::kRunWeightBuffers, ipc::SegmentKind::kWeights, true});
   const pid_t pid = spawn_learner(dir, run_id);
   ipc::ControlBlock& cb = control.block();
 

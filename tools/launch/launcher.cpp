@@ -298,7 +298,10 @@ void create_segments(RunSegments& seg, const TrainConfig& c, const std::string& 
   }
   rs.replay.clear(), rs.replay.shrink_to_fit();
   const Policy probe(c, obs_dim, A);
-  seg.weights = std::make_unique<ipc::WeightBoard>(ipc::WeightBoard::create({seg.run_id, hash, probe.floats(), 3}));
+  // The first publication (the run's starting weights) stays readable: the evaluation at a fresh run's 0 env steps
+  // takes it even when the learner has published others by the time the evaluator is up.
+  seg.weights = std::make_unique<ipc::WeightBoard>(
+      ipc::WeightBoard::create({seg.run_id, hash, probe.floats(), ipc::kRunWeightBuffers, ipc::SegmentKind::kWeights, true}));
   if (c.pixels())
     seg.gallery = std::make_unique<ipc::WeightBoard>(ipc::WeightBoard::create(
         {seg.run_id, hash, ipc::gallery_floats(static_cast<int>(c.image_size), static_cast<int>(c.image_size)), 2,

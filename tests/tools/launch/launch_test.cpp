@@ -10,6 +10,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -137,7 +138,28 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   EXPECT_NE(slurp(dir + "/launch.log").find("segments removed"), std::string::npos);
   EXPECT_GE(csv_rows(dir + "/eval.csv"), 2);
   EXPECT_GE(csv_rows(dir + "/train.csv"), 10);
-  // The first evaluation's video (its env steps are the run's when it started): the reset's frame and one per
+  // Each evaluation is stamped when its weights were made: the untrained policy at 0 env steps and 0 updates (it
+  // was stamped 808 = the warm-up's end, when the evaluation ran), the next at or after its due point (1 000), with
+  // no more updates than the schedule allowed by then (the burst of 100 + one per agent step after the warm-up).
+  {
+    std::istringstream csv(slurp(dir + "/eval.csv"));
+    std::string line;
+    std::getline(csv, line);
+    std::vector<std::array<int64_t, 3>> rows;
+    while (std::getline(csv, line)) {
+      std::array<int64_t, 3> r{};
+      std::istringstream cells(line);
+      std::string cell;
+      for (auto& v : r) std::getline(cells, cell, ','), v = std::stoll(cell);
+      rows.push_back(r);
+    }
+    ASSERT_GE(rows.size(), 2u);
+    EXPECT_EQ(rows[0], (std::array<int64_t, 3>{0, 0, 0})) << slurp(dir + "/eval.csv");
+    EXPECT_GE(rows[1][0], 1000) << slurp(dir + "/eval.csv");
+    EXPECT_EQ(rows[1][0], rows[1][1] * 8);
+    EXPECT_LE(rows[1][2], 100 + (rows[1][1] - 100)) << slurp(dir + "/eval.csv");
+  }
+  // The first evaluation's video (named for its env steps, the untrained weights' 0): the reset's frame and one per
   // agent step of episode 0 (125 for cartpole).
   std::vector<std::string> videos;
   for (const auto& e : fs::directory_iterator(dir + "/video"))
@@ -146,6 +168,7 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   std::sort(videos.begin(), videos.end(), [](const std::string& a, const std::string& b) {
     return std::stoll(a.substr(a.rfind('-') + 1)) < std::stoll(b.substr(b.rfind('-') + 1));
   });
+  EXPECT_EQ(fs::path(videos[0]).filename(), "eval-0");
   EXPECT_TRUE(fs::exists(videos[0] + "/frame-00000.png"));
   EXPECT_TRUE(fs::exists(videos[0] + "/frame-00125.png"));
   EXPECT_FALSE(fs::exists(videos[0] + "/frame-00126.png"));
