@@ -183,6 +183,7 @@ int run_actor_process(const ActorProcessOptions& o) {
         }
       };
       if (!limiter.wait_for_step(200000)) {  // waits on the learner; re-checks the stop request
+        me.status.store(static_cast<uint32_t>(ipc::ProcStatus::kWaiting), std::memory_order_relaxed);
         if (meter.tick(0, &rate)) me.rate.store(rate, std::memory_order_relaxed);
         if (cb.agent_steps.load(std::memory_order_acquire) >= cb.init_steps) refresh();  // keep up while waiting
         continue;
@@ -209,6 +210,7 @@ int run_actor_process(const ActorProcessOptions& o) {
       const AgentStep s = env.step(action);
       writer.append(frame_now(), action_f.data(), static_cast<float>(s.reward), false, positions_now(), source);
       limiter.step_done();
+      me.status.store(static_cast<uint32_t>(ipc::ProcStatus::kRunning), std::memory_order_relaxed);
       ep_return += s.reward;
       me.steps.store(++steps, std::memory_order_relaxed);
       if (meter.tick(1, &rate)) me.rate.store(rate, std::memory_order_relaxed);

@@ -48,6 +48,30 @@ LimiterParams resumed_schedule(const LimiterParams& fresh, uint64_t steps, uint6
   return r;
 }
 
+SchedulePhase schedule_phase(const ControlBlock& b, uint64_t agent_steps, uint64_t updates) {
+  SchedulePhase p;
+  p.resumed = b.origin_steps > 0 || b.origin_updates > 0;
+  if (b.ratio <= 0) return p;
+  const uint64_t start = b.origin_steps + b.refill_steps;
+  if (agent_steps < start) {
+    p.kind = SchedulePhase::kWarmup;
+    p.done = agent_steps - std::min(agent_steps, b.origin_steps), p.total = b.refill_steps;
+  } else if (updates < b.origin_updates + b.burst_updates) {
+    p.kind = SchedulePhase::kBurst;
+    p.done = updates - std::min(updates, b.origin_updates), p.total = b.burst_updates;
+  }
+  return p;
+}
+
+const char* phase_name(const SchedulePhase& p) {
+  switch (p.kind) {
+    case SchedulePhase::kWarmup: return p.resumed ? "refill" : "warm-up";
+    case SchedulePhase::kBurst: return p.resumed ? "rest of the init burst" : "init burst";
+    case SchedulePhase::kRatio: return "at the ratio";
+  }
+  return "";
+}
+
 template <class Pred>
 bool ReplayRatioLimiter::wait(Pred ready, int64_t timeout_us) {
   const uint64_t deadline = monotonic_ns() + static_cast<uint64_t>(timeout_us) * 1000;

@@ -19,6 +19,16 @@ namespace rcac::ipc {
 // actors may take up to `slack` steps past the checkpoint.
 LimiterParams resumed_schedule(const LimiterParams& fresh, uint64_t steps, uint64_t updates, bool replay_restored);
 
+// Where a run's schedule is: collecting its warm-up (or a resumed run's refill), in the init burst (or the rest of
+// it after a resume), or at the ratio. done / total: agent steps of the warm-up (this node's), updates of the burst.
+struct SchedulePhase {
+  enum Kind { kWarmup, kBurst, kRatio } kind = kRatio;
+  uint64_t done = 0, total = 0;
+  bool resumed = false;  // the warm-up is a refill, the burst the rest of one
+};
+SchedulePhase schedule_phase(const ControlBlock& b, uint64_t agent_steps, uint64_t updates);
+const char* phase_name(const SchedulePhase& p);  // "warm-up", "init burst", "refill", "rest of the init burst", …
+
 class ReplayRatioLimiter {
  public:
   explicit ReplayRatioLimiter(ControlBlock& block) : b_(block) {}

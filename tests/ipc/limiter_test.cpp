@@ -117,5 +117,32 @@ TEST_F(LimiterSchedule, AResumedScheduleIsTheFreshOneFromTheCheckpointOn) {
   EXPECT_EQ(resumed_schedule(node, 60, 110, true).burst_updates, 10u);  // 100 + 2·10 − 110
 }
 
+// The phase a status line and rcac-inspect show: the warm-up's agent steps, the burst's updates, then the ratio;
+// a resumed run's refill and the rest of its burst by their own names.
+TEST_F(LimiterSchedule, ThePhaseIsTheWarmUpThenTheBurstThenTheRatio) {
+  Control control = make({1.0, 100, 4});
+  const ControlBlock& b = control.block();
+  SchedulePhase p = schedule_phase(b, 40, 0);
+  EXPECT_EQ(p.kind, SchedulePhase::kWarmup);
+  EXPECT_EQ(p.done, 40u);
+  EXPECT_EQ(p.total, 100u);
+  EXPECT_STREQ(phase_name(p), "warm-up");
+  p = schedule_phase(b, 104, 89);
+  EXPECT_EQ(p.kind, SchedulePhase::kBurst);
+  EXPECT_EQ(p.done, 89u);
+  EXPECT_EQ(p.total, 100u);
+  EXPECT_STREQ(phase_name(p), "init burst");
+  EXPECT_EQ(schedule_phase(b, 150, 100).kind, SchedulePhase::kRatio);
+  Segment::remove(run, SegmentKind::kControl);
+  Control resumed = make(resumed_schedule({1.0, 100, 4}, 100, 37, false));
+  p = schedule_phase(resumed.block(), 150, 37);
+  EXPECT_STREQ(phase_name(p), "refill");
+  EXPECT_EQ(p.done, 50u);
+  p = schedule_phase(resumed.block(), 200, 40);
+  EXPECT_STREQ(phase_name(p), "rest of the init burst");
+  EXPECT_EQ(p.done, 3u);
+  EXPECT_EQ(p.total, 63u);
+}
+
 }  // namespace
 }  // namespace rcac::ipc

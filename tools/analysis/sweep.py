@@ -16,7 +16,8 @@ into DIR/<cell>/ (e.g. docs/results/<grid> to commit), while the sweep runs or a
 
 The grid file's keys: tasks, modes, seeds (lists), num_env_steps, runner (train | launch; default train), actors
 (launch only), set (a map of config keys to values, applied to every cell). A grid with an unknown key, task or
-mode, or a `set` key or value the binaries refuse, is refused before anything starts, naming it. rcac-plot and
+mode, or a `set` key or value the binaries refuse, is refused before anything starts, naming it; so is a grid
+whose `set` (or `actors`) differs from the config.yaml of a cell already in the folder, per cell and key. rcac-plot and
 rcac-compare read the folder as it is. Never touches a run directory outside the folder."""
 
 import argparse
@@ -229,6 +230,59 @@ def check_with_binary(grid, cells, binary):
         r = subprocess.run(cmd[:-1] + ["--print-config"], capture_output=True, text=True)
         if r.returncode != 0:
             raise GridError(f"cell {c.name}: {r.stderr.strip() or r.stdout.strip()}")
+
+
+# Keys the sweep itself sets per call, not the grid's content: a cell started with other values is the same cell.
+SWEEP_SET_KEYS = {"num_env_steps", "threads"}
+
+
+def same_value(a, b):
+    """Config values equal as a run would read them (1 and 1.0, 1e-3 and 0.001 are one value)."""
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a is b
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return float(a) == float(b)
+    return str(a) == str(b)
+
+
+def check_cells_match_grid(grid, cells, binary):
+    """Every started cell (its config.yaml exists) against the grid: the keys the grid sets (`set`, and `actors` for
+    runner: launch), resolved by the binary as a fresh cell would be (`--print-config`: kernel names such as auto
+    resolve), compared with the cell's own config.yaml. A changed grid run into the same folder would otherwise
+    skip its "done" cells, or resume cells of another configuration, saying nothing. GridError naming each cell and
+    key."""
+    keys = [k for k in grid["set"] if k not in SWEEP_SET_KEYS]
+    if grid["runner"] == "launch" and "actors" in grid:
+        keys.append("actors")
+    if not keys:
+        return
+    wrong = []
+    for c in cells:
+        path = os.path.join(c.run_dir, "config.yaml")
+        if not os.path.exists(path):
+            continue
+        try:
+            with open(path, encoding="utf-8") as f:
+                saved = yaml.safe_load(f) or {}
+        except (OSError, yaml.YAMLError) as e:
+            raise GridError(f"cell {c.name}: {path} cannot be read ({e})")
+        fresh_cmd = [binary, "--task", c.task, "--mode", c.mode, "--seed", str(c.seed), "--run-dir", c.run_dir]
+        for k, v in grid["set"].items():
+            fresh_cmd += ["--set", f"{k}={yaml_value(v)}"]
+        if grid["runner"] == "launch" and "actors" in grid:
+            fresh_cmd += ["--actors", str(grid["actors"])]
+        r = subprocess.run(fresh_cmd + ["--print-config"], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise GridError(f"cell {c.name}: {r.stderr.strip() or r.stdout.strip()}")
+        want = yaml.safe_load(r.stdout) or {}
+        diffs = [f"{k}: the grid gives {yaml_value(want.get(k))}, the cell ran {yaml_value(saved.get(k, '(unset)'))}"
+                 for k in keys if not same_value(want.get(k), saved.get(k))]
+        if diffs:
+            wrong.append(f"  {c.name}: " + "; ".join(diffs))
+    if wrong:
+        raise GridError("the grid differs from the cells already in this folder, which would be skipped as done or "
+                        "resumed as they are:\n" + "\n".join(wrong) +
+                        "\nrun the changed grid into another folder (--out DIR), or restore the grid's values")
 
 
 def write_csv(path, rows):
@@ -493,6 +547,7 @@ def main():
         binary = find_binary("rcac-train" if grid["runner"] == "train" else "rcac-launch")
         sweep = Sweep(grid, out, args.jobs)
         check_with_binary(grid, sweep.cells, binary)
+        check_cells_match_grid(grid, sweep.cells, binary)
         if args.slurm:
             import slurm  # noqa: E402
             os.makedirs(out, exist_ok=True)

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "common/eval_csv.h"
+#include "ipc/limiter.h"
 #include "ipc/segment.h"
 
 namespace rcac::tools {
@@ -104,6 +105,8 @@ json RunView::snapshot() {
   s["ranks"] = ranks;
   s["limiter"] = {{"ratio", b.ratio}, {"init_steps", b.init_steps}, {"slack", b.slack}, {"origin_steps", b.origin_steps},
                   {"origin_updates", b.origin_updates}, {"refill_steps", b.refill_steps}};
+  const ipc::SchedulePhase ph = ipc::schedule_phase(b, b.agent_steps.load(), updates);
+  s["schedule"] = {{"phase", ipc::phase_name(ph)}, {"done", ph.done}, {"total", ph.total}};
   // The replay ratio achieved after the burst: updates per agent step since learning began.
   const double learn_steps = static_cast<double>(steps) - static_cast<double>(b.origin_steps + b.refill_steps);
   const double learn_updates = static_cast<double>(updates) - static_cast<double>(b.origin_updates + b.burst_updates);
@@ -323,6 +326,15 @@ std::string render_text(const json& s) {
       r["agent_steps_per_s"].get<double>(), r["updates_per_s"].get<double>(), s["replay_ratio_achieved"].get<double>(),
       s["limiter"]["ratio"].get<double>(), s["num_ranks"].get<uint64_t>() > 1 ? ": this node's, the run's × ranks" : "",
       s["policy_lag_versions"].get<unsigned long long>());
+  if (s.contains("schedule") && s["schedule"]["phase"] != "at the ratio") {
+    const bool burst = s["schedule"]["phase"].get<std::string>().find("burst") != std::string::npos;
+    const double rate = burst ? r["updates_per_s"].get<double>() : r["agent_steps_per_s"].get<double>();
+    const auto done = s["schedule"]["done"].get<unsigned long long>(), total = s["schedule"]["total"].get<unsigned long long>();
+    char eta[48] = "?";
+    if (rate > 0) std::snprintf(eta, sizeof eta, "%.0f s", static_cast<double>(total - std::min(done, total)) / rate);
+    add("%s %llu/%llu%s (ETA %s): the actors wait for the learner by design\n",
+        s["schedule"]["phase"].get<std::string>().c_str(), done, total, burst ? " updates" : " agent steps", eta);
+  }
   o += "\nprocesses\n  role       pid      status    heartbeat  steps        rate      episodes  last return  weights  lane  curious  restarts\n";
   for (const auto& p : s["processes"]) {
     add("  %-10s %-8lld %-9s %7.1f s  %-12llu %8.1f  %-9llu %11.1f  v%-7llu", p["role"].get<std::string>().c_str(),

@@ -534,8 +534,18 @@ class Supervisor {
                                    steps_rate_, upd_rate_, (published - oldest) * c_.publish_every);
     const auto evals = control_.evals();
     line += evals.empty() ? "no evaluation yet"
-                          : fmt::format("eval {:.1f} @ {}", evals.back().mean, evals.back().env_steps);
-    if (target_ > steps) {
+                          : fmt::format("eval {:.1f} @ {}", evals.back().mean, with_commas(evals.back().env_steps));
+    // Inside the warm-up and the init burst the actors wait by design (no agent steps/s): say where the schedule
+    // is, with the phase's own ETA; the run's ETA means something only once the ratio holds.
+    const ipc::SchedulePhase ph = ipc::schedule_phase(cb_, cb_.agent_steps.load(), updates);
+    if (ph.kind != ipc::SchedulePhase::kRatio) {
+      const double rate = ph.kind == ipc::SchedulePhase::kBurst ? upd_rate_ : steps_rate_ / std::max<uint64_t>(1, cb_.ranks);
+      const std::string unit = ph.kind == ipc::SchedulePhase::kBurst ? "" : " agent steps";
+      line += fmt::format(" | {} {}/{}{}", ipc::phase_name(ph), with_commas(ph.done), with_commas(ph.total), unit);
+      line += rate > 0 ? " (ETA " + fmt_duration(static_cast<double>(ph.total - std::min(ph.done, ph.total)) / rate) + ")"
+                       : " (ETA ?)";
+      line += " | run ETA after the burst";
+    } else if (target_ > steps) {
       double eta = steps_rate_ > 0 ? static_cast<double>(target_ - steps) / steps_rate_ : -1;
       if (c_.replay_ratio > 0) {
         const uint64_t need = limiter_.allowed_updates(target_ / cb_.ranks);

@@ -303,6 +303,38 @@ class Sweep(unittest.TestCase):
         self.assertEqual(lines, [["cartpole_swingup-state-s2", "interrupted"],
                                  ["cartpole_swingup-state-s1", "pending"]], r.stdout)
 
+    def test_a_changed_grid_is_refused_naming_each_cell_and_key(self):
+        # Two cells as the grid started them: their folders' config.yaml as rcac-train resolves it.
+        train = os.path.join(TOOLS, "..", "build", "release", "tools", "rcac-train")
+        g = self.grid(TINY.format(steps=4000))
+        for task, seed in (("cartpole_swingup", 1), ("reacher_easy", 2)):
+            d = os.path.join(self.out, f"{task}-state-s{seed}")
+            os.makedirs(d)
+            sets = [a for k, v in (("hidden_dim", 32), ("batch_size", 8), ("replay_capacity", 1000),
+                                   ("init_steps", 40), ("eval_every", 4000), ("eval_episodes", 2),
+                                   ("checkpoint_every", 20)) for a in ("--set", f"{k}={v}")]
+            r = subprocess.run([train, "--task", task, "--mode", "state", "--seed", str(seed), "--run-dir", d,
+                                *sets, "--print-config"], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(os.path.join(d, "config.yaml"), "w") as f:
+                f.write(r.stdout)
+        # The same grid, and the same grid longer (num_env_steps is the grid's length, not the cells' content).
+        self.assertEqual(self.sweep(g, "--out", self.out, "--dry-run").returncode, 0)
+        longer = self.grid(TINY.format(steps=8000), "longer.yaml")
+        self.assertEqual(self.sweep(longer, "--out", self.out, "--dry-run").returncode, 0)
+        # init_steps changed and a key added: refused, each started cell named with the key that differs.
+        changed = self.grid(TINY.format(steps=4000).replace("init_steps: 40", "init_steps: 100") +
+                            "  p_curious: 0.5\n", "changed.yaml")
+        for extra in ((), ("--dry-run",)):
+            r = self.sweep(changed, "--out", self.out, *extra)
+            self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+            self.assertIn("cartpole_swingup-state-s1: init_steps: the grid gives 100, the cell ran 40; p_curious: "
+                          "the grid gives 0.5, the cell ran 0.2", r.stderr)
+            self.assertIn("reacher_easy-state-s2: init_steps", r.stderr)
+            self.assertNotIn("cartpole_swingup-state-s2", r.stderr)  # not started: nothing to differ from
+            self.assertIn("another folder (--out DIR)", r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.out, "logs")), "nothing was started")
+
     def test_bad_grid_files_are_refused_naming_what_is_wrong(self):
         cases = [
             (TINY.format(steps=4000) + "sedes: [3]\n", "unknown key 'sedes'"),

@@ -401,6 +401,20 @@ TEST(Launch, AResumeInsideTheInitBurstDoesTheRestOfTheBurstAtOnce) {
     LiveRun live = attach_live(dir);
     ASSERT_NE(live.control, nullptr);
     ASSERT_TRUE(wait_until([&] { return live.b().updates.load() >= 20; }, 180)) << slurp(dir + "/launch.log");
+    // The inspector says where the schedule is (the actors wait by design), not just 0 agent steps/s.
+    const auto ins = run_command(std::string(RCAC_INSPECT_BIN) + " " + live.id + " --json --interval 0.3");
+    ASSERT_EQ(ins.status, 0) << ins.out;
+    const auto j = nlohmann::json::parse(ins.out);
+    if (j["updates"].get<uint64_t>() < 600) {
+      EXPECT_EQ(j["schedule"]["phase"], "init burst") << ins.out;
+      EXPECT_EQ(j["schedule"]["total"], 600u);
+      EXPECT_GE(j["schedule"]["done"].get<uint64_t>(), 20u);
+      for (const auto& p : j["processes"])
+        if (p["role"] == "actor") EXPECT_EQ(p["status"], "waiting") << ins.out;
+    }
+    const auto text = run_command(std::string(RCAC_INSPECT_BIN) + " " + live.id + " --once");
+    if (live.b().updates.load() < 590)
+      EXPECT_NE(text.out.find("init burst "), std::string::npos) << text.out;
   }
   kill(first, SIGINT);
   ASSERT_EQ(wait_exit(first, 120), 0) << slurp(dir + "/launch.log");
