@@ -99,6 +99,11 @@ add_test(NAME tools_sweep_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_D
 set_tests_properties(tools_sweep_test PROPERTIES LABELS cli
   ENVIRONMENT "RCAC_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tools;RCAC_BIN_DIR=$<TARGET_FILE_DIR:rcac-train>")
 
+# cmake --install into a temporary prefix and the tools run from there (PATH = the prefix's bin only).
+add_test(NAME tools_install_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/install_test.py
+         ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR})
+set_tests_properties(tools_install_test PROPERTIES LABELS cli)
+
 # rcac-sweep --slurm against a real one-node Slurm the test starts itself (tools/slurm-local.sh); label "slurm",
 # which tools/test.sh --asan leaves out (it tests the Python runner and the scheduler, not sanitised code).
 add_test(NAME tools_slurm_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/analysis/slurm_test.py)

@@ -242,6 +242,7 @@ def print_aggregate(agg, result):
 
 
 def main():
+    rcac_runs.end_quietly_on_a_closed_pipe()
     p = argparse.ArgumentParser(prog="rcac-compare", description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run directories, or folders holding them")
     g = p.add_mutually_exclusive_group()

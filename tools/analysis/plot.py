@@ -76,13 +76,16 @@ def plot_curves(args, plt):
             std = [s for _, s in stats]
             color = COLORS.get(mode) if args.by == "mode" else None
             name = mode if args.by == "mode" else f"{args.by}: {mode}"
-            ax.plot(grid, mean, label=f"{name} ({len(members)} seed{'s' if len(members) > 1 else ''})", color=color)
+            # A curve of one evaluation is a point: drawn as a marker (a line through one point draws nothing).
+            marker = "o" if len(grid) == 1 else None
+            ax.plot(grid, mean, label=f"{name} ({len(members)} seed{'s' if len(members) > 1 else ''})", color=color,
+                    marker=marker)
             if len(members) > 1:
                 ax.fill_between(grid, [m - s for m, s in zip(mean, std)], [m + s for m, s in zip(mean, std)],
                                 alpha=0.25, color=color, linewidth=0)
             panel["series"].append({args.by: mode, "metric": args.metric, "seeds": [r.seed for r in members],
                                     "env_steps": grid, "mean": mean,
-                                    "std": std})
+                                    "std": std, "marker": marker})
         for label, mode, steps, ret in refs.get(task, []):
             ax.scatter([steps], [ret], marker="*", s=90, color=COLORS.get(mode, "black"), edgecolor="black",
                        zorder=5, label=f"{label} (published)")
@@ -166,9 +169,10 @@ def plot_video(args, plt):
 
 
 def main():
+    rcac_runs.end_quietly_on_a_closed_pipe()
     p = argparse.ArgumentParser(prog="rcac-plot", description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("runs", nargs="*", help="run directories, or folders holding them")
-    p.add_argument("-o", "--output", default="rcac-plot.png", help="the PNG to write")
+    p.add_argument("-o", "--output", default="rcac-plot.png", help="the PNG to write (default: %(default)s)")
     p.add_argument("--reference", help="CSV of published points: task,mode,env_steps,return[,label]")
     p.add_argument("--title", help="a title over the panels")
     p.add_argument("--metric", default="return", help="return (eval.csv), a diagnostic (coverage, probe_error, ...) or a train.csv column, e.g. critic_loss")

@@ -17,12 +17,21 @@ import csv
 import math
 import os
 import re
+import signal
 import statistics
 
 try:
     import numpy as np
 except ImportError:  # rcac-plot (matplotlib) and rcac-compare's statistics need it; tools/setup.sh installs it
     np = None
+
+
+
+def end_quietly_on_a_closed_pipe():
+    """A reader that stops early (rcac-compare … | head) ends this process as it ends ls or grep: silently, by
+    SIGPIPE, instead of a BrokenPipeError traceback. For the read-only report tools, never for rcac-sweep (which
+    must outlive its console)."""
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)
 
 
 class RunError(Exception):
@@ -191,6 +200,9 @@ def find_runs(paths):
             if "config.yaml" in files and "eval.csv" in files:
                 found.append(load_run(root))
         if not found:
+            if os.path.exists(os.path.join(p, "gallery.csv")):  # what rcac-inspect --frames writes
+                raise RunError(f"{p}: a folder of frames (rcac-inspect --frames), not a run: draw it with "
+                               f"rcac-plot --gallery {p}")
             raise RunError(f"{p}: holds no rcac run (no config.yaml with an eval.csv)")
         runs.extend(sorted(found, key=lambda r: r.path))
     return runs

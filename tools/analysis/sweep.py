@@ -514,7 +514,8 @@ def main():
     ap = argparse.ArgumentParser(prog="rcac-sweep", description="a grid of rcac runs under one folder, resumable")
     ap.add_argument("grid", help="the grid file (YAML)")
     ap.add_argument("--out", help="the sweep folder (default: the grid file's name, without .yaml)")
-    ap.add_argument("--jobs", type=int, default=1, help="cells run at a time (the threads are split between them)")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="cells run at a time, the threads split between them (default: %(default)s)")
     ap.add_argument("--dry-run", action="store_true", help="print each cell's state and command; run nothing")
     ap.add_argument("--status", action="store_true", help="print the sweep.csv index; run nothing")
     ap.add_argument("--export", metavar="DIR", help="copy sweep.csv and each cell's small result files into DIR")

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <thread>
 
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
   std::string run, frames;
   bool list = false, json = false, once = false, clean = false;
   double interval = 1.0;
-  app.add_option("run", run, "the run id (rcac-launch prints it; --list shows the live ones)");
+  app.add_option("run", run, "the run id (rcac-launch prints it; --list shows the live ones) or the run's folder");
   app.add_flag("--list", list, "list the runs that have segments in /dev/shm");
   app.add_flag("--clean", clean, "remove stale segments (creator gone) of RUN, or of every run when no RUN is named");
   app.add_flag("--json", json, "print one snapshot as JSON (rates over --interval) and exit");
@@ -57,6 +58,9 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
+    // A run folder (the natural first try) names the live run whose directory it is.
+    if (run.find('/') != std::string::npos || std::filesystem::is_directory(run))
+      run = rcac::tools::run_id_of_directory(run);
     rcac::tools::RunView view(run);
     if (!frames.empty()) {
       for (const auto& f : rcac::tools::save_frames(view, frames)) std::printf("wrote %s\n", f.c_str());

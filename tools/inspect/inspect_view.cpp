@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 
 #include "common/eval_csv.h"
@@ -209,6 +210,23 @@ bool is_train_replay(const std::string& run) {
   }
 }
 }  // namespace
+
+std::string run_id_of_directory(const std::string& dir) {
+  std::error_code ec;
+  const std::string abs = std::filesystem::weakly_canonical(std::filesystem::absolute(dir), ec).string();
+  for (const auto& run : ipc::list_runs()) {
+    if (is_train_replay(run)) continue;
+    try {
+      ipc::Control c = ipc::Control::attach_any(run, ipc::Access::kReadOnly);
+      const std::string d = field(c.block().run_dir, sizeof c.block().run_dir);
+      if (d == abs || std::filesystem::weakly_canonical(d, ec).string() == abs) return run;
+    } catch (const ipc::SegmentError&) {
+    }
+  }
+  throw std::runtime_error("no live run in " + dir + " (a finished or stopped run leaves no segments: continue it with "
+                           "rcac-launch --resume " + dir + "; an rcac-train run has nothing to inspect; live runs: " +
+                           live_runs_text() + ")");
+}
 
 std::vector<std::string> describe_runs() {
   std::vector<std::string> out;

@@ -37,6 +37,10 @@ class RunView {
 
 // One line per live run: id, state, task, mode, env steps, launcher pid, run directory (or why it is not live).
 std::vector<std::string> describe_runs();
+// The live run whose control block names `dir` (a run folder, the natural first argument) as its directory; throws
+// std::runtime_error naming the folder where none does (a finished run, or one made by rcac-train, has no
+// control block).
+std::string run_id_of_directory(const std::string& dir);
 std::string render_text(const nlohmann::json& snap);
 // The diagnostics part of render_text from the latest diagnostics.csv row (null or no coverage: nothing); π_cure's
 // columns are a dash where π_cure took no transition.

@@ -386,6 +386,9 @@ class Supervisor {
                          with_commas(control_.run_agent_steps() * c_.action_repeat), with_commas(cb_.updates.load()),
                          evals.empty() ? "" : fmt::format(", last evaluation {:.1f}", evals.back().mean),
                          ckpts.empty() ? "" : ", checkpoint " + ckpts.front()));
+    // Short of the run's end with a checkpoint: the command that continues it (the same over several ranks).
+    if (!ckpts.empty() && control_.run_agent_steps() < target_)
+      con_.say(spdlog::level::info, "continue the run with: " + resume_command());
   }
 
  private:

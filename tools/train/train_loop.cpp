@@ -379,6 +379,8 @@ int run_training(const TrainOptions& opts) {
     save(g_stop.load() ? "stop" : "end");
     log->info("{} after {} env steps, {} updates, {:.0f} s", g_stop.load() ? "stopped" : "finished",
               run_steps() * c.action_repeat, learner.updates(), elapsed());
+    if (g_stop.load() && run_steps() * c.action_repeat < c.num_env_steps)
+      log->info("continue it: {}rcac-train --resume {}", N > 1 ? "mpirun -np " + std::to_string(N) + " " : "", o.run_dir);
     return 0;
   } catch (const ConfigError& e) {
     log->error("{}", e.what());

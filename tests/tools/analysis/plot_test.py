@@ -341,6 +341,39 @@ class OneGridAndScores(unittest.TestCase):
         with open(summ) as f:
             return json.load(f), r.stderr
 
+    def test_a_reader_that_stops_early_ends_the_tools_quietly(self):
+        for seed in range(1, 9):
+            make_run(self.root, f"r{seed}", "cartpole_swingup", "rcac", seed, list(range(0, 100000, 1000)),
+                     [float(i) for i in range(100)])
+        for tool in ("rcac-compare",):
+            for extra in ((), ("--json",)):
+                p = subprocess.Popen([os.path.join(TOOLS, tool), self.root, *extra], stdout=subprocess.PIPE,
+                                     stderr=subprocess.PIPE)
+                p.stdout.read(1)
+                p.stdout.close()  # `| head -c 1`
+                err = p.stderr.read().decode()
+                p.wait(timeout=120)
+                self.assertNotIn("Traceback", err, f"{tool} {extra}")
+                self.assertNotIn("BrokenPipeError", err, f"{tool} {extra}")
+
+    def test_a_frames_folder_given_as_runs_points_to_gallery(self):
+        frames = os.path.join(self.root, "frames")
+        os.makedirs(frames)
+        for name in ("gallery.csv", "gallery.png", "actor-0.png"):
+            open(os.path.join(frames, name), "w").close()
+        r = run([os.path.join(TOOLS, "rcac-plot"), frames, "-o", os.path.join(self.root, "x.png")])
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn(f"rcac-plot --gallery {frames}", r.stderr)
+
+    def test_a_curve_of_one_evaluation_draws_a_marker(self):
+        make_run(self.root, "one", "cartpole_swingup", "rcac", 1, [0], [12.5])
+        make_run(self.root, "two", "cartpole_swingup", "sac_ae", 1, [0, 1000], [1, 2])
+        s, _ = self.plot(self.root)
+        series = {x["mode"]: x for x in s["panels"][0]["series"]}
+        self.assertEqual(series["rcac"]["env_steps"], [0])
+        self.assertEqual(series["rcac"]["marker"], "o")
+        self.assertIsNone(series["sac_ae"]["marker"])
+
     def test_late_evaluations_count_for_the_point_they_were_due_at(self):
         # Seed 1 evaluated 600 steps late each time (due at 1 000 and 2 000); rounding to the nearest point would put
         # its rows at 2 000 and 3 000.

@@ -305,7 +305,8 @@ class Sweep(unittest.TestCase):
 
     def test_a_changed_grid_is_refused_naming_each_cell_and_key(self):
         # Two cells as the grid started them: their folders' config.yaml as rcac-train resolves it.
-        train = os.path.join(TOOLS, "..", "build", "release", "tools", "rcac-train")
+        train = os.path.join(os.environ.get("RCAC_BIN_DIR", os.path.join(TOOLS, "..", "build", "release", "tools")),
+                             "rcac-train")
         g = self.grid(TINY.format(steps=4000))
         for task, seed in (("cartpole_swingup", 1), ("reacher_easy", 2)):
             d = os.path.join(self.out, f"{task}-state-s{seed}")

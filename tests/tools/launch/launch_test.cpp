@@ -116,6 +116,10 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   EXPECT_GE(j["evaluations"].size(), 2u);
   EXPECT_EQ(j["evaluations"][0]["returns"].size(), 2u) << "eval_episodes=2";
   EXPECT_EQ(j["task"], "cartpole_swingup");
+  // The run's folder names the run as well as its id does.
+  const auto by_dir = run_command(std::string(RCAC_INSPECT_BIN) + " " + dir + " --json --interval 0.1");
+  ASSERT_EQ(by_dir.status, 0) << by_dir.out;
+  EXPECT_EQ(nlohmann::json::parse(by_dir.out)["run_id"], run.id);
   // The learner's curiosity diagnostics: a row per evaluation point, the latest one in the inspector's view.
   EXPECT_GE(csv_rows(dir + "/diagnostics.csv"), 2) << slurp(dir + "/learner.log");
   ASSERT_TRUE(j["diagnostics"].is_object()) << ins.out;
@@ -136,6 +140,8 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   EXPECT_TRUE(run_segments_gone(id));
   EXPECT_NE(slurp(dir + "/learner.log").find("checkpoint (stop)"), std::string::npos);
   EXPECT_NE(slurp(dir + "/launch.log").find("segments removed"), std::string::npos);
+  EXPECT_NE(slurp(dir + "/launch.log").find("continue the run with: rcac-launch --resume " + dir), std::string::npos)
+      << "the stop summary gives the resume command";
   EXPECT_GE(csv_rows(dir + "/eval.csv"), 2);
   EXPECT_GE(csv_rows(dir + "/train.csv"), 10);
   // Each evaluation is stamped when its weights were made: the untrained policy at 0 env steps and 0 updates (it
@@ -179,6 +185,10 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   const auto after = run_command(std::string(RCAC_INSPECT_BIN) + " " + id + " --once 2>&1");
   EXPECT_EQ(after.status, 1);
   EXPECT_NE(after.out.find("no live run"), std::string::npos) << after.out;
+  const auto after_dir = run_command(std::string(RCAC_INSPECT_BIN) + " " + dir + " --once 2>&1");
+  EXPECT_EQ(after_dir.status, 1);
+  EXPECT_NE(after_dir.out.find("no live run in " + dir), std::string::npos) << after_dir.out;
+  EXPECT_NE(after_dir.out.find("rcac-launch --resume " + dir), std::string::npos) << after_dir.out;
   const auto again = run_command(std::string(RCAC_LAUNCH_BIN) + " --run-dir " + dir + " 2>&1");
   EXPECT_EQ(again.status, 2);
   EXPECT_NE(again.out.find("already holds a run"), std::string::npos) << again.out;
