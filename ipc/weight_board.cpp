@@ -73,27 +73,33 @@ void WeightBoard::publish(std::span<const float> params, uint64_t version, Weigh
   header_->latest.store((version << 8) | b, std::memory_order_release);
 }
 
+// One copy of a buffer under its sequence word: the version copied (its stamp into `stamp`), or 0 when the buffer
+// was being written or changed during the copy (counted as torn).
+uint64_t WeightBoard::copy_buffer(const BufferHeader* buf, std::span<float> out, WeightStamp* stamp) const {
+  const uint64_t s1 = buf->seq.load(std::memory_order_acquire);
+  if (s1 & 1) {
+    torn_.fetch_add(1, std::memory_order_relaxed);
+    return 0;
+  }
+  const uint64_t v = buf->version.load(std::memory_order_relaxed);
+  const WeightStamp st{buf->stamp_agent_steps.load(std::memory_order_relaxed),
+                       buf->stamp_updates.load(std::memory_order_relaxed)};
+  shm_load_bytes(out.data(), buf + 1, out.size_bytes());
+  std::atomic_thread_fence(std::memory_order_acquire);
+  if (buf->seq.load(std::memory_order_relaxed) != s1) {
+    torn_.fetch_add(1, std::memory_order_relaxed);
+    return 0;
+  }
+  if (stamp) *stamp = st;
+  return v;
+}
+
 uint64_t WeightBoard::read_first(std::span<float> out, WeightStamp* stamp, int attempts) const {
   if (out.size() != header_->floats) throw std::invalid_argument("WeightBoard::read_first: wrong parameter count");
   if (!header_->keep_first) return 0;
-  const BufferHeader* buf = buffer(0);
   for (int a = 0; a < attempts; ++a) {
-    const uint64_t s1 = buf->seq.load(std::memory_order_acquire);
-    if (s1 == 0) return 0;  // nothing published yet
-    if (s1 & 1) {
-      torn_.fetch_add(1, std::memory_order_relaxed);
-      continue;
-    }
-    const uint64_t v = buf->version.load(std::memory_order_relaxed);
-    const WeightStamp st{buf->stamp_agent_steps.load(std::memory_order_relaxed),
-                         buf->stamp_updates.load(std::memory_order_relaxed)};
-    shm_load_bytes(out.data(), buf + 1, out.size_bytes());
-    std::atomic_thread_fence(std::memory_order_acquire);
-    if (buf->seq.load(std::memory_order_relaxed) == s1) {
-      if (stamp) *stamp = st;
-      return v;
-    }
-    torn_.fetch_add(1, std::memory_order_relaxed);
+    if (buffer(0)->seq.load(std::memory_order_acquire) == 0) return 0;  // nothing published yet
+    if (const uint64_t v = copy_buffer(buffer(0), out, stamp)) return v;
   }
   return 0;
 }
@@ -104,24 +110,15 @@ uint64_t WeightBoard::read(std::span<float> out, uint64_t have, int attempts, We
     const uint64_t latest = header_->latest.load(std::memory_order_acquire);
     const uint64_t version = latest >> 8;
     if (version == 0 || version <= have) return have;
-    const BufferHeader* buf = buffer(static_cast<uint32_t>(latest & 0xff));
-    const uint64_t s1 = buf->seq.load(std::memory_order_acquire);
-    if (s1 & 1) {
-      torn_.fetch_add(1, std::memory_order_relaxed);
-      continue;
-    }
-    const uint64_t v = buf->version.load(std::memory_order_relaxed);
-    const WeightStamp st{buf->stamp_agent_steps.load(std::memory_order_relaxed),
-                         buf->stamp_updates.load(std::memory_order_relaxed)};
-    shm_load_bytes(out.data(), buf + 1, out.size_bytes());
-    std::atomic_thread_fence(std::memory_order_acquire);
-    // An unchanged sequence word means the copy is one complete version: `v`, the one `latest` named or a newer
-    // one the publisher put into the same buffer since (it laps the buffers while a reader is slow). Both are good.
-    if (buf->seq.load(std::memory_order_relaxed) == s1 && v >= version) {
+    // A complete copy is one version: `version`, the one `latest` named, or a newer one the publisher put into the
+    // same buffer since (it laps the buffers while a reader is slow). Both are good; an older one is not.
+    WeightStamp st;
+    const uint64_t v = copy_buffer(buffer(static_cast<uint32_t>(latest & 0xff)), out, &st);
+    if (v >= version) {
       if (stamp) *stamp = st;
       return v;
     }
-    torn_.fetch_add(1, std::memory_order_relaxed);
+    if (v != 0) torn_.fetch_add(1, std::memory_order_relaxed);
   }
   return have;
 }

@@ -88,6 +88,7 @@ class WeightBoard {
     return reinterpret_cast<BufferHeader*>(reinterpret_cast<char*>(header_) + sizeof(BoardHeader) +
                                            b * header_->buffer_stride);
   }
+  uint64_t copy_buffer(const BufferHeader* buf, std::span<float> out, WeightStamp* stamp) const;
   Segment seg_;
   BoardHeader* header_;
   mutable std::atomic<uint64_t> torn_{0};

@@ -121,84 +121,61 @@ TEST(Diagnostics, RcureBySourceSplitsTheBatchsObjectiveByWhoLedToO) {
   }
 }
 
-// A replay in which every state π_cure led to is noise (badly reconstructed: J ≈ 1/12 more) and every state π_task
-// led to is flat grey, the policy of each step a fair coin. Booked under who led to o, r_cure of π_cure's states is
-// far above π_task's; booked under the action taken at o (a fresh coin, independent of o) the two would be equal.
-TEST(Diagnostics, RcureBySourceShowsThatTheStatesPiCureLedToAreReconstructedWorse) {
+// r_cure by source over 8 updates of a sac_ae learner at `frame_stack` on a replay of two episodes of `steps` steps
+// whose frames are noise (badly reconstructed: J ≈ 1/12 more) where π_cure's action produced them and flat grey
+// where π_task's did, the policy of each step a fair coin (`seed`).
+RcureBySource rcure_on_a_noisy_cure_replay(int frame_stack, int steps, uint64_t seed) {
   TrainConfig c = test_shapes::tiny("sac_ae");
-  c.frame_stack = 1;
+  c.frame_stack = frame_stack;
   c.batch_size = 32;
-  const std::string id = "diag-led-" + std::to_string(::getpid());
+  const std::string id = "diag-noise-" + std::to_string(frame_stack) + "-" + std::to_string(::getpid());
   ipc::ReplayConfig rc;
-  rc.run_id = id, rc.capacity = 400, rc.height = rc.width = 16, rc.frame_stack = 1, rc.action_dim = 1;
+  rc.run_id = id, rc.capacity = static_cast<uint64_t>(2 * steps + 100), rc.height = rc.width = 16;
+  rc.frame_stack = static_cast<uint32_t>(frame_stack), rc.action_dim = 1;
   ipc::Segment::remove(id, ipc::SegmentKind::kReplay);
   ipc::Replay replay = ipc::Replay::create(rc);
   ipc::LaneWriter w(replay, 0);
-  NumpyRandomState rng(11);
+  NumpyRandomState rng(seed);
   std::vector<uint8_t> grey(3 * 16 * 16, 128), noise(grey.size());
   const float a = 0.25f;
   for (int episode = 0; episode < 2; ++episode) {
     w.append(grey.data(), nullptr, 0, true);
-    for (int t = 0; t < 150; ++t) {
+    for (int t = 0; t < steps; ++t) {
       const bool cure = rng.random_sample() < 0.5;
       for (auto& v : noise) v = static_cast<uint8_t>(rng.random_sample() * 256);
       w.append(cure ? noise.data() : grey.data(), &a, 0, false, nullptr,
                cure ? ActionSource::kCurious : ActionSource::kTask);
     }
   }
-  ipc::ReplaySampler sampler(replay, 3);
+  ipc::ReplaySampler sampler(replay, seed + 1);
   RcacLearner L(c, 0, 1);
   RcureBySource window;
   ipc::SampleBatch b;
   for (int u = 0; u < 8; ++u) {
-    ASSERT_TRUE(sampler.sample(b, 32));
+    EXPECT_TRUE(sampler.sample(b, 32));
     L.update(b);
     window.add(L.last_rcure_by_source());
   }
   ipc::Segment::remove(id, ipc::SegmentKind::kReplay);
+  return window;
+}
+
+// Booked under who led to o, r_cure of π_cure's states is far above π_task's; booked under the action taken at o (a
+// fresh coin, independent of o) the two would be equal.
+TEST(Diagnostics, RcureBySourceShowsThatTheStatesPiCureLedToAreReconstructedWorse) {
+  const RcureBySource window = rcure_on_a_noisy_cure_replay(1, 150, 11);
   const double cure = window.mean(ActionSource::kCurious), task = window.mean(ActionSource::kTask);
   ASSERT_GT(window.count(ActionSource::kCurious), 60);
   ASSERT_GT(window.count(ActionSource::kTask), 60);
   EXPECT_GT(cure - task, 0.5 / 12) << "π_cure " << cure << ", π_task " << task;
 }
 
-// The same at frame_stack 3: each step's frame is noise where π_cure's action produced it, flat grey otherwise, the
-// policy of each step a fair coin. o's newest frame is the one the action that led to o produced, but its two older
+// The same at frame_stack 3. o's newest frame is the one the action that led to o produced, but its two older
 // frames came from earlier coins, so J over the whole stack separates the classes by only about a third of the
 // noise's error (≈ 0.028); J over the newest frame alone (rcure_new_*) separates them by the whole of it (≈ 0.083).
 // Booking the whole stack's J into the newest-frame split fails the first expectation.
 TEST(Diagnostics, TheNewestFrameSplitSeesWhatTheActionThatLedToOProduced) {
-  TrainConfig c = test_shapes::tiny("sac_ae");
-  c.frame_stack = 3;
-  c.batch_size = 32;
-  const std::string id = "diag-new-" + std::to_string(::getpid());
-  ipc::ReplayConfig rc;
-  rc.run_id = id, rc.capacity = 600, rc.height = rc.width = 16, rc.frame_stack = 3, rc.action_dim = 1;
-  ipc::Segment::remove(id, ipc::SegmentKind::kReplay);
-  ipc::Replay replay = ipc::Replay::create(rc);
-  ipc::LaneWriter w(replay, 0);
-  NumpyRandomState rng(12);
-  std::vector<uint8_t> grey(3 * 16 * 16, 128), noise(grey.size());
-  const float a = 0.25f;
-  for (int episode = 0; episode < 2; ++episode) {
-    w.append(grey.data(), nullptr, 0, true);
-    for (int t = 0; t < 250; ++t) {
-      const bool cure = rng.random_sample() < 0.5;
-      for (auto& v : noise) v = static_cast<uint8_t>(rng.random_sample() * 256);
-      w.append(cure ? noise.data() : grey.data(), &a, 0, false, nullptr,
-               cure ? ActionSource::kCurious : ActionSource::kTask);
-    }
-  }
-  ipc::ReplaySampler sampler(replay, 4);
-  RcacLearner L(c, 0, 1);
-  RcureBySource window;
-  ipc::SampleBatch b;
-  for (int u = 0; u < 8; ++u) {
-    ASSERT_TRUE(sampler.sample(b, 32));
-    L.update(b);
-    window.add(L.last_rcure_by_source());
-  }
-  ipc::Segment::remove(id, ipc::SegmentKind::kReplay);
+  const RcureBySource window = rcure_on_a_noisy_cure_replay(3, 250, 12);
   using S = ActionSource;
   ASSERT_GT(window.count(S::kCurious), 80);
   ASSERT_GT(window.count(S::kTask), 80);
