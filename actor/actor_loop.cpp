@@ -260,6 +260,7 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
       log->warn("eval_video: true, but ffmpeg is not on the PATH: each evaluation video is kept as PNG frames only, "
                 "no mp4 (tools/setup.sh installs ffmpeg)");
     me.status.store(static_cast<uint32_t>(ipc::ProcStatus::kWaiting), std::memory_order_relaxed);
+    const ipc::ReplayRatioLimiter limiter(cb);  // read-only use: the updates the schedule allows at the end
     auto stop = [&] { return g_stop.load(std::memory_order_relaxed) || control.stop_requested(); };
     while (!stop()) {
       control.heartbeat(guard.slot);
@@ -272,9 +273,12 @@ int run_evaluator_process(const EvaluatorProcessOptions& o) {
       const int64_t agent_steps = static_cast<int64_t>(control.run_agent_steps());
       // The evaluation at 0 takes the run's first publication (the untrained weights, which the board keeps); the
       // others the newest.
+      // The final one waits for the run's final weights: those of every update the schedule allows at the end.
       const bool first = due == 0 && snapshot.version() == 0;
+      const bool final_due = end_env_steps > 0 && due == end_env_steps && cb.ratio > 0;
       if (agent_steps * R < due || (first ? snapshot.take_first() : snapshot.refresh(), snapshot.version() == 0) ||
-          static_cast<int64_t>(snapshot.stamp().agent_steps) * R < due) {
+          static_cast<int64_t>(snapshot.stamp().agent_steps) * R < due ||
+          (final_due && snapshot.stamp().updates < limiter.allowed_updates(cb.target_agent_steps))) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
         continue;
       }

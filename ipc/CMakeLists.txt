@@ -7,6 +7,7 @@ add_library(rcac_ipc
   control.cpp
   limiter.cpp
   futex.cpp
+  run_id.cpp
 )
 target_include_directories(rcac_ipc PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rcac_ipc PUBLIC Boost::headers Threads::Threads rt)

@@ -38,12 +38,21 @@ LimiterParams resumed_schedule(const LimiterParams& fresh, uint64_t steps, uint6
   r.resumed = true;
   r.origin_steps = steps, r.origin_updates = updates;
   const uint64_t init = fresh.init_steps, burst = fresh.burst_updates ? fresh.burst_updates : fresh.init_steps;
-  // The fresh schedule's allowance once the warm-up is complete (at the checkpoint, or at the warm-up's end).
+  // The fresh schedule's allowance once the warm-up is complete (at the checkpoint, or at the warm-up's end): the
+  // rest of the init burst, and the updates the ratio allowed past it that the checkpoint had not done — at most
+  // the limiter's slack's worth (what an uninterrupted run can owe), so that a ratio changed on resume (a resumable
+  // key) applies from the resume on, never to the steps already taken.
   const uint64_t learn_from = std::max(steps, init);
-  const uint64_t allowed =
-      fresh.ratio <= 0 ? updates
-                       : burst + static_cast<uint64_t>(std::floor(fresh.ratio * static_cast<double>(learn_from - init)));
-  r.burst_updates = allowed > updates ? allowed - updates : 0;
+  const uint64_t rest_of_burst = updates < burst ? burst - updates : 0;
+  uint64_t owed = 0;
+  if (fresh.ratio > 0) {
+    const uint64_t allowed =
+        burst + static_cast<uint64_t>(std::floor(fresh.ratio * static_cast<double>(learn_from - init)));
+    const uint64_t done = std::max(updates, burst);
+    const uint64_t cap = static_cast<uint64_t>(std::ceil(fresh.ratio * static_cast<double>(fresh.slack + 1)));
+    owed = allowed > done ? std::min(allowed - done, cap) : 0;
+  }
+  r.burst_updates = rest_of_burst + owed;
   r.refill_steps = !replay_restored ? init : steps < init ? init - steps : 0;
   return r;
 }
@@ -55,7 +64,12 @@ SchedulePhase schedule_phase(const ControlBlock& b, uint64_t agent_steps, uint64
   const uint64_t start = b.origin_steps + b.refill_steps;
   if (agent_steps < start) {
     p.kind = SchedulePhase::kWarmup;
-    p.done = agent_steps - std::min(agent_steps, b.origin_steps), p.total = b.refill_steps;
+    if (start == b.init_steps) {  // the warm-up itself (fresh, or resumed inside it with the replay restored)
+      p.resumed = false;
+      p.done = agent_steps, p.total = b.init_steps;
+    } else {  // a refill of a replay that did not come back
+      p.done = agent_steps - std::min(agent_steps, b.origin_steps), p.total = b.refill_steps;
+    }
   } else if (updates < b.origin_updates + b.burst_updates) {
     p.kind = SchedulePhase::kBurst;
     p.done = updates - std::min(updates, b.origin_updates), p.total = b.burst_updates;

@@ -175,7 +175,8 @@ int run_learner_process(const LearnerProcessOptions& o) {
       cb.learner.published_version.store(version, std::memory_order_relaxed);
       me.weight_version.store(version, std::memory_order_relaxed);
     };
-    publish(cb.origin_steps * std::max<uint64_t>(1, cb.ranks));  // actors act with the initial policy after init_steps
+    // Weights of no update (a fresh run, or one resumed before its first update) belong at 0 env steps.
+    publish(learner.updates() == 0 ? 0 : cb.origin_steps * std::max<uint64_t>(1, cb.ranks));
     ipc::ReplayRatioLimiter limiter(cb);
     // Each rank draws its own rows from its own shard (rank 0: a one-node run's draws); the networks' initialisation
     // and the update's noise stay shared.

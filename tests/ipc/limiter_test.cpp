@@ -3,6 +3,8 @@
 // resumed_schedule continuing the fresh schedule from any checkpoint: inside the warm-up, inside the burst, after it.
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "ipc/control.h"
 #include "ipc/limiter.h"
 #include "tests/ipc/pattern.h"
@@ -68,17 +70,24 @@ TEST_F(LimiterSchedule, RatioZeroIsUnlimited) {
 }
 
 // Resumed from a checkpoint at every point of a fresh run's first 400 agent steps (each update count the fresh
-// schedule allows there, one behind it and a third of it), with the replay restored: the resumed limiter allows
-// exactly the fresh one's updates from there on, and its steps once the learner has caught up. Before the fix a resume inside the burst (at 100 steps and 37 updates)
-// allowed 37 + 1 per further step instead of the rest of the burst.
+// schedule allows there, one behind it, and inside the burst 37), with the replay restored: the resumed limiter
+// allows exactly the fresh one's updates from there on, and its steps once the learner has caught up. Before the fix
+// a resume inside the burst (at 100 steps and 37 updates) allowed 37 + 1 per further step instead of the rest of the
+// burst.
 TEST_F(LimiterSchedule, AResumedScheduleIsTheFreshOneFromTheCheckpointOn) {
   const LimiterParams fresh{1.0, 100, 4};
   Control f = make(fresh);
   ReplayRatioLimiter lf(f.block());
   const std::string fresh_run = run;
-  for (uint64_t steps = 0; steps < 400; steps += 7) {
+  std::vector<uint64_t> points;
+  for (uint64_t steps = 0; steps < 400; steps += 7) points.push_back(steps);
+  for (uint64_t steps = 100; steps <= 104; ++steps) points.push_back(steps);  // the burst: the actors wait there
+  for (uint64_t steps : points) {
     const uint64_t allowed = lf.allowed_updates(steps);
-    for (uint64_t updates : {allowed, allowed > 0 ? allowed - 1 : 0, allowed / 3}) {
+    // Where an uninterrupted run can be: at the allowance, one behind it, or anywhere inside the burst.
+    std::vector<uint64_t> counts = {allowed, allowed > 0 ? allowed - 1 : 0};
+    if (steps >= 100 && steps <= 104) counts.push_back(37);
+    for (uint64_t updates : counts) {
       run = fresh_run + "-r";
       Control r = make(resumed_schedule(fresh, steps, updates, true));
       ReplayRatioLimiter lr(r.block());
@@ -115,6 +124,13 @@ TEST_F(LimiterSchedule, AResumedScheduleIsTheFreshOneFromTheCheckpointOn) {
   node.burst_updates = 100;
   EXPECT_EQ(resumed_schedule(node, 50, 10, true).burst_updates, 90u);
   EXPECT_EQ(resumed_schedule(node, 60, 110, true).burst_updates, 10u);  // 100 + 2·10 − 110
+  // A ratio raised on resume (replay_ratio is resumable) applies from the resume on: a run at 5 000 steps and
+  // 5 000 updates resumed at ratio 3 owes no 8 000 updates for the past, only what a slack's worth could be
+  // (before the cap: a "rest of the init burst" of 8 000).
+  LimiterParams raised{3.0, 100, 4};
+  EXPECT_EQ(resumed_schedule(raised, 5000, 5000, true).burst_updates, 15u);  // ⌈3 · (4 + 1)⌉
+  LimiterParams lowered{0.5, 100, 4};
+  EXPECT_EQ(resumed_schedule(lowered, 5000, 5000, true).burst_updates, 0u);
 }
 
 // The phase a status line and rcac-inspect show: the warm-up's agent steps, the burst's updates, then the ratio;

@@ -16,7 +16,9 @@ class Install(unittest.TestCase):
     def setUp(self):
         self.root = tempfile.mkdtemp(prefix="rcac_install_test_")
         self.prefix = os.path.join(self.root, "prefix")
-        r = subprocess.run([CMAKE, "--install", BUILD, "--prefix", self.prefix], capture_output=True, text=True)
+        clean = {k: v for k, v in os.environ.items() if k != "DESTDIR"}  # into the prefix itself, nowhere else
+        r = subprocess.run([CMAKE, "--install", BUILD, "--prefix", self.prefix], capture_output=True, text=True,
+                           env=clean)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         env = {k: v for k, v in os.environ.items() if k not in ("RCAC_HOME", "RCAC_BIN_DIR", "RCAC_TOOLS_DIR")}
         env["PATH"] = os.path.join(self.prefix, "bin") + ":/usr/bin:/bin"
@@ -51,6 +53,12 @@ class Install(unittest.TestCase):
         self.assertIn("\nseed: 77 ", r.stdout)
         grid = os.path.join(self.prefix, "share", "rcac", "configs", "sweeps", "smoke.yaml")
         r = self.run_tool("rcac-sweep", grid, "--out", "smoke", "--dry-run")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn(os.path.join(self.prefix, "bin", "rcac-train") + " --task cartpole_swingup", r.stdout)
+        # Called by its path with the prefix not on the PATH, the installed rcac-sweep still finds its own binaries.
+        bare = dict(self.env, PATH="/usr/bin:/bin")
+        r = subprocess.run([os.path.join(self.prefix, "bin", "rcac-sweep"), grid, "--out", "smoke2", "--dry-run"],
+                           capture_output=True, text=True, env=bare, cwd=self.root, timeout=120)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn(os.path.join(self.prefix, "bin", "rcac-train") + " --task cartpole_swingup", r.stdout)
 

@@ -48,9 +48,17 @@ def known_tasks():
     return sorted(f[:-5] for f in os.listdir(d) if f.endswith(".yaml"))
 
 
+def installed_bin():
+    """PREFIX/bin where this entry point is an installed one (PREFIX/share/rcac/tools: cmake --install), else None."""
+    share = os.path.dirname(SOURCE)
+    return os.path.join(os.path.dirname(share), "bin") if os.path.basename(share) == "share" else None
+
+
 def find_binary(name):
-    """rcac-train / rcac-launch: $RCAC_BIN_DIR, the source tree's release build, tools/ (beside the entry point), PATH."""
-    for d in (os.environ.get("RCAC_BIN_DIR"), os.path.join(SOURCE, "build", "release", "tools"), HERE):
+    """rcac-train / rcac-launch: $RCAC_BIN_DIR, the source tree's release build, tools/ (beside the entry point), an
+    installed prefix's bin (beside the installed entry point's share/), PATH."""
+    for d in (os.environ.get("RCAC_BIN_DIR"), os.path.join(SOURCE, "build", "release", "tools"), HERE,
+              installed_bin()):
         if d and os.access(os.path.join(d, name), os.X_OK):
             return os.path.join(d, name)
     found = shutil.which(name)
@@ -246,16 +254,12 @@ def same_value(a, b):
 
 
 def check_cells_match_grid(grid, cells, binary):
-    """Every started cell (its config.yaml exists) against the grid: the keys the grid sets (`set`, and `actors` for
-    runner: launch), resolved by the binary as a fresh cell would be (`--print-config`: kernel names such as auto
-    resolve), compared with the cell's own config.yaml. A changed grid run into the same folder would otherwise
-    skip its "done" cells, or resume cells of another configuration, saying nothing. GridError naming each cell and
-    key."""
-    keys = [k for k in grid["set"] if k not in SWEEP_SET_KEYS]
-    if grid["runner"] == "launch" and "actors" in grid:
-        keys.append("actors")
-    if not keys:
-        return
+    """Every started cell (its config.yaml exists) against the grid: the configuration the grid gives that cell,
+    resolved by the binary as a fresh cell's would be (`--print-config`: defaults, task files, `set`, kernel names
+    such as auto), compared key by key with the cell's own config.yaml (keys an older rcac did not write are left
+    out; num_env_steps and threads are the sweep's to set), and the runner that made the cell (its launch.log or
+    train.log). A changed grid run into the same folder would otherwise skip its "done" cells, or resume cells of
+    another configuration, saying nothing. GridError naming each cell and key."""
     wrong = []
     for c in cells:
         path = os.path.join(c.run_dir, "config.yaml")
@@ -266,7 +270,8 @@ def check_cells_match_grid(grid, cells, binary):
                 saved = yaml.safe_load(f) or {}
         except (OSError, yaml.YAMLError) as e:
             raise GridError(f"cell {c.name}: {path} cannot be read ({e})")
-        fresh_cmd = [binary, "--task", c.task, "--mode", c.mode, "--seed", str(c.seed), "--run-dir", c.run_dir]
+        fresh_cmd = [binary, "--task", c.task, "--mode", c.mode, "--seed", str(c.seed), "--run-dir", c.run_dir,
+                     "--set", f"num_env_steps={grid['num_env_steps']}"]
         for k, v in grid["set"].items():
             fresh_cmd += ["--set", f"{k}={yaml_value(v)}"]
         if grid["runner"] == "launch" and "actors" in grid:
@@ -275,8 +280,12 @@ def check_cells_match_grid(grid, cells, binary):
         if r.returncode != 0:
             raise GridError(f"cell {c.name}: {r.stderr.strip() or r.stdout.strip()}")
         want = yaml.safe_load(r.stdout) or {}
-        diffs = [f"{k}: the grid gives {yaml_value(want.get(k))}, the cell ran {yaml_value(saved.get(k, '(unset)'))}"
-                 for k in keys if not same_value(want.get(k), saved.get(k))]
+        diffs = [f"{k}: the grid gives {yaml_value(want[k])}, the cell ran {yaml_value(saved[k])}"
+                 for k in want if k in saved and k not in SWEEP_SET_KEYS and not same_value(want[k], saved[k])]
+        made_by = ("launch" if os.path.exists(os.path.join(c.run_dir, "launch.log")) else
+                   "train" if os.path.exists(os.path.join(c.run_dir, "train.log")) else None)
+        if made_by and made_by != grid["runner"]:
+            diffs.append(f"runner: the grid gives {grid['runner']}, the cell was run by rcac-{made_by}")
         if diffs:
             wrong.append(f"  {c.name}: " + "; ".join(diffs))
     if wrong:

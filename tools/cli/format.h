@@ -1,7 +1,8 @@
-// format.h — console formatting shared by the tools' progress lines (durations, counts). Display only: nothing
-// here may feed a computation.
+// format.h — console formatting shared by the tools' progress lines (durations, counts, commands to copy). Display
+// only: nothing here may feed a computation.
 #pragma once
 
+#include <cctype>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -25,6 +26,19 @@ inline std::string with_commas(uint64_t v) {
     s += d[i];
   }
   return s;
+}
+
+// A path as a shell word a user can paste: as it is where it holds only safe characters, else in single quotes
+// ('it'\''s' for a quote inside).
+inline std::string shell_quoted(const std::string& s) {
+  bool plain = !s.empty();
+  for (unsigned char ch : s)
+    if (!(std::isalnum(ch) || ch == '/' || ch == '.' || ch == '-' || ch == '_' || ch == '+' || ch == ':' || ch == '@'))
+      plain = false;
+  if (plain) return s;
+  std::string q = "'";
+  for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
 }
 
 }  // namespace rcac::tools

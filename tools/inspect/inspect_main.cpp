@@ -13,6 +13,7 @@
 #include <iostream>
 #include <thread>
 
+#include "ipc/run_id.h"
 #include "ipc/segment.h"
 #include "tools/cli/cli_parse.h"
 #include "tools/inspect/inspect_frames.h"
@@ -33,7 +34,9 @@ int main(int argc, char** argv) {
   app.add_flag("--clean", clean, "remove stale segments (creator gone) of RUN, or of every run when no RUN is named");
   app.add_flag("--json", json, "print one snapshot as JSON (rates over --interval) and exit");
   app.add_flag("--once", once, "print one text snapshot and exit");
-  app.add_option("--interval", interval, "seconds between refreshes (and the window of the rates)")->check(CLI::Range(0.05, 3600.0));
+  app.add_option("--interval", interval, "seconds between refreshes (and the window of the rates)")
+      ->check(CLI::Range(0.05, 3600.0))
+      ->capture_default_str();
   app.add_option("--frames", frames, "save the newest frames of each actor and the learner's reconstructions as PNG");
   RCAC_PARSE(app, argc, argv);
   if (list) {
@@ -43,7 +46,13 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (clean) {
-    const auto removed = rcac::ipc::remove_stale_segments(run, !run.empty());
+    // A run folder names its run's segments (a crashed launch's folder is the natural thing to clean), its ranks'
+    // too (<id>-r<k>).
+    const bool folder = run.find('/') != std::string::npos || std::filesystem::is_directory(run);
+    if (folder) run = rcac::ipc::run_id_for(run);
+    auto removed = rcac::ipc::remove_stale_segments(run, !run.empty());
+    if (folder)
+      for (const auto& s : rcac::ipc::remove_stale_segments(run + "-r")) removed.push_back(s);
     for (const auto& s : removed)
       std::printf("removed %s (stale %s segment; creator pid %lld is gone)\n",
                   rcac::ipc::Segment::name(s.run_id, s.kind).c_str(), rcac::ipc::to_string(s.kind),

@@ -9,6 +9,7 @@
 
 #include "common/eval_csv.h"
 #include "ipc/limiter.h"
+#include "ipc/run_id.h"
 #include "ipc/segment.h"
 
 namespace rcac::tools {
@@ -212,20 +213,34 @@ bool is_train_replay(const std::string& run) {
 }  // namespace
 
 std::string run_id_of_directory(const std::string& dir) {
+  namespace fs = std::filesystem;
+  // The id rcac-launch names the directory's segments with (ipc/run_id.h); a rank's folder (run over several
+  // ranks) and anything else by the directory its control block names.
+  const std::string id = ipc::run_id_for(dir);
+  for (const auto& run : ipc::list_runs())
+    if (run == id) return run;
   std::error_code ec;
-  const std::string abs = std::filesystem::weakly_canonical(std::filesystem::absolute(dir), ec).string();
+  const std::string abs = fs::weakly_canonical(fs::absolute(dir), ec).string();
   for (const auto& run : ipc::list_runs()) {
     if (is_train_replay(run)) continue;
     try {
       ipc::Control c = ipc::Control::attach_any(run, ipc::Access::kReadOnly);
       const std::string d = field(c.block().run_dir, sizeof c.block().run_dir);
-      if (d == abs || std::filesystem::weakly_canonical(d, ec).string() == abs) return run;
+      if (d == abs || fs::weakly_canonical(d, ec).string() == abs) return run;
     } catch (const ipc::SegmentError&) {
     }
   }
-  throw std::runtime_error("no live run in " + dir + " (a finished or stopped run leaves no segments: continue it with "
-                           "rcac-launch --resume " + dir + "; an rcac-train run has nothing to inspect; live runs: " +
-                           live_runs_text() + ")");
+  // Why there is none, as the folder says.
+  std::string why;
+  if (!fs::is_directory(dir, ec))
+    why = "no such folder";
+  else if (!fs::exists(fs::path(dir) / "config.yaml", ec))
+    why = "not an rcac run folder (no config.yaml)";
+  else if (fs::exists(fs::path(dir) / "train.log", ec) && !fs::exists(fs::path(dir) / "launch.log", ec))
+    why = "an rcac-train run: one process, nothing to inspect (its train.log says how it goes)";
+  else
+    why = "not running (a stopped or finished run leaves no segments; continue it with rcac-launch --resume " + dir + ")";
+  throw std::runtime_error("no live run in " + dir + ": " + why + "; live runs: " + live_runs_text());
 }
 
 std::vector<std::string> describe_runs() {

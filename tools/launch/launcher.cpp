@@ -30,6 +30,7 @@
 #include "ipc/gallery.h"
 #include "ipc/limiter.h"
 #include "ipc/replay.h"
+#include "ipc/run_id.h"
 #include "ipc/weight_board.h"
 #include "learner/checkpoint.h"
 #include "tools/launch/child_process.h"
@@ -110,12 +111,6 @@ struct RunSegments {
     for (ipc::SegmentKind k : ipc::kAllSegmentKinds) ipc::Segment::remove(run_id, k);
   }
 };
-
-uint64_t fnv1a(const std::string& s) {
-  uint64_t h = 0xCBF29CE484222325ull;
-  for (unsigned char ch : s) h = (h ^ ch) * 0x100000001B3ull;
-  return h;
-}
 
 // What a resumed run starts from.
 struct ResumeState {
@@ -200,22 +195,6 @@ void check_shm_space(uint64_t bytes) {
 
 void install_launch_signal_handlers() { install_stop_signals(on_signal); }
 
-std::string run_id_for(const std::string& run_dir) {
-  const fs::path abs = fs::weakly_canonical(fs::absolute(run_dir));
-  std::string base;
-  for (char ch : abs.filename().string())
-    if (std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_') base += ch;
-  if (base.size() > 24) base.resize(24);
-  if (base.empty()) base = "run";
-  char hex[16];
-  std::snprintf(hex, sizeof hex, "%08x", static_cast<uint32_t>(fnv1a(abs.string())));
-  return base + "-" + hex;
-}
-
-std::string node_run_id(const std::string& run_dir, int rank, int ranks) {
-  return ranks > 1 ? run_id_for(run_dir) + "-r" + std::to_string(rank) : run_id_for(run_dir);
-}
-
 namespace {
 
 // 1. Check. Refuses a fresh run over an existing one, missing sibling binaries and a live run of this directory;
@@ -279,7 +258,10 @@ void create_segments(RunSegments& seg, const TrainConfig& c, const std::string& 
   cc.limiter.burst_updates = static_cast<uint64_t>(c.init_steps);
   cc.limiter.slack = static_cast<uint64_t>(c.replay_slack);
   cc.action_repeat = static_cast<uint64_t>(c.action_repeat);
-  cc.target_agent_steps = (static_cast<uint64_t>(c.num_env_steps / c.action_repeat) + N - 1) / N;
+  // Rounded up to whole agent steps, as rcac-train runs (801 env steps at action repeat 8: 101 agent steps, 808 env
+  // steps), so that the run ends with an evaluation at or past num_env_steps.
+  const uint64_t run_agent_steps = static_cast<uint64_t>((c.num_env_steps + c.action_repeat - 1) / c.action_repeat);
+  cc.target_agent_steps = (run_agent_steps + N - 1) / N;
   cc.rank = static_cast<uint64_t>(rank), cc.ranks = N;
   cc.task = c.task, cc.mode = c.mode, cc.run_dir = fs::absolute(dir).string();
   // Resumed: the fresh schedule from the checkpoint's counters on (the rest of an init burst a stop cut short
@@ -411,9 +393,10 @@ class Supervisor {
 
   // How the user continues this run: over several ranks, under mpirun from the run's directory (rank 0's).
   std::string resume_command() const {
-    if (cb_.ranks <= 1) return "rcac-launch --resume " + dir_;
-    const std::string run_dir = cb_.rank > 0 ? fs::path(dir_).parent_path().string() : dir_;
-    return "mpirun -np " + std::to_string(cb_.ranks) + " rcac-launch --resume " + run_dir;
+    const std::string dir = fs::absolute(dir_).lexically_normal().string();
+    if (cb_.ranks <= 1) return "rcac-launch --resume " + shell_quoted(dir);
+    const std::string run_dir = cb_.rank > 0 ? fs::path(dir).parent_path().string() : dir;
+    return "mpirun -np " + std::to_string(cb_.ranks) + " rcac-launch --resume " + shell_quoted(run_dir);
   }
 
   // The one stop path: every child is asked to stop through the control block; a failure code sticks.
@@ -547,7 +530,7 @@ class Supervisor {
       line += fmt::format(" | {} {}/{}{}", ipc::phase_name(ph), with_commas(ph.done), with_commas(ph.total), unit);
       line += rate > 0 ? " (ETA " + fmt_duration(static_cast<double>(ph.total - std::min(ph.done, ph.total)) / rate) + ")"
                        : " (ETA ?)";
-      line += " | run ETA after the burst";
+      line += " | the run's ETA once the ratio holds";
     } else if (target_ > steps) {
       double eta = steps_rate_ > 0 ? static_cast<double>(target_ - steps) / steps_rate_ : -1;
       if (c_.replay_ratio > 0) {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/config.h"
+#include "ipc/run_id.h"
 
 namespace rcac::tools {
 
@@ -24,11 +25,9 @@ struct LaunchOptions {
   int rank = 0, ranks = 1;
 };
 
-// The run's segment name for a run directory: its base name (letters, digits, '-', '_'; ≤ 24) + '-' + 8 hex digits
-// of the absolute path, so one directory always maps to one run id and two directories never share one. A run
-// over several ranks: rank k's segments are named run_id_for(run_dir) + "-r<k>".
-std::string run_id_for(const std::string& run_dir);
-std::string node_run_id(const std::string& run_dir, int rank, int ranks);
+// The run's segment names: ipc/run_id.h.
+using ipc::node_run_id;
+using ipc::run_id_for;
 
 // Exit status: 0 finished or stopped cleanly (final checkpoint written, segments removed), 1 the learner died or
 // an actor exceeded its restarts (resumable with --resume), 2 refused (bad config, run directory or live

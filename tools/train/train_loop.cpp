@@ -380,7 +380,8 @@ int run_training(const TrainOptions& opts) {
     log->info("{} after {} env steps, {} updates, {:.0f} s", g_stop.load() ? "stopped" : "finished",
               run_steps() * c.action_repeat, learner.updates(), elapsed());
     if (g_stop.load() && run_steps() * c.action_repeat < c.num_env_steps)
-      log->info("continue it: {}rcac-train --resume {}", N > 1 ? "mpirun -np " + std::to_string(N) + " " : "", o.run_dir);
+      log->info("continue it: {}rcac-train --resume {}", N > 1 ? "mpirun -np " + std::to_string(N) + " " : "",
+                tools::shell_quoted(std::filesystem::absolute(o.run_dir).lexically_normal().string()));
     return 0;
   } catch (const ConfigError& e) {
     log->error("{}", e.what());

@@ -335,6 +335,22 @@ class Sweep(unittest.TestCase):
             self.assertNotIn("cartpole_swingup-state-s2", r.stderr)  # not started: nothing to differ from
             self.assertIn("another folder (--out DIR)", r.stderr)
         self.assertFalse(os.path.exists(os.path.join(self.out, "logs")), "nothing was started")
+        # A key removed from the grid (the cell ran 40, the grid now gives the default 1 000) and a grid without
+        # `set` at all are changes too; so is another runner than the one that made the cell.
+        removed = self.grid(TINY.format(steps=20000).replace("  init_steps: 40\n", ""), "removed.yaml")
+        r = self.sweep(removed, "--out", self.out, "--dry-run")
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("cartpole_swingup-state-s1: init_steps: the grid gives 1000, the cell ran 40", r.stderr)
+        bare = self.grid("tasks: [cartpole_swingup]\nmodes: [state]\nseeds: [1]\nnum_env_steps: 20000\n",
+                         "bare.yaml")
+        r = self.sweep(bare, "--out", self.out, "--dry-run")
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("hidden_dim: the grid gives 1024, the cell ran 32", r.stderr)
+        open(os.path.join(self.out, "cartpole_swingup-state-s1", "train.log"), "w").close()
+        launch = self.grid(TINY.format(steps=4000) + "runner: launch\n", "launch.yaml")
+        r = self.sweep(launch, "--out", self.out, "--dry-run")
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("runner: the grid gives launch, the cell was run by rcac-train", r.stderr)
 
     def test_bad_grid_files_are_refused_naming_what_is_wrong(self):
         cases = [

@@ -1,4 +1,5 @@
-// format_test.cpp — the tools' console formatting: counts with thousands separators and durations.
+// format_test.cpp — the tools' console formatting: counts with thousands separators, durations, and paths quoted
+// as shell words.
 #include "tools/cli/format.h"
 
 #include <gtest/gtest.h>
@@ -19,6 +20,14 @@ TEST(Format, DurationsInHoursMinutesSecondsAndUnknownAsAQuestionMark) {
   EXPECT_EQ(fmt_duration(3725), "1h02m05s");
   EXPECT_EQ(fmt_duration(-1), "?");
   EXPECT_EQ(fmt_duration(1e9), "?");
+}
+
+TEST(Format, APathIsQuotedOnlyWhereTheShellWouldSplitOrExpandIt) {
+  EXPECT_EQ(shell_quoted("/home/me/runs/cartpole-rcac-s1"), "/home/me/runs/cartpole-rcac-s1");
+  EXPECT_EQ(shell_quoted("/home/me/my runs/x"), "'/home/me/my runs/x'");
+  EXPECT_EQ(shell_quoted("/tmp/it's"), "'/tmp/it'\\''s'");
+  EXPECT_EQ(shell_quoted("/tmp/$HOME"), "'/tmp/$HOME'");
+  EXPECT_EQ(shell_quoted(""), "''");
 }
 
 }  // namespace

@@ -188,7 +188,8 @@ TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
   EXPECT_LT(took, 60.0);
   const std::string out = slurp(dir + ".out");
   EXPECT_NE(out.find("rcac-launch (rank 1): the learner killed by signal SIGKILL"), std::string::npos) << out;
-  EXPECT_NE(out.find("mpirun -np 2 rcac-launch --resume " + dir), std::string::npos) << out;
+  EXPECT_NE(out.find("mpirun -np 2 rcac-launch --resume " + fs::absolute(dir).lexically_normal().string()),
+            std::string::npos) << out;
   EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 40)) << "a rank's segments were left";
   EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));
   // A rank killed between the ranks' checkpoints leaves them one apart: rank 1's newest removed (two are kept over

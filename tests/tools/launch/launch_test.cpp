@@ -140,7 +140,7 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   EXPECT_TRUE(run_segments_gone(id));
   EXPECT_NE(slurp(dir + "/learner.log").find("checkpoint (stop)"), std::string::npos);
   EXPECT_NE(slurp(dir + "/launch.log").find("segments removed"), std::string::npos);
-  EXPECT_NE(slurp(dir + "/launch.log").find("continue the run with: rcac-launch --resume " + dir), std::string::npos)
+  EXPECT_NE(slurp(dir + "/launch.log").find("continue the run with: rcac-launch --resume " + fs::absolute(dir).lexically_normal().string()), std::string::npos)
       << "the stop summary gives the resume command";
   EXPECT_GE(csv_rows(dir + "/eval.csv"), 2);
   EXPECT_GE(csv_rows(dir + "/train.csv"), 10);
@@ -317,7 +317,7 @@ TEST(Launch, AKilledLearnerStopsTheRunAndResumeContinuesFromItsCheckpoint) {
   EXPECT_TRUE(run_segments_gone(id));
   const std::string log = slurp(dir + "/launch.log");
   EXPECT_NE(log.find("the learner killed by signal SIGKILL"), std::string::npos) << log;
-  EXPECT_NE(log.find("rcac-launch --resume " + dir), std::string::npos) << log;
+  EXPECT_NE(log.find("rcac-launch --resume " + fs::absolute(dir).lexically_normal().string()), std::string::npos) << log;
   const auto ckpts = learner::list_checkpoints(dir);
   ASSERT_FALSE(ckpts.empty());
   const std::string newest = ckpts.front();  // newest first
@@ -419,12 +419,16 @@ TEST(Launch, AResumeInsideTheInitBurstDoesTheRestOfTheBurstAtOnce) {
       EXPECT_EQ(j["schedule"]["phase"], "init burst") << ins.out;
       EXPECT_EQ(j["schedule"]["total"], 600u);
       EXPECT_GE(j["schedule"]["done"].get<uint64_t>(), 20u);
-      for (const auto& p : j["processes"])
-        if (p["role"] == "actor") EXPECT_EQ(p["status"], "waiting") << ins.out;
+      for (const auto& p : j["processes"]) {
+        if (p["role"] == "actor") {
+          EXPECT_EQ(p["status"], "waiting") << ins.out;
+        }
+      }
     }
     const auto text = run_command(std::string(RCAC_INSPECT_BIN) + " " + live.id + " --once");
-    if (live.b().updates.load() < 590)
+    if (live.b().updates.load() < 590) {
       EXPECT_NE(text.out.find("init burst "), std::string::npos) << text.out;
+    }
   }
   kill(first, SIGINT);
   ASSERT_EQ(wait_exit(first, 120), 0) << slurp(dir + "/launch.log");

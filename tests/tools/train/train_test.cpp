@@ -335,7 +335,8 @@ TEST(Train, AStopMidEpisodeOrInsideTheInitBurstResumesBitIdentically) {
       const std::string stop_log = slurp(b + "/train.log");
       const size_t at = stop_log.rfind("stopped after ");
       ASSERT_NE(at, std::string::npos) << stop_log;
-      EXPECT_NE(stop_log.find("continue it: rcac-train --resume " + b), std::string::npos) << stop_log;
+      EXPECT_NE(stop_log.find("continue it: rcac-train --resume " + fs::absolute(b).lexically_normal().string()),
+                std::string::npos) << stop_log;
       mid_episode = std::stoll(stop_log.substr(at + 14)) % 1000 != 0;
       if (!mid_episode) continue;  // the stop fell on a boundary: that case is the test above's
       const Result rb = run("--resume " + b + " --quiet");
