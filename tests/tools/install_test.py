@@ -37,6 +37,15 @@ class Install(unittest.TestCase):
             self.assertEqual(r.returncode, 0, f"{tool}: {r.stdout}{r.stderr}")
             self.assertTrue(os.path.isabs(shutil.which(tool, path=self.env["PATH"])), tool)
             self.assertTrue(shutil.which(tool, path=self.env["PATH"]).startswith(self.prefix), tool)
+        # Each --help names the defaults a newcomer gets without the flag.
+        for argv, default in ((("rcac-train", "--help"), "(default: rcac, configs/defaults.yaml's)"),
+                              (("rcac-launch", "--help"), "(default: cartpole_swingup, configs/defaults.yaml's)"),
+                              (("rcac-sweep", "--help"), "(default: 1)"),
+                              (("rcac-plot", "--help"), "(default: rcac-plot.png)"),
+                              (("rcac-inspect", "--help"), "=1"),
+                              (("rcac-bench", "system", "--help"), "--seconds FLOAT=20")):
+            r = self.run_tool(*argv)
+            self.assertIn(default, " ".join(r.stdout.split()), argv)
         self.assertTrue(os.access(os.path.join(self.prefix, "bin", "rcac-mpirun"), os.X_OK))
         for child in ("rcac-learner", "rcac-actor"):  # rcac-launch starts them from beside itself
             self.assertTrue(os.access(os.path.join(self.prefix, "bin", child), os.X_OK), child)

@@ -175,13 +175,14 @@ def main():
     p.add_argument("-o", "--output", default="rcac-plot.png", help="the PNG to write (default: %(default)s)")
     p.add_argument("--reference", help="CSV of published points: task,mode,env_steps,return[,label]")
     p.add_argument("--title", help="a title over the panels")
-    p.add_argument("--metric", default="return", help="return (eval.csv), a diagnostic (coverage, probe_error, ...) or a train.csv column, e.g. critic_loss")
+    p.add_argument("--metric", default="return", help="return (eval.csv), a diagnostic (coverage, probe_error, ...) or a "
+                   "train.csv column, e.g. critic_loss (default: %(default)s)")
     p.add_argument("--by", default="mode", help="the config key whose values make the lines (default: mode)")
     p.add_argument("--summary", help="also write what was drawn (panels, series, numbers) as JSON to this file")
     p.add_argument("--gallery", help="draw the gallery grid of an `rcac-inspect --frames` folder instead")
     p.add_argument("--video", help="draw a strip of an evaluation video folder (<run>/video/eval-N) instead")
     p.add_argument("--every", type=int, default=10, help="with --video: every K-th frame (default 10)")
-    p.add_argument("--dpi", type=int, default=110)
+    p.add_argument("--dpi", type=int, default=110, help="the PNG's resolution (default: %(default)s)")
     args = p.parse_args()
     if not args.runs and not args.gallery and not args.video:
         p.error("name at least one run directory (or --gallery DIR, or --video DIR)")

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   rcac::learner::MpiSession mpi(&argc, &argv);
   CLI::App app{"rcac-bench: measure rcac's stages on this machine"};
   app.require_subcommand(1);
+  app.option_defaults()->always_capture_default();  // every subcommand's --help shows each option's default
   rcac::bench::add_env_command(app);
   rcac::bench::add_nn_command(app);
   rcac::bench::add_ipc_command(app);
