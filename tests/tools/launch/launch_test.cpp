@@ -402,10 +402,17 @@ TEST(Launch, AResumeWithCheckpointReplayRestoresTheReplayAndNeedsNoRefill) {
 // step (update 137 at agent step 1 020 … update 173 at 1 056 in the report).
 TEST(Launch, AResumeInsideTheInitBurstDoesTheRestOfTheBurstAtOnce) {
   const std::string dir = fresh_dir("burstresume");
-  // Updates of ~10 ms (84² would be slower still): a 600-update burst lasts seconds, long enough to stop inside.
+  // Updates of ~10 ms in Release (image 32, batch 128; 84² would be slower still): a 600-update burst lasts seconds,
+  // long enough to stop inside. Under AddressSanitizer (Debug) those take ~4 s each, so there the networks stay at
+  // the tiny sizes, whose updates take tens of milliseconds: the same seconds of burst.
+#if defined(__SANITIZE_ADDRESS__)
+  const std::vector<std::string> sizes = {"--set", "init_steps=600", "--set", "checkpoint_replay=true",
+                                          "--set", "eval_every=100000"};
+#else
   const std::vector<std::string> sizes = {"--set", "init_steps=600", "--set", "image_size=32", "--set",
                                           "batch_size=128", "--set", "checkpoint_replay=true",
                                           "--set", "eval_every=100000"};
+#endif
   const pid_t first = launch(dir, sizes, dir + ".out");
   {
     LiveRun live = attach_live(dir);
