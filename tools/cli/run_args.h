@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,21 +20,22 @@ struct RunArgs {
   int64_t seed = -1;
   std::vector<std::string> sets;
 
-  // The help names the defaults a run gets without the flag: configs/defaults.yaml's, read now (never stale).
-  static std::string default_note(const std::string& key) {
-    try {
-      const TrainConfig d = load_config({configs_dir(), "", {}, ""});
-      const std::string v = key == "task" ? d.task : key == "mode" ? d.mode : std::to_string(d.seed);
-      return " (default: " + v + ", configs/defaults.yaml's)";
-    } catch (const std::exception&) {
-      return " (default: configs/defaults.yaml's)";
-    }
+  // The help names the defaults a run gets without the flag: configs/defaults.yaml's, read now (never stale), once.
+  static std::string default_note(const TrainConfig* d, const std::string& value) {
+    return d ? " (default: " + value + ", configs/defaults.yaml's)" : " (default: configs/defaults.yaml's)";
   }
 
   void add_to(CLI::App& app) {
-    app.add_option("--task", task, "DMC task" + default_note("task"));
-    app.add_option("--mode", mode, "rcac | sac_ae | state" + default_note("mode"));
-    app.add_option("--seed", seed, "seed of everything random in the run (0..4294967295)" + default_note("seed"))
+    std::optional<TrainConfig> d;
+    try {
+      d = load_config({configs_dir(), "", {}, ""});
+    } catch (const std::exception&) {
+    }
+    const TrainConfig* dp = d ? &*d : nullptr;
+    app.add_option("--task", task, "DMC task" + default_note(dp, d ? d->task : ""));
+    app.add_option("--mode", mode, "rcac | sac_ae | state" + default_note(dp, d ? d->mode : ""));
+    app.add_option("--seed", seed,
+                   "seed of everything random in the run (0..4294967295)" + default_note(dp, d ? std::to_string(d->seed) : ""))
         ->check(CLI::Range(int64_t{0}, int64_t{4294967295}));
     app.add_option("--config", config_file, "YAML file of overrides (after configs/defaults.yaml and the task's file)");
     app.add_option("--set", sets, "key=value override (repeatable); applied last");
