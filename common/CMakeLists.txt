@@ -8,6 +8,7 @@ add_library(rcac_common
   policy.cpp
   png_image.cpp
   project_paths.cpp
+  run_folder_lock.cpp
   nn/arena.cpp
   nn/linear.cpp
   nn/conv2d.cpp

@@ -57,6 +57,7 @@ rcac_test(learner_update_no_alloc_test SOURCES learner/update_no_alloc_test.cpp 
 
 rcac_test(common_config_test SOURCES common/config_test.cpp LABEL unit)
 rcac_test(common_coverage_test SOURCES common/coverage_test.cpp LABEL unit)
+rcac_test(common_run_folder_lock_test SOURCES common/run_folder_lock_test.cpp LABEL unit)
 rcac_test(learner_sac_losses_test SOURCES learner/sac_losses_test.cpp LABEL unit LIBS rcac_learner)
 rcac_test(learner_rae_loss_test SOURCES learner/rae_loss_test.cpp LABEL unit LIBS rcac_learner)
 rcac_test(learner_rcac_update_test SOURCES learner/rcac_update_test.cpp LABEL unit LIBS rcac_learner)
@@ -107,7 +108,7 @@ set_tests_properties(tools_install_test PROPERTIES LABELS cli)
 # rcac-sweep --slurm against a real one-node Slurm the test starts itself (tools/slurm-local.sh); label "slurm",
 # which tools/test.sh --asan leaves out (it tests the Python runner and the scheduler, not sanitised code).
 add_test(NAME tools_slurm_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/analysis/slurm_test.py)
-set_tests_properties(tools_slurm_test PROPERTIES LABELS slurm TIMEOUT 900
+set_tests_properties(tools_slurm_test PROPERTIES LABELS slurm TIMEOUT 1500 SKIP_RETURN_CODE 77
   ENVIRONMENT "RCAC_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tools;RCAC_BIN_DIR=$<TARGET_FILE_DIR:rcac-train>")
 
 # The data-parallel learner over two real MPI ranks on loopback. OpenMPI refuses to start as root unless these two

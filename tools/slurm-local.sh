@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # slurm-local.sh — a real one-node Slurm on this machine, for rcac-sweep --slurm's tests and for a user who wants to
 # try it: munged, slurmctld and slurmd started directly (no systemd), with a configuration written for this machine
-# (its node line from `slurmd -C`, proctrack/linuxproc, no accounting daemon), everything under one folder.
-#   tools/slurm-local.sh start DIR     # prints the SLURM_CONF to export
-#   tools/slurm-local.sh stop DIR
-# Never touches /etc: the key, the sockets, the state and the logs live in DIR. Needs Debian's slurmctld, slurmd,
+# (its node line from `slurmd -C`, proctrack/linuxproc, no accounting daemon but job completion records, which
+# `sacct --completion` reads), everything under one folder.
+#   tools/slurm-local.sh start DIR     # prints the SLURM_CONF to export; always a clean start (no old jobs)
+#   tools/slurm-local.sh stop DIR      # the daemons and every process of the jobs they ran
+# Never touches /etc: the key, the sockets, the state and the logs live in DIR. Never stops a process that is not
+# this folder's daemon or one of its jobs' (found by the SLURM_CONF and SLURM_JOB_ID in its environment). Needs Debian's slurmctld, slurmd,
 # slurm-client and munge (tools/setup.sh installs them). Ports 16817/16818 unless RCAC_SLURM_PORT sets the first.
 set -euo pipefail
 export PATH="$PATH:/usr/sbin:/sbin"  # Debian puts munged, slurmctld and slurmd there
@@ -16,6 +18,33 @@ done
 mkdir -p "$dir"
 dir=$(cd "$dir" && pwd)
 conf="$dir/slurm.conf"
+
+# The processes of this Slurm's jobs: slurmstepd and everything a job started, even those that outlived their
+# parent (an orphaned rcac-train is reparented away from slurmstepd) — each carries our SLURM_CONF in its environment,
+# and the jobs' own processes SLURM_JOB_ID too. This script and its callers are left out.
+job_pids() {
+  local f p
+  for f in $(grep -lzx "SLURM_CONF=$conf" /proc/[0-9]*/environ 2>/dev/null); do
+    p=${f#/proc/}; p=${p%/environ}
+    [ "$p" = "$$" ] && continue
+    if [ "$(cat /proc/"$p"/comm 2>/dev/null)" = slurmstepd ] || grep -qz '^SLURM_JOB_ID=' "$f" 2>/dev/null; then
+      echo "$p"
+    fi
+  done
+}
+
+stop_jobs() {
+  local pids
+  pids=$(job_pids)
+  [ -n "$pids" ] || return 0
+  kill -TERM $pids 2>/dev/null || true
+  for _ in $(seq 50); do
+    pids=$(job_pids)
+    [ -n "$pids" ] || return 0
+    sleep 0.1
+  done
+  kill -KILL $pids 2>/dev/null || true
+}
 
 stop() {
   for p in slurmd slurmctld munged; do
@@ -29,6 +58,7 @@ stop() {
       rm -f "$dir/$p.pid"
     fi
   done
+  stop_jobs
 }
 
 case "$cmd" in
@@ -38,6 +68,8 @@ case "$cmd" in
 esac
 
 stop
+# A clean start: no job of an earlier start reloaded (it would find the node busy with processes gone).
+rm -rf "$dir/state" "$dir/spool"
 port=${RCAC_SLURM_PORT:-16817}
 host=$(hostname -s)
 mkdir -p "$dir/state" "$dir/spool" "$dir/log"
@@ -75,7 +107,8 @@ SelectTypeParameters=CR_Core
 ReturnToService=2
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
-JobCompType=jobcomp/none
+JobCompType=jobcomp/filetxt
+JobCompLoc=$dir/log/jobcomp.txt
 JobRequeue=1
 MaxArraySize=10001
 InactiveLimit=0

@@ -10,7 +10,6 @@ state files and squeue (no accounting daemon is needed). Never writes into a cel
 rcac-launch do; a folder left without any checkpoint is removed so the cell starts afresh, as the local runner does)
 and never touches a job it did not submit."""
 
-import fcntl
 import os
 import shlex
 import shutil
@@ -19,12 +18,13 @@ import subprocess
 import sys
 import time
 
-import sweep as sw
+import cpu_check
+import grid_cells
 
 LEAVE = 120  # seconds of warning before the time limit (Slurm may send it up to a minute early)
 
 
-class SlurmError(sw.GridError):
+class SlurmError(grid_cells.GridError):
     """Slurm is missing or refused the submission (exit status 2)."""
 
 
@@ -64,30 +64,67 @@ def read_maps(out):
     return maps
 
 
+HELD_STATES = ("REQUEUE_HOLD", "SPECIAL_EXIT", "REQUEUE_FED")
+ENDED_BADLY = ("FAILED", "NODE_FAIL", "OUT_OF_MEMORY", "TIMEOUT", "CANCELLED", "BOOT_FAIL", "DEADLINE", "PREEMPTED")
+
+
 def queued(out):
-    """{cell: (Slurm state, "job_index")} for the cells whose array task squeue still lists (pending, running, ...)."""
+    """{cell: (Slurm state, "job_index", reason)} for the cells whose array task squeue still lists (pending,
+    running, held, ...), matched by the job ids this folder's submissions got — never by job name, which the user's
+    SBATCH_JOB_NAME or an --sbatch-arg may have changed. A squeue that fails raises SlurmError."""
     maps = read_maps(out)
     if not maps:
         return {}
-    # This user's jobs, every array task on its own line; ids a purged job had are simply absent. A squeue that
-    # fails (a busy or failed-over controller) is an error: taken as "nothing queued" it would submit running
-    # cells a second time.
-    r = subprocess.run([need("squeue"), "--me", "-h", "-r", "-o", "%i %T %j"], capture_output=True, text=True)
+    # This user's jobs, every array task on its own line; ids a purged job had are simply absent.
+    r = subprocess.run([need("squeue"), "--me", "-h", "-r", "-o", "%i|%T|%r"], capture_output=True, text=True)
     if r.returncode != 0:
         raise SlurmError(f"squeue failed ({r.stderr.strip() or r.stdout.strip()}): cannot tell which cells are queued")
-    name = job_name(out)
     live = {}
     for line in r.stdout.splitlines():
-        parts = line.split()
-        if len(parts) == 3 and "_" in parts[0] and parts[2] == name:
-            live[parts[0]] = parts[1]
+        parts = line.strip().split("|")
+        if len(parts) == 3 and "_" in parts[0]:
+            live[parts[0]] = (parts[1], parts[2])
     out_map = {}
     for job, cells in maps:
         for idx, cell in cells.items():
             key = f"{job}_{idx}"
             if key in live:
-                out_map[cell] = (live[key], key)
+                out_map[cell] = (live[key][0], key, live[key][1])
     return out_map
+
+
+def is_held(state, reason):
+    """A task Slurm keeps but will not start by itself (a failed launch requeued held, a user or admin hold)."""
+    return state in HELD_STATES or (state == "PENDING" and "held" in reason.lower())
+
+
+def tracked(out, c):
+    """Whether a Slurm task has recorded a state for the cell."""
+    return read_state(out, c.name) is not None
+
+
+def accounting(job_ids):
+    """{raw job id: (State, ExitCode)} from Slurm's accounting (sacct), or from its job completion records (sacct
+    --completion) where there is no accounting database; {} where neither answers."""
+    if not job_ids or not shutil.which("sacct"):
+        return {}
+    ids = ",".join(sorted(job_ids))
+    for cmd in (["sacct", "-X", "-n", "-P", "-j", ids, "-o", "JobIDRaw,State,ExitCode"],
+                ["sacct", "--completion", "-n", "-P", "-j", ids, "-o", "JobID,State,ExitCode"]):
+        try:
+            r = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+        except (OSError, subprocess.TimeoutExpired):
+            continue
+        if r.returncode != 0:
+            continue
+        found = {}
+        for line in r.stdout.splitlines():
+            parts = line.strip().split("|")
+            if len(parts) == 3 and parts[0] in job_ids:
+                found[parts[0]] = (parts[1].split()[0], parts[2])  # "CANCELLED by 0" → CANCELLED
+        if found:
+            return found
+    return {}
 
 
 def state_file(out, cell):
@@ -95,53 +132,108 @@ def state_file(out, cell):
 
 
 def read_state(out, cell):
-    """(state, detail) a cell's task last wrote, or None."""
+    """(state, detail, raw job id) a cell's task last wrote, or None."""
     try:
         with open(state_file(out, cell), encoding="utf-8") as f:
-            parts = f.read().split("\t")
-        return parts[0], parts[1].strip() if len(parts) > 1 else ""
+            parts = f.read().rstrip("\n").split("\t")
+        return parts[0], parts[1].strip() if len(parts) > 1 else "", parts[2].strip() if len(parts) > 2 else ""
     except OSError:
         return None
 
 
-def write_state(out, cell, state, detail):
+def write_state(out, cell, state, detail, raw_id=None):
     path = state_file(out, cell)
     os.makedirs(os.path.dirname(path), exist_ok=True)
     tmp = path + ".tmp"
+    raw = raw_id if raw_id is not None else os.environ.get("SLURM_JOB_ID", "")
     with open(tmp, "w", encoding="utf-8") as f:
-        f.write(f"{state}\t{detail}\n")
+        f.write(f"{state}\t{detail}\t{raw}\n")
     os.replace(tmp, path)
 
 
-def overlay(sweep, out):
-    """The cells' states with Slurm's view: queued tasks as pending/running (slurm), a task that failed as failed
-    with its log's path. Call sweep.classify() first."""
-    q = queued(out)
-    for c in sweep.cells:
+def submitted(out):
+    """Whether any array was submitted from this folder (a .job file beside its script)."""
+    return bool(read_maps(out))
+
+
+def overlay(cells, out):
+    """The cells' states (classify() first) with Slurm's view on top: a task squeue lists as queued, running or held
+    (with its reason); one that failed as failed with its log's path; one whose state says it was running but that
+    left the queue without recording its end (SIGKILL, a node failure) as Slurm's accounting says it ended, where
+    there is accounting. Where squeue fails the folders' states stand and a note says the queue is unknown.
+    Returns the notes (a list of lines)."""
+    if not submitted(out):
+        return []
+    notes = []
+    try:
+        q = queued(out)
+    except SlurmError as e:
+        q = None
+        notes.append(f"the Slurm queue is unknown — {e}; the states shown are the cell folders' own")
+    lost = {}
+    for c in cells:
         if c.state == "done":
             continue
-        if c.name in q:
-            st, key = q[c.name]
-            c.state = "running" if st in ("RUNNING", "COMPLETING") else "queued"
-            c.last_eval = c.last_eval or key
+        if q and c.name in q:
+            st, key, reason = q[c.name]
+            if c.holder:
+                continue  # running: its lock says so, whatever squeue's view
+            if is_held(st, reason):
+                c.state, c.last_eval = "held", f"{key} {reason or st}"
+            else:
+                c.state = "running" if st in ("RUNNING", "COMPLETING") else "queued"
+                c.last_eval = c.last_eval or key
             continue
         s = read_state(out, c.name)
-        if s and s[0] == "failed":
-            c.state = "failed"
-            c.last_eval = s[1]
+        if not s:
+            continue
+        if s[0] == "failed" and not c.holder:
+            c.state, c.last_eval = "failed", s[1]
+        elif s[0] in ("running", "requeued", "submitted") and q is not None and not c.holder:
+            lost[c.name] = (c, s)
+    if lost:
+        verdict = accounting({s[2] for _, s in lost.values() if s[2]})
+        for c, s in lost.values():
+            task, log = s[1], os.path.join(slurm_dir(out), "logs", s[1] + ".out")
+            if s[2] in verdict and verdict[s[2]][0] in ENDED_BADLY:
+                st, code = verdict[s[2]]
+                c.state, c.last_eval = "failed", f"Slurm: task {task} ended {st} (exit {code}); see {log}"
+            elif s[0] != "submitted":
+                notes.append(f"{c.name}: task {task} left the queue while it ran without recording its end "
+                             f"(killed outright, or its node failed; no accounting says which); see {log}")
+    return notes
 
 
-def seconds(hms):
-    """sbatch's --time as seconds ([D-]HH:MM:SS, MM:SS or MM); None if it does not parse."""
+UNLIMITED = ("UNLIMITED", "INFINITE")
+
+
+def seconds(spec):
+    """sbatch's --time as seconds, in every form sbatch takes: minutes, minutes:seconds, hours:minutes:seconds,
+    days-hours, days-hours:minutes, days-hours:minutes:seconds; 0 for UNLIMITED / INFINITE (no limit); None if it
+    does not parse."""
+    spec = (spec or "").strip()
+    if spec.upper() in UNLIMITED:
+        return 0
     try:
-        days, _, rest = hms.rpartition("-")
+        days, dash, rest = spec.partition("-")
+        if not dash:
+            days, rest = "0", spec
         parts = [int(p) for p in rest.split(":")]
-        if len(parts) == 1:
-            parts = [0, parts[0], 0]
-        elif len(parts) == 2:
-            parts = [0] + parts
-        h, m, s = parts
-        return (int(days) if days else 0) * 86400 + h * 3600 + m * 60 + s
+        if any(p < 0 for p in parts) or int(days) < 0:
+            return None
+        if dash:  # days-hours[:minutes[:seconds]]
+            if len(parts) > 3:
+                return None
+            h, m, sec = (parts + [0, 0])[:3]
+        elif len(parts) == 1:  # minutes
+            h, m, sec = 0, parts[0], 0
+        elif len(parts) == 2:  # minutes:seconds
+            h, m, sec = 0, parts[0], parts[1]
+        elif len(parts) == 3:
+            h, m, sec = parts
+        else:
+            return None
+        return int(days) * 86400 + h * 3600 + m * 60 + sec
     except ValueError:
         return None
 
@@ -149,35 +241,45 @@ def seconds(hms):
 def warning_seconds(time_limit):
     """How long before the limit Slurm warns: LEAVE, or half of a short limit (a 1-minute test job: 30 s)."""
     t = seconds(time_limit) if time_limit else None
-    return LEAVE if t is None else max(10, min(LEAVE, t // 2))
+    return LEAVE if not t else max(10, min(LEAVE, t // 2))
 
 
 def job_name(out):
     return f"rcac-{os.path.basename(os.path.abspath(out).rstrip('/'))}"
 
 
-def sbatch_script(args, grid_copy, cells_file, out, n_tasks, ranks, threads):
-    tools = sw.HERE
+def sbatch_options(args, out, n_tasks, ranks, threads):
+    """The options of one submission, given on sbatch's command line: there they win over SBATCH_* variables in the
+    user's shell (which would otherwise override the script's own lines). The user's --sbatch-arg come last."""
+    array = f"0-{n_tasks - 1}" + (f"%{args.max_running}" if args.max_running else "")
+    opts = [f"--job-name={job_name(out)}", f"--array={array}", f"--cpus-per-task={threads}", f"--ntasks={ranks}",
+            f"--output={os.path.join(slurm_dir(out), 'logs', '%A_%a.out')}",
+            f"--signal=B:USR1@{warning_seconds(args.time)}", "--requeue", "--open-mode=append"]
+    if ranks > 1:  # one rank per node: left to itself Slurm may pack every rank onto one node
+        opts += [f"--nodes={ranks}", "--ntasks-per-node=1"]
+    if args.partition:
+        opts.append(f"--partition={args.partition}")
+    if args.time:
+        opts.append(f"--time={args.time}")
+    return opts + list(args.sbatch_arg or [])
+
+
+def sbatch_script(opts, grid_copy, cells_file, out, ranks, threads):
+    tools = grid_cells.HERE
+    command = " ".join(shlex.quote(o) for o in ["sbatch", "--parsable"] + opts)
     lines = ["#!/bin/bash",
              "# Written by rcac-sweep --slurm: one array task per cell of " + cells_file + " (index → cell).",
-             f"#SBATCH --job-name={job_name(out)}",
-             f"#SBATCH --array=0-{n_tasks - 1}",
-             f"#SBATCH --cpus-per-task={threads}",
-             f"#SBATCH --ntasks={ranks}",
-             f"#SBATCH --output={os.path.join(slurm_dir(out), 'logs', '%A_%a.out')}",
-             f"#SBATCH --signal=B:USR1@{warning_seconds(args.time)}",
-             "#SBATCH --requeue",
-             "#SBATCH --open-mode=append"]
-    if args.partition:
-        lines.append(f"#SBATCH --partition={args.partition}")
-    if args.time:
-        lines.append(f"#SBATCH --time={args.time}")
-    for extra in args.sbatch_arg or []:
-        lines.append(f"#SBATCH {extra}")
+             "# Submitted with its options on sbatch's command line (there they win over SBATCH_* variables):",
+             f"#   {command} {shlex.quote(os.path.join(slurm_dir(out), '<this script>'))}"]
+    # The same options as #SBATCH lines for a reader, but for those holding a path (a path with a space would not
+    # survive an #SBATCH line): sbatch's command line gives them.
+    lines += [f"#SBATCH {o}" for o in opts if not o.startswith("--output=") and " " not in o]
     run = [sys.executable, os.path.join(tools, "rcac-sweep"), grid_copy, "--out", out, "--run-cell-from", cells_file,
            "--threads", str(threads), "--ranks", str(ranks)]
-    bin_dir = os.path.dirname(sw.find_binary("rcac-train"))
+    bin_dir = os.path.dirname(grid_cells.find_binary("rcac-train"))
     lines += ["set -u",
+              "# The binaries found at submission; each task first checks that its node's CPU has the instructions",
+              "# they were built for (cpu-needs.txt beside them), so a -march=native build meets no SIGILL (docs/cluster.md).",
               f"export RCAC_BIN_DIR={shlex.quote(bin_dir)}",
               "# exec: the warning signal reaches rcac-sweep itself, which stops the cell cleanly and requeues it",
               "exec " + " ".join(shlex.quote(a) for a in run) + ' --index "$SLURM_ARRAY_TASK_ID"']
@@ -185,26 +287,49 @@ def sbatch_script(args, grid_copy, cells_file, out, n_tasks, ranks, threads):
 
 
 def submit(args, grid_path, grid, sweep, out):
-    """Writes (and unless dry_run submits) one array of the cells not done and not queued. Returns 0."""
+    """Writes (and unless dry_run submits) one array of the cells not done, not queued and not running elsewhere;
+    a cell whose task Slurm holds is cancelled there and submitted again. Returns 0."""
     if args.time and seconds(args.time) is None:
-        raise SlurmError(f"--time {args.time}: not a time sbatch takes (HH:MM:SS, D-HH:MM:SS, MM:SS or MM)")
+        raise SlurmError(f"--time {args.time}: not a time sbatch takes (minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM, "
+                         "D-HH:MM:SS or UNLIMITED)")
+    if args.max_running is not None and args.max_running < 1:
+        raise SlurmError("--max-running must be at least 1")
     sbatch = need("sbatch") if not args.dry_run else shutil.which("sbatch")
     os.makedirs(out, exist_ok=True)
-    lock = open(os.path.join(out, "sweep.lock"), "w")  # one submission (or local sweep) at a time on this folder
+    lock = grid_cells.lock_sweep_folder(out, "running or submitting")  # one submission or local sweep at a time
     try:
-        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        raise SlurmError(f"another rcac-sweep is running or submitting in {out}")
+        return submit_locked(args, grid_path, sweep, out, sbatch)
+    finally:
+        lock.close()
+
+
+def submit_locked(args, grid_path, sweep, out, sbatch):
     sweep.classify()
     q = queued(out)
-    todo = [c for c in sweep.run_order() if c.name not in q]
-    skipped = [c for c in sweep.cells if c.name in q]
-    for c in skipped:
-        sw.say(f"rcac-sweep: {c.name} is {q[c.name][0].lower()} in Slurm ({q[c.name][1]}): not submitted again")
+    held = {c: v for c, v in q.items() if is_held(v[0], v[2])}
+    for name, (st, key, reason) in held.items():
+        grid_cells.say(f"rcac-sweep: {name}'s task {key} is held by Slurm ({reason or st}): cancelled there and "
+                       "submitted again")
+        subprocess.run(["scancel", key], capture_output=True, text=True)
+    q = {c: v for c, v in q.items() if c not in held}
+    todo = [c for c in sweep.run_order() if c.name not in q and c.state != "running"]
+    for c in sweep.cells:
+        if c.name in q:
+            grid_cells.say(f"rcac-sweep: {c.name} is {q[c.name][0].lower()} in Slurm ({q[c.name][1]}): not submitted "
+                           "again")
+        elif c.state == "running":
+            grid_cells.say(f"rcac-sweep: {c.name} is being run by {c.holder}: not submitted")
     if not todo:
-        sw.say(f"rcac-sweep: nothing to submit ({sum(c.state == 'done' for c in sweep.cells)} cells done, "
-               f"{len(skipped)} queued)")
+        grid_cells.say(f"rcac-sweep: nothing to submit ({sum(c.state == 'done' for c in sweep.cells)} cells done, "
+                       f"{len(q)} in Slurm, {sum(c.state == 'running' and c.name not in q for c in sweep.cells)} "
+                       "running elsewhere)")
         return 0
+    threads = args.cpus_per_task or 1
+    for c in todo:
+        saved = c.saved_threads() if c.checkpoints() else None
+        if saved is not None and saved != threads:
+            grid_cells.say(f"rcac-sweep: warning: {c.name} resumes with the {saved} thread(s) it started with (a run "
+                           f"is bit-reproducible for one thread count), not --cpus-per-task {threads}")
     d = slurm_dir(out)
     os.makedirs(os.path.join(d, "logs"), exist_ok=True)
     n = 1
@@ -217,28 +342,27 @@ def submit(args, grid_path, grid, sweep, out):
         f.write(f"# array index\tcell (rcac-sweep --slurm, {time.strftime('%Y-%m-%d %H:%M:%S')})\n")
         for i, c in enumerate(todo):
             f.write(f"{i}\t{c.name}\n")
-    threads = args.cpus_per_task or 1
+    opts = sbatch_options(args, os.path.abspath(out), len(todo), args.ranks, threads)
     with open(stem + ".sh", "w", encoding="utf-8") as f:
-        f.write(sbatch_script(args, os.path.abspath(grid_copy), os.path.abspath(stem + ".cells"), os.path.abspath(out),
-                              len(todo), args.ranks, threads))
+        f.write(sbatch_script(opts, os.path.abspath(grid_copy), os.path.abspath(stem + ".cells"), os.path.abspath(out),
+                              args.ranks, threads))
     os.chmod(stem + ".sh", 0o755)
-    sw.say(f"rcac-sweep: {len(todo)} cells in {stem}.sh (index → cell: {stem}.cells)")
+    grid_cells.say(f"rcac-sweep: {len(todo)} cells in {stem}.sh (index → cell: {stem}.cells)")
     if args.dry_run or not sbatch:
-        sw.say("rcac-sweep: --dry-run: not submitted" if args.dry_run else "rcac-sweep: sbatch not found")
+        grid_cells.say("rcac-sweep: --dry-run: not submitted" if args.dry_run else "rcac-sweep: sbatch not found")
         return 0
-    for c in todo:  # a submitted cell starts with no task state
-        try:
-            os.remove(state_file(out, c.name))
-        except OSError:
-            pass
-    r = subprocess.run([sbatch, "--parsable", stem + ".sh"], capture_output=True, text=True)
-    if r.returncode != 0:
+    r = subprocess.run([sbatch, "--parsable"] + opts + [stem + ".sh"], capture_output=True, text=True)
+    if r.returncode != 0:  # the cells' earlier task records stay as they were
         raise SlurmError(f"sbatch refused {stem}.sh: {r.stderr.strip() or r.stdout.strip()}")
     job = r.stdout.strip().split(";")[0]
     with open(stem + ".job", "w", encoding="utf-8") as f:
         f.write(job + "\n")
-    sw.say(f"rcac-sweep: submitted job array {job} ({len(todo)} tasks); rcac-sweep {grid_path} --out {out} --status "
-           "shows them")
+    for i, c in enumerate(todo):  # a submitted cell's record: its new task (unless that task has written already)
+        s = read_state(out, c.name)
+        if not (s and s[1] == f"{job}_{i}"):
+            write_state(out, c.name, "submitted", f"{job}_{i}", "")
+    grid_cells.say(f"rcac-sweep: submitted job array {job} ({len(todo)} tasks); rcac-sweep {grid_path} --out {out} "
+                   "--status shows them")
     return 0
 
 
@@ -287,19 +411,25 @@ def run_one_cell(grid, out, cells_file, index, threads, ranks, task):
                 i, c = line.split("\t", 1)
                 if int(i) == index:
                     cell_name = c.strip()
-    sweep = sw.Sweep(grid, out, 1)
-    cells = [c for c in sweep.cells if c.name == cell_name]
+    cells = [c for c in grid_cells.cells_of(grid, out) if c.name == cell_name]
     if not cells:
-        raise sw.GridError(f"array index {index} names no cell of the grid ({cells_file})")
+        raise grid_cells.GridError(f"array index {index} names no cell of the grid ({cells_file})")
     c = cells[0]
     log = os.path.join(slurm_dir(out), "logs", task + ".out")
-    sweep.classify()
+    grid_cells.classify(cells)
     if c.state == "done":
         write_state(out, c.name, "done", task)
-        sw.say(f"rcac-sweep: {c.name} is done already")
+        grid_cells.say(f"rcac-sweep: {c.name} is done already")
+        return 0
+    if c.holder:  # another process runs it (a local sweep, a second submission's task): left to it
+        write_state(out, c.name, "elsewhere", f"{task}: run by {c.holder}")
+        grid_cells.say(f"rcac-sweep: {c.name} is being run by {c.holder}: this task leaves it to that process")
         return 0
     start_ckpt = newest_checkpoint(c)
-    binary = sw.find_binary("rcac-train" if grid["runner"] == "train" else "rcac-launch")
+    binary = grid_cells.find_binary("rcac-train" if grid["runner"] == "train" else "rcac-launch")
+    missing = cpu_check.missing_instructions(os.path.dirname(binary))
+    if missing:
+        raise cpu_check.CpuMismatch(missing)
     if os.path.isdir(c.run_dir) and not c.checkpoints():
         shutil.rmtree(c.run_dir)  # started before and stopped before its first checkpoint: it starts afresh
     cmd = c.command(binary, threads)
@@ -326,13 +456,16 @@ def run_one_cell(grid, out, cells_file, index, threads, ranks, task):
     for s in (signal.SIGUSR1, signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
         signal.signal(s, on_signal)
     write_state(out, c.name, "running", task)
-    sw.say(f"rcac-sweep: {c.name} ({'resumed' if c.checkpoints() else 'started'}) in task {task}: {' '.join(cmd)}")
+    grid_cells.say(f"rcac-sweep: {c.name} ({'resumed' if c.checkpoints() else 'started'}) in task {task}: {' '.join(cmd)}")
     sys.stdout.flush()
     env = dict(os.environ, OMP_NUM_THREADS=str(c.threads(threads)))
     old = signal.pthread_sigmask(signal.SIG_BLOCK, (signal.SIGUSR1, signal.SIGTERM, signal.SIGINT, signal.SIGHUP))
     try:
+        # The child stops cleanly (its checkpoint) if this task's process dies, even by SIGKILL: no rcac-train goes
+        # on unsupervised in a task Slurm thinks ended (rcac-train takes SIGINT, srun forwards SIGTERM to its ranks).
         child["p"] = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, env=env,
-                                      preexec_fn=lambda: signal.pthread_sigmask(signal.SIG_SETMASK, old))
+                                      preexec_fn=lambda: grid_cells.stop_with_parent(
+                                          signal.SIGTERM if ranks > 1 else signal.SIGINT, old))
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
     if stop["sig"]:
@@ -344,30 +477,35 @@ def run_one_cell(grid, out, cells_file, index, threads, ranks, task):
         except InterruptedError:
             continue
     c.read_progress()
+    holder = grid_cells.folder_holder(c.run_dir) if code == 2 else None
+    if holder:  # refused: another process took the folder between our look and the child's start
+        write_state(out, c.name, "elsewhere", f"{task}: run by {holder}")
+        grid_cells.say(f"rcac-sweep: {c.name} is being run by {holder}: this task leaves it to that process")
+        return 0
     if c.finished():
         write_state(out, c.name, "done", task)
-        sw.say(f"rcac-sweep: {c.name} done at {c.env_steps:,} env steps")
+        grid_cells.say(f"rcac-sweep: {c.name} done at {c.env_steps:,} env steps")
         return 0
     stopped_cleanly = code in (0, -signal.SIGINT, -signal.SIGTERM, -signal.SIGHUP, -signal.SIGUSR1)
     if stop["sig"] == signal.SIGUSR1 and stopped_cleanly and newest_checkpoint(c) <= start_ckpt:
         # Warned before any progress (a time limit too short for Slurm's early warning): a requeue would repeat it
         write_state(out, c.name, "failed", f"warned of the time limit before any progress; give it a longer --time "
                                            f"(see {log})")
-        sw.say(f"rcac-sweep: {c.name} made no progress before the time-limit warning; not requeued")
+        grid_cells.say(f"rcac-sweep: {c.name} made no progress before the time-limit warning; not requeued")
         return 1
     if stop["sig"] == signal.SIGUSR1 and stopped_cleanly:  # the limit is near: requeue, which resumes the cell
         write_state(out, c.name, "requeued", task)
-        sw.say(f"rcac-sweep: {c.name} stopped at {c.env_steps:,} env steps before the time limit; requeueing {task}")
+        grid_cells.say(f"rcac-sweep: {c.name} stopped at {c.env_steps:,} env steps before the time limit; requeueing {task}")
         sys.stdout.flush()
         r = subprocess.run(["scontrol", "requeue", task], capture_output=True, text=True)
         if r.returncode != 0:
-            sw.say(f"rcac-sweep: scontrol requeue {task} failed: {r.stderr.strip()}; submit again to resume it")
+            grid_cells.say(f"rcac-sweep: scontrol requeue {task} failed: {r.stderr.strip()}; submit again to resume it")
         return 0
     if stop["sig"] and stopped_cleanly:
         write_state(out, c.name, "interrupted", task)
-        sw.say(f"rcac-sweep: {c.name} stopped at {c.env_steps:,} env steps ({signal.Signals(stop['sig']).name}); "
+        grid_cells.say(f"rcac-sweep: {c.name} stopped at {c.env_steps:,} env steps ({signal.Signals(stop['sig']).name}); "
                "submit again to resume it")
         return 0
     write_state(out, c.name, "failed", f"exit {code}; see {log}")
-    sw.say(f"rcac-sweep: {c.name} failed (exit {code})")
+    grid_cells.say(f"rcac-sweep: {c.name} failed (exit {code})")
     return 1

@@ -7,7 +7,7 @@ on. One progress line for the whole grid; an index, sweep.csv (cell, run_dir, st
 up to date in the folder.
 
   rcac-sweep GRID.yaml [--out DIR] [--jobs J] [--dry-run] [--status] [--export DIR]
-  rcac-sweep GRID.yaml --out DIR --slurm [--partition P] [--time HH:MM:SS] [--cpus-per-task C] [--ranks N]
+  rcac-sweep GRID.yaml --out DIR --slurm [--partition P] [--time T] [--cpus-per-task C] [--ranks N] [--max-running K]
              [--sbatch-arg ARG ...] [--dry-run]
 
 --export DIR copies what a result needs and nothing more — sweep.csv (its run_dir naming the cell folders beside
@@ -21,8 +21,6 @@ whose `set` (or `actors`) differs from the config.yaml of a cell already in the 
 rcac-compare read the folder as it is. Never touches a run directory outside the folder."""
 
 import argparse
-import csv
-import fcntl
 import os
 import shutil
 import signal
@@ -32,202 +30,9 @@ import time
 
 import yaml
 
-HERE = os.path.dirname(os.path.dirname(os.path.realpath(__file__)))  # tools/, where the entry point is
-SOURCE = os.path.dirname(HERE)
-GRID_KEYS = {"tasks", "modes", "seeds", "num_env_steps", "runner", "actors", "set"}
-MODES = ("rcac", "sac_ae", "state")
-COLUMNS = ("cell", "run_dir", "state", "env_steps", "last_eval")
-
-
-class GridError(Exception):
-    """A grid file that cannot be run, with the reason (exit status 2)."""
-
-
-def known_tasks():
-    d = os.path.join(os.environ.get("RCAC_HOME", SOURCE), "configs", "tasks")
-    return sorted(f[:-5] for f in os.listdir(d) if f.endswith(".yaml"))
-
-
-def installed_bin():
-    """PREFIX/bin where this entry point is an installed one (PREFIX/share/rcac/tools: cmake --install), else None."""
-    share = os.path.dirname(SOURCE)
-    return os.path.join(os.path.dirname(share), "bin") if os.path.basename(share) == "share" else None
-
-
-def find_binary(name):
-    """rcac-train / rcac-launch: $RCAC_BIN_DIR, the source tree's release build, tools/ (beside the entry point), an
-    installed prefix's bin (beside the installed entry point's share/), PATH."""
-    for d in (os.environ.get("RCAC_BIN_DIR"), os.path.join(SOURCE, "build", "release", "tools"), HERE,
-              installed_bin()):
-        if d and os.access(os.path.join(d, name), os.X_OK):
-            return os.path.join(d, name)
-    found = shutil.which(name)
-    if not found:
-        raise GridError(f"{name} is not built (cmake --build --preset release) and not on the PATH; "
-                        "or set RCAC_BIN_DIR")
-    return found
-
-
-def as_list(grid, key, kind):
-    v = grid.get(key)
-    if not isinstance(v, list) or not v or not all(isinstance(x, kind) and not isinstance(x, bool) for x in v):
-        raise GridError(f"'{key}' must be a non-empty list of {kind.__name__}s")
-    if len(set(v)) != len(v):
-        raise GridError(f"'{key}' lists a value twice")
-    return v
-
-
-def yaml_value(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    return str(v)
-
-
-class Cell:
-    def __init__(self, grid, task, mode, seed, out):
-        self.grid, self.task, self.mode, self.seed = grid, task, mode, seed
-        self.name = f"{task}-{mode}-s{seed}"
-        self.run_dir = os.path.join(out, self.name)
-        self.state, self.env_steps, self.last_eval = "pending", 0, ""
-        self.proc = None
-        self.stop_sent = False  # this sweep forwarded a stop to the running child
-        self.log = os.path.join(out, "logs", self.name + ".out")
-
-    def checkpoints(self):
-        if not os.path.isdir(self.run_dir):
-            return []
-        return sorted(f for f in os.listdir(self.run_dir) if f.startswith("ckpt-") and f.endswith(".rcac"))
-
-    def read_progress(self):
-        """env steps (the newest train.csv row, or eval.csv's) and the last evaluation's mean, from the run's files."""
-        for name, col in (("train.csv", "env_steps"), ("eval.csv", "env_steps")):
-            rows = read_rows(os.path.join(self.run_dir, name))
-            if rows:
-                try:
-                    self.env_steps = max(self.env_steps, int(rows[-1][col]))
-                except (KeyError, ValueError):
-                    pass
-        evals = read_rows(os.path.join(self.run_dir, "eval.csv"))
-        if evals:
-            try:
-                self.last_eval = f"{float(evals[-1]['mean']):.1f}@{int(evals[-1]['env_steps'])}"
-                self.env_steps = max(self.env_steps, int(evals[-1]["env_steps"]))
-            except (KeyError, ValueError):
-                pass
-
-    def last_evaluation(self):
-        """The env steps of the run's newest complete eval.csv row (a torn last line skipped); None without one."""
-        for row in reversed(read_rows(os.path.join(self.run_dir, "eval.csv"))):
-            try:
-                float(row["mean"])
-                return int(row["env_steps"])
-            except (KeyError, TypeError, ValueError):
-                continue
-        return None
-
-    def finished(self):
-        """The run's last evaluation is at or past the grid's num_env_steps. rcac-train and rcac-launch both end
-        every run with an evaluation at its end, whether or not num_env_steps is a multiple of eval_every."""
-        last = self.last_evaluation()
-        return last is not None and last >= self.grid["num_env_steps"]
-
-    def saved_threads(self):
-        """The threads of a started run (its config.yaml): a resumed cell keeps them, as a run is bit-reproducible
-        for a given thread count."""
-        try:
-            with open(os.path.join(self.run_dir, "config.yaml"), encoding="utf-8") as f:
-                for line in f:
-                    if line.startswith("threads:"):
-                        return int(line.split(":", 1)[1].split("#")[0])
-        except (OSError, ValueError):
-            pass
-        return None
-
-    def threads(self, default):
-        """A resumed cell keeps its own thread count; a fresh one takes the sweep's share of the cores."""
-        saved = self.saved_threads() if self.checkpoints() else None
-        return saved if saved is not None else default
-
-    def command(self, binary, threads):
-        g = self.grid
-        threads = self.threads(threads)
-        sets = [f"num_env_steps={g['num_env_steps']}", f"threads={threads}"]
-        sets += [f"{k}={yaml_value(v)}" for k, v in g["set"].items()]
-        flags = []
-        for s in sets:
-            flags += ["--set", s]
-        extra = ["--actors", str(g["actors"])] if g["runner"] == "launch" and "actors" in g else []
-        if self.checkpoints():
-            return [binary, "--resume", self.run_dir] + flags + ["--quiet"]
-        return [binary, "--task", self.task, "--mode", self.mode, "--seed", str(self.seed), "--run-dir",
-                self.run_dir] + extra + flags + ["--quiet"]
-
-
-STOPS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
-
-
-def stop_with_parent():
-    """In a child before exec: SIGINT (a clean stop with a checkpoint) if rcac-sweep itself dies, even by SIGKILL,
-    so no run goes on unsupervised; and the stop signals unblocked again (the sweep blocks them while it starts a
-    child, and a child inherits the mask)."""
-    try:
-        import ctypes
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGINT)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOPS)
-
-
-def read_rows(path):
-    try:
-        with open(path, newline="", encoding="utf-8") as f:
-            return list(csv.DictReader(f))
-    except OSError:
-        return []
-
-
-def load_grid(path):
-    try:
-        with open(path, encoding="utf-8") as f:
-            grid = yaml.safe_load(f)
-    except OSError as e:
-        raise GridError(f"cannot read {path}: {e.strerror}")
-    except yaml.YAMLError as e:
-        raise GridError(f"{path} is not YAML: {e}")
-    if not isinstance(grid, dict):
-        raise GridError(f"{path}: a grid file is a map of keys ({', '.join(sorted(GRID_KEYS))})")
-    for k in grid:
-        if k not in GRID_KEYS:
-            raise GridError(f"{path}: unknown key '{k}' (a grid has {', '.join(sorted(GRID_KEYS))})")
-    try:
-        tasks, modes = as_list(grid, "tasks", str), as_list(grid, "modes", str)
-        as_list(grid, "seeds", int)
-    except GridError as e:
-        raise GridError(f"{path}: {e}")
-    known = known_tasks()
-    for t in tasks:
-        if t not in known:
-            raise GridError(f"{path}: unknown task '{t}' (known: {', '.join(known)})")
-    for m in modes:
-        if m not in MODES:
-            raise GridError(f"{path}: unknown mode '{m}' (modes: {', '.join(MODES)})")
-    if not isinstance(grid.get("num_env_steps"), int) or isinstance(grid.get("num_env_steps"), bool) \
-            or grid["num_env_steps"] < 1:
-        raise GridError(f"{path}: 'num_env_steps' must be a positive integer")
-    grid.setdefault("runner", "train")
-    if grid["runner"] not in ("train", "launch"):
-        raise GridError(f"{path}: 'runner' is train or launch, not '{grid['runner']}'")
-    if "actors" in grid and (grid["runner"] != "launch" or not isinstance(grid["actors"], int)):
-        raise GridError(f"{path}: 'actors' is an integer, and only for runner: launch")
-    if grid.get("set") is None:
-        grid["set"] = {}
-    if not isinstance(grid["set"], dict):
-        raise GridError(f"{path}: 'set' must be a map of config keys to values")
-    for k in ("task", "mode", "seed", "num_env_steps", "threads"):
-        if k in grid["set"]:
-            raise GridError(f"{path}: 'set' may not hold '{k}' (the grid itself sets it)")
-    return grid
-
+import slurm  # the cluster runner; it imports grid_cells, never this module
+from grid_cells import (COLUMNS, STOPS, GridError, classify, cells_of, find_binary, fmt_duration, folder_holder,
+                        load_grid, lock_sweep_folder, read_rows, say, stop_with_parent, write_csv, write_index, yaml_value)
 
 def check_with_binary(grid, cells, binary):
     """The binary's own validation of every `set` key and value (and each task/mode pairing), via --print-config."""
@@ -294,41 +99,10 @@ def check_cells_match_grid(grid, cells, binary):
                         "\nrun the changed grid into another folder (--out DIR), or restore the grid's values")
 
 
-def write_csv(path, rows):
-    """An index (COLUMNS, one list per cell), written whole then renamed into place."""
-    tmp = path + ".tmp"
-    with open(tmp, "w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(COLUMNS)
-        w.writerows(rows)
-    os.replace(tmp, path)
-
-
-def write_index(out, cells):
-    write_csv(os.path.join(out, "sweep.csv"), [[c.name, c.run_dir, c.state, c.env_steps, c.last_eval] for c in cells])
-
-
-def fmt_duration(s):
-    if s is None or s < 0:
-        return "?"
-    s = int(s)
-    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
-
-
-def say(text, end="\n"):
-    """Console output that a closed terminal or pipe never turns into a crash."""
-    try:
-        sys.stdout.write(text + end)
-        sys.stdout.flush()
-    except (BrokenPipeError, OSError):
-        pass
-
-
 class Sweep:
     def __init__(self, grid, out, jobs):
         self.grid, self.out, self.jobs = grid, out, jobs
-        # Seed first, then task, then mode: the first cells to finish are the modes side by side on one seed.
-        self.cells = [Cell(grid, t, m, s, out) for s in grid["seeds"] for t in grid["tasks"] for m in grid["modes"]]
+        self.cells = cells_of(grid, out)
         self.stop_signal = 0
         self.threads = max(1, (os.cpu_count() or 1) // jobs)
 
@@ -339,14 +113,7 @@ class Sweep:
         return [c for c in left if c.state == "interrupted"] + [c for c in left if c.state != "interrupted"]
 
     def classify(self):
-        for c in self.cells:
-            c.read_progress()
-            if c.finished():
-                c.state = "done"
-            elif c.checkpoints():
-                c.state = "interrupted"
-            else:
-                c.state = "pending"
+        classify(self.cells)
 
     def start(self, c, binary):
         if os.path.isdir(c.run_dir) and not c.checkpoints():
@@ -397,21 +164,33 @@ class Sweep:
             return 0
         say(f"rcac-sweep: {len(self.cells)} cells in {self.out}, {len(todo)} to run ({sum(c.state == 'interrupted' for c in todo)}"
             f" to resume), {self.jobs} at a time with {self.threads} thread(s) each; logs in {self.out}/logs")
-        tty, last_line = sys.stdout.isatty(), 0.0
+        tty, last_line, last_probe = sys.stdout.isatty(), 0.0, time.monotonic()
         failed = 0
+        for c in self.cells:
+            if c.holder:
+                self.say_elsewhere(c, tty)
         while True:
             for c in todo:
-                if self.stop_signal or sum(x.state == "running" for x in self.cells) >= self.jobs:
+                if self.stop_signal or sum(x.proc is not None for x in self.cells) >= self.jobs:
                     break
-                if c.state in ("pending", "interrupted") and not self.start(c, binary):
-                    break
+                if c.state in ("pending", "interrupted"):
+                    c.holder = folder_holder(c.run_dir) if os.path.isdir(c.run_dir) else None
+                    if c.holder:  # taken since classify() by another runner (a Slurm task, a second sweep)
+                        c.state = "running"
+                        self.say_elsewhere(c, tty)
+                    elif not self.start(c, binary):
+                        break
             for c in self.cells:
                 if c.proc is None or c.proc.poll() is None:
                     continue
                 code, c.proc = c.proc.returncode, None
                 c.read_progress()
+                c.holder = folder_holder(c.run_dir) if code == 2 else None
                 if code == 0 and c.finished():
                     c.state = "done"
+                elif c.holder:  # refused: another process took the folder between our look and the child's start
+                    c.state = "running"
+                    self.say_elsewhere(c, tty)
                 elif (c.stop_sent or self.stop_signal) and code in (0, -signal.SIGINT, -signal.SIGTERM, -signal.SIGHUP):
                     # stopped by us, or by the same signal reaching it directly (a cgroup-wide SIGTERM, a hangup);
                     # killed by it if it came before the child set up its handler: nothing was written yet, so the
@@ -429,14 +208,21 @@ class Sweep:
                     c.state, failed = "failed", failed + 1
                     say(("\n" if tty else "") + f"rcac-sweep: cell {c.name} failed (exit {code}); see {c.log} and "
                         f"{c.run_dir}")
+            now = time.monotonic()
             for c in self.cells:
                 if c.state == "running":
                     c.read_progress()
+                if c.holder and c.proc is None and now - last_probe >= 30:
+                    # Run elsewhere: once its holder lets go, the cell is done, or this sweep may resume it.
+                    c.holder = folder_holder(c.run_dir)
+                    if not c.holder:
+                        c.state = "done" if c.finished() else "interrupted" if c.checkpoints() else "pending"
+            if now - last_probe >= 30:
+                last_probe = now
             write_index(self.out, self.cells)
-            running = any(c.state == "running" for c in self.cells)
+            running = any(c.proc is not None for c in self.cells)
             if not running and (self.stop_signal or not any(c.state in ("pending", "interrupted") for c in todo)):
                 break
-            now = time.monotonic()
             if tty:
                 say("\r\033[K" + self.progress() + (" | stopping" if self.stop_signal else ""), end="")
             elif now - last_line >= 30:
@@ -446,11 +232,19 @@ class Sweep:
         if tty:
             say("")
         say("rcac-sweep: " + self.progress().split(" | ETA")[0])
+        held = [c for c in self.cells if c.holder and c.proc is None]
+        if held:
+            say(f"rcac-sweep: {len(held)} cell{'s are' if len(held) > 1 else ' is'} run by another process, not by "
+                "this sweep: " + "; ".join(f"{c.name} by {c.holder}" for c in held) +
+                " — run the same command again once it has stopped to go on with it")
         if self.stop_signal:
             say(f"rcac-sweep: stopped by {signal.Signals(self.stop_signal).name}; every running cell wrote its "
                 f"checkpoint — run the same command again to go on" +
                 (f"; {failed} cell{'s' if failed > 1 else ''} failed (exit status 1)" if failed else ""))
         return 1 if failed else 0
+
+    def say_elsewhere(self, c, tty):
+        say(("\n" if tty else "") + f"rcac-sweep: {c.name} is run by another process ({c.holder}): left to it")
 
     def forward_stop(self, c):
         """SIGINT to a running child (it stops cleanly: checkpoint, exit 0), once."""
@@ -472,50 +266,63 @@ class Sweep:
 EXPORTED = ("config.yaml", "eval.csv", "train.csv", "diagnostics.csv")
 
 
-def export(out, dest):
-    rows = read_rows(os.path.join(out, "sweep.csv"))
-    if not rows:
-        raise GridError(f"{out} holds no sweep.csv (no sweep has run there)")
+def current_index(grid, out):
+    """The grid's cells with their states as their own files say now, so that --status and --export never read a
+    stale index: done / interrupted / pending from each folder, running where a live rcac-train or rcac-launch holds
+    it (on any host sharing the folder), Slurm's view on top where the grid was submitted there (slurm.overlay), and
+    a local sweep's failures from its sweep.csv. Returns (cells, notes)."""
+    if not os.path.isdir(out):
+        raise GridError(f"{out} holds no sweep (no such folder: nothing has run there)")
+    cells = cells_of(grid, out)
+    classify(cells)
+    notes = slurm.overlay(cells, out)
+    before = {r.get("cell"): r for r in read_rows(os.path.join(out, "sweep.csv"))}
+    for c in cells:
+        r = before.get(c.name)
+        if r and r.get("state") == "failed" and c.state in ("pending", "interrupted") and not slurm.tracked(out, c):
+            c.state = "failed"  # the local runner's record: nothing in the folder itself says so
+        if c.holder:
+            notes.append(f"{c.name} is run by {c.holder}")
+    return cells, notes
+
+
+EXPORTED = ("config.yaml", "eval.csv", "train.csv", "diagnostics.csv")
+
+
+def export(grid, out, dest):
+    cells, notes = current_index(grid, out)
+    for n in notes:
+        say(f"rcac-sweep: {n}")
     os.makedirs(dest, exist_ok=True)
     # The copy's index names each cell's folder as it sits beside it, not this machine's run directory.
-    write_csv(os.path.join(dest, "sweep.csv"), [[r["cell"] if k == "run_dir" else r.get(k, "") for k in COLUMNS]
-                                                for r in rows])
+    write_csv(os.path.join(dest, "sweep.csv"), [[c.name, c.name, c.state, c.env_steps, c.last_eval] for c in cells])
     copied = 0
-    for r in rows:
-        src = os.path.join(out, r["cell"])
-        if not os.path.isdir(src):
+    for c in cells:
+        if not os.path.isdir(c.run_dir):
             continue
-        os.makedirs(os.path.join(dest, r["cell"]), exist_ok=True)
+        os.makedirs(os.path.join(dest, c.name), exist_ok=True)
         for name in EXPORTED:
-            if os.path.exists(os.path.join(src, name)):
-                shutil.copyfile(os.path.join(src, name), os.path.join(dest, r["cell"], name))
+            if os.path.exists(os.path.join(c.run_dir, name)):
+                shutil.copyfile(os.path.join(c.run_dir, name), os.path.join(dest, c.name, name))
                 copied += 1
-    say(f"rcac-sweep: {copied} files of {len(rows)} cells copied into {dest} (no checkpoints, no logs)")
+    say(f"rcac-sweep: {copied} files of {len(cells)} cells copied into {dest} (no checkpoints, no logs)")
     return 0
 
 
-def status(out):
-    import slurm  # noqa: E402 — the cluster runner (slurm.py), only where a grid was submitted to Slurm
-    d = slurm.slurm_dir(out)
-    copies = sorted((f for f in os.listdir(d) if f.endswith(".grid.yaml")  # submitted ones (a .job beside them)
-                     and os.path.exists(os.path.join(d, f[:-len(".grid.yaml")] + ".job"))),
-                    key=lambda n: (len(n), n)) if os.path.isdir(slurm.slurm_dir(out)) else []
-    if copies:  # cells run by Slurm: the index rebuilt from the cell folders, the tasks' states and squeue
-        sweep = Sweep(load_grid(os.path.join(slurm.slurm_dir(out), copies[-1])), out, 1)
-        sweep.classify()
-        slurm.overlay(sweep, out)
-        write_index(out, sweep.cells)
-    rows = read_rows(os.path.join(out, "sweep.csv"))
-    if not rows:
-        raise GridError(f"{out} holds no sweep.csv (no sweep has run there)")
-    widths = {k: max(len(k), *(len(r.get(k, "")) for r in rows)) for k in COLUMNS}
-    say("  ".join(k.ljust(widths[k]) for k in COLUMNS))
+def status(grid, out):
+    cells, notes = current_index(grid, out)
+    write_index(out, cells)
+    rows = [[c.name, c.run_dir, c.state, str(c.env_steps), c.last_eval] for c in cells]
+    widths = [max(len(k), *(len(r[i]) for r in rows)) for i, k in enumerate(COLUMNS)]
+    say("  ".join(k.ljust(w) for k, w in zip(COLUMNS, widths)))
     for r in rows:
-        say("  ".join(r.get(k, "").ljust(widths[k]) for k in COLUMNS))
+        say("  ".join(v.ljust(w) for v, w in zip(r, widths)))
     counts = {}
-    for r in rows:
-        counts[r["state"]] = counts.get(r["state"], 0) + 1
+    for c in cells:
+        counts[c.state] = counts.get(c.state, 0) + 1
     say(", ".join(f"{n} {s}" for s, n in sorted(counts.items())))
+    for n in notes:
+        say(f"note: {n}")
     return 0
 
 
@@ -526,8 +333,10 @@ def main():
     ap.add_argument("--jobs", type=int, default=1,
                     help="cells run at a time, the threads split between them (default: %(default)s)")
     ap.add_argument("--dry-run", action="store_true", help="print each cell's state and command; run nothing")
-    ap.add_argument("--status", action="store_true", help="print the sweep.csv index; run nothing")
-    ap.add_argument("--export", metavar="DIR", help="copy sweep.csv and each cell's small result files into DIR")
+    ap.add_argument("--status", action="store_true", help="print each cell's state as its folder (and Slurm) says "
+                    "now, and write the folder's sweep.csv index; run nothing")
+    ap.add_argument("--export", metavar="DIR", help="copy an index of the cells' states and each cell's small result "
+                    "files into DIR (e.g. docs/results/<grid>); run nothing")
     sl = ap.add_argument_group("a cluster: one Slurm job array, one task per cell (docs/rcac-sweep.md)")
     sl.add_argument("--slurm", action="store_true", help="write an sbatch array script for the cells not done and "
                     "submit it (with --dry-run: only write it)")
@@ -535,7 +344,10 @@ def main():
     sl.add_argument("--time", help="sbatch --time (HH:MM:SS): a task stopped by it is requeued and resumes its cell")
     sl.add_argument("--cpus-per-task", type=int, help="sbatch --cpus-per-task: each cell's threads (default 1)")
     sl.add_argument("--ranks", type=int, default=1, help="each cell as one run over N ranks (srun --mpi=pmix)")
-    sl.add_argument("--sbatch-arg", action="append", metavar="ARG", help="one more #SBATCH line (repeatable)")
+    sl.add_argument("--max-running", type=int, metavar="K", help="at most K of the array's tasks at a time "
+                    "(sbatch --array=...%%K)")
+    sl.add_argument("--sbatch-arg", action="append", metavar="ARG", help="one more sbatch option, e.g. "
+                    "--sbatch-arg=--constraint=avx512 (repeatable; given after rcac-sweep's own, so it wins)")
     ap.add_argument("--run-cell-from", help=argparse.SUPPRESS)  # an array task: the index → cell file
     ap.add_argument("--index", type=int, help=argparse.SUPPRESS)
     ap.add_argument("--threads", type=int, default=1, help=argparse.SUPPRESS)
@@ -543,11 +355,10 @@ def main():
     out = args.out or os.path.splitext(os.path.basename(args.grid))[0]
     try:
         if args.status:
-            return status(out)
+            return status(load_grid(args.grid), out)
         if args.export:
-            return export(out, args.export)
+            return export(load_grid(args.grid), out, args.export)
         if args.run_cell_from is not None:
-            import slurm  # noqa: E402
             return slurm.run_cell(load_grid(args.grid), out, args.run_cell_from, args.index, args.threads, args.ranks)
         if args.ranks < 1 or (args.cpus_per_task is not None and args.cpus_per_task < 1):
             raise GridError("--ranks and --cpus-per-task must be at least 1")
@@ -559,7 +370,6 @@ def main():
         check_with_binary(grid, sweep.cells, binary)
         check_cells_match_grid(grid, sweep.cells, binary)
         if args.slurm:
-            import slurm  # noqa: E402
             os.makedirs(out, exist_ok=True)
             return slurm.submit(args, args.grid, grid, sweep, out)
         if args.dry_run:
@@ -568,14 +378,13 @@ def main():
                 say(f"{c.name:40s} {c.state:12s} {' '.join(c.command(binary, sweep.threads))}")
             return 0
         os.makedirs(out, exist_ok=True)
-        lock = open(os.path.join(out, "sweep.lock"), "w")  # held while this sweep runs; never two on one folder
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            raise GridError(f"another rcac-sweep is running in {out} (see its sweep.csv, or rcac-sweep --status)")
+        lock = lock_sweep_folder(out, "running")  # held while this sweep runs; never two on one folder
         for s in STOPS:
             signal.signal(s, sweep.on_signal)
-        return sweep.run(binary)
+        try:
+            return sweep.run(binary)
+        finally:
+            lock.close()
     except GridError as e:
         print(f"rcac-sweep: {e}", file=sys.stderr)
         return 2

@@ -26,6 +26,7 @@
 #include "common/logging.h"
 #include "common/stop_signals.h"
 #include "common/policy.h"
+#include "common/run_folder_lock.h"
 #include "ipc/control.h"
 #include "ipc/gallery.h"
 #include "ipc/limiter.h"
@@ -598,6 +599,19 @@ int run_launch(const LaunchOptions& opts) {
   if (N > 1 && !start_segment_guard(run_id))
     std::fprintf(stderr, "%scould not start the segment guard: a killed rank leaves its segments\n", who.c_str());
   fs::create_directories(dir);
+  // One process per run folder for the launcher's whole life (its children never inherit the lock): a second
+  // rcac-launch or rcac-train on this folder, on this host or another sharing it, is refused naming the holder.
+  std::unique_ptr<RunFolderLock> folder_lock;
+  try {
+    folder_lock = std::make_unique<RunFolderLock>(dir, "rcac-launch");
+  } catch (const RunFolderBusy& e) {
+    std::fprintf(stderr, "%s%s is in use by %s: one process runs a run folder at a time; stop that one first "
+                 "(SIGINT), or wait for it\n", who.c_str(), dir.c_str(), e.what());
+    return 2;
+  } catch (const RunFolderLockError& e) {
+    std::fprintf(stderr, "%s%s\n", who.c_str(), e.what());
+    return 2;
+  }
   auto log = make_logger("launch", dir + "/launch.log", false);
   Console con(!o.quiet, *log, rank);
   // Under mpirun's default binding (one core per rank for np ≤ 2, a socket above) every child would share this

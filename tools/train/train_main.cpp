@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "common/config.h"
+#include "common/run_folder_lock.h"
 #include "learner/mpi_reducer.h"
 #include "tools/cli/cli_parse.h"
 #include "tools/cli/run_args.h"
@@ -57,6 +58,25 @@ int main(int argc, char** argv) {
       rcac::learner::check_mpi(MPI_Allreduce(MPI_IN_PLACE, &mine, 1, MPI_INT64_T, MPI_MAX, comm), "MPI_Allreduce");
       return mine;
     };
+  }
+  // One process per run folder, for the whole run (each rank its own folder: rank k > 0 works in rank-k), taken
+  // before anything of the folder is read: a second rcac-train on it (a sweep and a Slurm task on one cell, say) is
+  // refused, naming the holder. Every rank agrees, so none is left alone in a collective.
+  std::unique_ptr<rcac::RunFolderLock> folder_lock;
+  std::string lock_refusal;
+  const std::string my_dir = o.rank > 0 ? o.run_dir + "/rank-" + std::to_string(o.rank) : o.run_dir;
+  try {
+    std::filesystem::create_directories(my_dir);
+    folder_lock = std::make_unique<rcac::RunFolderLock>(my_dir, "rcac-train");
+  } catch (const rcac::RunFolderBusy& e) {
+    lock_refusal = my_dir + " is in use by " + e.what() + ": one process trains a run folder at a time; stop that "
+                   "one first (SIGINT), or wait for it";
+  } catch (const std::exception& e) {
+    lock_refusal = e.what();
+  }
+  if (o.any_rank ? o.any_rank(!lock_refusal.empty()) : !lock_refusal.empty()) {
+    if (!lock_refusal.empty()) std::fprintf(stderr, "rcac-train: %s\n", lock_refusal.c_str());
+    return mpi.finish(2, true, "rcac-train");
   }
   // Every rank looks before any writes (rank 0 writes the directory's config.yaml).
   bool taken = !o.resume && std::filesystem::exists(o.run_dir + "/config.yaml");

@@ -271,6 +271,61 @@ class Sweep(unittest.TestCase):
         with open(os.path.join(self.out, "logs", "cartpole_swingup-state-s1.out")) as f:
             self.assertEqual(f.read().count("$ "), 1)
 
+    def test_a_cell_run_by_another_process_is_left_to_it_and_resumed_once_it_stops(self):
+        # rcac-train started by hand on one cell's folder (as a Slurm task would): the sweep runs the other cell,
+        # leaves that one to its holder (named), --status shows it running, and once it stops the sweep resumes it.
+        g = self.grid(TINY.format(steps=40000).replace("tasks: [cartpole_swingup, reacher_easy]",
+                                                        "tasks: [cartpole_swingup]"))
+        cell = os.path.join(self.out, "cartpole_swingup-state-s1")
+        os.makedirs(self.out)
+        r = self.sweep(g, "--out", self.out, "--dry-run")
+        line = next(x for x in r.stdout.splitlines() if x.startswith("cartpole_swingup-state-s1"))
+        cmd = line.split(None, 2)[2].split()
+        cmd[cmd.index("threads=2") if "threads=2" in cmd else cmd.index("--quiet")] = (
+            "threads=1" if "threads=2" in cmd else "--quiet")
+        env = dict(os.environ, OMP_NUM_THREADS="1")
+        holder = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, env=env)
+        try:
+            self.wait_for_checkpoints(["cartpole_swingup-state-s1"], 1)
+            holder.send_signal(signal.SIGSTOP)  # paused, it holds the folder but makes no progress meanwhile
+            # --status and --export read the folders themselves: no sweep has written a sweep.csv here yet.
+            r = self.sweep(g, "--out", self.out, "--status")
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            self.assertRegex(r.stdout, r"cartpole_swingup-state-s1 +\S+ +running")
+            self.assertIn(f"pid {holder.pid} on host", r.stdout)
+            dest = os.path.join(self.root, "export")
+            r = self.sweep(g, "--out", self.out, "--export", dest)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            self.assertEqual(index(dest)["cartpole_swingup-state-s1"]["state"], "running")
+            self.assertTrue(os.path.exists(os.path.join(dest, "cartpole_swingup-state-s1", "train.csv")))
+            r = self.sweep(g, "--out", self.out, "--jobs", "1")
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            self.assertIn(f"cartpole_swingup-state-s1 is run by another process (pid {holder.pid} on host", r.stdout)
+            self.assertEqual(index(self.out)["cartpole_swingup-state-s2"]["state"], "done")
+            self.assertEqual(index(self.out)["cartpole_swingup-state-s1"]["state"], "running")
+            self.assertEqual(read(os.path.join(cell, "train.log")).count("resumed from"), 0)
+            self.assertIsNone(holder.poll(), "the holder was stopped")
+        finally:
+            holder.send_signal(signal.SIGCONT)
+            holder.send_signal(signal.SIGINT)
+            holder.wait(timeout=60)
+        r = self.sweep(g, "--out", self.out)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertEqual(index(self.out)["cartpole_swingup-state-s1"]["state"], "done")
+        self.assertEqual(read(os.path.join(cell, "train.log")).count("resumed from"), 1)
+
+    def test_slurm_time_limits_parse_in_every_form_sbatch_takes(self):
+        import sys
+        sys.path.insert(0, os.path.join(TOOLS, "analysis"))
+        import slurm
+        for spec, secs in (("30", 1800), ("5:30", 330), ("01:02:03", 3723), ("2-0", 172800), ("0-0:03", 180),
+                           ("1-02:03", 93780), ("1-02:03:04", 93784), ("UNLIMITED", 0), ("infinite", 0)):
+            self.assertEqual(slurm.seconds(spec), secs, spec)
+        for bad in ("", "1:2:3:4", "x", "1-2:3:4:5", "-5", "1h"):
+            self.assertIsNone(slurm.seconds(bad), bad)
+        self.assertEqual(slurm.warning_seconds("UNLIMITED"), slurm.LEAVE)
+        self.assertEqual(slurm.warning_seconds("0-0:03"), 90)
+
     def test_dry_run_and_status_start_nothing(self):
         g = self.grid(TINY.format(steps=4000))
         r = self.sweep(g, "--out", self.out, "--dry-run")
@@ -281,7 +336,7 @@ class Sweep(unittest.TestCase):
         self.assertFalse(os.path.exists(self.out))
         r = self.sweep(g, "--out", self.out, "--status")
         self.assertEqual(r.returncode, 2)
-        self.assertIn("no sweep.csv", r.stderr)
+        self.assertIn("holds no sweep", r.stderr)
 
     def test_a_continued_grid_resumes_its_interrupted_cells_before_it_starts_new_ones(self):
         # Seed 2 alone, stopped by SIGINT once it has checkpointed; then the grid of seeds 1 and 2 on the same folder.

@@ -275,6 +275,28 @@ void expect_clean_stop(pid_t pid, const std::string& dir) {
   EXPECT_EQ(r.status, 0) << r.out;
 }
 
+// One process per run folder: while a run trains, a second rcac-train on its folder — a resume (a local sweep
+// beside a Slurm task) or a fresh start — is refused with exit 2 naming the holder's pid and host, writes nothing
+// into the folder's logs, and the first run goes on to a clean stop.
+TEST(Train, ASecondProcessOnARunningFolderIsRefusedNamingTheHolder) {
+  const std::string d = fresh("train_locked");
+  const pid_t pid = start_long_run(d, true);
+  ASSERT_TRUE(testing::wait_until([&] { return fs::exists(d + "/train.csv") && train_rows(d) >= 1; }, 120));
+  const std::string log_before = slurp(d + "/train.log");
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  for (const std::string& args : {"--resume " + d + " --quiet", "--mode rcac --run-dir " + d + kTiny}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find("in use by pid " + std::to_string(pid) + " on host " + host + " (rcac-train"),
+              std::string::npos) << r.out;
+  }
+  EXPECT_EQ(slurp(d + "/train.log").substr(0, log_before.size()), log_before);
+  EXPECT_EQ(slurp(d + "/train.log").find("resumed from"), std::string::npos);
+  kill(pid, SIGINT);
+  expect_clean_stop(pid, d);  // resumes it afterwards: the lock went with the process
+}
+
 // SIGINT (Ctrl-C), SIGTERM and SIGHUP (a closed terminal, a dropped ssh connection) all stop the run cleanly.
 class TrainStopSignal : public ::testing::TestWithParam<int> {};
 
