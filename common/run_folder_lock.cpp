@@ -38,32 +38,54 @@ std::string holder_line(const std::string& program) {
 
 }  // namespace
 
-std::string mount_of(const std::string& path) {
+MountInfo mount_info(const std::string& path) {
   std::error_code ec;
   const std::string p = std::filesystem::weakly_canonical(path, ec).string();
   std::ifstream in("/proc/self/mountinfo");
-  std::string line, best_point = "?", best_type = "?";
+  std::string line;
+  MountInfo best;
   size_t best_len = 0;
+  bool found = false;
   while (std::getline(in, line)) {
-    // id parent major:minor root mount-point options [optional...] - fstype source super-options
+    // id parent major:minor root mount-point mount-options [optional...] - fstype source super-options
     std::istringstream f(line);
-    std::string id, parent, dev, root, point;
-    f >> id >> parent >> dev >> root >> point;
+    std::string id, parent, dev, root, point, options;
+    f >> id >> parent >> dev >> root >> point >> options;
     const size_t dash = line.find(" - ");
     if (dash == std::string::npos) continue;
     std::istringstream t(line.substr(dash + 3));
-    std::string type;
-    t >> type;
+    std::string type, source, super;
+    t >> type >> source >> super;
     const bool inside = p == point || point == "/" ||
                         (p.size() > point.size() && p.compare(0, point.size(), point) == 0 && p[point.size()] == '/');
-    if (inside && point.size() >= best_len) best_len = point.size(), best_point = point, best_type = type;
+    if (inside && (!found || point.size() >= best_len)) {
+      best_len = point.size(), found = true;
+      best = MountInfo{point, type, options + "," + super};
+    }
   }
-  return best_point + " (" + best_type + ")";
+  return best;
 }
 
-RunFolderLock::RunFolderLock(const std::string& dir, const std::string& program, int wait_ms) {
+std::string mount_of(const std::string& path) {
+  const MountInfo m = mount_info(path);
+  return m.point + " (" + m.type + ")";
+}
+
+std::string node_local_flock_warning(const MountInfo& m) {
+  const std::string o = "," + m.options + ",";
+  const auto has = [&](const char* opt) { return o.find(std::string(",") + opt + ",") != std::string::npos; };
+  const bool nfs = m.type.rfind("nfs", 0) == 0;
+  if ((nfs && (has("nolock") || has("local_lock=flock") || has("local_lock=all"))) ||
+      (m.type == "lustre" && has("localflock")))
+    return "the run folder's file system (" + m.point + ", " + m.type + ", mounted with " +
+           (m.type == "lustre" ? std::string("localflock") : std::string("local locks")) +
+           ") takes locks on each host alone: a second process on another host sharing it would not be refused";
+  return "";
+}
+
+RunFolderLock::RunFolderLock(const std::string& dir, const std::string& program, int wait_ms, bool inherit) {
   const std::string path = file_of(dir);
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | (inherit ? 0 : O_CLOEXEC), 0644);
   if (fd_ < 0)
     throw RunFolderLockError("cannot open " + path + ": " + std::strerror(errno));
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
@@ -83,6 +105,7 @@ RunFolderLock::RunFolderLock(const std::string& dir, const std::string& program,
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  warning_ = node_local_flock_warning(mount_info(dir));
   const std::string me = holder_line(program);
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
     // The lock holds without the name; a refused process then says the holder has not written it.

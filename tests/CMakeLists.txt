@@ -122,3 +122,8 @@ add_test(NAME learner_data_parallel_3_ranks_test
                  --gtest_filter=-*DoesNotSplit*)
 set_tests_properties(learner_data_parallel_test learner_data_parallel_3_ranks_test PROPERTIES LABELS mpi TIMEOUT 300
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0")
+
+# rcac-cpu-check (the Slurm tasks' CPU check) against this machine's CPU and kernel.
+rcac_test(tools_cpu_check_test SOURCES tools/cpu/cpu_check_test.cpp LABEL cli)
+target_compile_definitions(tools_cpu_check_test PRIVATE RCAC_CPU_CHECK_BIN="$<TARGET_FILE:rcac-cpu-check>")
+add_dependencies(tools_cpu_check_test rcac-cpu-check)

@@ -9,6 +9,7 @@ add_subdirectory(train)
 add_subdirectory(launch)
 add_subdirectory(inspect)
 add_subdirectory(bench)
+add_subdirectory(cpu)
 
 # cpu-needs.txt beside the binaries: the instructions this build's -march lets the compiler use anywhere, as
 # /proc/cpuinfo names them (the bf16 and AMX kernels, compiled apart and chosen by cpuid at run time, are not among
@@ -40,14 +41,14 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cpu-needs.txt
      "# The CPU instructions the rcac binaries beside this file may use (written by CMake at configure time).\n"
      "build: ${_rcac_march} on ${_rcac_host}, ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\n"
      "needs: ${_rcac_needs}\n")
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cpu-needs.txt DESTINATION ${CMAKE_INSTALL_DATADIR}/rcac)
 
 # cmake --install build/release --prefix P: the rcac-* programs in P/bin (rcac-launch starts rcac-learner and
 # rcac-actor from beside itself), their data (configs, the task models) and the Python tools in P/share/rcac (the
 # binaries find it beside themselves: common/project_paths.cpp), and P/bin/rcac-sweep, rcac-plot and rcac-compare
 # as links to the entry points there, which find their modules beside their real path.
 include(GNUInstallDirs)
-install(TARGETS rcac-launch rcac-learner rcac-actor rcac-train rcac-inspect rcac-bench rcac-rollout
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cpu-needs.txt DESTINATION ${CMAKE_INSTALL_DATADIR}/rcac)
+install(TARGETS rcac-launch rcac-learner rcac-actor rcac-train rcac-inspect rcac-bench rcac-rollout rcac-cpu-check
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(PROGRAMS rcac-mpirun DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs DESTINATION ${CMAKE_INSTALL_DATADIR}/rcac)

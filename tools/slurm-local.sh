@@ -24,7 +24,7 @@ conf="$dir/slurm.conf"
 # and the jobs' own processes SLURM_JOB_ID too. This script and its callers are left out.
 job_pids() {
   local f p
-  for f in $(grep -lzx "SLURM_CONF=$conf" /proc/[0-9]*/environ 2>/dev/null); do
+  { grep -lzx "SLURM_CONF=$conf" /proc/[0-9]*/environ 2>/dev/null || true; } | while IFS= read -r f; do
     p=${f#/proc/}; p=${p%/environ}
     [ "$p" = "$$" ] && continue
     if [ "$(cat /proc/"$p"/comm 2>/dev/null)" = slurmstepd ] || grep -qz '^SLURM_JOB_ID=' "$f" 2>/dev/null; then
@@ -33,12 +33,13 @@ job_pids() {
   done
 }
 
+# SIGTERM, then SIGKILL after KillWait's 30 s (and a little): a cell stopping writes its checkpoint and replay first.
 stop_jobs() {
   local pids
   pids=$(job_pids)
   [ -n "$pids" ] || return 0
   kill -TERM $pids 2>/dev/null || true
-  for _ in $(seq 50); do
+  for _ in $(seq 350); do
     pids=$(job_pids)
     [ -n "$pids" ] || return 0
     sleep 0.1

@@ -82,6 +82,50 @@ TEST(RunFolderLock, OneProcessTakingItTwiceIsRefusedToo) {
   EXPECT_THROW(RunFolderLock(d, "second", 50), RunFolderBusy);
 }
 
+TEST(RunFolderLock, AnInheritedLockIsHeldUntilTheLastChildEnds) {
+  // rcac-launch's children (learner, actors) hold the folder after the launcher itself is gone.
+  const std::string d = fresh_dir("lock_inherit");
+  const pid_t holder = fork();
+  if (holder == 0) {
+    auto* lock = new RunFolderLock(d, "launcher-test", 0, true);  // never released by this process: it just exits
+    (void)lock;
+    if (fork() == 0) {
+      execl("/bin/sleep", "sleep", "1.5", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    _exit(0);
+  }
+  waitpid(holder, nullptr, 0);  // the taker is gone; its exec'd child still runs
+  EXPECT_THROW(RunFolderLock(d, "second", 0), RunFolderBusy);
+  EXPECT_NO_THROW(RunFolderLock(d, "after", 5000));  // free once the child ends
+  // Not inherited (rcac-train's): an exec'd child does not hold it.
+  const std::string e = fresh_dir("lock_cloexec");
+  const pid_t taker = fork();
+  if (taker == 0) {
+    auto* lock = new RunFolderLock(e, "train-test", 0, false);
+    (void)lock;
+    if (fork() == 0) {
+      execl("/bin/sleep", "sleep", "1.5", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    _exit(0);
+  }
+  waitpid(taker, nullptr, 0);
+  EXPECT_NO_THROW(RunFolderLock(e, "after", 700));  // the fork holds it only until its exec, well inside the sleep
+}
+
+TEST(RunFolderLock, AFileSystemThatLocksOnEachHostAloneIsNamed) {
+  EXPECT_EQ(node_local_flock_warning({"/home", "ext4", "rw,relatime,rw"}), "");
+  EXPECT_EQ(node_local_flock_warning({"/shared", "nfs4", "rw,relatime,rw,vers=4.2,hard,proto=tcp"}), "");
+  for (const char* opt : {"nolock", "local_lock=flock", "local_lock=all"}) {
+    const std::string w = node_local_flock_warning({"/shared", "nfs", std::string("rw,vers=3,") + opt + ",hard"});
+    EXPECT_NE(w.find("/shared, nfs"), std::string::npos) << opt;
+    EXPECT_NE(w.find("on each host alone"), std::string::npos) << opt;
+  }
+  EXPECT_NE(node_local_flock_warning({"/lustre", "lustre", "rw,localflock"}), "");
+  EXPECT_EQ(node_local_flock_warning({"/lustre", "lustre", "rw,flock"}), "");
+}
+
 TEST(RunFolderLock, AMissingFolderIsAClearError) {
   EXPECT_THROW(RunFolderLock("/nonexistent-rcac-folder/x", "p", 0), RunFolderLockError);
 }

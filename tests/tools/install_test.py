@@ -47,6 +47,10 @@ class Install(unittest.TestCase):
             r = self.run_tool(*argv)
             self.assertIn(default, " ".join(r.stdout.split()), argv)
         self.assertTrue(os.access(os.path.join(self.prefix, "bin", "rcac-mpirun"), os.X_OK))
+        # The Slurm tasks' CPU check finds the build's needs in the prefix, and this machine passes it.
+        r = subprocess.run([os.path.join(self.prefix, "bin", "rcac-cpu-check"),
+                            os.path.join(self.prefix, "share", "rcac", "cpu-needs.txt")], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         for child in ("rcac-learner", "rcac-actor"):  # rcac-launch starts them from beside itself
             self.assertTrue(os.access(os.path.join(self.prefix, "bin", child), os.X_OK), child)
 

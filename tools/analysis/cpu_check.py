@@ -1,12 +1,15 @@
 # cpu_check.py — whether this machine's CPU has the instructions the rcac binaries in a folder were compiled for.
-"""The build writes cpu-needs.txt beside its binaries (tools/CMakeLists.txt: the -march it used and the instructions
-that lets the compiler use anywhere, as /proc/cpuinfo names them; an installed prefix keeps it in share/rcac). A
-binary built with -march=native on a login node dies with SIGILL on a compute node without those instructions, at
-no predictable point; rcac-sweep's Slurm task asks here first and refuses with a message that names what is
-missing. Reads files only; never runs a binary."""
+"""The build writes cpu-needs.txt beside its binaries (tools/CMakeLists.txt: the -march it used and the instruction
+sets that lets the compiler use anywhere; an installed prefix keeps it in share/rcac) and builds rcac-cpu-check,
+compiled for the plain x86-64 baseline, which asks the CPU itself (cpuid, xgetbv) whether it has each of them —
+/proc/cpuinfo is not enough: a virtual machine may leave flags out (LZCNT without `abm`). A binary built with
+-march=native on a login node dies with SIGILL on a compute node without those instructions, at no predictable
+point; rcac-sweep's Slurm task asks here first and refuses with a message that names what is missing. Runs only
+rcac-cpu-check; never an rcac binary."""
 
 import os
 import socket
+import subprocess
 
 from grid_cells import GridError
 
@@ -22,45 +25,57 @@ def needs_file(bin_dir):
     return None
 
 
-def read_needs(path):
-    """(the build line, [instructions]) of a cpu-needs.txt."""
-    build, needs = "?", []
+def build_line(path):
     with open(path, encoding="utf-8") as f:
         for line in f:
-            key, _, value = line.partition(":")
-            if key == "build":
-                build = value.strip()
-            elif key == "needs":
-                needs = value.split()
-    return build, needs
+            if line.startswith("build:"):
+                return line.split(":", 1)[1].strip()
+    return "?"
 
 
-def cpu_flags(cpuinfo="/proc/cpuinfo"):
-    """This CPU's instruction flags and model name, from /proc/cpuinfo."""
-    flags, model = set(), "?"
-    with open(cpuinfo, encoding="utf-8", errors="replace") as f:
-        for line in f:
-            key, _, value = line.partition(":")
-            key = key.strip()
-            if key == "flags" and not flags:
-                flags = set(value.split())
-            elif key == "model name" and model == "?":
-                model = value.strip()
-    return flags, model
+def cpu_model(cpuinfo="/proc/cpuinfo"):
+    try:
+        with open(cpuinfo, encoding="utf-8", errors="replace") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "?"
 
 
-def missing_instructions(bin_dir, cpuinfo="/proc/cpuinfo"):
-    """"" where this CPU runs the binaries of bin_dir (or no cpu-needs.txt says what they need: a build older than the
-    check); else the message saying which instructions are missing and what to do."""
+def missing_instructions(bin_dir):
+    """"" where this CPU runs the binaries of bin_dir (or the build predates the check: no cpu-needs.txt or no
+    rcac-cpu-check beside it); else the message saying which instruction sets are missing and what to do."""
     path = needs_file(bin_dir)
-    if not path:
+    check = os.path.join(bin_dir, "rcac-cpu-check")
+    if not path or not os.access(check, os.X_OK):
         return ""
-    build, needs = read_needs(path)
-    have, model = cpu_flags(cpuinfo)
-    missing = [n for n in needs if n not in have]
-    if not missing:
+    r = subprocess.run([check, path], capture_output=True, text=True)
+    if r.returncode == 0:
         return ""
-    return (f"this node ({socket.gethostname()}, {model}) lacks {', '.join(missing)}, which the binaries in {bin_dir} "
-            f"were built to use ({build}; {path}): they would die with SIGILL here. Build for the nodes' baseline "
-            "instead (cmake --preset cluster: any AVX-512 node; -DRCAC_MARCH=x86-64-v3 for AVX2-only nodes; "
-            "docs/cluster.md) or submit to nodes that have them (--sbatch-arg=--constraint=...)")
+    if r.returncode != 1:
+        return f"rcac-cpu-check could not check {path}: {r.stderr.strip() or f'exit {r.returncode}'}"
+    missing = [m for m in r.stdout.splitlines() if m.strip()]
+    return (f"this node ({socket.gethostname()}, {cpu_model()}) lacks {', '.join(missing)}, which the binaries in "
+            f"{bin_dir} were built to use ({build_line(path)}; {path}): they would die with SIGILL here. Build for "
+            "the nodes' baseline instead (cmake --preset cluster: any AVX-512 node; -DRCAC_MARCH=x86-64-v3 for "
+            "AVX2-only nodes; docs/cluster.md) or submit to nodes that have them (--sbatch-arg=--constraint=...)")
+
+
+def missing_on_ranks(bin_dir, ranks, threads):
+    """missing_instructions on every rank's node of a cell over several ranks (srun, one check per rank), "" where
+    all pass."""
+    path = needs_file(bin_dir)
+    check = os.path.join(bin_dir, "rcac-cpu-check")
+    if not path or not os.access(check, os.X_OK):
+        return ""
+    r = subprocess.run(["srun", f"--ntasks={ranks}", f"--cpus-per-task={threads}", "--kill-on-bad-exit=0", "--label",
+                        check, path], capture_output=True, text=True)
+    if r.returncode == 0:
+        return ""
+    found = sorted({line.split(":", 1)[1].strip() for line in r.stdout.splitlines() if ":" in line})
+    return (f"a rank's node lacks {', '.join(found) or '(see the task log)'}, which the binaries in {bin_dir} were "
+            f"built to use ({build_line(path)}; {path}; srun exit {r.returncode}: {r.stderr.strip()[:300]}): they "
+            "would die with SIGILL there. Build for the nodes' baseline (cmake --preset cluster, docs/cluster.md) or "
+            "submit to nodes that have them (--sbatch-arg=--constraint=...)")

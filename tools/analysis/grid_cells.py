@@ -71,6 +71,7 @@ class Cell:
         self.proc = None
         self.stop_sent = False  # this sweep forwarded a stop to the running child
         self.holder = None  # who holds the folder's lock, where another process runs it (classify)
+        self.detail = ""  # what Slurm says of the cell's task (slurm.overlay): its key, a hold's reason, a failure
         self.log = os.path.join(out, "logs", self.name + ".out")
 
     def checkpoints(self):
@@ -212,7 +213,7 @@ def load_grid(path):
 
 def write_csv(path, rows):
     """An index (COLUMNS, one list per cell), written whole then renamed into place."""
-    tmp = path + ".tmp"
+    tmp = f"{path}.{os.getpid()}.tmp"  # --status and a running sweep may both write it
     with open(tmp, "w", newline="", encoding="utf-8") as f:
         w = csv.writer(f)
         w.writerow(COLUMNS)
@@ -301,10 +302,13 @@ def mount_of(path):
     return f"{best} ({kind})"
 
 
-def lock_sweep_folder(out, doing):
-    """The sweep folder's own lock (sweep.lock), held by one rcac-sweep at a time while it runs or submits; the open
-    file, to keep. GridError when another holds it, or when the file system cannot lock (its mount named)."""
-    lock = open(os.path.join(out, "sweep.lock"), "w")
+def lock_sweep_folder(out, doing, name="sweep.lock"):
+    """One of the sweep folder's own locks, held by one rcac-sweep at a time: sweep.lock while a local sweep runs,
+    slurm/submit.lock while one submits (the two may run side by side: each cell is guarded by its own folder's
+    lock); the open file, to keep. GridError when another holds it, or when the file system cannot lock (its mount
+    named)."""
+    os.makedirs(os.path.dirname(os.path.join(out, name)), exist_ok=True)
+    lock = open(os.path.join(out, name), "w")
     try:
         fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
@@ -312,7 +316,32 @@ def lock_sweep_folder(out, doing):
         raise GridError(f"another rcac-sweep is {doing} in {out} (rcac-sweep GRID --out {out} --status shows its cells)")
     except OSError as e:
         lock.close()
-        raise GridError(f"cannot lock {os.path.join(out, 'sweep.lock')} ({e.strerror}): the file system of mount "
+        raise GridError(f"cannot lock {os.path.join(out, name)} ({e.strerror}): the file system of mount "
                         f"{mount_of(out)} does not carry flock; put the sweep folder on one that does (a local "
                         "disk, or NFS with its lock daemon running)")
     return lock
+
+
+def clear_unstarted(run_dir):
+    """Empties a cell folder that started before but stopped before its first checkpoint, so that the cell starts
+    afresh — under the folder's own lock, so that a process taking the folder meanwhile never loses it under itself
+    (the lock file stays: removing it is how two holders happen). False, touching nothing, where a process holds it."""
+    fd = os.open(os.path.join(run_dir, "run.lock"), os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return False
+        except OSError:
+            pass  # a file system without flock: the binaries refuse to run there, saying so
+        for name in os.listdir(run_dir):
+            if name == "run.lock":
+                continue
+            path = os.path.join(run_dir, name)
+            if os.path.isdir(path) and not os.path.islink(path):
+                shutil.rmtree(path)
+            else:
+                os.remove(path)
+        return True
+    finally:
+        os.close(fd)

@@ -40,7 +40,7 @@ def need(tool):
 
 
 def read_maps(out):
-    """Every submission's (job id, {array index: cell}), oldest first."""
+    """Every submission's (job id, {array index: cell}, its script's absolute path), oldest first."""
     d = slurm_dir(out)
     maps = []
     if not os.path.isdir(d):
@@ -60,42 +60,81 @@ def read_maps(out):
                 if line.strip() and not line.startswith("#"):
                     idx, cell = line.split("\t", 1)
                     cells[int(idx)] = cell.strip()
-        maps.append((job, cells))
+        maps.append((job, cells, os.path.abspath(stem + ".sh")))
     return maps
 
 
-HELD_STATES = ("REQUEUE_HOLD", "SPECIAL_EXIT", "REQUEUE_FED")
+HELD_STATES = ("REQUEUE_HOLD", "SPECIAL_EXIT", "REQUEUE_FED")  # Slurm's own holds after a failed launch or requeue
 ENDED_BADLY = ("FAILED", "NODE_FAIL", "OUT_OF_MEMORY", "TIMEOUT", "CANCELLED", "BOOT_FAIL", "DEADLINE", "PREEMPTED")
 
 
 def queued(out):
     """{cell: (Slurm state, "job_index", reason)} for the cells whose array task squeue still lists (pending,
-    running, held, ...), matched by the job ids this folder's submissions got — never by job name, which the user's
-    SBATCH_JOB_NAME or an --sbatch-arg may have changed. A squeue that fails raises SlurmError."""
+    running, held, ...). A task is this folder's when its job id is one this folder's submissions got AND its
+    command is that submission's script: never by job name, which SBATCH_JOB_NAME or --sbatch-arg may change, and
+    never by id alone, which a Slurm whose state was reset (or whose ids wrapped) gives to another job. A squeue that
+    fails raises SlurmError."""
     maps = read_maps(out)
     if not maps:
         return {}
     # This user's jobs, every array task on its own line; ids a purged job had are simply absent.
-    r = subprocess.run([need("squeue"), "--me", "-h", "-r", "-o", "%i|%T|%r"], capture_output=True, text=True)
+    r = subprocess.run([need("squeue"), "--me", "-h", "-r", "-o", "%i|%T|%r|%o"], capture_output=True, text=True)
     if r.returncode != 0:
         raise SlurmError(f"squeue failed ({r.stderr.strip() or r.stdout.strip()}): cannot tell which cells are queued")
     live = {}
     for line in r.stdout.splitlines():
-        parts = line.strip().split("|")
-        if len(parts) == 3 and "_" in parts[0]:
-            live[parts[0]] = (parts[1], parts[2])
+        parts = line.strip().split("|", 3)
+        if len(parts) == 4 and "_" in parts[0]:
+            live[parts[0]] = (parts[1], parts[2], parts[3])
     out_map = {}
-    for job, cells in maps:
+    for job, cells, script in maps:
         for idx, cell in cells.items():
             key = f"{job}_{idx}"
-            if key in live:
+            if key in live and os.path.abspath(live[key][2]) == script:
                 out_map[cell] = (live[key][0], key, live[key][1])
     return out_map
 
 
-def is_held(state, reason):
-    """A task Slurm keeps but will not start by itself (a failed launch requeued held, a user or admin hold)."""
-    return state in HELD_STATES or (state == "PENDING" and "held" in reason.lower())
+def hold_kind(state, reason):
+    """None for a task Slurm will start by itself; "slurm" for one Slurm holds after a failed launch or requeue
+    (it would wait forever: rcac-sweep --slurm cancels and resubmits it); "user" for a user's or an admin's hold
+    (left alone: someone asked for it)."""
+    if state in HELD_STATES or "launch failed" in reason.lower() or "requeued in held" in reason.lower():
+        return "slurm"
+    if state == "PENDING" and "held" in reason.lower():
+        return "user"
+    return None
+
+
+def newest_file(c):
+    """The newest modification time among the cell folder's files (0 without any)."""
+    newest = 0.0
+    if os.path.isdir(c.run_dir):
+        for name in os.listdir(c.run_dir):
+            if name != "run.lock":
+                try:
+                    newest = max(newest, os.path.getmtime(os.path.join(c.run_dir, name)))
+                except OSError:
+                    pass
+    return newest
+
+
+def moved_on_since(c, end, grace=120):
+    """Whether the cell's files changed more than `grace` seconds after a task's end (Slurm's "2026-12-24T23:10:02";
+    a killed task's rcac-train still writes its stop checkpoint within KillWait)."""
+    try:
+        return newest_file(c) > time.mktime(time.strptime(end, "%Y-%m-%dT%H:%M:%S")) + grace
+    except (ValueError, OverflowError):
+        return False
+
+
+def record_is_current(out, c):
+    """Whether the cell's task record is at least as new as the cell's own files (its logs, CSVs, checkpoints): a
+    record a task wrote before a local sweep (or a later task) moved the cell on no longer describes it."""
+    try:
+        return os.path.getmtime(state_file(out, c.name)) >= newest_file(c)
+    except OSError:
+        return False
 
 
 def tracked(out, c):
@@ -104,13 +143,13 @@ def tracked(out, c):
 
 
 def accounting(job_ids):
-    """{raw job id: (State, ExitCode)} from Slurm's accounting (sacct), or from its job completion records (sacct
+    """{raw job id: (State, ExitCode, End)} from Slurm's accounting (sacct), or from its job completion records (sacct
     --completion) where there is no accounting database; {} where neither answers."""
     if not job_ids or not shutil.which("sacct"):
         return {}
     ids = ",".join(sorted(job_ids))
-    for cmd in (["sacct", "-X", "-n", "-P", "-j", ids, "-o", "JobIDRaw,State,ExitCode"],
-                ["sacct", "--completion", "-n", "-P", "-j", ids, "-o", "JobID,State,ExitCode"]):
+    for cmd in (["sacct", "-X", "-n", "-P", "-j", ids, "-o", "JobIDRaw,State,ExitCode,End"],
+                ["sacct", "--completion", "-n", "-P", "-j", ids, "-o", "JobID,State,ExitCode,End"]):
         try:
             r = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
         except (OSError, subprocess.TimeoutExpired):
@@ -120,8 +159,8 @@ def accounting(job_ids):
         found = {}
         for line in r.stdout.splitlines():
             parts = line.strip().split("|")
-            if len(parts) == 3 and parts[0] in job_ids:
-                found[parts[0]] = (parts[1].split()[0], parts[2])  # "CANCELLED by 0" → CANCELLED
+            if len(parts) == 4 and parts[0] in job_ids and parts[1]:
+                found[parts[0]] = (parts[1].split()[0], parts[2], parts[3])  # "CANCELLED by 0" → CANCELLED
         if found:
             return found
     return {}
@@ -178,26 +217,31 @@ def overlay(cells, out):
             st, key, reason = q[c.name]
             if c.holder:
                 continue  # running: its lock says so, whatever squeue's view
-            if is_held(st, reason):
-                c.state, c.last_eval = "held", f"{key} {reason or st}"
+            if hold_kind(st, reason):
+                c.state, c.detail = "held", f"{key} {reason or st}"
             else:
                 c.state = "running" if st in ("RUNNING", "COMPLETING") else "queued"
-                c.last_eval = c.last_eval or key
+                c.detail = f"{key} {st.lower()}" + (f" ({reason})" if reason and reason != "None" else "")
             continue
         s = read_state(out, c.name)
-        if not s:
+        if not s or c.holder:
             continue
-        if s[0] == "failed" and not c.holder:
-            c.state, c.last_eval = "failed", s[1]
-        elif s[0] in ("running", "requeued", "submitted") and q is not None and not c.holder:
+        if s[0] == "failed" and record_is_current(out, c):  # else another runner has moved the cell on since
+            c.state, c.detail = "failed", s[1]
+        if s[0] in ("running", "requeued", "submitted") and q is not None:
             lost[c.name] = (c, s)
     if lost:
         verdict = accounting({s[2] for _, s in lost.values() if s[2]})
         for c, s in lost.values():
             task, log = s[1], os.path.join(slurm_dir(out), "logs", s[1] + ".out")
+            if s[2] in verdict and moved_on_since(c, verdict[s[2]][2]):
+                continue  # the cell's files are newer than the task's end: another runner went on with it
             if s[2] in verdict and verdict[s[2]][0] in ENDED_BADLY:
-                st, code = verdict[s[2]]
-                c.state, c.last_eval = "failed", f"Slurm: task {task} ended {st} (exit {code}); see {log}"
+                st, code, _ = verdict[s[2]]
+                c.state, c.detail = "failed", f"Slurm: task {task} ended {st} (exit {code}); see {log}"
+            elif s[2] in verdict:
+                notes.append(f"{c.name}: task {task} left the queue without recording its end (Slurm says "
+                             f"{verdict[s[2]][0]}, exit {verdict[s[2]][1]}); see {log}")
             elif s[0] != "submitted":
                 notes.append(f"{c.name}: task {task} left the queue while it ran without recording its end "
                              f"(killed outright, or its node failed; no accounting says which); see {log}")
@@ -271,9 +315,9 @@ def sbatch_script(opts, grid_copy, cells_file, out, ranks, threads):
              "# Written by rcac-sweep --slurm: one array task per cell of " + cells_file + " (index → cell).",
              "# Submitted with its options on sbatch's command line (there they win over SBATCH_* variables):",
              f"#   {command} {shlex.quote(os.path.join(slurm_dir(out), '<this script>'))}"]
-    # The same options as #SBATCH lines for a reader, but for those holding a path (a path with a space would not
-    # survive an #SBATCH line): sbatch's command line gives them.
-    lines += [f"#SBATCH {o}" for o in opts if not o.startswith("--output=") and " " not in o]
+    # The same options as #SBATCH lines (a script submitted again by hand gets them), but for one holding a space,
+    # which an #SBATCH line would split: sbatch's command line gives those.
+    lines += [f"#SBATCH {o}" for o in opts if " " not in o]
     run = [sys.executable, os.path.join(tools, "rcac-sweep"), grid_copy, "--out", out, "--run-cell-from", cells_file,
            "--threads", str(threads), "--ranks", str(ranks)]
     bin_dir = os.path.dirname(grid_cells.find_binary("rcac-train"))
@@ -296,7 +340,7 @@ def submit(args, grid_path, grid, sweep, out):
         raise SlurmError("--max-running must be at least 1")
     sbatch = need("sbatch") if not args.dry_run else shutil.which("sbatch")
     os.makedirs(out, exist_ok=True)
-    lock = grid_cells.lock_sweep_folder(out, "running or submitting")  # one submission or local sweep at a time
+    lock = grid_cells.lock_sweep_folder(out, "submitting", os.path.join("slurm", "submit.lock"))  # one at a time
     try:
         return submit_locked(args, grid_path, sweep, out, sbatch)
     finally:
@@ -306,12 +350,20 @@ def submit(args, grid_path, grid, sweep, out):
 def submit_locked(args, grid_path, sweep, out, sbatch):
     sweep.classify()
     q = queued(out)
-    held = {c: v for c, v in q.items() if is_held(v[0], v[2])}
-    for name, (st, key, reason) in held.items():
-        grid_cells.say(f"rcac-sweep: {name}'s task {key} is held by Slurm ({reason or st}): cancelled there and "
-                       "submitted again")
-        subprocess.run(["scancel", key], capture_output=True, text=True)
-    q = {c: v for c, v in q.items() if c not in held}
+    for name, (st, key, reason) in list(q.items()):
+        kind = hold_kind(st, reason)
+        if kind == "user":
+            grid_cells.say(f"rcac-sweep: {name}'s task {key} is held ({reason}): not submitted again; release it "
+                           f"(scontrol release {key}) or cancel it (scancel {key}) to submit the cell anew")
+        elif kind == "slurm":  # Slurm would hold it forever: cancelled (ours: its id and script match) and resubmitted
+            r = subprocess.run(["scancel", key], capture_output=True, text=True)
+            if r.returncode == 0:
+                grid_cells.say(f"rcac-sweep: {name}'s task {key} is held by Slurm ({reason or st}): cancelled there "
+                               "and submitted again")
+                del q[name]
+            else:
+                grid_cells.say(f"rcac-sweep: {name}'s task {key} is held by Slurm ({reason or st}) and scancel "
+                               f"failed ({r.stderr.strip()}): not submitted again")
     todo = [c for c in sweep.run_order() if c.name not in q and c.state != "running"]
     for c in sweep.cells:
         if c.name in q:
@@ -430,8 +482,15 @@ def run_one_cell(grid, out, cells_file, index, threads, ranks, task):
     missing = cpu_check.missing_instructions(os.path.dirname(binary))
     if missing:
         raise cpu_check.CpuMismatch(missing)
-    if os.path.isdir(c.run_dir) and not c.checkpoints():
-        shutil.rmtree(c.run_dir)  # started before and stopped before its first checkpoint: it starts afresh
+    if ranks > 1:  # the other ranks' nodes too: one check per rank, wherever srun places them
+        missing = cpu_check.missing_on_ranks(os.path.dirname(binary), ranks, threads)
+        if missing:
+            raise cpu_check.CpuMismatch(missing)
+    if os.path.isdir(c.run_dir) and not c.checkpoints() and not grid_cells.clear_unstarted(c.run_dir):
+        holder = grid_cells.folder_holder(c.run_dir) or "another process"  # taken since classify(): left to it
+        write_state(out, c.name, "elsewhere", f"{task}: run by {holder}")
+        grid_cells.say(f"rcac-sweep: {c.name} is being run by {holder}: this task leaves it to that process")
+        return 0
     cmd = c.command(binary, threads)
     if ranks > 1:
         cmd = ["srun", "--mpi=pmix", "--kill-on-bad-exit=1", f"--ntasks={ranks}",

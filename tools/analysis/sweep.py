@@ -31,7 +31,7 @@ import time
 import yaml
 
 import slurm  # the cluster runner; it imports grid_cells, never this module
-from grid_cells import (COLUMNS, STOPS, GridError, classify, cells_of, find_binary, fmt_duration, folder_holder,
+from grid_cells import (COLUMNS, STOPS, GridError, classify, cells_of, clear_unstarted, find_binary, fmt_duration, folder_holder,
                         load_grid, lock_sweep_folder, read_rows, say, stop_with_parent, write_csv, write_index, yaml_value)
 
 def check_with_binary(grid, cells, binary):
@@ -116,9 +116,12 @@ class Sweep:
         classify(self.cells)
 
     def start(self, c, binary):
-        if os.path.isdir(c.run_dir) and not c.checkpoints():
-            # Started before and stopped before its first checkpoint: nothing to resume, so it starts afresh.
-            shutil.rmtree(c.run_dir)
+        if os.path.isdir(c.run_dir) and not c.checkpoints() and not clear_unstarted(c.run_dir):
+            # Started before and stopped before its first checkpoint: nothing to resume, so it starts afresh — unless
+            # another process has just taken it, which then runs it.
+            c.holder, c.state = folder_holder(c.run_dir) or "another process", "running"
+            self.say_elsewhere(c, sys.stdout.isatty())
+            return True
         os.makedirs(os.path.dirname(c.log), exist_ok=True)
         cmd = c.command(binary, self.threads)
         env = dict(os.environ, OMP_NUM_THREADS=str(c.threads(self.threads)))
@@ -312,11 +315,12 @@ def export(grid, out, dest):
 def status(grid, out):
     cells, notes = current_index(grid, out)
     write_index(out, cells)
-    rows = [[c.name, c.run_dir, c.state, str(c.env_steps), c.last_eval] for c in cells]
-    widths = [max(len(k), *(len(r[i]) for r in rows)) for i, k in enumerate(COLUMNS)]
-    say("  ".join(k.ljust(w) for k, w in zip(COLUMNS, widths)))
+    header = COLUMNS + ("slurm",) if any(c.detail for c in cells) else COLUMNS
+    rows = [[c.name, c.run_dir, c.state, str(c.env_steps), c.last_eval, c.detail][:len(header)] for c in cells]
+    widths = [max(len(k), *(len(r[i]) for r in rows)) for i, k in enumerate(header)]
+    say("  ".join(k.ljust(w) for k, w in zip(header, widths)).rstrip())
     for r in rows:
-        say("  ".join(v.ljust(w) for v, w in zip(r, widths)))
+        say("  ".join(v.ljust(w) for v, w in zip(r, widths)).rstrip())
     counts = {}
     for c in cells:
         counts[c.state] = counts.get(c.state, 0) + 1

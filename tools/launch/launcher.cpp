@@ -588,6 +588,24 @@ int run_launch(const LaunchOptions& opts) {
                  static_cast<long long>(c.batch_size), N, N);
     return 2;
   }
+  // One run per folder: the folder's lock, taken before anything of it is read and inherited by every process this
+  // launcher starts (the learner writes its final checkpoint even after a killed launcher), so the folder is held
+  // until the last of them has ended. A second rcac-launch or rcac-train on it, on this host or another sharing it,
+  // is refused naming the holder.
+  fs::create_directories(dir);
+  std::unique_ptr<RunFolderLock> folder_lock;
+  try {
+    folder_lock = std::make_unique<RunFolderLock>(dir, "rcac-launch", 2000, true);
+  } catch (const RunFolderBusy& e) {
+    std::fprintf(stderr, "%s%s is in use by %s: one process runs a run folder at a time; stop that one first "
+                 "(SIGINT), or wait for it\n", who.c_str(), dir.c_str(), e.what());
+    return 2;
+  } catch (const RunFolderLockError& e) {
+    std::fprintf(stderr, "%s%s\n", who.c_str(), e.what());
+    return 2;
+  }
+  if (!folder_lock->node_local_warning().empty())
+    std::fprintf(stderr, "%swarning: %s\n", who.c_str(), folder_lock->node_local_warning().c_str());
   if (!o.resume && fs::exists(dir + "/config.yaml")) {
     std::fprintf(stderr, "%s%s already holds a run; continue it with --resume %s or choose another --run-dir\n",
                  who.c_str(), dir.c_str(), opts.run_dir.c_str());
@@ -599,19 +617,6 @@ int run_launch(const LaunchOptions& opts) {
   if (N > 1 && !start_segment_guard(run_id))
     std::fprintf(stderr, "%scould not start the segment guard: a killed rank leaves its segments\n", who.c_str());
   fs::create_directories(dir);
-  // One process per run folder for the launcher's whole life (its children never inherit the lock): a second
-  // rcac-launch or rcac-train on this folder, on this host or another sharing it, is refused naming the holder.
-  std::unique_ptr<RunFolderLock> folder_lock;
-  try {
-    folder_lock = std::make_unique<RunFolderLock>(dir, "rcac-launch");
-  } catch (const RunFolderBusy& e) {
-    std::fprintf(stderr, "%s%s is in use by %s: one process runs a run folder at a time; stop that one first "
-                 "(SIGINT), or wait for it\n", who.c_str(), dir.c_str(), e.what());
-    return 2;
-  } catch (const RunFolderLockError& e) {
-    std::fprintf(stderr, "%s%s\n", who.c_str(), e.what());
-    return 2;
-  }
   auto log = make_logger("launch", dir + "/launch.log", false);
   Console con(!o.quiet, *log, rank);
   // Under mpirun's default binding (one core per rank for np ≤ 2, a socket above) every child would share this

@@ -78,6 +78,8 @@ int main(int argc, char** argv) {
     if (!lock_refusal.empty()) std::fprintf(stderr, "rcac-train: %s\n", lock_refusal.c_str());
     return mpi.finish(2, true, "rcac-train");
   }
+  if (!folder_lock->node_local_warning().empty() && o.rank == 0)
+    std::fprintf(stderr, "rcac-train: warning: %s\n", folder_lock->node_local_warning().c_str());
   // Every rank looks before any writes (rank 0 writes the directory's config.yaml).
   bool taken = !o.resume && std::filesystem::exists(o.run_dir + "/config.yaml");
   if (o.any_rank) taken = o.any_rank(taken);

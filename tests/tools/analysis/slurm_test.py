@@ -97,14 +97,22 @@ class SlurmCase(unittest.TestCase):
         fcntl.flock(cls.lock, fcntl.LOCK_EX)  # one Slurm at a time on this machine
         cls.root = tempfile.mkdtemp(prefix="rcac-slurm-")
         cls.slurm = os.path.join(cls.root, "slurm")
-        cls.env = start_slurm(cls.slurm)
+        try:
+            cls.env = start_slurm(cls.slurm)
+        except BaseException:  # tearDownClass does not run after a failed setUpClass: let the next class go on
+            shutil.rmtree(cls.root, ignore_errors=True)
+            fcntl.flock(cls.lock, fcntl.LOCK_UN)
+            cls.lock.close()
+            raise
 
     @classmethod
     def tearDownClass(cls):
-        stop_slurm(cls.slurm, cls.env)
-        shutil.rmtree(cls.root, ignore_errors=True)
-        fcntl.flock(cls.lock, fcntl.LOCK_UN)
-        cls.lock.close()
+        try:
+            stop_slurm(cls.slurm, cls.env)
+        finally:
+            shutil.rmtree(cls.root, ignore_errors=True)
+            fcntl.flock(cls.lock, fcntl.LOCK_UN)
+            cls.lock.close()
 
     def tearDown(self):
         # Whatever a test left in the queue (a failure midway) is cancelled, so that no test sees another's jobs.
@@ -294,7 +302,7 @@ class SlurmSweep(SlurmCase):
         for kind in ("crash", "cpu"):
             d = os.path.join(self.root, "bin-" + kind)
             os.makedirs(d)
-            for b in ("rcac-train", "rcac-launch"):
+            for b in ("rcac-train", "rcac-launch", "rcac-cpu-check"):
                 os.symlink(os.path.join(real, b), os.path.join(d, b))
             bins[kind] = d
         os.remove(os.path.join(bins["crash"], "rcac-train"))
@@ -324,21 +332,54 @@ class SlurmSweep(SlurmCase):
         self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
         self.assertIn("sbatch refused", r.stderr)
         self.assertEqual(self.states(g, out)["cartpole_swingup-state-s1"], "failed")
+        # A local sweep that moves the cell on afterwards (here stopped midway) makes that record stale: the cell
+        # shows as its folder says, in --status and --export.
+        longer = self.grid("fails-longer", steps=50000000, ckpt=50)
+        p = subprocess.Popen([sys.executable, SWEEP, longer, "--out", out], stdout=subprocess.DEVNULL,
+                             stderr=subprocess.STDOUT, env=self.env)
+        self.assertTrue(self.wait_for_checkpoint(os.path.join(out, "cartpole_swingup-state-s1")))
+        p.send_signal(signal.SIGINT)
+        self.assertEqual(p.wait(timeout=120), 0)
+        self.assertEqual(self.states(longer, out)["cartpole_swingup-state-s1"], "interrupted")
+        r = self.sweep(longer, "--out", out, "--export", os.path.join(self.root, "fails-export"))
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        with open(os.path.join(self.root, "fails-export", "sweep.csv")) as f:
+            row = next(csv.DictReader(f))
+        self.assertEqual(row["state"], "interrupted")
+        self.assertRegex(row["last_eval"], r"^[-0-9.]+@[0-9]+$")  # the evaluation, not a task's detail
 
-    def test_a_held_task_shows_held_and_is_submitted_again(self):
+    def test_a_users_hold_is_left_alone_and_slurms_own_hold_is_cancelled_and_resubmitted(self):
         g = self.grid("held")
         out = os.path.join(self.root, "held")
-        job = self.submit(g, out, "--sbatch-arg=--hold")
+        job = self.submit(g, out, "--sbatch-arg=--hold")  # a user's hold (JobHeldUser)
         states, text = self.status(g, out)
         self.assertEqual(states["cartpole_swingup-state-s1"][0], "held", text)
-        self.assertIn("JobHeld", states["cartpole_swingup-state-s1"][1])
+        self.assertIn("JobHeldUser", states["cartpole_swingup-state-s1"][1])
         r = self.sweep(g, "--out", out, "--slurm")
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-        self.assertIn("held by Slurm", r.stdout)
-        self.assertIn("submitted job array", r.stdout)
-        self.assertTrue(self.wait(self.queue_empty, 120))
+        self.assertIn(f"is held (JobHeldUser): not submitted again; release it (scontrol release {job}_0)", r.stdout)
+        self.assertFalse(os.path.exists(os.path.join(out, "slurm", "array-2.sh")))
+        run(["scontrol", "release", job], self.env)
+        self.assertTrue(self.wait(lambda: not self.squeue(job), 120))
         self.assertEqual(self.states(g, out)["cartpole_swingup-state-s1"], "done")
-        self.assertFalse(self.squeue(job))
+        # Slurm's own hold (a task requeued held, as after a failed launch: SPECIAL_EXIT) would wait forever: the
+        # next --slurm cancels it and submits the cell again, which resumes it.
+        g = self.grid("held2", steps=50000000, ckpt=50)
+        out = os.path.join(self.root, "held2")
+        cell = os.path.join(out, "cartpole_swingup-state-s1")
+        job = self.submit(g, out)
+        self.assertTrue(self.wait_for_checkpoint(cell), "no checkpoint")
+        r = run(["scontrol", "requeuehold", "State=SpecialExit", job + "_0"], self.env)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertTrue(self.wait(lambda: self.squeue(job + "_0") == "SPECIAL_EXIT", 90))
+        states, text = self.status(g, out)
+        self.assertEqual(states["cartpole_swingup-state-s1"][0], "held", text)
+        r = self.sweep(g, "--out", out, "--slurm")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn(f"task {job}_0 is held by Slurm", r.stdout)
+        self.assertIn("cancelled there and submitted again", r.stdout)
+        self.assertIn("submitted job array", r.stdout)
+        self.assertTrue(self.wait(lambda: "resumed from" in read(os.path.join(cell, "train.log")), 90))
 
     def test_a_task_killed_outright_shows_as_slurms_records_say_and_leaves_no_run_behind(self):
         g = self.grid("killed", steps=50000000, ckpt=50)
@@ -414,6 +455,20 @@ class SlurmLocalScript(SlurmCase):
         self.assertTrue(self.queue_empty())
         r = run(["sinfo", "-h", "-o", "%t"], self.env)
         self.assertEqual(r.stdout.strip(), "idle")
+        # The fresh Slurm numbers jobs from 1 again: another folder's new job gets the id this folder recorded. It is
+        # not this folder's (its script differs): --status does not show it, --slurm neither skips nor cancels it.
+        with open(os.path.join(out, "slurm", "array-1.job")) as f:
+            old = f.read().strip()
+        other = os.path.join(self.root, "other")
+        new = self.submit(self.grid("other"), other, "--sbatch-arg=--hold")
+        self.assertEqual(new, old)
+        states, text = self.status(g, out)
+        self.assertEqual(states["cartpole_swingup-state-s1"][0], "interrupted", text)
+        r = self.sweep(g, "--out", out, "--slurm")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertNotIn("held", r.stdout)
+        self.assertIn("submitted job array", r.stdout)
+        self.assertIn("PENDING", self.squeue(new + "_0"))  # the other folder's task is still there
 
 
 if __name__ == "__main__":

@@ -314,6 +314,26 @@ class Sweep(unittest.TestCase):
         self.assertEqual(index(self.out)["cartpole_swingup-state-s1"]["state"], "done")
         self.assertEqual(read(os.path.join(cell, "train.log")).count("resumed from"), 1)
 
+    def test_an_unstarted_folder_is_emptied_under_its_lock_and_never_while_held(self):
+        import fcntl
+        import sys
+        sys.path.insert(0, os.path.join(TOOLS, "analysis"))
+        import grid_cells
+        d = os.path.join(self.root, "cell")
+        os.makedirs(os.path.join(d, "sub"))
+        for name in ("train.log", "config.yaml", "sub/x"):
+            open(os.path.join(d, name), "w").close()
+        with open(os.path.join(d, "run.lock"), "w") as held:
+            fcntl.flock(held, fcntl.LOCK_EX)  # a process that has just taken the folder
+            self.assertFalse(grid_cells.clear_unstarted(d))
+            self.assertEqual(sorted(os.listdir(d)), ["config.yaml", "run.lock", "sub", "train.log"])
+            self.assertEqual(grid_cells.folder_holder(d), "a process starting up")
+        inode = os.stat(os.path.join(d, "run.lock")).st_ino
+        self.assertTrue(grid_cells.clear_unstarted(d))
+        self.assertEqual(os.listdir(d), ["run.lock"])  # the lock file itself stays, the same file
+        self.assertEqual(os.stat(os.path.join(d, "run.lock")).st_ino, inode)
+        self.assertIsNone(grid_cells.folder_holder(d))
+
     def test_slurm_time_limits_parse_in_every_form_sbatch_takes(self):
         import sys
         sys.path.insert(0, os.path.join(TOOLS, "analysis"))

@@ -84,10 +84,12 @@ TEST(Launch, ARunActsLearnsEvaluatesCheckpointsAndStopsCleanlyOnSigint) {
   }
   EXPECT_LE(run.b().updates.load(), run.b().agent_steps.load() + 8) << "the replay ratio (1) holds";
 
-  // A second launcher for the same directory is refused while the run is live.
+  // A second launcher for the same directory is refused while the run is live, by the folder's lock, naming the
+  // launcher that holds it; nothing of the folder is touched.
   const auto second = run_command(std::string(RCAC_LAUNCH_BIN) + " --resume " + dir + " 2>&1");
   EXPECT_EQ(second.status, 2);
-  EXPECT_NE(second.out.find("is live"), std::string::npos) << second.out;
+  EXPECT_NE(second.out.find("is in use by pid " + std::to_string(pid) + " on host "), std::string::npos) << second.out;
+  EXPECT_NE(second.out.find("(rcac-launch, since "), std::string::npos) << second.out;
 
   // The inspector's snapshot is the run's real processes and counters.
   const uint64_t steps_before = run.b().agent_steps.load();

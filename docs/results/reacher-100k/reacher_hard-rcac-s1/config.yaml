@@ -6,7 +6,7 @@ action_repeat: 4  # env steps per agent step (set per task)
 init_steps: 1000  # random agent steps before learning; then that many updates
 eval_every: 5000  # env steps between evaluations (and one at step 0)
 eval_episodes: 10  # episodes of tanh(mu) of the task policy per evaluation
-threads: 1  # OpenMP threads of the learner; 0 = OMP_NUM_THREADS or all cores
+threads: 2  # OpenMP threads of the learner; 0 = OMP_NUM_THREADS or all cores
 image_size: 84  # square frame size in pixels
 frame_stack: 3  # frames per observation
 render_quality: dmc  # dmc: shadows, 4x MSAA, reflections; fast: none of them
@@ -53,4 +53,4 @@ eval_video: false  # save episode 0 of every evaluation as PNG frames (and mp4 w
 replay_checksums: false  # every replay slot carries a checksum the learner verifies (tests, debugging)
 precision: bf16  # the learner's conv/deconv products: fp32, or bf16 operands with fp32 sums (needs AVX512-BF16)
 conv_kernel: winograd  # the fp32 stride-1 3x3 conv kernel (auto: winograd); a run's config.yaml names the one that ran it
-bf16_kernel: avx512-bf16/direct/convs  # the bf16 kernels, family/variant/layers (none for fp32; auto: this CPU's best family, all layers); a run's config.yaml names the one that ran it
+bf16_kernel: avx512-bf16/direct/convs  # the bf16 kernels, family/variant/layers (none for fp32; auto: this CPU's best family, direct, convs); a run's config.yaml names the one that ran it
