@@ -419,12 +419,20 @@ TEST(Train, CsvFilesHaveTheDocumentedColumns) {
 namespace rcac {
 namespace {
 
+// Under AddressSanitizer the ranks' updates are several times slower (and two such suites' tests share the cores):
+// the bounds that tell a hang from a slow run scale with it.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kSlow = 3;
+#else
+constexpr int kSlow = 1;
+#endif
+
 // rcac-train over 2 MPI ranks on loopback. OpenMPI refuses root unless these are set: set for these commands only.
-// A command that hangs is killed after 120 s (a test of a hang must end). env: more variables for the job.
+// A command that hangs is killed after 120 s (360 s under ASan; a test of a hang must end). env: more variables.
 Result run_ranks(int n, const std::string& args, const std::string& env = "") {
   // ASan: OpenMPI keeps allocations past MPI_Finalize, which the leak check would count against rcac.
   return testing::run_command("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 "
-                              "ASAN_OPTIONS=detect_leaks=0 " + env + " timeout -k 10 120 " +
+                              "ASAN_OPTIONS=detect_leaks=0 " + env + " timeout -k 10 " + std::to_string(120 * kSlow) + " " +
                               std::string(RCAC_MPIEXEC) + " --oversubscribe -np " + std::to_string(n) + " " +
                               std::string(RCAC_TRAIN_BIN) + " " + args + " 2>&1");
 }
@@ -485,7 +493,7 @@ TEST(TrainRanks, OneRanksFailureEndsTheWholeJob) {
                                k.fault);
     const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_NE(r.status, 0) << r.out;
-    EXPECT_LT(took, 60.0) << r.out;
+    EXPECT_LT(took, 60.0 * kSlow) << r.out;
     const std::string log0 = slurp(d + "/train.log"), log1 = slurp(d + "/rank-1/train.log");
     if (k.agreed) {
       for (const std::string* log : {&log0, &log1})
