@@ -25,6 +25,12 @@ def needs_file(bin_dir):
     return None
 
 
+def the_check(bin_dir):
+    """(cpu-needs.txt, rcac-cpu-check) of a build, or (None, None) for a build older than the check."""
+    path, check = needs_file(bin_dir), os.path.join(bin_dir, "rcac-cpu-check")
+    return (path, check) if path and os.access(check, os.X_OK) else (None, None)
+
+
 def build_line(path):
     with open(path, encoding="utf-8") as f:
         for line in f:
@@ -47,9 +53,8 @@ def cpu_model(cpuinfo="/proc/cpuinfo"):
 def missing_instructions(bin_dir):
     """"" where this CPU runs the binaries of bin_dir (or the build predates the check: no cpu-needs.txt or no
     rcac-cpu-check beside it); else the message saying which instruction sets are missing and what to do."""
-    path = needs_file(bin_dir)
-    check = os.path.join(bin_dir, "rcac-cpu-check")
-    if not path or not os.access(check, os.X_OK):
+    path, check = the_check(bin_dir)
+    if not path:
         return ""
     r = subprocess.run([check, path], capture_output=True, text=True)
     if r.returncode == 0:
@@ -66,9 +71,8 @@ def missing_instructions(bin_dir):
 def missing_on_ranks(bin_dir, ranks, threads):
     """missing_instructions on every rank's node of a cell over several ranks (srun, one check per rank), "" where
     all pass."""
-    path = needs_file(bin_dir)
-    check = os.path.join(bin_dir, "rcac-cpu-check")
-    if not path or not os.access(check, os.X_OK):
+    path, check = the_check(bin_dir)
+    if not path:
         return ""
     r = subprocess.run(["srun", f"--ntasks={ranks}", f"--cpus-per-task={threads}", "--kill-on-bad-exit=0", "--label",
                         check, path], capture_output=True, text=True)

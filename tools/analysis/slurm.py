@@ -454,15 +454,16 @@ def cell_of(cells_file, index):
     return None
 
 
+def leave_to_holder(out, c, task, holder):
+    """The task's end where another process runs its cell: recorded, said, exit 0."""
+    write_state(out, c.name, "elsewhere", f"{task}: run by {holder}")
+    grid_cells.say(f"rcac-sweep: {c.name} is being run by {holder}: this task leaves it to that process")
+    return 0
+
+
 def run_one_cell(grid, out, cells_file, index, threads, ranks, task):
     """One array task: its cell started or resumed in the foreground. Returns the exit status."""
-    cell_name = None
-    with open(cells_file, encoding="utf-8") as f:
-        for line in f:
-            if line.strip() and not line.startswith("#"):
-                i, c = line.split("\t", 1)
-                if int(i) == index:
-                    cell_name = c.strip()
+    cell_name = cell_of(cells_file, index)
     cells = [c for c in grid_cells.cells_of(grid, out) if c.name == cell_name]
     if not cells:
         raise grid_cells.GridError(f"array index {index} names no cell of the grid ({cells_file})")
@@ -474,9 +475,7 @@ def run_one_cell(grid, out, cells_file, index, threads, ranks, task):
         grid_cells.say(f"rcac-sweep: {c.name} is done already")
         return 0
     if c.holder:  # another process runs it (a local sweep, a second submission's task): left to it
-        write_state(out, c.name, "elsewhere", f"{task}: run by {c.holder}")
-        grid_cells.say(f"rcac-sweep: {c.name} is being run by {c.holder}: this task leaves it to that process")
-        return 0
+        return leave_to_holder(out, c, task, c.holder)
     start_ckpt = newest_checkpoint(c)
     binary = grid_cells.find_binary("rcac-train" if grid["runner"] == "train" else "rcac-launch")
     missing = cpu_check.missing_instructions(os.path.dirname(binary))
@@ -487,10 +486,7 @@ def run_one_cell(grid, out, cells_file, index, threads, ranks, task):
         if missing:
             raise cpu_check.CpuMismatch(missing)
     if os.path.isdir(c.run_dir) and not c.checkpoints() and not grid_cells.clear_unstarted(c.run_dir):
-        holder = grid_cells.folder_holder(c.run_dir) or "another process"  # taken since classify(): left to it
-        write_state(out, c.name, "elsewhere", f"{task}: run by {holder}")
-        grid_cells.say(f"rcac-sweep: {c.name} is being run by {holder}: this task leaves it to that process")
-        return 0
+        return leave_to_holder(out, c, task, grid_cells.folder_holder(c.run_dir) or "another process")
     cmd = c.command(binary, threads)
     if ranks > 1:
         cmd = ["srun", "--mpi=pmix", "--kill-on-bad-exit=1", f"--ntasks={ranks}",
@@ -538,9 +534,7 @@ def run_one_cell(grid, out, cells_file, index, threads, ranks, task):
     c.read_progress()
     holder = grid_cells.folder_holder(c.run_dir) if code == 2 else None
     if holder:  # refused: another process took the folder between our look and the child's start
-        write_state(out, c.name, "elsewhere", f"{task}: run by {holder}")
-        grid_cells.say(f"rcac-sweep: {c.name} is being run by {holder}: this task leaves it to that process")
-        return 0
+        return leave_to_holder(out, c, task, holder)
     if c.finished():
         write_state(out, c.name, "done", task)
         grid_cells.say(f"rcac-sweep: {c.name} done at {c.env_steps:,} env steps")
