@@ -16,6 +16,14 @@
 
 namespace rcac::testing {
 
+// Under AddressSanitizer the tools run several times slower (and the suite's tests share two cores): the bounds that
+// tell a hang from a slow run scale by this.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kSlow = 3;
+#else
+constexpr int kSlow = 1;
+#endif
+
 struct CommandResult {
   int status;       // the exit status, or -1 if the command did not exit normally
   std::string out;  // what it wrote to stdout (add "2>&1" to the command for stderr too)

@@ -4,10 +4,13 @@ mean evaluation return (over seeds), the std over seeds of the final return, the
 by its env-step span: the mean return over training), and the env steps at which the mean curve first reaches a
 threshold; then the statistics of Agarwal et al. (NeurIPS 2021) per task and over all the tasks: the interquartile
 mean (IQM) over runs of the final return, the AUC, the best evaluation mean and the best evaluation episode, each
-with a 95 % stratified-bootstrap interval, and the probability of improvement P(X > Y) of one mode over another.
+with a 95 % stratified-bootstrap interval from 5 runs on (below, the runs' range, labelled as such), and the
+probability of improvement P(X > Y) of one mode over another.
 
-  rcac-compare RUN_OR_FOLDER... [--threshold R | --threshold-frac F] [--at STEPS] [--json]
+  rcac-compare RUN_OR_FOLDER... [--threshold R | --threshold-frac F] [--at STEPS] [--json] [--allow-duplicates]
 --at STEPS: only the evaluations up to STEPS env steps (an unfinished grid's modes compared at one point).
+A (task, mode, seed) found twice (a run and its longer continuation, one folder named twice) is refused, naming
+both folders, unless --allow-duplicates. Bad input (no run, a duplicate, an unreadable file) exits 2.
 
 --threshold R: an absolute return; --threshold-frac F (default 0.8): F × the best final mean of the task's modes.
 Every number of a task is taken on one evaluation grid, the points every run of the task (all modes) has
@@ -31,9 +34,11 @@ def rank(mode):
 
 
 def improvement(a, b, tasks):
-    """P(a > b) of every score over the given tasks' runs ({task: {mode: summary}}), with the runs it rests on."""
+    """P(a > b) of every score over the given tasks' runs ({task: {mode: summary}}), with the runs it rests on.
+    interval: whether its bootstrap interval is shown (every task has MIN_RUNS_FOR_CI runs of both modes)."""
     entry = {"tasks": list(tasks), "runs": [sum(t[a]["runs"] for t in tasks.values()),
-                                            sum(t[b]["runs"] for t in tasks.values())]}
+                                            sum(t[b]["runs"] for t in tasks.values())],
+             "interval": all(min(t[a]["runs"], t[b]["runs"]) >= rcac_runs.MIN_RUNS_FOR_CI for t in tasks.values())}
     for k in rcac_runs.SCORES:
         if any(t[a]["scores"][k] is None or t[b]["scores"][k] is None for t in tasks.values()):
             entry[k] = None
@@ -60,9 +65,10 @@ def aggregate(result):
             if any(s is None for s in stats):
                 entry[k] = None
                 continue
-            point, ci = rcac_runs.stratified_iqm(
-                [[v / rcac_runs.max_return(task) for v in s["values"]] for task, s in zip(tasks, stats)])
-            entry[k] = {"iqm": point, "ci": ci}
+            strata = [[v / rcac_runs.max_return(task) for v in s["values"]] for task, s in zip(tasks, stats)]
+            point, ci = rcac_runs.stratified_iqm(strata)
+            entry[k] = dict({"iqm": point, "ci": ci},
+                            **rcac_runs.shown_interval(entry["runs"], ci, [v for st in strata for v in st]))
         out["modes"][m] = entry
     for a in modes:
         for b in modes:
@@ -72,8 +78,11 @@ def aggregate(result):
     return out
 
 
-def compare(paths, threshold=None, threshold_frac=0.8, at=None):
-    groups = rcac_runs.group(rcac_runs.find_runs(paths))
+def compare(paths, threshold=None, threshold_frac=0.8, at=None, allow_duplicates=False):
+    runs = rcac_runs.find_runs(paths)
+    if not allow_duplicates:
+        rcac_runs.refuse_duplicates(runs)
+    groups = rcac_runs.group(runs)
     out = {}
     for task in sorted({t for t, _ in groups}):
         members = {mode: runs for (t, mode), runs in sorted(groups.items(), key=lambda kv: rank(kv[0][1]))
@@ -121,40 +130,51 @@ def count(v):
 
 
 def fmt_ci(s, digits):
-    """IQM [lo, hi] of one score."""
+    """IQM [lo, hi] of one score (its 95 % bootstrap interval), or IQM (range lo–hi) below MIN_RUNS_FOR_CI runs."""
     if s is None:
         return "—"
-    return f"{s['iqm']:.{digits}f} [{s['ci'][0]:.{digits}f}, {s['ci'][1]:.{digits}f}]"
+    lo, hi = s["interval"]
+    if s["interval_kind"] == "range":
+        return f"{s['iqm']:.{digits}f} (range {lo:.{digits}f}–{hi:.{digits}f})"
+    return f"{s['iqm']:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
-def fmt_p(s):
-    return "—" if s is None else f"{s['p']:.2f} [{s['ci'][0]:.2f}, {s['ci'][1]:.2f}]"
+def fmt_p(s, interval=True):
+    """P(X > Y) to 3 decimals, with its bootstrap interval where both modes have MIN_RUNS_FOR_CI runs per task."""
+    if s is None:
+        return "—"
+    return f"{s['p']:.3f}" + (f" [{s['ci'][0]:.3f}, {s['ci'][1]:.3f}]" if interval else "")
 
 
 def few_runs_note(counts):
-    """A line under a statistics table that says what few runs do to the IQM and its interval (None: 4 or more)."""
+    """A line under a statistics table that says what few runs do to the IQM and its interval (None: from
+    MIN_RUNS_FOR_CI runs on)."""
     lo, hi = min(counts), max(counts)
-    if lo >= 4:
+    if lo >= rcac_runs.MIN_RUNS_FOR_CI:
         return None
-    what = {1: "the IQM of 1 run is its score and its interval a point",
+    what = {1: "the IQM of 1 run is its score",
             2: "the IQM of 2 runs is their mean",
-            3: "the IQM of 3 runs is (x1 + 4·x2 + x3) / 6 of the sorted scores, the median weighted most"}
-    said = "; ".join(what[n] for n in sorted(set(counts)) if n < 4)
-    return (f"Only {lo}{'' if lo == hi else f'–{hi}'} run{'' if hi == 1 else 's'} per mode: {said}. Intervals resampled from so few runs "
-            "are wide and rough: read them as such, not as significance (a P(X > Y) of 1.00 [1.00, 1.00] only says "
-            "that every run of X beat every run of Y).")
+            3: "the IQM of 3 runs is their mean (trim_mean 0.25 cuts ⌊3/4⌋ = 0 runs from each end)",
+            4: "the IQM of 4 runs is the mean of the middle two"}
+    said = "; ".join(what[n] for n in sorted(set(counts)) if n < rcac_runs.MIN_RUNS_FOR_CI)
+    return (f"Only {lo}{'' if lo == hi else f'–{hi}'} run{'' if hi == 1 else 's'} per mode: {said}. Below "
+            f"{rcac_runs.MIN_RUNS_FOR_CI} runs a mode's interval is the range of its runs, labelled (range lo–hi), "
+            "not a 95 % interval: the range of n runs covers the median of their distribution with probability "
+            "1 − 2^(1−n) (50 % at 2, 75 % at 3, 88 % at 4), and a bootstrap of so few runs is no wider; P(X > Y) is "
+            "given without an interval there (1.000 only says that every run of X beat every run of Y).")
 
 
 def print_statistics(rows, digits, lead, pois):
     """The IQM table (rows: (label, runs, scores, extra cells)) and the P(X > Y) lines under it."""
-    print(f"\n| {lead} | runs | " + " | ".join(f"{SCORE_NAMES[k]}: IQM [95 % CI]" for k in rcac_runs.SCORES) + " |")
+    print(f"\n| {lead} | runs | " + " | ".join(f"{SCORE_NAMES[k]}: IQM [95 % CI] or (range)" for k in rcac_runs.SCORES) + " |")
     print("|---|---|" + "---|" * len(rcac_runs.SCORES))
     for label, runs, scores in rows:
         print(f"| {label} | {runs} | " + " | ".join(fmt_ci(scores[k], digits) for k in rcac_runs.SCORES) + " |")
     for (a, b), e in pois:
         print(f"P({a} > {b}), {e['runs'][0]} vs {e['runs'][1]} runs" +
               (f" over {len(e['tasks'])} tasks" if len(e["tasks"]) > 1 else "") + ": " +
-              " · ".join(f"{SCORE_NAMES[k]} {fmt_p(e[k])}" for k in rcac_runs.SCORES))
+              " · ".join(f"{SCORE_NAMES[k]} {fmt_p(e[k], e['interval'])}" for k in rcac_runs.SCORES) +
+              ("" if e["interval"] else f" (no interval: fewer than {rcac_runs.MIN_RUNS_FOR_CI} runs of a mode)"))
 
 
 def floor_note(d):
@@ -182,7 +202,8 @@ def print_task(task, modes):
     print_statistics([(m, s["runs"], s["scores"]) for m, s in modes.items()], 1, "mode", pois)
     print("IQM: the mean of the runs' scores with ⌊n/4⌋ cut from each end (rliable's trim_mean 0.25); [95 % CI]: percentile "
           f"interval of {rcac_runs.BOOTSTRAP_RESAMPLES:,} bootstrap resamples of the runs (seed "
-          f"{rcac_runs.BOOTSTRAP_SEED}); P(X > Y): the share of run pairs where X scores higher, ties ½.")
+          f"{rcac_runs.BOOTSTRAP_SEED}), from {rcac_runs.MIN_RUNS_FOR_CI} runs on; (range): the runs' lowest and "
+          "highest score, below that; P(X > Y): the share of run pairs where X scores higher, ties ½.")
     note = few_runs_note([s["runs"] for s in modes.values()])
     if note:
         print(note)
@@ -231,7 +252,8 @@ def print_aggregate(agg, result):
     pois = [(tuple(k.split(">")), e) for k, e in agg["probability_of_improvement"].items()
             if rank(k.split(">")[0]) < rank(k.split(">")[1])]
     print_statistics([(f"{m} ({len(e['tasks'])} task{'' if len(e['tasks']) == 1 else 's'})", e["runs"], e) for m, e in modes.items()], 3, "mode", pois)
-    print("Intervals: stratified bootstrap (each task's runs resampled within the task), "
+    print("Intervals: stratified bootstrap (each task's runs resampled within the task; the pooled scores' range "
+          f"below {rcac_runs.MIN_RUNS_FOR_CI} runs), "
           f"{agg['bootstrap']['resamples']:,} resamples, seed {agg['bootstrap']['seed']}; P(X > Y) averaged over the "
           "tasks both ran.")
     note = few_runs_note([s["runs"] for t in result.values() for s in t.values()])
@@ -251,11 +273,14 @@ def main():
                    help="threshold as a fraction of the task's best final mean (default 0.8)")
     p.add_argument("--at", type=int, help="use only the evaluations up to this many env steps")
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    p.add_argument("--allow-duplicates", action="store_true",
+                   help="pool runs that share a (task, mode, seed) instead of refusing them")
     args = p.parse_args()
     try:
-        result, agg = compare(args.runs, args.threshold, args.threshold_frac, args.at)
+        result, agg = compare(args.runs, args.threshold, args.threshold_frac, args.at, args.allow_duplicates)
     except rcac_runs.RunError as e:
-        sys.exit(f"rcac-compare: {e}")
+        print(f"rcac-compare: {e}", file=sys.stderr)
+        sys.exit(2)
     if args.json:
         for task in result.values():
             for s in task.values():

@@ -17,7 +17,10 @@ rcure_mean, q_mean, ...) instead of the evaluation return; π_cure's columns dra
 (sac_ae), and a column older files lack draws no line for their group. train.csv rows of seeds logged at different
 env steps are interpolated onto one step grid (rcac_runs.resampled). --by groups the lines by another config key
 (e.g. precision) instead of the mode. The reference CSV has the columns task,mode,env_steps,return
-(a label column is optional). Never writes into a run."""
+(a label column is optional). r_cure by source (rcure_task, rcure_cure, rcure_random) of files written before the
+rcure_reset column was booked under the action taken at o, a coin independent of o: those lines are marked "old
+labelling" and a warning says what they mean (rcure_random was then the states where the warm-up acted, not those
+it led to). A (task, mode, seed) found twice is refused unless --allow-duplicates; bad input exits 2. Never writes into a run."""
 
 import argparse
 import csv
@@ -29,6 +32,14 @@ sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import rcac_runs  # noqa: E402
 
 COLORS = {"rcac": "#d62728", "sac_ae": "#1f77b4", "state": "#2ca02c"}
+# The columns whose meaning changed with the booking by who led to o (the rcure_reset column marks the change).
+RELABELLED = ("rcure_task", "rcure_cure", "rcure_random")
+
+
+def old_labelling(run):
+    """Whether a run's r_cure by source was booked under the action taken at o (a diagnostics.csv without the
+    rcure_reset column): its π_task / π_cure split measures nothing (docs/diagnostics.md)."""
+    return rcac_runs.has_diagnostics(run) and not rcac_runs.has_column(run, "rcure_reset")
 
 
 def load_reference(path):
@@ -45,7 +56,9 @@ def load_reference(path):
 
 def plot_curves(args, plt):
     runs = rcac_runs.find_runs(args.runs)
-    groups = rcac_runs.group(runs, args.by)
+    groups = rcac_runs.group(runs, args.by)  # first: it names a --by key a run lacks
+    if not args.allow_duplicates:
+        rcac_runs.refuse_duplicates(runs, args.by)
     tasks = sorted({task for task, _ in groups})
     refs = load_reference(args.reference) if args.reference else {}
     cols = min(4, len(tasks))
@@ -78,8 +91,11 @@ def plot_curves(args, plt):
             name = mode if args.by == "mode" else f"{args.by}: {mode}"
             # A curve of one evaluation is a point: drawn as a marker (a line through one point draws nothing).
             marker = "o" if len(grid) == 1 else None
-            ax.plot(grid, mean, label=f"{name} ({len(members)} seed{'s' if len(members) > 1 else ''})", color=color,
-                    marker=marker)
+            old = args.metric in RELABELLED and [r.path for r in members if old_labelling(r)]
+            if old:
+                panel.setdefault("old_labelling", []).append({args.by: mode, "runs": old})
+            ax.plot(grid, mean, label=f"{name} ({len(members)} seed{'s' if len(members) > 1 else ''})" +
+                    (", old labelling" if old else ""), color=color, marker=marker, linestyle=":" if old else None)
             if len(members) > 1:
                 ax.fill_between(grid, [m - s for m, s in zip(mean, std)], [m + s for m, s in zip(mean, std)],
                                 alpha=0.25, color=color, linewidth=0)
@@ -102,6 +118,12 @@ def plot_curves(args, plt):
               ("the runs' diagnostics.csv files were written before that column existed"
                if any(p.get("missing") for p in summary["panels"]) else
                "no group's runs share a point (or, for a π_cure column, no group's π_cure acted)"), file=sys.stderr)
+    old = [r for p in summary["panels"] for o in p.get("old_labelling", []) for r in o["runs"]]
+    if old:
+        print(f"rcac-plot: {len(old)} run{'s' if len(old) > 1 else ''} booked r_cure by source under the action taken "
+              "at o (diagnostics.csv without rcure_reset, dotted and marked 'old labelling'): that source is a coin "
+              "drawn independently of o, so their π_task / π_cure split measures nothing, and their rcure_random "
+              "is the states where the warm-up acted, not those it led to: " + ", ".join(old), file=sys.stderr)
     for k in range(len(tasks), rows * cols):
         fig.delaxes(axes[k // cols][k % cols])
     if args.title:
@@ -183,6 +205,8 @@ def main():
     p.add_argument("--video", help="draw a strip of an evaluation video folder (<run>/video/eval-N) instead")
     p.add_argument("--every", type=int, default=10, help="with --video: every K-th frame (default 10)")
     p.add_argument("--dpi", type=int, default=110, help="the PNG's resolution (default: %(default)s)")
+    p.add_argument("--allow-duplicates", action="store_true",
+                   help="pool runs that share a (task, mode, seed) instead of refusing them")
     args = p.parse_args()
     if not args.runs and not args.gallery and not args.video:
         p.error("name at least one run directory (or --gallery DIR, or --video DIR)")
@@ -201,7 +225,8 @@ def main():
         else:
             summary = plot_curves(args, plt)
     except rcac_runs.RunError as e:
-        sys.exit(f"rcac-plot: {e}")
+        print(f"rcac-plot: {e}", file=sys.stderr)
+        sys.exit(2)
     if args.summary:
         with open(args.summary, "w", encoding="utf-8") as f:
             json.dump(summary, f, indent=2)

@@ -105,9 +105,10 @@ DIAGNOSTICS = ("coverage", "coverage_task", "coverage_cure", "probe_error", "rcu
                "coverage_cure_only", "coverage_task_matched", "coverage_cure_matched", "states_matched",
                "cure_acted", "probe_floor", "rcure_new_random", "rcure_new_task", "rcure_new_cure",
                "rcure_new_reset")
-# About π_cure's transitions (or, for the matched columns, a count set by them): empty for a mode without π_cure.
-CURE_COLUMNS = ("coverage_cure", "rcure_cure", "rcure_new_cure", "states_cure", "coverage_cure_only", "coverage_task_matched",
-                "coverage_cure_matched", "states_matched")
+# About π_cure's transitions (or, for the matched and the exclusive columns, set by them: without π_cure "only π_task"
+# is just π_task's coverage): empty for a mode without π_cure.
+CURE_COLUMNS = ("coverage_cure", "rcure_cure", "rcure_new_cure", "states_cure", "coverage_cure_only",
+                "coverage_task_only", "coverage_task_matched", "coverage_cure_matched", "states_matched")
 # eval.csv's series by metric name: "return" the mean over the episodes, "max_episode" the best one.
 EVAL_METRICS = ("return", "max_episode")
 
@@ -414,13 +415,43 @@ def probability_of_improvement(pairs, resamples=BOOTSTRAP_RESAMPLES, seed=BOOTST
     return point / len(pairs), percentile_interval(boot / len(pairs))
 
 
+# Below this many runs a group's interval is the range of its runs, not a bootstrap interval: the range of n runs
+# covers the median of their distribution with probability 1 − 2^(1−n) (50 % at 2, 75 % at 3, 88 % at 4, 94 % at 5),
+# and the percentile bootstrap of so few runs is that range or narrower, whatever CONFIDENCE says.
+MIN_RUNS_FOR_CI = 5
+
+
+def shown_interval(runs, ci, values):
+    """The interval a table shows beside an IQM: {"interval": [lo, hi], "interval_kind": "95 % CI" | "range"}. From
+    MIN_RUNS_FOR_CI runs on, the bootstrap interval `ci`; below, the range [min, max] of `values`."""
+    if runs >= MIN_RUNS_FOR_CI:
+        return {"interval": list(ci), "interval_kind": f"{CONFIDENCE * 100:.0f} % CI"}
+    return {"interval": [float(min(values)), float(max(values))], "interval_kind": "range"}
+
+
 def score_stats(values):
-    """A score over the runs of one group: the values, their IQM with its interval, mean and std."""
+    """A score over the runs of one group: the values, their IQM with its bootstrap interval (ci), the interval a
+    table shows (shown_interval: the range below MIN_RUNS_FOR_CI runs), mean and std."""
     if any(v is None for v in values):
         return None
     point, ci = stratified_iqm([values])
     m, s = mean_std(values)
-    return {"runs": len(values), "iqm": point, "ci": ci, "mean": m, "std": s, "values": list(values)}
+    return dict({"runs": len(values), "iqm": point, "ci": ci, "mean": m, "std": s, "values": list(values)},
+                **shown_interval(len(values), ci, values))
+
+
+def refuse_duplicates(runs, by="mode"):
+    """RunError naming both folders when one (task, mode, seed) appears twice in one group (group's `by`) among the
+    runs: the same trajectory (a run and its longer continuation, or one folder given twice) pooled as two runs."""
+    seen = {}
+    for r in runs:
+        key = (r.task, r.mode, r.seed, None if by == "mode" else r.cfg.get(by))
+        if key in seen:
+            what = f"{r.task} {r.mode}" + ("" if by == "mode" else f" {by} {key[3]}")
+            raise RunError(f"{what} seed {r.seed} appears twice: {seen[key].path} and {r.path} — the "
+                           "same run would count twice in every statistic; name one of them (or pass "
+                           "--allow-duplicates if they are different runs that share a seed)")
+        seen[key] = r
 
 
 def run_scores(run, grid):

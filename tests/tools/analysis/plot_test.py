@@ -132,11 +132,15 @@ class PlotAndCompare(unittest.TestCase):
         self.assertEqual(series[0]["env_steps"], [8000, 8800, 9600])
         self.assertEqual(series[0]["mean"], [4.5, 2.5, 0.5])
         self.assertEqual(series[1]["mean"], [4.0, 2.0, 1.0])
-        r = run([os.path.join(TOOLS, "rcac-plot"), root, "--metric", "critic_los", "-o", out])
+        r = run([os.path.join(TOOLS, "rcac-plot"), root, "--by", "precision", "--metric", "critic_los", "-o", out])
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("no column 'critic_los'", r.stderr)
         r = run([os.path.join(TOOLS, "rcac-plot"), root, "--by", "precisio", "-o", out])
         self.assertIn("no 'precisio' key", r.stderr)
+        # By mode alone the two are one (task, mode, seed) twice: refused.
+        r = run([os.path.join(TOOLS, "rcac-plot"), root, "-o", out])
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("cartpole_swingup rcac seed 1 appears twice", r.stderr)
 
     def test_the_diagnostics_are_plotted_and_compared_per_mode(self):
         # diagnostics.csv rows worked by hand: coverage of rcac seeds (0.1, 0.3) and (0.2, 0.5), sac_ae (0.1, 0.2).
@@ -302,6 +306,56 @@ class Statistics(unittest.TestCase):
         self.assertLessEqual(p, ci[1])
         self.assertGreaterEqual(ci[0], 0.5)  # the second task is 1 in every resample, the first at least 0
 
+    @staticmethod
+    def bootstrap_by_hand(draw, values_x, values_y=None, resamples=2000, seed=0):
+        """The bootstrap distribution recomputed with loops from the same generator draws: IQMs of resampled runs
+        (values_y None) or P(X > Y) of resampled pairs."""
+        import numpy as np
+        rng = np.random.default_rng(seed)
+        ix = rng.integers(0, len(values_x), size=(resamples, len(values_x)))
+        iy = None if values_y is None else rng.integers(0, len(values_y), size=(resamples, len(values_y)))
+        out = []
+        for k in range(resamples):
+            xs = sorted(values_x[i] for i in ix[k])
+            if values_y is None:
+                cut = len(xs) // 4
+                mid = xs[cut:len(xs) - cut]
+                out.append(sum(mid) / len(mid))
+            else:
+                ys = [values_y[i] for i in iy[k]]
+                out.append(sum(1.0 if a > b else 0.5 if a == b else 0.0 for a in xs for b in ys) / (len(xs) * len(ys)))
+        return sorted(out)
+
+    def test_the_interval_is_the_95_percentile_of_the_bootstrap_pinned_by_hand(self):
+        import numpy as np
+        x = [float(v) for v in (3, 9, 1, 14, 6, 11, 2, 20, 8, 5)]
+        _, ci = rcac_runs.stratified_iqm([x])
+        boot = self.bootstrap_by_hand(None, x)
+        self.assertAlmostEqual(ci[0], float(np.percentile(boot, 2.5)))
+        self.assertAlmostEqual(ci[1], float(np.percentile(boot, 97.5)))
+        # the level is 95 %: a 50 % interval (25th–75th percentile) lies strictly inside it
+        self.assertLess(ci[0], float(np.percentile(boot, 25)))
+        self.assertGreater(ci[1], float(np.percentile(boot, 75)))
+        y = [float(v) for v in (4, 2, 7, 1, 9, 3)]
+        p, pci = rcac_runs.probability_of_improvement([(x, y)])
+        self.assertAlmostEqual(p, sum(1.0 if a > b else 0.5 if a == b else 0 for a in x for b in y) / 60)
+        boot = self.bootstrap_by_hand(None, x, y)
+        self.assertAlmostEqual(pci[0], float(np.percentile(boot, 2.5)))
+        self.assertAlmostEqual(pci[1], float(np.percentile(boot, 97.5)))
+        self.assertLess(pci[0], float(np.percentile(boot, 25)))
+
+    def test_below_five_runs_the_interval_shown_is_the_range(self):
+        for n in range(1, 8):
+            values = [float(v * v) for v in range(n)]
+            s = rcac_runs.score_stats(values)
+            if n < 5:
+                self.assertEqual(s["interval_kind"], "range", n)
+                self.assertEqual(s["interval"], [min(values), max(values)], n)
+            else:
+                self.assertEqual(s["interval_kind"], "95 % CI", n)
+                self.assertEqual(s["interval"], s["ci"], n)
+                self.assertNotEqual(s["interval"], [min(values), max(values)], n)
+
     def test_an_evaluation_counts_for_the_grid_point_before_it(self):
         # An evaluation is never early: 1 500 and 1 999 are the evaluation due at 1 000, late.
         self.assertEqual(rcac_runs.grid_point(1500, 1000), 1000)
@@ -324,8 +378,8 @@ class OneGridAndScores(unittest.TestCase):
     def tearDown(self):
         shutil.rmtree(self.root)
 
-    def compare(self, path, *extra):
-        r = run([os.path.join(TOOLS, "rcac-compare"), path, "--json", *extra])
+    def compare(self, *paths_and_extra):
+        r = run([os.path.join(TOOLS, "rcac-compare"), *paths_and_extra, "--json"])
         self.assertEqual(r.returncode, 0, r.stderr)
         return json.loads(r.stdout)
 
@@ -453,8 +507,9 @@ class OneGridAndScores(unittest.TestCase):
         self.assertEqual(agg["modes"]["rcac"]["runs"], 2)
         self.assertAlmostEqual(agg["probability_of_improvement"]["rcac>sac_ae"]["final"]["p"], 0.75)
         text = self.text(self.root)
-        self.assertIn("| rcac | 2 | 175.0 [150.0, 200.0] |", text)
-        self.assertIn("P(rcac > sac_ae), 2 vs 1 runs: final 0.75 [", text)
+        self.assertIn("| rcac | 2 | 175.0 (range 150.0–200.0) |", text)  # 2 runs: their range, labelled
+        self.assertIn("P(rcac > sac_ae), 2 vs 1 runs: final 0.750 · ", text)  # 3 decimals, no interval
+        self.assertIn("(no interval: fewer than 5 runs of a mode)", text)
         self.assertIn("Only 1–2 runs per mode", text)
         # A second task: the aggregate pools the normalised scores of both (stratified by task).
         make_run(self.root, "q1", "reacher_easy", "rcac", 1, [0, 1000], [0, 600])
@@ -466,6 +521,66 @@ class OneGridAndScores(unittest.TestCase):
         # P(rcac > sac_ae) per task 0.75 and 0: averaged 0.375.
         self.assertAlmostEqual(agg["probability_of_improvement"]["rcac>sac_ae"]["final"]["p"], 0.375)
         self.assertIn("all 2 tasks", self.text(self.root))
+
+    def test_three_runs_show_the_mean_and_the_range_five_the_bootstrap_interval(self):
+        finals = {"rcac": [300, 100, 200, 500, 400], "sac_ae": [50, 150, 250, 350, 450]}
+        for mode, values in finals.items():
+            for seed, v in enumerate(values[:3], 1):
+                make_run(self.root, f"{mode}{seed}", "cartpole_swingup", mode, seed, [0, 1000], [0, v])
+        text = self.text(self.root)
+        self.assertIn("| rcac | 3 | 200.0 (range 100.0–300.0) |", text)   # 3 runs: IQM = their mean
+        self.assertIn("the IQM of 3 runs is their mean", text)
+        self.assertNotIn("x1 + 4·x2", text)
+        self.assertIn("final 0.667 · ", text)                              # 6 of 9 pairs, no interval
+        self.assertIn("no interval", text)
+        for mode, values in finals.items():
+            for seed, v in enumerate(values[3:], 4):
+                make_run(self.root, f"{mode}{seed}", "cartpole_swingup", mode, seed, [0, 1000], [0, v])
+        out = self.compare(self.root)
+        sc = out["cartpole_swingup"]["rcac"]["scores"]["final"]
+        self.assertEqual(sc["interval_kind"], "95 % CI")
+        self.assertEqual(sc["interval"], sc["ci"])
+        self.assertAlmostEqual(sc["iqm"], 300)                              # 5 runs: the middle three
+        text = self.text(self.root)
+        self.assertIn(f"| rcac | 5 | 300.0 [{sc['ci'][0]:.1f}, {sc['ci'][1]:.1f}] |", text)
+        self.assertNotIn("(range ", text)
+        self.assertNotIn("no interval", text)
+        poi = out["cartpole_swingup"]["rcac"]["probability_of_improvement"]["sac_ae"]["final"]
+        self.assertIn(f"final {poi['p']:.3f} [{poi['ci'][0]:.3f}, {poi['ci'][1]:.3f}]", text)
+
+    def test_one_run_found_twice_is_refused_naming_both_folders(self):
+        a = make_run(os.path.join(self.root, "grid-a"), "rcac-s1", "reacher_hard", "rcac", 1, [0, 1000], [0, 5])
+        b = make_run(os.path.join(self.root, "grid-b"), "rcac-s1", "reacher_hard", "rcac", 1, [0, 1000, 2000], [0, 5, 9])
+        make_run(os.path.join(self.root, "grid-b"), "rcac-s2", "reacher_hard", "rcac", 2, [0, 1000], [0, 7])
+        for tool in ("rcac-compare", "rcac-plot"):
+            extra = ["-o", os.path.join(self.root, "x.png")] if tool == "rcac-plot" else []
+            r = run([os.path.join(TOOLS, tool), os.path.join(self.root, "grid-a"), os.path.join(self.root, "grid-b")]
+                    + extra)
+            self.assertEqual(r.returncode, 2, tool + r.stderr)
+            self.assertIn("reacher_hard rcac seed 1 appears twice", r.stderr)
+            self.assertIn(a, r.stderr)
+            self.assertIn(b, r.stderr)
+        out = self.compare(os.path.join(self.root, "grid-a"), os.path.join(self.root, "grid-b"), "--allow-duplicates")
+        self.assertEqual(out["reacher_hard"]["rcac"]["runs"], 3)
+        self.assertEqual(self.compare(os.path.join(self.root, "grid-b"))["reacher_hard"]["rcac"]["runs"], 2)
+
+    def test_old_labelling_r_cure_lines_are_marked_in_the_plot(self):
+        root = os.path.join(self.root, "mixed")
+        d = make_run(root, "old1", "cartpole_swingup", "rcac", 1, [0, 1000], [10, 20])
+        self.write_diag(d, DIAG_OLD, [[0, 0, 0, 0, 0.1, 0.05, 0, 0.05, 0.3, 0.1, 0.2, 1, 2, 0],
+                                      [1000, 125, 125, 125, 0.4, 0.2, 0.1, 0.02, 0.3, 0.1, 0.2, 1, 2, 3]])
+        d = make_run(root, "new1", "cartpole_swingup", "sac_ae", 1, [0, 1000], [10, 20])
+        self.write_diag(d, DIAG_NEW, [
+            [0, 0, 0, 0, 0.1, 0.05, 0, 0.05, 0.3, 0.1, 0.2, 1, 2, 0, 0.4, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0.001],
+            [1000, 125, 125, 800, 0.4, 0.2, 0, 0.02, 0.3, 0.1, 0, 1, 2, 0, 0.5, 3, 600, 0, 0.15, 0, 0, 0, 0, 0, 0.001]])
+        for metric in ("rcure_task", "rcure_random"):
+            s, err = self.plot(root, "--metric", metric)
+            self.assertEqual(s["panels"][0]["old_labelling"], [{"mode": "rcac", "runs": [os.path.join(root, "old1")]}])
+            self.assertIn("old labelling", err)
+            self.assertIn("the warm-up acted", err)
+        s, err = self.plot(root, "--metric", "coverage")
+        self.assertNotIn("old_labelling", s["panels"][0])
+        self.assertNotIn("old labelling", err)
 
     def test_a_curve_that_starts_above_its_threshold_has_no_step_count(self):
         # rcac's untrained policy (50) is above 0.8 × the best final mean (5): a step count of 0 would mean nothing.
@@ -523,10 +638,10 @@ class OneGridAndScores(unittest.TestCase):
         self.assertAlmostEqual(rc["rcure_reset"], 0.5)
         self.assertIsNone(sa["coverage_cure_only"])
         self.assertIsNone(sa["coverage_task_matched"])
-        self.assertAlmostEqual(sa["coverage_task_only"], 0.15)
+        self.assertIsNone(sa["coverage_task_only"])  # without π_cure, "only π_task" is just its coverage
         text = self.text(new)
         self.assertIn("| rcac | 1,000 | 600 | 200 | 0.150 | 0.050 | 200 | 0.100 | 0.120 |", text)
-        self.assertIn("| sac_ae | 1,000 | 600 | — | 0.150 | — | — | — | — |", text)
+        self.assertIn("| sac_ae | 1,000 | 600 | — | — | — | — | — | — |", text)
         self.assertNotIn("r_cure newest frame", text)  # files without those columns: no such table
         s, _ = self.plot(new, "--metric", "coverage_cure_only")
         self.assertEqual([x["mode"] for x in s["panels"][0]["series"]], ["rcac"])

@@ -25,6 +25,7 @@ namespace rcac {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::kSlow;  // the hang bounds scale with AddressSanitizer's slowdown
 using testing::kTiny;
 using testing::slurp;
 using testing::wait_exit;
@@ -53,7 +54,7 @@ class LaunchRanks : public ::testing::Test {
   // Rank 0's live control block (its run directory is the run's).
   static std::unique_ptr<ipc::Control> attach_rank0(const std::string& dir) {
     std::optional<std::string> id;
-    EXPECT_TRUE(wait_until([&] { return (id = testing::find_run(dir)).has_value(); }, 90)) << "rank 0 never appeared";
+    EXPECT_TRUE(wait_until([&] { return (id = testing::find_run(dir)).has_value(); }, 90 * kSlow)) << "rank 0 never appeared";
     if (!id) return nullptr;
     EXPECT_EQ(id->substr(id->size() - 3), "-r0");
     return std::make_unique<ipc::Control>(ipc::Control::attach_any(*id, ipc::Access::kReadOnly));
@@ -90,7 +91,7 @@ TEST_F(LaunchRanks, TwoRanksLearnTogetherShowTheRanksTableAndStopCleanlyOnSigusr
   ASSERT_TRUE(wait_until([&] {
     rows = control->ranks();
     return rows.size() == 2 && rows[0].updates > 150 && rows[1].updates == rows[0].updates;
-  }, 120)) << slurp(dir + ".out");
+  }, 120 * kSlow)) << slurp(dir + ".out");
   EXPECT_EQ(rows[0].rank, 0);
   EXPECT_EQ(rows[1].rank, 1);
   EXPECT_EQ(rows[0].param_hash, rows[1].param_hash);
@@ -101,13 +102,13 @@ TEST_F(LaunchRanks, TwoRanksLearnTogetherShowTheRanksTableAndStopCleanlyOnSigusr
   const std::string id = *testing::find_run(dir);
   auto r1 = std::make_unique<ipc::Control>(
       ipc::Control::attach_any(id.substr(0, id.size() - 1) + "1", ipc::Access::kReadOnly));
-  EXPECT_TRUE(wait_until([&] { return r1->ranks().size() == 2; }, 10));
+  EXPECT_TRUE(wait_until([&] { return r1->ranks().size() == 2; }, 10 * kSlow));
   EXPECT_EQ(r1->block().rank, 1u);
   // Every rank collects its own experience: the actors' env seeds differ, and so do the lanes' first transitions.
   {
     ipc::Replay rep0 = ipc::Replay::attach_any(id, 0, ipc::Access::kReadOnly);
     ipc::Replay rep1 = ipc::Replay::attach_any(id.substr(0, id.size() - 1) + "1", 0, ipc::Access::kReadOnly);
-    ASSERT_TRUE(wait_until([&] { return rep0.committed(0) > 8 && rep1.committed(0) > 8; }, 30));
+    ASSERT_TRUE(wait_until([&] { return rep0.committed(0) > 8 && rep1.committed(0) > 8; }, 30 * kSlow));
     // The warm-up's uniform actions of slots 1..8 (slot 0 starts the episode): drawn from each actor's own seed.
     int same = 0;
     for (uint64_t k = 1; k <= 8; ++k) same += rep0.slot(0, k)->action[0] == rep1.slot(0, k)->action[0];
@@ -149,12 +150,12 @@ TEST_F(LaunchRanks, TwoRanksLearnTogetherShowTheRanksTableAndStopCleanlyOnSigusr
   // Every node counts its share of the run's agent steps: the run's is the node's × 2.
   EXPECT_EQ(j["run_env_steps"].get<uint64_t>(), 2 * j["env_steps"].get<uint64_t>());
   // An evaluation first, then the clean stop that mpirun forwards to every rank.
-  ASSERT_TRUE(wait_until([&] { return !control->evals().empty(); }, 120)) << slurp(dir + ".out");
+  ASSERT_TRUE(wait_until([&] { return !control->evals().empty(); }, 120 * kSlow)) << slurp(dir + ".out");
   control.reset();
   r1.reset();
   kill(mp, SIGUSR1);
-  EXPECT_EQ(wait_exit(mp, 60), 0) << slurp(dir + ".out");
-  EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 10));
+  EXPECT_EQ(wait_exit(mp, 60 * kSlow), 0) << slurp(dir + ".out");
+  EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 10 * kSlow));
   // Rank 0 writes the run; rank 1 its logs and checkpoints, and no eval.csv or train.csv.
   for (const char* f : {"config.yaml", "eval.csv", "train.csv", "diagnostics.csv", "learner.log", "launch.log"})
     EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
@@ -176,21 +177,21 @@ TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
   ASSERT_TRUE(control);
   std::vector<ipc::RankRow> rows;
   // Past the checkpoints at updates 100 and 200 on both ranks (two are kept over several ranks).
-  ASSERT_TRUE(wait_until([&] { return (rows = control->ranks()).size() == 2 && rows[1].updates > 230; }, 120))
+  ASSERT_TRUE(wait_until([&] { return (rows = control->ranks()).size() == 2 && rows[1].updates > 230; }, 120 * kSlow))
       << slurp(dir + ".out");
   control.reset();
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(kill(static_cast<pid_t>(rows[1].pid), SIGKILL), 0);  // rank 1's learner
-  const int status = wait_exit(mp, 60);
+  const int status = wait_exit(mp, 60 * kSlow);
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_NE(status, 0);
   EXPECT_NE(status, -1) << "mpirun did not end within 60 s";
-  EXPECT_LT(took, 60.0);
+  EXPECT_LT(took, 60.0 * kSlow);
   const std::string out = slurp(dir + ".out");
   EXPECT_NE(out.find("rcac-launch (rank 1): the learner killed by signal SIGKILL"), std::string::npos) << out;
   EXPECT_NE(out.find("mpirun -np 2 rcac-launch --resume " + fs::absolute(dir).lexically_normal().string()),
             std::string::npos) << out;
-  EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 40)) << "a rank's segments were left";
+  EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 40 * kSlow)) << "a rank's segments were left";
   EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));
   // A rank killed between the ranks' checkpoints leaves them one apart: rank 1's newest removed (two are kept over
   // several ranks), the resume goes on from the newest update both hold.
@@ -207,10 +208,10 @@ TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
   EXPECT_TRUE(wait_until([&] {
     rows = control->ranks();
     return rows.size() == 2 && rows[0].updates > static_cast<uint64_t>(before) + 30;
-  }, 120)) << slurp(dir + ".out2");
+  }, 120 * kSlow)) << slurp(dir + ".out2");
   control.reset();
   kill(again, SIGUSR1);
-  EXPECT_EQ(wait_exit(again, 60), 0) << slurp(dir + ".out2");
+  EXPECT_EQ(wait_exit(again, 60 * kSlow), 0) << slurp(dir + ".out2");
   EXPECT_NE(slurp(dir + ".out2").find("resuming from update " + std::to_string(before) +
                                       ", the newest checkpoint every rank holds"), std::string::npos)
       << slurp(dir + ".out2");
@@ -240,13 +241,13 @@ TEST_F(LaunchRanks, OneRanksFailureEndsTheRun) {
     const auto t0 = std::chrono::steady_clock::now();
     const pid_t mp = start(dir, {}, dir + ".out");
     unsetenv(k.var);
-    const int status = wait_exit(mp, 120);
+    const int status = wait_exit(mp, 120 * kSlow);
     const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_NE(status, 0) << slurp(dir + ".out");
     EXPECT_NE(status, -1) << "mpirun did not end: " << slurp(dir + ".out");
-    if (status == -1) kill(mp, SIGKILL), wait_exit(mp, 10);
-    EXPECT_LT(took, 90.0);  // the init burst (100 updates) and the run up to the fault included
-    EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 40)) << "a rank's segments were left";
+    if (status == -1) kill(mp, SIGKILL), wait_exit(mp, 10 * kSlow);
+    EXPECT_LT(took, 90.0 * kSlow);  // the init burst (100 updates) and the run up to the fault included
+    EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 40 * kSlow)) << "a rank's segments were left";
     const std::string l0 = slurp(dir + "/learner.log"), l1 = slurp(dir + "/rank-1/learner.log");
     if (std::string(k.name) == "nan") {
       EXPECT_NE(l0.find("(the ranks' mean) is not finite"), std::string::npos) << l0;
@@ -272,20 +273,20 @@ TEST_F(LaunchRanks, CtrlCOnRcacMpirunStopsEveryRankCleanly) {
   ASSERT_TRUE(wait_until([&] {
     const auto rows = control->ranks();
     return rows.size() == 2 && rows[0].updates > 120;
-  }, 120)) << slurp(dir + ".out");
+  }, 120 * kSlow)) << slurp(dir + ".out");
   control.reset();
   ASSERT_EQ(kill(-pid, SIGINT), 0);  // the whole foreground group, as a terminal does
-  EXPECT_EQ(wait_exit(pid, 60), 0) << slurp(dir + ".out");
+  EXPECT_EQ(wait_exit(pid, 60 * kSlow), 0) << slurp(dir + ".out");
   for (const std::string d : {dir, dir + "/rank-1"})
     EXPECT_NE(slurp(d + "/learner.log").find("checkpoint (stop)"), std::string::npos) << d;
   EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));
-  EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 20));
+  EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 20 * kSlow));
 }
 
 TEST_F(LaunchRanks, RefusesABatchThatDoesNotSplitAnotherConfigOnARankAndAnotherRankCount) {
   const std::string a = fresh("batch");
   const pid_t p = start(a, {"--set", "batch_size=7"}, a + ".out");
-  EXPECT_NE(wait_exit(p, 60), 0);
+  EXPECT_NE(wait_exit(p, 60 * kSlow), 0);
   EXPECT_NE(slurp(a + ".out").find("key 'batch_size': 7 does not split over 2 ranks"), std::string::npos)
       << slurp(a + ".out");
 
@@ -298,16 +299,16 @@ TEST_F(LaunchRanks, RefusesABatchThatDoesNotSplitAnotherConfigOnARankAndAnotherR
   argv.insert(argv.end(), kTiny.begin(), kTiny.end());
   argv.insert(argv.end(), {"--set", "critic_lr=0.002"});
   const pid_t q = testing::spawn_process(argv, b + ".out");
-  EXPECT_NE(wait_exit(q, 120), 0);
+  EXPECT_NE(wait_exit(q, 120 * kSlow), 0);
   const std::string why = slurp(b + "/learner.log") + slurp(b + "/rank-1/learner.log");
   EXPECT_NE(why.find("the configuration differs from rank 0's on rank(s) 1: 'critic_lr' is 0.002 on rank 1, 0.001 "
                      "on rank 0"), std::string::npos) << why << slurp(b + ".out");
-  EXPECT_TRUE(wait_until([&] { return no_segments(b); }, 40));
+  EXPECT_TRUE(wait_until([&] { return no_segments(b); }, 40 * kSlow));
 
   // A finished 2-rank run resumed by a plain rcac-launch.
   const std::string c = fresh("count");
   const pid_t r = start(c, {"--seconds", "6"}, c + ".out");
-  ASSERT_EQ(wait_exit(r, 120), 0) << slurp(c + ".out");
+  ASSERT_EQ(wait_exit(r, 120 * kSlow), 0) << slurp(c + ".out");
   const auto plain = testing::run_command(std::string(RCAC_LAUNCH_BIN) + " --resume " + c + " --seconds 5 2>&1");
   EXPECT_EQ(plain.status, 2) << plain.out;
   EXPECT_NE(plain.out.find("was made by a run over 2 ranks, this one has 1: resume it with mpirun -np 2"),

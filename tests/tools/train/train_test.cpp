@@ -419,13 +419,7 @@ TEST(Train, CsvFilesHaveTheDocumentedColumns) {
 namespace rcac {
 namespace {
 
-// Under AddressSanitizer the ranks' updates are several times slower (and two such suites' tests share the cores):
-// the bounds that tell a hang from a slow run scale with it.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr int kSlow = 3;
-#else
-constexpr int kSlow = 1;
-#endif
+using testing::kSlow;  // the hang bounds scale with AddressSanitizer's slowdown
 
 // rcac-train over 2 MPI ranks on loopback. OpenMPI refuses root unless these are set: set for these commands only.
 // A command that hangs is killed after 120 s (360 s under ASan; a test of a hang must end). env: more variables.
