@@ -121,6 +121,57 @@ double CoverageGrid::share_of(const std::vector<int>& of, uint64_t n, uint64_t s
   return static_cast<double>(visited) / cells();
 }
 
+namespace {
+// Shuffles the first n places of pool (a partial Fisher–Yates shuffle: they become a uniform subsample).
+void shuffle_front(std::vector<int>& pool, uint64_t n, std::mt19937_64& rng) {
+  for (uint64_t i = 0; i < n && i + 1 < pool.size(); ++i) std::swap(pool[i], pool[i + rng() % (pool.size() - i)]);
+}
+
+// The cells only the first n of a (and not the first n of b) visited, and the other way round.
+std::pair<int, int> only_each(const int* a, const int* b, uint64_t n, std::vector<uint8_t>& hit) {
+  std::fill(hit.begin(), hit.end(), 0);
+  for (uint64_t i = 0; i < n; ++i) hit[static_cast<size_t>(a[i])] |= 1;
+  for (uint64_t i = 0; i < n; ++i) hit[static_cast<size_t>(b[i])] |= 2;
+  int only_a = 0, only_b = 0;
+  for (uint8_t h : hit) only_a += h == 1, only_b += h == 2;
+  return {only_a, only_b};
+}
+}  // namespace
+
+CoverageGrid::Exclusive CoverageGrid::exclusive(uint64_t seed, int draws) const {
+  Exclusive e;
+  e.n = std::min(task_cells_.size(), cure_cells_.size());
+  e.draws = draws;
+  if (e.n == 0 || draws <= 0) return e;
+  std::vector<uint8_t> hit(seen_.size());
+  std::vector<int> task(task_cells_), cure(cure_cells_), pooled(task_cells_);
+  pooled.insert(pooled.end(), cure_cells_.begin(), cure_cells_.end());
+  const double cells_d = cells();
+  std::vector<double> observed(static_cast<size_t>(draws)), null(static_cast<size_t>(draws));
+  for (int k = 0; k < draws; ++k) {
+    std::mt19937_64 rng(seed + 2 * static_cast<uint64_t>(k));
+    shuffle_front(task, e.n, rng);
+    shuffle_front(cure, e.n, rng);
+    const auto [t, c] = only_each(task.data(), cure.data(), e.n, hit);
+    e.task += t / cells_d / draws;
+    observed[static_cast<size_t>(k)] = c / cells_d;
+    // The null: π_cure's label on cure_cells_.size() of the pooled transitions drawn at random, π_task's on the
+    // rest; then both subsampled to n as above (their first n places of the shuffled groups).
+    std::mt19937_64 shuffle(seed + 2 * static_cast<uint64_t>(k) + 1);
+    shuffle_front(pooled, pooled.size(), shuffle);
+    const int* as_cure = pooled.data();
+    const int* as_task = pooled.data() + cure_cells_.size();
+    null[static_cast<size_t>(k)] = only_each(as_task, as_cure, e.n, hit).second / cells_d;
+  }
+  for (double v : observed) e.cure += v / draws;
+  for (double v : observed) e.cure_sd += (v - e.cure) * (v - e.cure) / draws;
+  e.cure_sd = std::sqrt(e.cure_sd);
+  int at_least = 0;
+  for (double v : null) e.cure_null += v / draws, at_least += v >= e.cure;
+  e.cure_p = (1.0 + at_least) / (1.0 + draws);
+  return e;
+}
+
 CoverageGrid::Matched CoverageGrid::matched(uint64_t seed) const {
   Matched m;
   m.n = std::min(task_cells_.size(), cure_cells_.size());

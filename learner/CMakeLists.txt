@@ -8,6 +8,7 @@ add_library(rcac_learner
   checkpoint.cpp
   metrics.cpp
   diagnostics.cpp
+  rcure_window.cpp
   learner_loop.cpp
 )
 target_include_directories(rcac_learner PUBLIC ${PROJECT_SOURCE_DIR})

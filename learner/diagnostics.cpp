@@ -4,7 +4,9 @@
 #include <atomic>
 #include <cstdio>
 #include <cstring>
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -42,7 +44,7 @@ CoverageGrid replay_coverage(const ipc::Replay& replay, const CoverageSpec& spec
 }
 
 DiagnosticsRow take_diagnostics(const ipc::Replay& replay, const std::string& task, RcacLearner& learner,
-                                const uint8_t* probe, int n_probe, RcureBySource& window) {
+                                const uint8_t* probe, int n_probe, RcureWindow& window) {
   DiagnosticsRow d;
   d.updates = learner.updates();
   const CoverageGrid g = replay_coverage(replay, coverage_spec(task));
@@ -51,10 +53,15 @@ DiagnosticsRow take_diagnostics(const ipc::Replay& replay, const std::string& ta
   d.coverage_all = g.share_all(), d.coverage_task = g.share_task(), d.coverage_cure = g.share_curious();
   d.coverage_task_only = g.share_task_only(), d.coverage_cure_only = g.share_curious_only();
   d.matched = g.matched(kMatchedSeed);
+  d.exclusive = g.exclusive(kMatchedSeed);
   if (probe && n_probe > 0) d.probe_error = learner.probe_objective(probe, n_probe);
   d.probe_floor = rae_dither_floor(static_cast<int>(learner.config().rae_bits));
-  d.rcure = window;
-  window = {};
+  d.rcure = window.totals();
+  for (int k = 0; k < kActionSources; ++k) {
+    d.rcure_states[k] = window.of(static_cast<ActionSource>(k));
+    if (!window.complete()) d.rcure_states[k].se = d.rcure_states[k].se_new = std::numeric_limits<double>::quiet_NaN();
+  }
+  window.clear();
   return d;
 }
 
@@ -81,7 +88,11 @@ const char* DiagnosticsCsv::header() {
          "rcure_random,rcure_task,rcure_cure,n_random,n_task,n_cure,"
          "rcure_reset,n_reset,states_task,states_cure,coverage_task_only,coverage_cure_only,"
          "coverage_task_matched,coverage_cure_matched,states_matched,cure_acted,probe_floor,"
-         "rcure_new_random,rcure_new_task,rcure_new_cure,rcure_new_reset";
+         "rcure_new_random,rcure_new_task,rcure_new_cure,rcure_new_reset,"
+         "excl_task_matched,excl_cure_matched,excl_cure_matched_sd,excl_cure_null,excl_cure_p,"
+         "distinct_random,distinct_task,distinct_cure,distinct_reset,"
+         "rcure_se_random,rcure_se_task,rcure_se_cure,rcure_se_reset,"
+         "rcure_new_se_random,rcure_new_se_task,rcure_new_se_cure,rcure_new_se_reset";
 }
 
 namespace {
@@ -120,8 +131,17 @@ void DiagnosticsCsv::add(const DiagnosticsRow& r) {
                static_cast<unsigned long long>(r.states_cure), r.coverage_task_only, r.coverage_cure_only,
                r.matched.task, r.matched.cure, static_cast<unsigned long long>(r.matched.n),
                curious_acted(r) ? 1 : 0, r.probe_floor);
-  std::fprintf(f_, "%.8f,%.8f,%.8f,%.8f\n", q.mean_newest(S::kRandom), q.mean_newest(S::kTask),
+  std::fprintf(f_, "%.8f,%.8f,%.8f,%.8f,", q.mean_newest(S::kRandom), q.mean_newest(S::kTask),
                q.mean_newest(S::kCurious), q.mean_newest(S::kReset));
+  const CoverageGrid::Exclusive& e = r.exclusive;
+  std::fprintf(f_, "%.6f,%.6f,%.6f,%.6f,%.6f", e.task, e.cure, e.cure_sd, e.cure_null, e.cure_p);
+  // Sources in the header's order (random, task, cure, reset); a standard error of fewer than 2 states: nan.
+  constexpr S order[kActionSources] = {S::kRandom, S::kTask, S::kCurious, S::kReset};
+  for (S s : order) std::fprintf(f_, ",%lld", static_cast<long long>(r.rcure_states[static_cast<int>(s)].states));
+  auto se = [&](double v) { std::isnan(v) ? std::fputs(",nan", f_) : std::fprintf(f_, ",%.8f", v); };
+  for (S s : order) se(r.rcure_states[static_cast<int>(s)].se);
+  for (S s : order) se(r.rcure_states[static_cast<int>(s)].se_new);
+  std::fputc('\n', f_);
   std::fflush(f_);
 }
 

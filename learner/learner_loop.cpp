@@ -220,7 +220,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
     const int64_t end_env_steps = static_cast<int64_t>(cb.target_agent_steps * std::max<uint64_t>(1, cb.ranks)) *
                                   c.action_repeat;
     int64_t last_diag = diag_csv && o.resume ? last_csv_value(o.run_dir + "/diagnostics.csv", 0, -1) : -1;
-    RcureBySource rcure_window;
+    RcureWindow rcure_window;
     auto diagnostics = [&](int64_t env_steps, uint64_t agent_steps) {
       const int n_probe = static_cast<int>(o.probe.size() / (3ull * rh.height * rh.width * rh.frame_stack));
       DiagnosticsRow d = take_diagnostics(replay, c.task, learner, o.probe.data(), n_probe, rcure_window);
@@ -295,7 +295,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
       }
       if (!group && !sampler.sample(batch, static_cast<int>(c.batch_size))) continue;
       const UpdateStats s = learner.update(batch);
-      rcure_window.add(learner.last_rcure_by_source());
+      rcure_window.add(learner, batch);
       cb.learner.update_ms.store(s.update_ms, std::memory_order_relaxed);  // before the count names this update
       limiter.update_done();
       const uint64_t agent_steps = control->run_agent_steps();

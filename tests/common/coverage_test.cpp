@@ -1,6 +1,8 @@
 // coverage_test.cpp — the coverage grid on hand-made states: cells counted by hand for cartpole (edges, angle
 // wrap, clamping), ball_in_cup's relative coordinates, finger's 3-D grid, the per-policy counts, the cells only one
-// policy visited and both policies' coverage at an equal number of transitions.
+// policy visited and both policies' coverage at an equal number of transitions; the matched exclusive shares over 20
+// draws and their permutation test against shuffled labels (about uniform p under the null, its floor for disjoint
+// states).
 #include "common/coverage.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 
 namespace rcac {
@@ -98,6 +101,79 @@ TEST(Coverage, ExclusiveAndMatchedCoverageAreCountedAsByHand) {
   EXPECT_EQ(none.matched(7).n, 0u);
   EXPECT_EQ(none.matched(7).task, 0.0);
   EXPECT_EQ(none.visited_task_only(), 1);
+}
+
+// The matched exclusive shares by hand: π_task in cells 0 and 1 (four and one transitions), π_cure in 1 and 2: at
+// n = 2, π_cure (whole) visits {1, 2}; π_task's pair is {0, 0} (60 % of draws: only π_task 1 cell, only π_cure 2) or
+// {0, 1} (40 %: one each).
+TEST(Coverage, MatchedExclusiveSharesAreMeansOverTwentyDrawsAsByHand) {
+  const CoverageSpec& s = coverage_spec("cartpole_swingup");
+  auto at_cart_bin = [](int bin) { return std::array<float, 2>{-1.8f + 0.18f * static_cast<float>(bin) + 0.09f, 0}; };
+  CoverageGrid g(s);
+  for (int bin : {0, 0, 0, 0, 1}) g.add(at_cart_bin(bin).data(), ActionSource::kTask);
+  for (int bin : {1, 2}) g.add(at_cart_bin(bin).data(), ActionSource::kCurious);
+  const CoverageGrid::Exclusive e = g.exclusive(7);
+  EXPECT_EQ(e.n, 2u);
+  EXPECT_EQ(e.draws, 20);
+  // Each draw: only-π_task 1 cell, only-π_cure 2 ({0,0}) or 1 ({0,1}): the two means move together.
+  EXPECT_DOUBLE_EQ(e.task, 1.0 / 400);
+  const double share_pairs_00 = (e.cure * 400 - 1);  // the share of draws with {0, 0}
+  EXPECT_GT(share_pairs_00, 0.2);
+  EXPECT_LT(share_pairs_00, 0.95);
+  EXPECT_NEAR(e.cure_sd * 400, std::sqrt(share_pairs_00 * (1 - share_pairs_00)), 1e-9);  // a 0/1 variable's sd
+  EXPECT_GE(e.cure_p, 1.0 / 21);
+  EXPECT_LE(e.cure_p, 1.0);
+  const CoverageGrid::Exclusive again = g.exclusive(7);
+  EXPECT_EQ(again.cure, e.cure);
+  EXPECT_EQ(again.cure_null, e.cure_null);
+  EXPECT_EQ(again.cure_p, e.cure_p);
+  CoverageGrid none(s);
+  none.add(at_cart_bin(0).data(), ActionSource::kTask);
+  const CoverageGrid::Exclusive z = none.exclusive(7);
+  EXPECT_EQ(z.n, 0u);
+  EXPECT_EQ(z.cure, 0.0);
+  EXPECT_EQ(z.cure_p, 1.0);
+}
+
+// 800 π_task and 200 π_cure transitions over the 400 cells of cartpole's grid (a uniform draw per transition).
+CoverageGrid synthetic_replay(uint64_t seed, bool disjoint) {
+  const CoverageSpec& s = coverage_spec("cartpole_swingup");
+  CoverageGrid g(s);
+  std::mt19937_64 rng(seed);
+  auto state = [&](int lo_cart_bin, int cart_bins) {
+    const int cart = lo_cart_bin + static_cast<int>(rng() % static_cast<uint64_t>(cart_bins));
+    const int pole = static_cast<int>(rng() % 20);
+    return std::array<float, 2>{-1.8f + 0.18f * static_cast<float>(cart) + 0.09f,
+                                -kPi + 2 * kPi / 20 * static_cast<float>(pole) + 0.1f};
+  };
+  for (int i = 0; i < 800; ++i) g.add(state(0, disjoint ? 10 : 20).data(), ActionSource::kTask);
+  for (int i = 0; i < 200; ++i) g.add(state(disjoint ? 10 : 0, disjoint ? 10 : 20).data(), ActionSource::kCurious);
+  return g;
+}
+
+// Both policies' states from one distribution: the observed only-π_cure share is the null's, and over replays the
+// permutation p-values spread over (0, 1] (about uniform). Disjoint halves of the grid: p at its floor 1/21.
+TEST(Coverage, TheExclusivePValueIsAboutUniformUnderTheNullAndAtItsFloorForDisjointStates) {
+  double mean_p = 0;
+  int small = 0, large = 0;
+  constexpr int kReplays = 60;
+  for (uint64_t seed = 0; seed < kReplays; ++seed) {
+    const CoverageGrid::Exclusive e = synthetic_replay(seed, false).exclusive(0x5EED);
+    EXPECT_EQ(e.n, 200u);
+    EXPECT_NEAR(e.cure, e.cure_null, 0.05);
+    EXPECT_NEAR(e.cure, e.task, 0.05);  // equal counts, one distribution: equal exclusive shares
+    mean_p += e.cure_p / kReplays;
+    small += e.cure_p <= 0.25, large += e.cure_p > 0.75;
+  }
+  EXPECT_GT(mean_p, 0.35);
+  EXPECT_LT(mean_p, 0.65);
+  EXPECT_GT(small, 5);
+  EXPECT_GT(large, 5);
+  const CoverageGrid::Exclusive d = synthetic_replay(1, true).exclusive(0x5EED);
+  EXPECT_DOUBLE_EQ(d.cure_p, 1.0 / 21);
+  EXPECT_GT(d.cure, 0.3);      // ≈ 0.39: 200 draws over π_cure's own 200 cells, none π_task's
+  EXPECT_LT(d.cure_null, 0.2); // shuffled labels share the cells
+  EXPECT_GT(d.task, 0.3);
 }
 
 TEST(Coverage, AnUnknownTaskIsRefusedNamingTheValidOnes) {

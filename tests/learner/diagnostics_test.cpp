@@ -6,6 +6,9 @@
 #include "learner/diagnostics.h"
 
 #include <gtest/gtest.h>
+
+#include <functional>
+#include <map>
 #include <unistd.h>
 
 #include <cmath>
@@ -124,7 +127,9 @@ TEST(Diagnostics, RcureBySourceSplitsTheBatchsObjectiveByWhoLedToO) {
 // r_cure by source over 8 updates of a sac_ae learner at `frame_stack` on a replay of two episodes of `steps` steps
 // whose frames are noise (badly reconstructed: J ≈ 1/12 more) where π_cure's action produced them and flat grey
 // where π_task's did, the policy of each step a fair coin (`seed`).
-RcureBySource rcure_on_a_noisy_cure_replay(int frame_stack, int steps, uint64_t seed) {
+// each: called after every update with the learner and its batch.
+RcureWindow rcure_on_a_noisy_cure_replay(int frame_stack, int steps, uint64_t seed,
+                                         const std::function<void(const RcacLearner&, const ipc::SampleBatch&)>& each = {}) {
   TrainConfig c = test_shapes::tiny("sac_ae");
   c.frame_stack = frame_stack;
   c.batch_size = 32;
@@ -149,12 +154,13 @@ RcureBySource rcure_on_a_noisy_cure_replay(int frame_stack, int steps, uint64_t 
   }
   ipc::ReplaySampler sampler(replay, seed + 1);
   RcacLearner L(c, 0, 1);
-  RcureBySource window;
+  RcureWindow window;
   ipc::SampleBatch b;
   for (int u = 0; u < 8; ++u) {
     EXPECT_TRUE(sampler.sample(b, 32));
     L.update(b);
-    window.add(L.last_rcure_by_source());
+    window.add(L, b);
+    if (each) each(L, b);
   }
   ipc::Segment::remove(id, ipc::SegmentKind::kReplay);
   return window;
@@ -163,7 +169,8 @@ RcureBySource rcure_on_a_noisy_cure_replay(int frame_stack, int steps, uint64_t 
 // Booked under who led to o, r_cure of π_cure's states is far above π_task's; booked under the action taken at o (a
 // fresh coin, independent of o) the two would be equal.
 TEST(Diagnostics, RcureBySourceShowsThatTheStatesPiCureLedToAreReconstructedWorse) {
-  const RcureBySource window = rcure_on_a_noisy_cure_replay(1, 150, 11);
+  const RcureWindow w = rcure_on_a_noisy_cure_replay(1, 150, 11);
+  const RcureBySource& window = w.totals();
   const double cure = window.mean(ActionSource::kCurious), task = window.mean(ActionSource::kTask);
   ASSERT_GT(window.count(ActionSource::kCurious), 60);
   ASSERT_GT(window.count(ActionSource::kTask), 60);
@@ -175,7 +182,8 @@ TEST(Diagnostics, RcureBySourceShowsThatTheStatesPiCureLedToAreReconstructedWors
 // noise's error (≈ 0.028); J over the newest frame alone (rcure_new_*) separates them by the whole of it (≈ 0.083).
 // Booking the whole stack's J into the newest-frame split fails the first expectation.
 TEST(Diagnostics, TheNewestFrameSplitSeesWhatTheActionThatLedToOProduced) {
-  const RcureBySource window = rcure_on_a_noisy_cure_replay(3, 250, 12);
+  const RcureWindow w = rcure_on_a_noisy_cure_replay(3, 250, 12);
+  const RcureBySource& window = w.totals();
   using S = ActionSource;
   ASSERT_GT(window.count(S::kCurious), 80);
   ASSERT_GT(window.count(S::kTask), 80);
@@ -187,6 +195,48 @@ TEST(Diagnostics, TheNewestFrameSplitSeesWhatTheActionThatLedToOProduced) {
   EXPECT_LT(gap_stack, 0.5 / 12) << "whole stack: π_cure " << window.mean(S::kCurious) << ", π_task "
                                  << window.mean(S::kTask);
   EXPECT_GT(gap_stack, 0.1 / 12);
+}
+
+// The distinct states behind each mean and its standard error with the states as clusters, recomputed from every
+// batch's rows: a state drawn twice is one state; SE = sqrt(k/(k−1) Σ (S_i − n_i m)²) / N. The bytes a checkpoint
+// keeps give back the same numbers.
+TEST(Diagnostics, RcureBySourceCountsDistinctStatesAndTheirStandardError) {
+  struct Acc { double sum = 0, sum_new = 0; int n = 0; int source = 0; };
+  std::map<std::pair<uint32_t, uint64_t>, Acc> by_state;
+  int samples = 0;
+  const RcureWindow w = rcure_on_a_noisy_cure_replay(3, 250, 13, [&](const RcacLearner& L, const ipc::SampleBatch& b) {
+    for (int i = 0; i < b.size; ++i) {
+      Acc& a = by_state[{b.lane[i], b.index[i] - 1}];
+      a.sum += L.config().cure_reward_scale * L.last_rae_objective()[i];
+      a.sum_new += L.config().cure_reward_scale * L.last_rae_objective_newest()[i];
+      ++a.n, ++samples;
+      a.source = static_cast<int>(b.obs_source[i]);
+    }
+  });
+  ASSERT_EQ(samples, 8 * 32);
+  ASSERT_LT(by_state.size(), 8u * 32u);  // some states were drawn twice: distinct < samples
+  for (ActionSource src : {ActionSource::kTask, ActionSource::kCurious}) {
+    const int want = static_cast<int>(src);
+    double S = 0, Sn = 0;
+    int N = 0, k = 0;
+    for (const auto& [key, a] : by_state)
+      if (a.source == want) S += a.sum, Sn += a.sum_new, N += a.n, ++k;
+    double q = 0, qn = 0;
+    for (const auto& [key, a] : by_state)
+      if (a.source == want) q += std::pow(a.sum - a.n * S / N, 2), qn += std::pow(a.sum_new - a.n * Sn / N, 2);
+    const RcureWindow::Source got = w.of(src);
+    EXPECT_EQ(got.states, k);
+    EXPECT_EQ(w.totals().count(src), N);
+    ASSERT_GT(k, 20);
+    EXPECT_NEAR(got.se, std::sqrt(k / (k - 1.0) * q) / N, 1e-12);
+    EXPECT_NEAR(got.se_new, std::sqrt(k / (k - 1.0) * qn) / N, 1e-12);
+    EXPECT_GT(got.se, 0);
+  }
+  RcureWindow back;
+  back.load(w.save());
+  EXPECT_EQ(back.save(), w.save());
+  EXPECT_EQ(back.of(ActionSource::kCurious).se, w.of(ActionSource::kCurious).se);
+  EXPECT_THROW(back.load(w.save().substr(1, 40)), std::runtime_error);
 }
 
 // At frame_stack 1 the newest frame is the whole stack: both splits are the same numbers.

@@ -121,8 +121,18 @@ def fmt_steps(v, why=None):
 
 
 def or_dash(v, digits):
-    """A number, or — where there is none (π_cure's columns of sac_ae, a column an older file lacks)."""
-    return "—" if v is None else f"{v:.{digits}f}"
+    """A number, or — where there is none (π_cure's columns of sac_ae, a column an older file lacks, a standard
+    error of fewer than two states: nan)."""
+    return "—" if v is None or v != v else f"{v:.{digits}f}"
+
+
+def with_se(d, mean, se, distinct):
+    """r_cure ± its standard error over distinct states (n states), where the file has them."""
+    if d[mean] is None:
+        return "—"
+    if d.get(se) is None or d[se] != d[se]:
+        return or_dash(d[mean], 5)
+    return f"{d[mean]:.5f} ± {d[se]:.5f} ({count(d[distinct])})"
 
 
 def count(v):
@@ -214,22 +224,44 @@ def print_task(task, modes):
         print("|---|---|---|---|---|---|---|---|---|---|")
         for mode, d in diag.items():
             print(f"| {mode} | {d['env_steps']:,} | {or_dash(d['coverage'], 3)} | {or_dash(d['coverage_task'], 3)} | "
-                  f"{or_dash(d['coverage_cure'], 3)} | {or_dash(d['probe_error'], 5)}{floor_note(d)} | {or_dash(d['rcure_task'], 5)} | "
-                  f"{or_dash(d['rcure_cure'], 5)} | {or_dash(d['rcure_random'], 5)} | {or_dash(d['rcure_reset'], 5)} |")
+                  f"{or_dash(d['coverage_cure'], 3)} | {or_dash(d['probe_error'], 5)}{floor_note(d)} | "
+                  f"{with_se(d, 'rcure_task', 'rcure_se_task', 'distinct_task')} | "
+                  f"{with_se(d, 'rcure_cure', 'rcure_se_cure', 'distinct_cure')} | "
+                  f"{with_se(d, 'rcure_random', 'rcure_se_random', 'distinct_random')} | "
+                  f"{with_se(d, 'rcure_reset', 'rcure_se_reset', 'distinct_reset')} |")
         if any(d["rcure_new_task"] is not None for d in diag.values()):
             print("\n| mode | at env steps | r_cure newest frame π_task | π_cure | random | reset |")
             print("|---|---|---|---|---|---|")
             for mode, d in diag.items():
-                print(f"| {mode} | {d['env_steps']:,} | {or_dash(d['rcure_new_task'], 5)} | "
-                      f"{or_dash(d['rcure_new_cure'], 5)} | {or_dash(d['rcure_new_random'], 5)} | "
-                      f"{or_dash(d['rcure_new_reset'], 5)} |")
+                print(f"| {mode} | {d['env_steps']:,} | {with_se(d, 'rcure_new_task', 'rcure_new_se_task', 'distinct_task')} | "
+                      f"{with_se(d, 'rcure_new_cure', 'rcure_new_se_cure', 'distinct_cure')} | "
+                      f"{with_se(d, 'rcure_new_random', 'rcure_new_se_random', 'distinct_random')} | "
+                      f"{with_se(d, 'rcure_new_reset', 'rcure_new_se_reset', 'distinct_reset')} |")
             print("r_cure on the newest frame: J over o's newest frame alone (the frame the action that led to o "
                   "produced), booked the same way; the whole-stack split above mixes in two older frames that earlier "
                   "actions, drawn by coins of their own, produced.")
+        if any(d.get("rcure_se_task") is not None for d in diag.values()):
+            print("r_cure m ± se (k): the mean over the sampled transitions since the previous row, its standard error "
+                  "with the k distinct states behind it as the units (a state sampled many times counts once; the "
+                  "mean over seeds of each), docs/diagnostics.md.")
         if any(d["rcure_reset"] is None for d in diag.values()):
             print("r_cure by source of files without the r_cure reset column was booked under the action taken at o "
                   "(the older labelling, a coin independent of o): its π_task / π_cure split measures nothing "
                   "(docs/diagnostics.md).")
+        if any(d["excl_cure_p"] is not None for d in diag.values()):
+            print("\n| mode | at env steps | matched states | only π_task matched | only π_cure matched (sd) | "
+                  "only π_cure, shuffled labels | p |")
+            print("|---|---|---|---|---|---|---|")
+            for mode, d in diag.items():
+                sd = "" if d["excl_cure_matched_sd"] is None else f" ({d['excl_cure_matched_sd']:.4f})"
+                print(f"| {mode} | {d['env_steps']:,} | {count(d['states_matched'])} | "
+                      f"{or_dash(d['excl_task_matched'], 4)} | {or_dash(d['excl_cure_matched'], 4)}"
+                      f"{sd if d['excl_cure_matched'] is not None else ''} | {or_dash(d['excl_cure_null'], 4)} | "
+                      f"{or_dash(d['excl_cure_p'], 3)} |")
+            print("\"π_cure goes where π_task does not\" is read from this table only: the share of the grid's cells "
+                  "only π_cure visited with both policies subsampled to the same count (mean over 20 draws), against "
+                  "the same share with the policy labels shuffled among the pooled transitions (20 shuffles); p: the "
+                  "permutation p-value, (1 + shuffles at or above) / 21, so never below 0.048 (docs/diagnostics.md).")
         detail = ("states_task", "states_cure", "coverage_task_only", "coverage_cure_only", "states_matched",
                   "coverage_task_matched", "coverage_cure_matched")
         if not any(d[k] is not None for d in diag.values() for k in detail):

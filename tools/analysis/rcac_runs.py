@@ -104,11 +104,16 @@ DIAGNOSTICS = ("coverage", "coverage_task", "coverage_cure", "probe_error", "rcu
                "rcure_cure", "rcure_reset", "n_reset", "states_task", "states_cure", "coverage_task_only",
                "coverage_cure_only", "coverage_task_matched", "coverage_cure_matched", "states_matched",
                "cure_acted", "probe_floor", "rcure_new_random", "rcure_new_task", "rcure_new_cure",
-               "rcure_new_reset")
+               "rcure_new_reset", "excl_task_matched", "excl_cure_matched", "excl_cure_matched_sd", "excl_cure_null",
+               "excl_cure_p", "distinct_random", "distinct_task", "distinct_cure", "distinct_reset",
+               "rcure_se_random", "rcure_se_task", "rcure_se_cure", "rcure_se_reset", "rcure_new_se_random",
+               "rcure_new_se_task", "rcure_new_se_cure", "rcure_new_se_reset")
 # About π_cure's transitions (or, for the matched and the exclusive columns, set by them: without π_cure "only π_task"
 # is just π_task's coverage): empty for a mode without π_cure.
 CURE_COLUMNS = ("coverage_cure", "rcure_cure", "rcure_new_cure", "states_cure", "coverage_cure_only",
-                "coverage_task_only", "coverage_task_matched", "coverage_cure_matched", "states_matched")
+                "coverage_task_only", "coverage_task_matched", "coverage_cure_matched", "states_matched",
+                "excl_task_matched", "excl_cure_matched", "excl_cure_matched_sd", "excl_cure_null", "excl_cure_p",
+                "distinct_cure", "rcure_se_cure", "rcure_new_se_cure")
 # eval.csv's series by metric name: "return" the mean over the episodes, "max_episode" the best one.
 EVAL_METRICS = ("return", "max_episode")
 

@@ -2,6 +2,7 @@
 #include "tools/inspect/inspect_view.h"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -306,7 +307,7 @@ std::string render_diagnostics(const json& d) {
     std::snprintf(f, sizeof f, " (dither floor %.1e)", num("probe_floor"));
     floor_note = f;
   }  // r_cure booked under who led to o (older files: the action at o)
-  char buf[1024];
+  char buf[2048];
   int n = std::snprintf(buf, sizeof buf,
                         "\ndiagnostics at %.0f env steps: replay coverage %.3f (π_task %.3f, π_cure %s)   probe error "
                         "%.5f%s\n",
@@ -316,25 +317,48 @@ std::string render_diagnostics(const json& d) {
   clamp();
   if (d.contains("coverage_cure_only"))
     n += std::snprintf(buf + n, sizeof buf - n,
-                       "  cells only π_cure visited %s, only π_task %.3f; at %.0f transitions each: π_task %s, "
+                       "  cells only π_cure visited %s, only π_task %s; at %.0f transitions each: π_task %s, "
                        "π_cure %s\n",
-                       cell("coverage_cure_only", "%.3f").c_str(), num("coverage_task_only"), num("states_matched"),
+                       cell("coverage_cure_only", "%.3f").c_str(), cell("coverage_task_only", "%.3f").c_str(),
+                       num("states_matched"),
                        cell("coverage_task_matched", "%.3f").c_str(), cell("coverage_cure_matched", "%.3f").c_str());
   clamp();
-  if (v2)
+  if (d.contains("excl_cure_p"))
     n += std::snprintf(buf + n, sizeof buf - n,
-                       "  r_cure by who led to o: π_task %.5f  π_cure %s  random %.5f  reset %.5f\n", num("rcure_task"),
-                       cell("rcure_cure", "%.5f").c_str(), num("rcure_random"), num("rcure_reset"));
+                       "  at equal counts (20 draws): only π_cure %s (sd %s), with shuffled labels %s, p %s; only "
+                       "π_task %s\n",
+                       cell("excl_cure_matched", "%.4f").c_str(), cell("excl_cure_matched_sd", "%.4f").c_str(),
+                       cell("excl_cure_null", "%.4f").c_str(), cell("excl_cure_p", "%.3f").c_str(),
+                       cell("excl_task_matched", "%.4f").c_str());
+  clamp();
+  // m ± se (k states) where the file has the standard errors over distinct states; a dash for π_cure where it did
+  // not act, the mean alone where the error is nan (fewer than 2 states).
+  auto with_se = [&](const char* mean, const char* se, const char* distinct, bool is_cure) {
+    char b[80] = "—";
+    if (is_cure && !cure) return std::string(b);
+    if (d.contains(se) && !std::isnan(num(se)))
+      std::snprintf(b, sizeof b, "%.5f ± %.5f (%.0f states)", num(mean), num(se), num(distinct));
+    else
+      std::snprintf(b, sizeof b, "%.5f", num(mean));
+    return std::string(b);
+  };
+  if (v2)
+    n += std::snprintf(buf + n, sizeof buf - n, "  r_cure by who led to o: π_task %s  π_cure %s  random %s  reset %s\n",
+                       with_se("rcure_task", "rcure_se_task", "distinct_task", false).c_str(),
+                       with_se("rcure_cure", "rcure_se_cure", "distinct_cure", true).c_str(),
+                       with_se("rcure_random", "rcure_se_random", "distinct_random", false).c_str(),
+                       with_se("rcure_reset", "rcure_se_reset", "distinct_reset", false).c_str());
   else
     n += std::snprintf(buf + n, sizeof buf - n,
                        "  r_cure by the action taken at o (older labelling): π_task %.5f  π_cure %s  random %.5f\n",
                        num("rcure_task"), cell("rcure_cure", "%.5f").c_str(), num("rcure_random"));
   clamp();
   if (d.contains("rcure_new_task"))
-    std::snprintf(buf + n, sizeof buf - n,
-                  "  r_cure on o's newest frame: π_task %.5f  π_cure %s  random %.5f  reset %.5f\n",
-                  num("rcure_new_task"), cell("rcure_new_cure", "%.5f").c_str(), num("rcure_new_random"),
-                  num("rcure_new_reset"));
+    std::snprintf(buf + n, sizeof buf - n, "  r_cure on o's newest frame: π_task %s  π_cure %s  random %s  reset %s\n",
+                  with_se("rcure_new_task", "rcure_new_se_task", "distinct_task", false).c_str(),
+                  with_se("rcure_new_cure", "rcure_new_se_cure", "distinct_cure", true).c_str(),
+                  with_se("rcure_new_random", "rcure_new_se_random", "distinct_random", false).c_str(),
+                  with_se("rcure_new_reset", "rcure_new_se_reset", "distinct_reset", false).c_str());
   return buf;
 }
 

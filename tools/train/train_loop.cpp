@@ -124,7 +124,7 @@ int run_training(const TrainOptions& opts) {
     std::string open_episode;  // resumed mid-episode: the simulation snapshot to continue from
     OpenEpisode open{};
     std::vector<float> action_f(A), eps(A);
-    learner::RcureBySource rcure_window;  // r_cure by source since the last diagnostics row
+    learner::RcureWindow rcure_window;  // r_cure by source since the last diagnostics row
     int64_t evaluated_at = -1;            // the env steps of the newest evaluation (the final one is never repeated)
 
     if (o.resume) {
@@ -165,17 +165,25 @@ int run_training(const TrainOptions& opts) {
       st = learner::get_pod<LoopState>(b, "loop.state");
       csv_window = learner::get_pod<learner::TrainCsv::Window>(b, "loop.train_csv_window");
       if (b.count("loop.rcure_window.v3")) {
-        rcure_window = learner::get_pod<learner::RcureBySource>(b, "loop.rcure_window.v3");
+        rcure_window.totals() = learner::get_pod<learner::RcureBySource>(b, "loop.rcure_window.v3");
       } else if (b.count("loop.rcure_window.v2")) {
         const std::string& v2 = learner::get_blob(b, "loop.rcure_window.v2");
         if (v2.size() != learner::kRcureBySourceV2Bytes)
           throw std::runtime_error("checkpoint entry 'loop.rcure_window.v2' has the wrong size");
-        std::memcpy(&rcure_window, v2.data(), v2.size());  // sum and n; the newest-frame split starts empty
+        std::memcpy(&rcure_window.totals(), v2.data(), v2.size());  // sum and n; the newest-frame split starts empty
         log->warn("{} was written before the newest-frame r_cure split: the next diagnostics row's rcure_new_* "
                   "columns count only the updates after the resume", rp.path);
       } else if (b.count("loop.rcure_window"))
         log->warn("{} holds r_cure by source in the older labelling (by the action taken at o): the next diagnostics "
                   "row counts only the updates after the resume", rp.path);
+      if (b.count("loop.rcure_states")) {
+        rcure_window.load(learner::get_blob(b, "loop.rcure_states"));
+      } else if (rcure_window.totals().n[0] + rcure_window.totals().n[1] + rcure_window.totals().n[2] +
+                     rcure_window.totals().n[3] > 0) {
+        rcure_window.mark_incomplete();
+        log->warn("{} was written before r_cure's per-state bookkeeping: the next diagnostics row's distinct-state "
+                  "counts start at the resume and its standard errors are nan", rp.path);
+      }
       if (b.count("loop.evaluated_at")) evaluated_at = learner::get_pod<int64_t>(b, "loop.evaluated_at");
       if (!st.at_boundary) {  // a stop mid-episode: continue that episode where the replay still holds it
         if (!b.count("loop.episode"))
@@ -240,7 +248,8 @@ int run_training(const TrainOptions& opts) {
       learner::TrainCsv::Window w = train_csv.window();
       w.sum.update_ms = 0;  // wall time is not state: a checkpoint depends only on the seed and the config
       learner::put_pod(b, "loop.train_csv_window", w);
-      learner::put_pod(b, "loop.rcure_window.v3", rcure_window);
+      learner::put_pod(b, "loop.rcure_window.v3", rcure_window.totals());
+      b["loop.rcure_states"] = rcure_window.save();
       learner::put_pod(b, "loop.evaluated_at", evaluated_at);
       if (N > 1) learner::put_pod<int64_t>(b, "loop.ranks", N);
       b["loop.sampler_rng"] = sampler.rng_state();
@@ -349,7 +358,7 @@ int run_training(const TrainOptions& opts) {
           if (!sampler.sample(batch, learner.local_batch()))
             throw std::runtime_error("replay holds no transition to sample");
           const learner::UpdateStats u = learner.update(batch);
-          rcure_window.add(learner.last_rcure_by_source());
+          rcure_window.add(learner, batch);
           if (!u.actor_updated) {  // keep the last actor-side values for the console line
             const learner::UpdateStats prev = last;
             last = u;

@@ -369,6 +369,10 @@ DIAG_OLD = ("env_steps,agent_steps,updates,transitions,coverage,coverage_task,co
 DIAG_NEW = DIAG_OLD + (",rcure_reset,n_reset,states_task,states_cure,coverage_task_only,coverage_cure_only,"
                        "coverage_task_matched,coverage_cure_matched,states_matched,cure_acted,probe_floor")
 DIAG_NEWEST = DIAG_NEW + ",rcure_new_random,rcure_new_task,rcure_new_cure,rcure_new_reset"
+DIAG_SE = DIAG_NEWEST + (",excl_task_matched,excl_cure_matched,excl_cure_matched_sd,excl_cure_null,excl_cure_p,"
+                         "distinct_random,distinct_task,distinct_cure,distinct_reset,rcure_se_random,rcure_se_task,"
+                         "rcure_se_cure,rcure_se_reset,rcure_new_se_random,rcure_new_se_task,rcure_new_se_cure,"
+                         "rcure_new_se_reset")
 
 
 class OneGridAndScores(unittest.TestCase):
@@ -669,6 +673,30 @@ class OneGridAndScores(unittest.TestCase):
         s, _ = self.plot(root, "--metric", "rcure_new_cure")
         self.assertEqual([x["mode"] for x in s["panels"][0]["series"]], ["rcac"])
         self.assertEqual(s["panels"][0]["series"][0]["mean"], [0, 0.25])
+
+    def test_the_exclusive_test_and_the_standard_errors_where_the_files_have_them(self):
+        root = os.path.join(self.root, "se")
+        base = [1000, 125, 125, 800, 0.4, 0.2, 0.1, 0.02, 0.3, 0.1, 0.2, 1, 2, 2, 0.5, 3, 600, 200, 0.15, 0.05, 0.1,
+                0.12, 200, 1, 0.001, 0.32, 0.12, 0.25, 0.52]
+        for name, mode, seed, acted in (("r1", "rcac", 1, 1), ("s1", "sac_ae", 1, 0)):
+            d = make_run(root, name, "cartpole_swingup", mode, seed, [0, 1000], [10, 20])
+            row = [v * acted if k in (6, 13, 17, 19, 20, 21, 22, 23, 27) else v for k, v in enumerate(base)]
+            self.write_diag(d, DIAG_SE, [row + [0.21 * acted, 0.0425 * acted, 0.0031 * acted, 0.05 * acted,
+                                                0.619 if acted else 1, 1, 700, 250 * acted, 40, "nan", 0.0001,
+                                                0.0002 if acted else "nan", 0.0003, "nan", 0.00011,
+                                                0.00021 if acted else "nan", 0.00031]])
+        t = self.compare(root)["cartpole_swingup"]
+        self.assertAlmostEqual(t["rcac"]["diagnostics"]["excl_cure_p"], 0.619)
+        self.assertIsNone(t["sac_ae"]["diagnostics"]["excl_cure_p"])
+        self.assertIsNone(t["sac_ae"]["diagnostics"]["distinct_cure"])
+        text = self.text(root)
+        self.assertIn("| rcac | 1,000 | 200 | 0.2100 | 0.0425 (0.0031) | 0.0500 | 0.619 |", text)
+        self.assertIn("| sac_ae | 1,000 | — | — | — | — | — |", text)
+        self.assertIn("| 0.10000 ± 0.00010 (700) | 0.20000 ± 0.00020 (250) | 0.30000 | 0.50000 ± 0.00030 (40) |",
+                      text)  # random: one state, no standard error (nan): the mean alone
+        self.assertIn("| 0.10000 ± 0.00010 (700) | — | 0.30000 | 0.50000 ± 0.00030 (40) |", text)  # sac_ae
+        self.assertIn("| rcac | 1,000 | 0.12000 ± 0.00011 (700) | 0.25000 ± 0.00021 (250) |", text)
+        self.assertIn("read from this table only", text)
 
     def test_a_train_csv_metric_of_seeds_logged_at_different_env_steps(self):
         # Seed 1 logs every 800 env steps from 8 000, seed 2 every 808 from 8 004 (launched runs: no two rows at one

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 namespace rcac::tools {
@@ -55,6 +56,20 @@ TEST(InspectView, TheRowsCureActedDecidesAndTheNewColumnsShow) {
   EXPECT_NE(none.find("π_task —, π_cure —"), std::string::npos) << none;
   EXPECT_NE(none.find("π_cure —  random"), std::string::npos) << none;
   EXPECT_NE(none.find("newest frame: π_task 0.00210  π_cure —  random"), std::string::npos) << none;
+  EXPECT_NE(none.find("only π_task —;"), std::string::npos) << none;  // without π_cure it is just π_task's coverage
+  // The exclusive test and the standard errors over distinct states, where the file has them.
+  r["cure_acted"] = 1.0;
+  r.update({{"excl_task_matched", 0.21}, {"excl_cure_matched", 0.0425}, {"excl_cure_matched_sd", 0.0031},
+            {"excl_cure_null", 0.05}, {"excl_cure_p", 0.619}, {"distinct_task", 700.0}, {"distinct_cure", 250.0},
+            {"distinct_random", 1.0}, {"distinct_reset", 40.0}, {"rcure_se_task", 0.0001}, {"rcure_se_cure", 0.0002},
+            {"rcure_se_random", std::nan("")}, {"rcure_se_reset", 0.0003}, {"rcure_new_se_task", 0.00011},
+            {"rcure_new_se_cure", 0.00021}, {"rcure_new_se_random", std::nan("")}, {"rcure_new_se_reset", 0.00031}});
+  const std::string se = render_diagnostics(r);
+  EXPECT_NE(se.find("at equal counts (20 draws): only π_cure 0.0425 (sd 0.0031), with shuffled labels 0.0500, p "
+                    "0.619; only π_task 0.2100"), std::string::npos) << se;
+  EXPECT_NE(se.find("r_cure by who led to o: π_task 0.00200 ± 0.00010 (700 states)  π_cure 0.00300 ± 0.00020 (250 "
+                    "states)  random 0.00400  reset 0.00500 ± 0.00030 (40 states)"), std::string::npos) << se;
+  EXPECT_NE(se.find("newest frame: π_task 0.00210 ± 0.00011 (700 states)"), std::string::npos) << se;
   // A file of the older labelling says so.
   EXPECT_NE(render_diagnostics(row(0.125, 7)).find("by the action taken at o (older labelling)"), std::string::npos);
 }

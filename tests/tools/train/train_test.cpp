@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -411,6 +412,39 @@ TEST(Train, CsvFilesHaveTheDocumentedColumns) {
   EXPECT_EQ(eval.substr(0, eval.find('\n')), "env_steps,agent_steps,updates,mean,std,min,max,return_0,return_1");
   EXPECT_TRUE(fs::exists(d + "/config.yaml"));
   EXPECT_NE(slurp(d + "/config.yaml").find("mode: rcac"), std::string::npos);
+  // diagnostics.csv: the matched exclusive shares with their permutation test, and r_cure's distinct states and
+  // standard errors, in the row at the run's end (π_cure acted: p_curious 0.2 over ~500 agent steps).
+  std::stringstream diag(slurp(d + "/diagnostics.csv"));
+  std::string head, line, last;
+  std::getline(diag, head);
+  while (std::getline(diag, line)) last = line;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> out;
+    std::stringstream in(l);
+    for (std::string cell; std::getline(in, cell, ',');) out.push_back(cell);
+    return out;
+  };
+  const auto names = split(head), cells = split(last);
+  ASSERT_EQ(names.size(), cells.size()) << last;
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    EXPECT_NE(it, names.end()) << name << " in " << head;
+    return it == names.end() ? std::nan("") : std::stod(cells[static_cast<size_t>(it - names.begin())]);
+  };
+  EXPECT_GT(col("states_cure"), 0);
+  EXPECT_EQ(col("states_matched"), std::min(col("states_task"), col("states_cure")));
+  EXPECT_GE(col("excl_cure_p"), 1.0 / 21);
+  EXPECT_LE(col("excl_cure_p"), 1.0);
+  EXPECT_GE(col("excl_cure_matched_sd"), 0);
+  EXPECT_LE(col("excl_cure_matched") + col("excl_task_matched"), 1);
+  EXPECT_GT(col("excl_cure_null"), 0);
+  for (const char* s : {"task", "cure"}) {
+    const double distinct = col(std::string("distinct_") + s), samples = col(std::string("n_") + s);
+    EXPECT_GT(distinct, 1) << s;
+    EXPECT_LE(distinct, samples) << s;  // resampled transitions: never more states than samples
+    EXPECT_GT(col(std::string("rcure_se_") + s), 0) << s;
+    EXPECT_GT(col(std::string("rcure_new_se_") + s), 0) << s;
+  }
 }
 
 }  // namespace
