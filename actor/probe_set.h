@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include <mujoco/mujoco.h>
+
 #include "common/config.h"
 
 namespace rcac {
@@ -19,7 +21,11 @@ uint32_t probe_seed(std::string_view task);  // a fixed function of the task's n
 // size, render quality and camera. Pixel configs only (throws std::invalid_argument otherwise).
 std::vector<uint8_t> make_probe_set(const TrainConfig& c, int n = kProbeSize);
 // The coverage coordinates of the probe states (n rows of one value per axis of coverage_spec(task)): uniform over
-// the axes' ranges, drawn again where coverage_reachable says no episode gets there. make_probe_set renders these.
+// the axes' ranges, drawn again where coverage_reachable says no episode gets there or where, set in the model,
+// some contact penetrates deeper than its margin (deepest_penetration > 0). make_probe_set renders these.
 std::vector<std::vector<double>> probe_coordinates(std::string_view task, int n = kProbeSize);
+// The deepest penetration of the model's current contacts (d's contact list after mj_forward) beyond each contact's
+// margin, −dist − includemargin, in metres; 0 where none penetrates.
+double deepest_penetration(const mjModel* m, const mjData* d);
 
 }  // namespace rcac

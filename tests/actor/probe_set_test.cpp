@@ -1,18 +1,21 @@
 // probe_set_test.cpp — the probe set is a function of the task alone (same bytes for two runs of a task whatever
 // their seed or mode), differs between tasks, holds distinct rendered states, each stacked as after a reset, and
-// only states an episode can reach: inside every limited joint's range, and ball_in_cup's ball within its string.
+// only states an episode can reach: inside every limited joint's range (read from the model), ball_in_cup's ball
+// within its string, and no contact deeper than its margin.
 #include "actor/probe_set.h"
 
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <set>
 #include <string>
 
 #include "actor/environment.h"
 #include "common/coverage.h"
+#include "common/numpy_random.h"
 
 namespace rcac {
 namespace {
@@ -63,8 +66,70 @@ TEST(ProbeSet, EveryTasksRangesLieInsideItsJointLimits) {
           EXPECT_LE(a.hi, m->jnt_range[2 * j + 1] + 1e-9) << task << " " << a.name;
         }
     }
-    for (const auto& v : probe_coordinates(task, 64)) EXPECT_TRUE(coverage_reachable(spec, v.data())) << task;
+    // Every probe state inside the model's own joint limits, read from the model here (not coverage_reachable,
+    // which the generator rejects by).
+    for (const auto& v : probe_coordinates(task, 64))
+      for (size_t k = 0; k < spec.axes.size(); ++k) {
+        const CoverageAxis& a = spec.axes[k];
+        if (a.minus >= 0) continue;
+        for (int j = 0; j < m->njnt; ++j)
+          if (m->jnt_qposadr[j] == a.qpos && m->jnt_limited[j]) {
+            EXPECT_GE(v[k], m->jnt_range[2 * j]) << task << " " << a.name;
+            EXPECT_LE(v[k], m->jnt_range[2 * j + 1]) << task << " " << a.name;
+          }
+      }
   }
+}
+
+// No probe state, set in a fresh model of the task, has a contact deeper than its margin: each contact's distance
+// read from MuJoCo's contact list here. And the check sees one: ball_in_cup's ball set at the cup's wall.
+TEST(ProbeSet, NoProbeStatePenetratesAndAPenetratingStateIsSeen) {
+  int rejected_somewhere = 0;
+  for (const char* task : {"cartpole_swingup", "reacher_hard", "ball_in_cup_catch", "finger_spin", "finger_turn_hard"}) {
+    const CoverageSpec& spec = coverage_spec(task);
+    Environment env(task, probe_seed(task));
+    mjModel* m = env.model();
+    mjData* d = env.data();
+    const auto coords = probe_coordinates(task, 128);
+    // The draws of the reachable-only generator (before contacts were checked): where they differ, some state was
+    // rejected for a contact.
+    NumpyRandomState draws(probe_seed(task) ^ 0x9B0BEu);
+    bool same_as_reachable_only = true;
+    for (const auto& v : coords) {
+      std::vector<double> w(spec.axes.size());
+      do {
+        for (size_t k = 0; k < spec.axes.size(); ++k) w[k] = draws.uniform(spec.axes[k].lo, spec.axes[k].hi);
+      } while (!coverage_reachable(spec, w.data()));
+      same_as_reachable_only = same_as_reachable_only && w == v;
+      env.reset();
+      for (size_t k = 0; k < spec.axes.size(); ++k) {
+        const CoverageAxis& a = spec.axes[k];
+        d->qpos[a.qpos] = v[k] - a.offset + (a.minus >= 0 ? d->qpos[a.minus] : 0.0);
+      }
+      mj_forward(m, d);
+      for (int c = 0; c < d->ncon; ++c)
+        EXPECT_GE(d->contact[c].dist, -d->contact[c].includemargin - 1e-12) << task;
+    }
+    rejected_somewhere += !same_as_reachable_only;
+    std::printf("%s: %s\n", task, same_as_reachable_only ? "no state rejected for a contact" : "states rejected");
+  }
+  EXPECT_GT(rejected_somewhere, 0) << "no task's draws ever penetrated: the check was not exercised";
+  // Ball positions over the coverage square on a 1 cm grid: some lie inside the cup's walls, and the check sees it.
+  const CoverageSpec& spec = coverage_spec("ball_in_cup_catch");
+  Environment env("ball_in_cup_catch", 1);
+  mjModel* m = env.model();
+  mjData* d = env.data();
+  env.reset();
+  double worst = 0;
+  for (double x = -0.3; x <= 0.3; x += 0.01)
+    for (double z = -0.3; z <= 0.3; z += 0.01) {
+      const double v[2] = {x, z};
+      for (size_t k = 0; k < 2; ++k)
+        d->qpos[spec.axes[k].qpos] = v[k] - spec.axes[k].offset + d->qpos[spec.axes[k].minus];
+      mj_forward(m, d);
+      worst = std::max(worst, deepest_penetration(m, d));
+    }
+  EXPECT_GT(worst, 0.005) << "no ball position inside the cup's walls was found penetrating";
 }
 
 // ball_in_cup: the ball hangs on a 0.3 m string from the cup's anchor, so the square of ball positions the grid spans
