@@ -1,6 +1,9 @@
 // diagnostics.cpp — the coverage scan over the replay's rings and diagnostics.csv.
 #include "learner/diagnostics.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstring>
@@ -96,12 +99,34 @@ const char* DiagnosticsCsv::header() {
 }
 
 namespace {
-// A file written with other columns (an older rcac's, resumed by this one) is kept aside as <name>.v1.csv, so that
-// no file ever holds rows of two layouts under one header; the run's new rows start a new file.
+// A file written by an older rcac, resumed by this one. Its columns a prefix of today's (columns are only ever
+// appended): rewritten in place under today's header, each old row padded with "nan" for the columns it lacks (not
+// measured then; every reader shows nan as missing), through a temporary file renamed over it, so the run's rows stay
+// one file. Other columns: kept aside as <name>.v1.csv, so that no file ever holds rows of two layouts under one
+// header; the run's new rows start a new file.
 std::string set_aside_other_layout(const std::string& path) {
   std::ifstream in(path);
   std::string first;
-  if (in && std::getline(in, first) && !first.empty() && first != DiagnosticsCsv::header()) {
+  const std::string now = DiagnosticsCsv::header();
+  if (in && std::getline(in, first) && !first.empty() && first != now) {
+    if (now.compare(0, first.size() + 1, first + ",") == 0) {
+      const auto count = [](const std::string& l) { return std::count(l.begin(), l.end(), ',') + 1; };
+      std::string pad;
+      for (auto k = count(first); k < count(now); ++k) pad += ",nan";
+      const std::string tmp = path + ".upgrade." + std::to_string(::getpid());
+      {
+        std::ofstream out(tmp, std::ios::trunc);
+        out << now << "\n";
+        for (std::string line; std::getline(in, line);)
+          if (!line.empty() && count(line) == count(first)) out << line << pad << "\n";  // a torn last line: dropped
+        out.flush();
+        if (!out) throw std::runtime_error("cannot rewrite " + path + " under today's columns (" + tmp + ")");
+      }
+      in.close();
+      if (std::rename(tmp.c_str(), path.c_str()) != 0)
+        throw std::runtime_error("cannot replace " + path + " with its rewrite " + tmp);
+      return path;
+    }
     in.close();
     std::string aside = path.substr(0, path.size() - 4) + ".v1.csv";
     for (int k = 2; std::ifstream(aside).good(); ++k) aside = path.substr(0, path.size() - 4) + ".v" + std::to_string(k) + ".csv";

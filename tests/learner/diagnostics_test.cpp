@@ -6,14 +6,15 @@
 #include "learner/diagnostics.h"
 
 #include <gtest/gtest.h>
-
-#include <functional>
-#include <map>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -307,6 +308,57 @@ TEST(Diagnostics, TheProbeObjectiveIsTheBatchObjectiveAndChangesNothingAnUpdateR
   const auto pa = A.encoder()->arena.params(), pb = B.encoder()->arena.params();
   ASSERT_EQ(pa.size(), pb.size());
   EXPECT_EQ(std::memcmp(pa.data(), pb.data(), pa.size() * 4), 0);
+}
+
+// A run resumed by a newer rcac keeps one diagnostics.csv: a file whose columns are a prefix of today's is
+// rewritten under today's header, its rows padded with nan for what they did not measure (a torn last line dropped);
+// a file of other columns is kept aside as .v1.csv and a new file started.
+TEST(Diagnostics, AnOlderFilesRowsAreKeptUnderTodaysColumns) {
+  const std::string dir = ::testing::TempDir() + "/diag_upgrade_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string now = DiagnosticsCsv::header();
+  const std::string older = now.substr(0, now.find(",excl_task_matched"));
+  const size_t added = static_cast<size_t>(std::count(now.begin(), now.end(), ',') -
+                                           std::count(older.begin(), older.end(), ','));
+  ASSERT_EQ(added, 17u);
+  std::string row0 = "0", row1 = "5000";
+  for (size_t k = 1; k < static_cast<size_t>(std::count(older.begin(), older.end(), ',')) + 1; ++k)
+    row0 += ",0.5", row1 += ",0.25";
+  {
+    std::ofstream f(dir + "/diagnostics.csv");
+    f << older << "\n" << row0 << "\n" << row1 << "\n" << "10000,0.1,0.2\n";  // the last line torn
+  }
+  {
+    DiagnosticsCsv csv(dir + "/diagnostics.csv");
+    DiagnosticsRow r;
+    r.env_steps = 10000;
+    csv.add(r);
+  }
+  std::ifstream in(dir + "/diagnostics.csv");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[0], now);
+  std::string pad;
+  for (size_t k = 0; k < added; ++k) pad += ",nan";
+  EXPECT_EQ(lines[1], row0 + pad);
+  EXPECT_EQ(lines[2], row1 + pad);
+  EXPECT_EQ(lines[3].substr(0, 6), "10000,");
+  EXPECT_EQ(std::count(lines[3].begin(), lines[3].end(), ','), std::count(now.begin(), now.end(), ','));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/diagnostics.v1.csv"));
+  // Columns that are not a prefix of today's (another layout): set aside, a new file.
+  {
+    std::ofstream f(dir + "/diagnostics.csv");
+    f << "env_steps,something_else\n1,2\n";
+  }
+  { DiagnosticsCsv csv(dir + "/diagnostics.csv"); }
+  EXPECT_TRUE(std::filesystem::exists(dir + "/diagnostics.v1.csv"));
+  std::ifstream again(dir + "/diagnostics.csv");
+  std::string head;
+  std::getline(again, head);
+  EXPECT_EQ(head, now);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Diagnostics, TheLogLineDashesPiCuresCoverageWherePiCureTookNothing) {

@@ -319,8 +319,8 @@ def cure_acted(runs, at=None):
 
 def diagnostics_at(runs, point):
     """The curiosity diagnostics of a group at one evaluation point: the mean over runs of each column of
-    DIAGNOSTICS, with the env steps. A column is None where a run's file lacks it (written before it existed) or
-    has no row for the point; π_cure's columns are None for a group whose π_cure never acted up to it (sac_ae)."""
+    DIAGNOSTICS, with the env steps. A column is None where a run's file lacks it (written before it existed), holds
+    nan there (not measured) or has no row for the point; π_cure's columns are None for a group whose π_cure never acted up to it (sac_ae)."""
     out = {"env_steps": point}
     for m in DIAGNOSTICS:
         values = []
@@ -330,7 +330,9 @@ def diagnostics_at(runs, point):
                 values = None
                 break
             values.append(d[point])
-        out[m] = None if values is None else mean_std(values)[0]
+        mean = None if values is None else mean_std(values)[0]
+        out[m] = None if mean is None or math.isnan(mean) else mean  # nan: not measured (a standard error of < 2
+        # states, a row written before its column existed and padded when a newer rcac resumed the run)
     if not cure_acted(runs, point):
         for m in CURE_COLUMNS:
             out[m] = None
