@@ -144,30 +144,44 @@ CoverageGrid::Exclusive CoverageGrid::exclusive(uint64_t seed, int draws) const 
   e.draws = draws;
   if (e.n == 0 || draws <= 0) return e;
   std::vector<uint8_t> hit(seen_.size());
-  std::vector<int> task(task_cells_), cure(cure_cells_), pooled(task_cells_);
-  pooled.insert(pooled.end(), cure_cells_.begin(), cure_cells_.end());
   const double cells_d = cells();
-  std::vector<double> observed(static_cast<size_t>(draws)), null(static_cast<size_t>(draws));
-  for (int k = 0; k < draws; ++k) {
-    std::mt19937_64 rng(seed + 2 * static_cast<uint64_t>(k));
-    shuffle_front(task, e.n, rng);
-    shuffle_front(cure, e.n, rng);
-    const auto [t, c] = only_each(task.data(), cure.data(), e.n, hit);
-    e.task += t / cells_d / draws;
-    observed[static_cast<size_t>(k)] = c / cells_d;
-    // The null: π_cure's label on cure_cells_.size() of the pooled transitions drawn at random, π_task's on the
-    // rest; then both subsampled to n as above (their first n places of the shuffled groups).
-    std::mt19937_64 shuffle(seed + 2 * static_cast<uint64_t>(k) + 1);
-    shuffle_front(pooled, pooled.size(), shuffle);
-    const int* as_cure = pooled.data();
-    const int* as_task = pooled.data() + cure_cells_.size();
-    null[static_cast<size_t>(k)] = only_each(as_task, as_cure, e.n, hit).second / cells_d;
-  }
-  for (double v : observed) e.cure += v / draws;
+  // The statistic, in cells summed over `draws` subsample draws (integers: ties between the observed and a shuffle
+  // are exact): only-π_task and only-π_cure counts of the groups task / cure, each subsampled to n per draw.
+  std::vector<int> a, b;
+  auto statistic = [&](const std::vector<int>& task, const std::vector<int>& cure, std::mt19937_64& rng,
+                       std::vector<double>* per_draw) {
+    a = task, b = cure;
+    int64_t only_task = 0, only_cure = 0;
+    for (int k = 0; k < draws; ++k) {
+      shuffle_front(a, e.n, rng);
+      shuffle_front(b, e.n, rng);
+      const auto [t, c] = only_each(a.data(), b.data(), e.n, hit);
+      only_task += t, only_cure += c;
+      if (per_draw) per_draw->push_back(c / cells_d);
+    }
+    return std::pair<int64_t, int64_t>{only_task, only_cure};
+  };
+  std::vector<double> observed;
+  std::mt19937_64 rng(seed);
+  const auto [t, c] = statistic(task_cells_, cure_cells_, rng, &observed);
+  e.task = static_cast<double>(t) / (cells_d * draws);
+  e.cure = static_cast<double>(c) / (cells_d * draws);
   for (double v : observed) e.cure_sd += (v - e.cure) * (v - e.cure) / draws;
   e.cure_sd = std::sqrt(e.cure_sd);
+  // The null, like for like: π_cure's label on cure_cells_.size() of the pooled transitions drawn at random, π_task's
+  // on the rest, then the same statistic (the same `draws` subsample draws) on that labelling; `draws` shuffles.
+  std::vector<int> pooled(task_cells_), as_task, as_cure;
+  pooled.insert(pooled.end(), cure_cells_.begin(), cure_cells_.end());
   int at_least = 0;
-  for (double v : null) e.cure_null += v / draws, at_least += v >= e.cure;
+  for (int k = 0; k < draws; ++k) {
+    std::mt19937_64 shuffle(seed + 1 + static_cast<uint64_t>(k));
+    shuffle_front(pooled, pooled.size(), shuffle);
+    as_cure.assign(pooled.begin(), pooled.begin() + static_cast<std::ptrdiff_t>(cure_cells_.size()));
+    as_task.assign(pooled.begin() + static_cast<std::ptrdiff_t>(cure_cells_.size()), pooled.end());
+    const int64_t null_cure = statistic(as_task, as_cure, shuffle, nullptr).second;
+    e.cure_null += static_cast<double>(null_cure) / (cells_d * draws) / draws;
+    at_least += null_cure >= c;
+  }
   e.cure_p = (1.0 + at_least) / (1.0 + draws);
   return e;
 }

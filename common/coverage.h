@@ -76,11 +76,12 @@ class CoverageGrid {
   // "π_cure goes where π_task does not", tested against chance. Each of `draws` draws subsamples both policies to
   // n = min(states_task, states_curious) transitions (the smaller set whole, the larger without replacement) and
   // counts the cells only one of the two subsamples visited; task / cure are the mean shares over the draws and
-  // cure_sd their std (population). The null: the same, with the labels drawn at random among the pooled
-  // transitions (the same counts per policy), over `draws` shuffles; cure_null is its mean share only-π_cure, and
-  // cure_p the one-sided permutation p-value of `cure` against it, (1 + #{null ≥ cure}) / (1 + draws): ≥ 1/21 at
-  // 20 draws, about uniform where both policies draw their states from one distribution. Seeds derive from `seed`
-  // (the same draws on every machine). n = 0: all shares 0 and p 1.
+  // cure_sd their std (population). The null, like for like: the policy labels drawn at random among the pooled
+  // transitions (the same counts per policy), then the same mean over `draws` subsample draws, for each of `draws`
+  // shuffles; cure_null is the shuffles' mean, and cure_p the one-sided permutation p-value of `cure` against them,
+  // (1 + #{shuffles ≥ cure}) / (1 + draws) compared in whole cells (ties exact): ≥ 1/21 at 20 draws, about uniform
+  // on {1/21, …, 1} where both policies draw their states from one distribution. Seeds derive from `seed` (the same
+  // draws on every machine). n = 0: all shares 0 and p 1.
   struct Exclusive {
     uint64_t n = 0;
     int draws = 0;

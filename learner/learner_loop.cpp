@@ -295,7 +295,7 @@ int run_learner_process(const LearnerProcessOptions& o) {
       }
       if (!group && !sampler.sample(batch, static_cast<int>(c.batch_size))) continue;
       const UpdateStats s = learner.update(batch);
-      rcure_window.add(learner, batch);
+      if (diag_csv) rcure_window.add(learner, batch);  // only the rank that writes the rows books them
       cb.learner.update_ms.store(s.update_ms, std::memory_order_relaxed);  // before the count names this update
       limiter.update_done();
       const uint64_t agent_steps = control->run_agent_steps();

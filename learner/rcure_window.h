@@ -40,6 +40,12 @@ class RcureWindow {
   std::string save() const;
   void load(const std::string& bytes);
   void mark_incomplete() { complete_ = false; }
+  // The per-state part dropped and marked incomplete (a replay refilled after a resume: its slot numbers restart,
+  // so the window's keys would name other states).
+  void forget_states() {
+    states_.clear();
+    complete_ = false;
+  }
 
  private:
   struct State {

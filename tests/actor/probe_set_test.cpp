@@ -8,7 +8,6 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <set>
 #include <string>
@@ -111,7 +110,10 @@ TEST(ProbeSet, NoProbeStatePenetratesAndAPenetratingStateIsSeen) {
         EXPECT_GE(d->contact[c].dist, -d->contact[c].includemargin - 1e-12) << task;
     }
     rejected_somewhere += !same_as_reachable_only;
-    std::printf("%s: %s\n", task, same_as_reachable_only ? "no state rejected for a contact" : "states rejected");
+    // cartpole's and reacher's draws never penetrate: their probe bytes are those of the runs made before the check
+    // (docs/diagnostics.md says so; the reacher_hard grid's probe errors compare across it).
+    if (std::string(task) == "cartpole_swingup" || std::string(task) == "reacher_hard")
+      EXPECT_TRUE(same_as_reachable_only) << task;
   }
   EXPECT_GT(rejected_somewhere, 0) << "no task's draws ever penetrated: the check was not exercised";
   // Ball positions over the coverage square on a 1 cm grid: some lie inside the cup's walls, and the check sees it.

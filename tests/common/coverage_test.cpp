@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cstdio>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -136,7 +137,7 @@ TEST(Coverage, MatchedExclusiveSharesAreMeansOverTwentyDrawsAsByHand) {
 }
 
 // 800 π_task and 200 π_cure transitions over the 400 cells of cartpole's grid (a uniform draw per transition).
-CoverageGrid synthetic_replay(uint64_t seed, bool disjoint) {
+CoverageGrid synthetic_replay(uint64_t seed, bool disjoint, int n_task = 800, int n_cure = 200) {
   const CoverageSpec& s = coverage_spec("cartpole_swingup");
   CoverageGrid g(s);
   std::mt19937_64 rng(seed);
@@ -146,29 +147,36 @@ CoverageGrid synthetic_replay(uint64_t seed, bool disjoint) {
     return std::array<float, 2>{-1.8f + 0.18f * static_cast<float>(cart) + 0.09f,
                                 -kPi + 2 * kPi / 20 * static_cast<float>(pole) + 0.1f};
   };
-  for (int i = 0; i < 800; ++i) g.add(state(0, disjoint ? 10 : 20).data(), ActionSource::kTask);
-  for (int i = 0; i < 200; ++i) g.add(state(disjoint ? 10 : 0, disjoint ? 10 : 20).data(), ActionSource::kCurious);
+  for (int i = 0; i < n_task; ++i) g.add(state(0, disjoint ? 10 : 20).data(), ActionSource::kTask);
+  for (int i = 0; i < n_cure; ++i) g.add(state(disjoint ? 10 : 0, disjoint ? 10 : 20).data(), ActionSource::kCurious);
   return g;
 }
 
 // Both policies' states from one distribution: the observed only-π_cure share is the null's, and over replays the
 // permutation p-values spread over (0, 1] (about uniform). Disjoint halves of the grid: p at its floor 1/21.
 TEST(Coverage, TheExclusivePValueIsAboutUniformUnderTheNullAndAtItsFloorForDisjointStates) {
-  double mean_p = 0;
+  // Uniform on {1/21, …, 21/21}: mean 0.524, std 0.275, P(p ≤ 5/21) = 5/21. A null of single draws against an
+  // observed mean over 20 (the first version) piles p up near the middle: std ≈ 0.14–0.24, few small p.
+  double mean_p = 0, sq = 0;
   int small = 0, large = 0;
-  constexpr int kReplays = 60;
+  constexpr int kReplays = 80;
   for (uint64_t seed = 0; seed < kReplays; ++seed) {
-    const CoverageGrid::Exclusive e = synthetic_replay(seed, false).exclusive(0x5EED);
-    EXPECT_EQ(e.n, 200u);
+    // reacher-100k's ratio and about its per-cell density (5 208 / 1 292 over 400 cells, halved)
+    const CoverageGrid::Exclusive e = synthetic_replay(seed, false, 2600, 650).exclusive(0x5EED + seed);
+    EXPECT_EQ(e.n, 650u);
     EXPECT_NEAR(e.cure, e.cure_null, 0.05);
-    EXPECT_NEAR(e.cure, e.task, 0.05);  // equal counts, one distribution: equal exclusive shares
-    mean_p += e.cure_p / kReplays;
-    small += e.cure_p <= 0.25, large += e.cure_p > 0.75;
+    mean_p += e.cure_p / kReplays, sq += e.cure_p * e.cure_p / kReplays;
+    small += e.cure_p <= 5.0 / 21 + 1e-12, large += e.cure_p > 0.75;
   }
-  EXPECT_GT(mean_p, 0.35);
+  const double sd_p = std::sqrt(sq - mean_p * mean_p);
+  std::printf("p over %d replays: mean %.3f, sd %.3f, %d at or below 5/21, %d above 0.75\n", kReplays, mean_p, sd_p,
+              small, large);
+  EXPECT_GT(mean_p, 0.4);
   EXPECT_LT(mean_p, 0.65);
-  EXPECT_GT(small, 5);
-  EXPECT_GT(large, 5);
+  EXPECT_GT(sd_p, 0.23);
+  EXPECT_GT(small, 10);  // of 80: 19 expected
+  EXPECT_LT(small, 32);
+  EXPECT_GT(large, 10);
   const CoverageGrid::Exclusive d = synthetic_replay(1, true).exclusive(0x5EED);
   EXPECT_DOUBLE_EQ(d.cure_p, 1.0 / 21);
   EXPECT_GT(d.cure, 0.3);      // ≈ 0.39: 200 draws over π_cure's own 200 cells, none π_task's

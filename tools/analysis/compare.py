@@ -67,8 +67,10 @@ def aggregate(result):
                 continue
             strata = [[v / rcac_runs.max_return(task) for v in s["values"]] for task, s in zip(tasks, stats)]
             point, ci = rcac_runs.stratified_iqm(strata)
+            # The bootstrap interval only where every task has MIN_RUNS_FOR_CI runs (a stratified resample of 3 runs
+            # per task is no better than 3 runs), as for P(X > Y); else the pooled scores' range.
             entry[k] = dict({"iqm": point, "ci": ci},
-                            **rcac_runs.shown_interval(entry["runs"], ci, [v for st in strata for v in st]))
+                            **rcac_runs.shown_interval(min(len(st) for st in strata), ci, [v for st in strata for v in st]))
         out["modes"][m] = entry
     for a in modes:
         for b in modes:
@@ -140,10 +142,13 @@ def count(v):
 
 
 def fmt_ci(s, digits):
-    """IQM [lo, hi] of one score (its 95 % bootstrap interval), or IQM (range lo–hi) below MIN_RUNS_FOR_CI runs."""
+    """IQM [lo, hi] of one score (its 95 % bootstrap interval), or IQM (range lo–hi) below MIN_RUNS_FOR_CI runs
+    (one run: its score alone)."""
     if s is None:
         return "—"
     lo, hi = s["interval"]
+    if s["interval_kind"] == "range" and s.get("runs") == 1:
+        return f"{s['iqm']:.{digits}f} (one run)"
     if s["interval_kind"] == "range":
         return f"{s['iqm']:.{digits}f} (range {lo:.{digits}f}–{hi:.{digits}f})"
     return f"{s['iqm']:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
@@ -167,7 +172,9 @@ def few_runs_note(counts):
             3: "the IQM of 3 runs is their mean (trim_mean 0.25 cuts ⌊3/4⌋ = 0 runs from each end)",
             4: "the IQM of 4 runs is the mean of the middle two"}
     said = "; ".join(what[n] for n in sorted(set(counts)) if n < rcac_runs.MIN_RUNS_FOR_CI)
-    return (f"Only {lo}{'' if lo == hi else f'–{hi}'} run{'' if hi == 1 else 's'} per mode: {said}. Below "
+    few = sorted({n for n in counts if n < rcac_runs.MIN_RUNS_FOR_CI})
+    who = "per mode" if hi < rcac_runs.MIN_RUNS_FOR_CI else "for some modes"
+    return (f"Only {few[0]}{'' if len(few) == 1 else f'–{few[-1]}'} run{'' if few[-1] == 1 else 's'} {who}: {said}. Below "
             f"{rcac_runs.MIN_RUNS_FOR_CI} runs a mode's interval is the range of its runs, labelled (range lo–hi), "
             "not a 95 % interval: the range of n runs covers the median of their distribution with probability "
             "1 − 2^(1−n) (50 % at 2, 75 % at 3, 88 % at 4), and a bootstrap of so few runs is no wider; P(X > Y) is "
@@ -242,9 +249,13 @@ def print_task(task, modes):
                   "actions, drawn by coins of their own, produced.")
         if any(d.get("rcure_se_task") is not None for d in diag.values()):
             print("r_cure m ± se (k): the mean over the sampled transitions since the previous row, its standard error "
-                  "with the k distinct states behind it as the units (a state sampled many times counts once; the "
-                  "mean over seeds of each), docs/diagnostics.md.")
-        if any(d["rcure_reset"] is None for d in diag.values()):
+                  "with the k distinct states behind it as the units (a state sampled many times counts once); over "
+                  "seeds the mean of the seeds' means, sqrt(Σ se²) / seeds and the mean k (within-window errors only: "
+                  "the spread between seeds is not in them), docs/diagnostics.md.")
+        if any(d["mixed_labelling"] for d in diag.values()):
+            print("A mode whose runs mix the older labelling (files without the r_cure reset column) with the newer "
+                  "shows no π_task / π_cure / random r_cure: a mean of two different measures; compare them apart.")
+        if any(d["rcure_reset"] is None and not d["mixed_labelling"] for d in diag.values()):
             print("r_cure by source of files without the r_cure reset column was booked under the action taken at o "
                   "(the older labelling, a coin independent of o): its π_task / π_cure split measures nothing "
                   "(docs/diagnostics.md).")
@@ -254,14 +265,16 @@ def print_task(task, modes):
             print("|---|---|---|---|---|---|---|")
             for mode, d in diag.items():
                 sd = "" if d["excl_cure_matched_sd"] is None else f" ({d['excl_cure_matched_sd']:.4f})"
+                p = "—" if d["excl_cure_p"] is None else ", ".join(f"{v:.3f}" for v in d["excl_cure_p"])
                 print(f"| {mode} | {d['env_steps']:,} | {count(d['states_matched'])} | "
                       f"{or_dash(d['excl_task_matched'], 4)} | {or_dash(d['excl_cure_matched'], 4)}"
                       f"{sd if d['excl_cure_matched'] is not None else ''} | {or_dash(d['excl_cure_null'], 4)} | "
-                      f"{or_dash(d['excl_cure_p'], 3)} |")
+                      f"{p} |")
             print("\"π_cure goes where π_task does not\" is read from this table only: the share of the grid's cells "
                   "only π_cure visited with both policies subsampled to the same count (mean over 20 draws), against "
-                  "the same share with the policy labels shuffled among the pooled transitions (20 shuffles); p: the "
-                  "permutation p-value, (1 + shuffles at or above) / 21, so never below 0.048 (docs/diagnostics.md).")
+                  "the same statistic with the policy labels shuffled among the pooled transitions (20 shuffles); p: "
+                  "each run's permutation p-value, (1 + shuffles at or above) / 21, never below 0.048, in seed order "
+                  "(never averaged); the shares are means over seeds (docs/diagnostics.md).")
         detail = ("states_task", "states_cure", "coverage_task_only", "coverage_cure_only", "states_matched",
                   "coverage_task_matched", "coverage_cure_matched")
         if not any(d[k] is not None for d in diag.values() for k in detail):

@@ -32,14 +32,6 @@ sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import rcac_runs  # noqa: E402
 
 COLORS = {"rcac": "#d62728", "sac_ae": "#1f77b4", "state": "#2ca02c"}
-# The columns whose meaning changed with the booking by who led to o (the rcure_reset column marks the change).
-RELABELLED = ("rcure_task", "rcure_cure", "rcure_random")
-
-
-def old_labelling(run):
-    """Whether a run's r_cure by source was booked under the action taken at o (a diagnostics.csv without the
-    rcure_reset column): its π_task / π_cure split measures nothing (docs/diagnostics.md)."""
-    return rcac_runs.has_diagnostics(run) and not rcac_runs.has_column(run, "rcure_reset")
 
 
 def load_reference(path):
@@ -91,7 +83,12 @@ def plot_curves(args, plt):
             name = mode if args.by == "mode" else f"{args.by}: {mode}"
             # A curve of one evaluation is a point: drawn as a marker (a line through one point draws nothing).
             marker = "o" if len(grid) == 1 else None
-            old = args.metric in RELABELLED and [r.path for r in members if old_labelling(r)]
+            old = args.metric in rcac_runs.RELABELLED and [r.path for r in members if rcac_runs.old_labelling(r)]
+            if old and len(old) < len(members):  # both labellings in one group: a mean of two measures, no line
+                panel.setdefault("mixed_labelling", []).append({args.by: mode, "old": old})
+                print(f"rcac-plot: {task} {mode}: no line for '{args.metric}': its runs mix the old labelling ("
+                      + ", ".join(old) + ") with the new; plot them apart", file=sys.stderr)
+                continue
             if old:
                 panel.setdefault("old_labelling", []).append({args.by: mode, "runs": old})
             ax.plot(grid, mean, label=f"{name} ({len(members)} seed{'s' if len(members) > 1 else ''})" +
@@ -132,6 +129,17 @@ def plot_curves(args, plt):
     fig.savefig(args.output, dpi=args.dpi)
     summary["axes"] = [ax.get_title() for ax in fig.axes]
     return summary
+
+
+def no_nan(x):
+    """The summary with every nan (a point not measured) as null, so that it stays JSON."""
+    if isinstance(x, float) and x != x:
+        return None
+    if isinstance(x, dict):
+        return {k: no_nan(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [no_nan(v) for v in x]
+    return x
 
 
 def plot_gallery(args, plt):
@@ -229,7 +237,7 @@ def main():
         sys.exit(2)
     if args.summary:
         with open(args.summary, "w", encoding="utf-8") as f:
-            json.dump(summary, f, indent=2)
+            json.dump(no_nan(summary), f, indent=2)
     print(f"rcac-plot: wrote {args.output}")
 
 

@@ -114,6 +114,14 @@ CURE_COLUMNS = ("coverage_cure", "rcure_cure", "rcure_new_cure", "states_cure", 
                 "coverage_task_only", "coverage_task_matched", "coverage_cure_matched", "states_matched",
                 "excl_task_matched", "excl_cure_matched", "excl_cure_matched_sd", "excl_cure_null", "excl_cure_p",
                 "distinct_cure", "rcure_se_cure", "rcure_new_se_cure")
+# Standard errors of one run's r_cure means: over seeds they combine as the error of the mean of the seeds' means,
+# sqrt(Σ se²) / k (each seed's within-window error; the spread between seeds is not in it).
+SE_COLUMNS = tuple(c for c in DIAGNOSTICS if c.startswith(("rcure_se_", "rcure_new_se_")))
+# A p-value is never averaged over seeds: the list of the runs' own, in seed order.
+PER_RUN_COLUMNS = ("excl_cure_p",)
+# The columns whose meaning changed with the booking by who led to o (files without rcure_reset booked under the
+# action taken at o): a group mixing both labellings shows none of them.
+RELABELLED = ("rcure_task", "rcure_cure", "rcure_random")
 # eval.csv's series by metric name: "return" the mean over the episodes, "max_episode" the best one.
 EVAL_METRICS = ("return", "max_episode")
 
@@ -319,7 +327,7 @@ def cure_acted(runs, at=None):
 
 def diagnostics_at(runs, point):
     """The curiosity diagnostics of a group at one evaluation point: the mean over runs of each column of
-    DIAGNOSTICS, with the env steps. A column is None where a run's file lacks it (written before it existed), holds
+    DIAGNOSTICS (standard errors combined as SE_COLUMNS says, p-values listed per run), with the env steps. A column is None where a run's file lacks it (written before it existed), holds
     nan there (not measured) or has no row for the point; π_cure's columns are None for a group whose π_cure never acted up to it (sac_ae)."""
     out = {"env_steps": point}
     for m in DIAGNOSTICS:
@@ -330,13 +338,31 @@ def diagnostics_at(runs, point):
                 values = None
                 break
             values.append(d[point])
-        mean = None if values is None else mean_std(values)[0]
-        out[m] = None if mean is None or math.isnan(mean) else mean  # nan: not measured (a standard error of < 2
-        # states, a row written before its column existed and padded when a newer rcac resumed the run)
+        if values is None or any(math.isnan(v) for v in values):
+            # nan: not measured (a standard error of < 2 states, a row written before its column existed and padded
+            # when a newer rcac resumed the run)
+            out[m] = None
+        elif m in PER_RUN_COLUMNS:
+            out[m] = list(values)
+        elif m in SE_COLUMNS:
+            out[m] = math.sqrt(sum(v * v for v in values)) / len(values)
+        else:
+            out[m] = mean_std(values)[0]
     if not cure_acted(runs, point):
         for m in CURE_COLUMNS:
             out[m] = None
+    old = [old_labelling(r) for r in runs]
+    out["mixed_labelling"] = any(old) and not all(old)
+    if out["mixed_labelling"]:
+        for m in RELABELLED:
+            out[m] = None
     return out
+
+
+def old_labelling(run):
+    """Whether a run's r_cure by source was booked under the action taken at o (a diagnostics.csv without the
+    rcure_reset column): its π_task / π_cure split measures nothing (docs/diagnostics.md)."""
+    return has_diagnostics(run) and not has_column(run, "rcure_reset")
 
 
 def auc(grid, curve):

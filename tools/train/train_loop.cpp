@@ -184,6 +184,8 @@ int run_training(const TrainOptions& opts) {
         log->warn("{} was written before r_cure's per-state bookkeeping: the next diagnostics row's distinct-state "
                   "counts start at the resume and its standard errors are nan", rp.path);
       }
+      // A replay refilled from scratch numbers its slots from 0 again: the window's states (keyed by slot) are gone.
+      if (refilling) rcure_window.forget_states();
       if (b.count("loop.evaluated_at")) evaluated_at = learner::get_pod<int64_t>(b, "loop.evaluated_at");
       if (!st.at_boundary) {  // a stop mid-episode: continue that episode where the replay still holds it
         if (!b.count("loop.episode"))
@@ -358,7 +360,7 @@ int run_training(const TrainOptions& opts) {
           if (!sampler.sample(batch, learner.local_batch()))
             throw std::runtime_error("replay holds no transition to sample");
           const learner::UpdateStats u = learner.update(batch);
-          rcure_window.add(learner, batch);
+          if (diag_csv) rcure_window.add(learner, batch);  // only the rank that writes the rows books them
           if (!u.actor_updated) {  // keep the last actor-side values for the console line
             const learner::UpdateStats prev = last;
             last = u;

@@ -552,6 +552,17 @@ class OneGridAndScores(unittest.TestCase):
         poi = out["cartpole_swingup"]["rcac"]["probability_of_improvement"]["sac_ae"]["final"]
         self.assertIn(f"final {poi['p']:.3f} [{poi['ci'][0]:.3f}, {poi['ci'][1]:.3f}]", text)
 
+    def test_the_aggregate_shows_a_bootstrap_interval_only_with_five_runs_in_every_task(self):
+        for task in ("cartpole_swingup", "reacher_easy"):
+            for mode, base in (("rcac", 100), ("sac_ae", 50)):
+                for seed in range(1, 4):
+                    make_run(self.root, f"{task}-{mode}{seed}", task, mode, seed, [0, 1000], [0, base + 10 * seed])
+        agg = self.compare(self.root)["aggregate"]["modes"]["rcac"]
+        self.assertEqual(agg["runs"], 6)  # 3 + 3: pooled, but 3 per task
+        self.assertEqual(agg["final"]["interval_kind"], "range")
+        self.assertEqual(agg["final"]["interval"], [0.11, 0.13])
+        self.assertIn("| rcac (2 tasks) | 6 | 0.120 (range 0.110–0.130) |", self.text(self.root))
+
     def test_one_run_found_twice_is_refused_naming_both_folders(self):
         a = make_run(os.path.join(self.root, "grid-a"), "rcac-s1", "reacher_hard", "rcac", 1, [0, 1000], [0, 5])
         b = make_run(os.path.join(self.root, "grid-b"), "rcac-s1", "reacher_hard", "rcac", 1, [0, 1000, 2000], [0, 5, 9])
@@ -585,6 +596,21 @@ class OneGridAndScores(unittest.TestCase):
         s, err = self.plot(root, "--metric", "coverage")
         self.assertNotIn("old_labelling", s["panels"][0])
         self.assertNotIn("old labelling", err)
+        # rcac seed 2 of the newer labelling beside seed 1 of the older: one group of two measures, never averaged.
+        d = make_run(root, "new2", "cartpole_swingup", "rcac", 2, [0, 1000], [10, 20])
+        self.write_diag(d, DIAG_NEW, [
+            [0, 0, 0, 0, 0.1, 0.05, 0, 0.05, 0.3, 0.1, 0.2, 1, 2, 0, 0.4, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0.001],
+            [1000, 125, 125, 800, 0.4, 0.2, 0.1, 0.02, 0.3, 0.1, 0.2, 1, 2, 3, 0.5, 3, 600, 200, 0.15, 0.05, 0.1,
+             0.12, 200, 1, 0.001]])
+        s, err = self.plot(root, "--metric", "rcure_cure")
+        self.assertEqual([x["mode"] for x in s["panels"][0]["series"]], [])
+        self.assertEqual(s["panels"][0]["mixed_labelling"][0]["old"], [os.path.join(root, "old1")])
+        self.assertIn("mix the old labelling", err)
+        t = self.compare(root)["cartpole_swingup"]["rcac"]["diagnostics"]
+        self.assertTrue(t["mixed_labelling"])
+        self.assertIsNone(t["rcure_cure"])
+        self.assertAlmostEqual(t["coverage"], 0.4)  # the other columns mean the same in both: averaged
+        self.assertIn("mix the older labelling", self.text(root))
 
     def test_a_curve_that_starts_above_its_threshold_has_no_step_count(self):
         # rcac's untrained policy (50) is above 0.8 × the best final mean (5): a step count of 0 would mean nothing.
@@ -686,7 +712,7 @@ class OneGridAndScores(unittest.TestCase):
                                                 0.0002 if acted else "nan", 0.0003, "nan", 0.00011,
                                                 0.00021 if acted else "nan", 0.00031]])
         t = self.compare(root)["cartpole_swingup"]
-        self.assertAlmostEqual(t["rcac"]["diagnostics"]["excl_cure_p"], 0.619)
+        self.assertEqual(t["rcac"]["diagnostics"]["excl_cure_p"], [0.619])  # per run, never averaged
         self.assertIsNone(t["sac_ae"]["diagnostics"]["excl_cure_p"])
         self.assertIsNone(t["sac_ae"]["diagnostics"]["distinct_cure"])
         text = self.text(root)
@@ -697,6 +723,20 @@ class OneGridAndScores(unittest.TestCase):
         self.assertIn("| 0.10000 ± 0.00010 (700) | — | 0.30000 | 0.50000 ± 0.00030 (40) |", text)  # sac_ae
         self.assertIn("| rcac | 1,000 | 0.12000 ± 0.00011 (700) | 0.25000 ± 0.00021 (250) |", text)
         self.assertIn("read from this table only", text)
+        # A second rcac seed: p-values listed per seed, never averaged; standard errors as the error of the mean of
+        # the seeds' means, sqrt(Σ se²) / 2.
+        src = os.path.join(root, "r1")
+        dst = make_run(root, "r2", "cartpole_swingup", "rcac", 2, [0, 1000], [10, 20])
+        with open(os.path.join(src, "diagnostics.csv")) as f:
+            lines = f.read().splitlines()
+        cells = lines[1].split(",")
+        cells[DIAG_SE.split(",").index("excl_cure_p")] = "0.0476"
+        with open(os.path.join(dst, "diagnostics.csv"), "w") as f:
+            f.write(lines[0] + "\n" + ",".join(cells) + "\n")
+        t = self.compare(root)["cartpole_swingup"]["rcac"]["diagnostics"]
+        self.assertEqual(t["excl_cure_p"], [0.619, 0.0476])
+        self.assertAlmostEqual(t["rcure_se_cure"], (2 * 0.0002 ** 2) ** 0.5 / 2)
+        self.assertIn("| 0.0500 | 0.619, 0.048 |", self.text(root))
 
     def test_a_train_csv_metric_of_seeds_logged_at_different_env_steps(self):
         # Seed 1 logs every 800 env steps from 8 000, seed 2 every 808 from 8 004 (launched runs: no two rows at one
