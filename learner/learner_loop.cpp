@@ -61,8 +61,13 @@ ipc::Gallery make_gallery(const RcacLearner& learner, const ipc::SampleBatch& b,
   return g;
 }
 
-// What every rank of a run must agree on before the first update: the configuration, key by key, and the
-// layouts of the segments and checkpoints this build writes.
+std::string host_name() {
+  char h[64] = {};
+  ::gethostname(h, sizeof h - 1);
+  return h;
+}
+}  // namespace
+
 std::string start_up_lines(const TrainConfig& c) {
   std::string s;
   for (const auto& f : config_fields()) s += std::string(f.key) + "=" + value_text(c, f) + "\n";
@@ -72,12 +77,7 @@ std::string start_up_lines(const TrainConfig& c) {
   return s;
 }
 
-std::string host_name() {
-  char h[64] = {};
-  ::gethostname(h, sizeof h - 1);
-  return h;
-}
-}  // namespace
+void install_learner_stop_handlers() { install_stop_signals(on_signal); }
 
 int run_learner_process(const LearnerProcessOptions& o) {
   const TrainConfig& c = o.config;

@@ -39,5 +39,13 @@ struct LearnerProcessOptions {
 // 1 other errors (the ranks' states diverged, their resume points differ). All are logged to
 // <run_dir>/learner.log.
 int run_learner_process(const LearnerProcessOptions& o);
+// The learner's stop handlers (SIGINT/SIGTERM/SIGHUP/SIGUSR1 only set the stop request), for main to install first
+// of all: a signal forwarded while MPI starts or the config is read would otherwise kill the process (default
+// action) with no checkpoint. run_learner_process installs them too.
+void install_learner_stop_handlers();
+// What every rank of a run must agree on before the first update (RankGroup::compare_lines): the configuration, key
+// by key, and the layouts of the segments and checkpoints this build writes. rcac-launch's learners and rcac-train's
+// ranks compare it.
+std::string start_up_lines(const TrainConfig& c);
 
 }  // namespace rcac::learner

@@ -75,6 +75,7 @@ target_compile_definitions(tools_launch_test PRIVATE RCAC_LAUNCH_BIN="$<TARGET_F
                                                     RCAC_INSPECT_BIN="$<TARGET_FILE:rcac-inspect>")
 add_dependencies(tools_launch_test rcac-launch rcac-inspect rcac-learner rcac-actor)
 rcac_test(tools_rank_env_test SOURCES tools/launch/rank_env_test.cpp LABEL unit)
+rcac_test(tools_cpu_binding_test SOURCES tools/launch/cpu_binding_test.cpp ${PROJECT_SOURCE_DIR}/tools/launch/cpu_binding.cpp LABEL unit)
 rcac_test(tools_format_test SOURCES tools/cli/format_test.cpp LABEL unit)
 rcac_test(tools_winograd_tiles_test SOURCES tools/bench/winograd_tiles_test.cpp
           ${PROJECT_SOURCE_DIR}/tools/bench/winograd_tiles.cpp LABEL unit)

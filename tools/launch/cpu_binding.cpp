@@ -1,8 +1,9 @@
 // cpu_binding.cpp — reading the cgroup's cpuset from /proc and /sys, and sched_setaffinity. Never changes a binding
-// the user asked for (Slurm's --cpu-bind, mpirun's --bind-to / --map-by) or one wider than the cpuset it can read.
+// the user asked for (Slurm's --cpu-bind, mpirun's --bind-to) or one wider than the cpuset it can read.
 #include "tools/launch/cpu_binding.h"
 
 #include <cstdlib>
+#include <functional>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -85,10 +86,25 @@ cpu_set_t cgroup_cpus() {
   return s;
 }
 
+std::string binding_asked_for(const std::function<const char*(const char*)>& env) {
+  const auto asked = [&](const char* name) -> std::string {
+    const char* v = env(name);
+    if (!v || !*v) return "";
+    const std::string s = v;
+    // "none" in any of its spellings ("none", "quiet,none", "none:…"): no binding asked for.
+    if (s == "none" || s.rfind("none", 0) == 0 || s.find(",none") != std::string::npos) return "";
+    return std::string(name) + "=" + s;
+  };
+  // mpirun's --bind-to (its --map-by sets only the mapping: the binding under it is mpirun's default), Slurm's
+  // --cpu-bind.
+  for (const char* name : {"OMPI_MCA_hwloc_base_binding_policy", "SLURM_CPU_BIND"})
+    if (std::string why = asked(name); !why.empty()) return why;
+  return "";
+}
+
 std::string reset_affinity_to_cgroup() {
   // A binding someone asked for is kept: only mpirun's default one is widened.
-  for (const char* v : {"SLURM_CPU_BIND", "OMPI_MCA_hwloc_base_binding_policy", "OMPI_MCA_rmaps_base_mapping_policy"})
-    if (const char* e = std::getenv(v); e && *e) return "";
+  if (!binding_asked_for([](const char* n) { return std::getenv(n); }).empty()) return "";
   cpu_set_t now, want = cgroup_cpus();
   if (sched_getaffinity(0, sizeof now, &now) != 0) return "";
   if (CPU_EQUAL(&now, &want)) return "";

@@ -6,6 +6,7 @@
 
 #include <sched.h>
 
+#include <functional>
 #include <string>
 
 namespace rcac::tools {
@@ -18,9 +19,14 @@ std::string cpu_list(const cpu_set_t& s);  // the other way round
 // up from the process's cgroup to the root), else the process's own mask (nothing to widen to).
 cpu_set_t cgroup_cpus();
 
-// Sets this process's affinity to cgroup_cpus() where it is narrower — unless a binding was asked for (Slurm's
-// SLURM_CPU_BIND, mpirun's --bind-to or --map-by as OMPI_MCA_* variables). Returns "" when nothing changed, else
-// what changed ("CPUs 0 → 0-1"), for the log.
+// The binding a user asked for, as "VARIABLE=value" ("" for none): mpirun's --bind-to (exported as
+// OMPI_MCA_hwloc_base_binding_policy) or Slurm's --cpu-bind (SLURM_CPU_BIND), unless its value is "none" (any
+// spelling: "quiet,none"). mpirun's --map-by (OMPI_MCA_rmaps_base_mapping_policy) is a mapping, not a binding: under
+// it mpirun still binds by default, one core per rank at np ≤ 2. env: the variables (getenv in the launcher).
+std::string binding_asked_for(const std::function<const char*(const char*)>& env);
+
+// Sets this process's affinity to cgroup_cpus() where it is narrower — unless a binding was asked for
+// (binding_asked_for). Returns "" when nothing changed, else what changed ("CPUs 0 → 0-1"), for the log.
 std::string reset_affinity_to_cgroup();
 
 }  // namespace rcac::tools

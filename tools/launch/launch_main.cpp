@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   o.eval = !no_eval;
   // Under mpirun/srun this process is one node of a run over several ranks (tools/launch/launcher.h).
   const rcac::tools::RankEnv re = rcac::tools::rank_from_environment();
-  o.rank = re.rank, o.ranks = re.ranks;
+  o.rank = re.rank, o.ranks = re.ranks, o.mpi_task = re.launched;
   try {
     std::vector<std::string> extra;
     if (actors > 0) extra.push_back("actors=" + std::to_string(actors));

@@ -619,9 +619,10 @@ int run_launch(const LaunchOptions& opts) {
   fs::create_directories(dir);
   auto log = make_logger("launch", dir + "/launch.log", false);
   Console con(!o.quiet, *log, rank);
-  // Under mpirun's default binding (one core per rank for np ≤ 2, a socket above) every child would share this
-  // process's mask: the node's learner, actors and evaluator get every CPU of the node's cpuset instead.
-  if (N > 1)
+  // Under mpirun's default binding (one core per rank for np ≤ 2, a socket above; --map-by keeps it) every child
+  // would share this process's mask: the node's learner, actors and evaluator get every CPU of the node's cpuset
+  // instead — for mpirun -np 1 too. A binding the user asked for (--bind-to, --cpu-bind) is kept.
+  if (N > 1 || o.mpi_task)
     if (const std::string changed = reset_affinity_to_cgroup(); !changed.empty())
       log->info("the CPU binding mpirun gave this rank is widened to the node's cpuset for its processes: {}", changed);
   const std::string bin = o.bin_dir.empty() ? own_bin_dir() : o.bin_dir;

@@ -23,6 +23,7 @@ struct LaunchOptions {
   // (<run id>-r<rank>), actors, replay shard and learner rank; the evaluator and the run's files on rank 0 only,
   // rank k's logs and checkpoints in <run_dir>/rank-<k>. Its limiter holds the node's share of the replay ratio.
   int rank = 0, ranks = 1;
+  bool mpi_task = false;  // started by mpirun / srun (RankEnv::launched): its CPU binding is the launcher's
 };
 
 // The run's segment names: ipc/run_id.h.

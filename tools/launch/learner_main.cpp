@@ -15,6 +15,8 @@
 #include "tools/cli/cli_parse.h"
 
 int main(int argc, char** argv) {
+  // First of all: a stop forwarded by mpirun while MPI starts is a stop, not the default action's death.
+  rcac::learner::install_learner_stop_handlers();
   // Started by an rcac-launch that mpirun (or srun) started: this process is the MPI rank of its node.
   rcac::learner::MpiSession mpi(&argc, &argv);
   CLI::App app{"rcac-learner: RAE + task SAC + curious SAC updates over a run's shared replay"};

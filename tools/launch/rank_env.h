@@ -11,6 +11,7 @@ namespace rcac::tools {
 
 struct RankEnv {
   int rank = 0, ranks = 1;
+  bool launched = false;  // started by mpirun / srun as an MPI task (even one of one: mpirun -np 1 binds it too)
 };
 
 inline RankEnv rank_from_environment() {
@@ -23,7 +24,7 @@ inline RankEnv rank_from_environment() {
     // Slurm's variables also exist in a batch script outside srun: they count only where srun started this
     // process as an MPI task (its PMIx server set PMIX_RANK), as the learner's MpiSession requires too.
     if (std::string(p[0]) == "SLURM_PROCID" && !std::getenv("PMIX_RANK")) continue;
-    if (r >= 0 && n >= 1 && r < n) return {r, n};
+    if (r >= 0 && n >= 1 && r < n) return {r, n, true};
   }
   return {};
 }

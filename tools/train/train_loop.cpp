@@ -148,6 +148,16 @@ int run_training(const TrainOptions& opts) {
       for (const auto& why : rp.skipped) log->warn("skipping checkpoint: {}", why);
       const Blobs& b = rp.blobs;
       learner.load(b);
+      // The ranks resumed one learner: the same update (common above) and the same state, bit for bit. A rank whose
+      // checkpoint holds another state (another run's folder, a file from an older build) would drift apart.
+      if (o.group)
+        if (const std::string differs = o.group->compare_value(learner.state_hash(), "the learner's state hash after "
+                                                               "the resume");
+            !differs.empty()) {
+          if (o.exit_agreed) *o.exit_agreed = true;
+          throw ConfigError(differs + ": the ranks' checkpoints of update " + std::to_string(learner.updates()) +
+                            " are not one run's");
+        }
       std::string why;
       const std::string saved_replay = learner::load_replay(rp, "loop.replay", &why);
       if (!saved_replay.empty())

@@ -9,6 +9,7 @@
 
 #include "common/config.h"
 #include "learner/gradient_reducer.h"
+#include "learner/rank_group.h"
 
 namespace rcac::train {
 
@@ -24,6 +25,7 @@ struct TrainOptions {
   // run directory; rank k its own under <run dir>/rank-<k> (log, checkpoints with its replay and RNGs).
   int rank = 0, ranks = 1;
   learner::GradientReducer* reducer = nullptr;
+  learner::RankGroup* group = nullptr;       // the start-up and state-hash comparisons (a collective each call)
   std::function<bool(bool)> any_rank;       // true on every rank if `mine` is true on any (a collective)
   std::function<int64_t(int64_t)> max_rank;  // the largest value over the ranks (a collective)
   // Set to true where every rank ends the same way at the same point (a non-finite mean, the batch that does not

@@ -11,12 +11,17 @@
 
 #include "common/config.h"
 #include "common/run_folder_lock.h"
+#include "learner/learner_loop.h"
+#include "learner/mpi_rank_group.h"
 #include "learner/mpi_reducer.h"
 #include "tools/cli/cli_parse.h"
 #include "tools/cli/run_args.h"
 #include "tools/train/train_loop.h"
 
 int main(int argc, char** argv) {
+  // First of all: a SIGINT/SIGTERM/SIGUSR1 forwarded by mpirun or Slurm while MPI starts or the config is read asks
+  // for a stop (the loop then ends at once, with exit 0) instead of killing the process by the default action.
+  rcac::train::install_stop_handlers();
   // Under mpirun/srun with several ranks: one data-parallel run (tools/train/train_loop.h); a plain start never uses MPI.
   rcac::learner::MpiSession mpi(&argc, &argv);
   CLI::App app{"rcac-train: one environment, one learner, one process (SAC-AE's loop) for RCAC, SAC-AE or state SAC"};
@@ -44,10 +49,19 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "rcac-train: --run-dir is required\n");
     return 2;
   }
-  std::unique_ptr<rcac::learner::MpiReducer> reducer;
+  std::unique_ptr<rcac::learner::MpiRankGroup> group;
   if (mpi.active() && mpi.ranks() > 1) {
-    reducer = std::make_unique<rcac::learner::MpiReducer>(mpi.comm());
-    o.rank = mpi.rank(), o.ranks = mpi.ranks(), o.reducer = reducer.get();
+    group = std::make_unique<rcac::learner::MpiRankGroup>(mpi.comm());
+    o.rank = mpi.rank(), o.ranks = mpi.ranks(), o.reducer = &group->reducer(), o.group = group.get();
+    // Every rank runs one configuration with one build: rank 0's, key by key (a node with another build, another
+    // default config or another command line would hang in a collective or drift apart without a word).
+    if (const std::string why = group->compare_lines(rcac::learner::start_up_lines(o.config), "the configuration");
+        !why.empty()) {
+      if (o.rank == 0)
+        std::fprintf(stderr, "rcac-train: refused: %s (every rank must run the same build with the same "
+                             "configuration)\n", why.c_str());
+      return mpi.finish(2, true, "rcac-train");
+    }
     const MPI_Comm comm = mpi.comm();
     o.any_rank = [comm](bool mine) {
       int v = mine ? 1 : 0;
@@ -92,7 +106,6 @@ int main(int argc, char** argv) {
   o.quiet = quiet;
   bool agreed = false;
   o.exit_agreed = &agreed;
-  rcac::train::install_stop_handlers();
   const int rc = rcac::train::run_training(o);  // before `agreed` is read
   return mpi.finish(rc, agreed, "rcac-train");
 }

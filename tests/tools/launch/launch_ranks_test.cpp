@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sched.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -71,6 +72,28 @@ class LaunchRanks : public ::testing::Test {
     const auto c = learner::list_checkpoints(dir);
     return c.empty() ? -1 : std::stoll(fs::path(c.front()).stem().string().substr(5));
   }
+  // A process's Cpus_allowed_list, and the node's cpuset as this test's own cgroup gives it.
+  static std::string cpus_of(uint64_t pid) {
+    const std::string st = slurp("/proc/" + std::to_string(pid) + "/status");
+    const size_t at = st.find("Cpus_allowed_list:");
+    if (at == std::string::npos) return "?";
+    std::string mine = st.substr(at + 18, st.find('\n', at) - at - 18);
+    mine.erase(0, mine.find_first_not_of(" \t"));
+    return mine;
+  }
+  static std::string node_cpus() {
+    cpu_set_t s;
+    sched_getaffinity(0, sizeof s, &s);  // the test runs unbound: its mask is its cgroup's set
+    std::string out;
+    for (int c = 0; c < CPU_SETSIZE; ++c)
+      if (CPU_ISSET(c, &s)) {
+        int e = c;
+        while (e + 1 < CPU_SETSIZE && CPU_ISSET(e + 1, &s)) ++e;
+        out += (out.empty() ? "" : ",") + std::to_string(c) + (e > c ? "-" + std::to_string(e) : "");
+        c = e;
+      }
+    return out;
+  }
   static std::vector<std::string> first_column(const std::string& csv) {
     std::stringstream in(slurp(csv));
     std::string line;
@@ -123,18 +146,7 @@ TEST_F(LaunchRanks, TwoRanksLearnTogetherShowTheRanksTableAndStopCleanlyOnSigusr
     EXPECT_NE(a0->seed.load(), a1->seed.load());
   }
   // mpirun binds each of the 2 ranks to one core; every rank's learner gets the node's whole cpuset back.
-  for (const auto& row : rows) {
-    const std::string st = slurp("/proc/" + std::to_string(row.pid) + "/status");
-    const size_t at = st.find("Cpus_allowed_list:");
-    ASSERT_NE(at, std::string::npos);
-    std::string mine = st.substr(at + 18, st.find('\n', at) - at - 18);
-    mine.erase(0, mine.find_first_not_of(" \t"));
-    std::string node = slurp("/sys/fs/cgroup/cpuset/cpuset.effective_cpus");
-    if (node.empty()) node = slurp("/sys/fs/cgroup/cpuset.cpus.effective");
-    if (node.empty()) node = slurp("/sys/devices/system/cpu/online");
-    node.erase(node.find_last_not_of(" \n") + 1);
-    EXPECT_EQ(mine, node) << "rank " << row.rank << "'s learner";
-  }
+  for (const auto& row : rows) EXPECT_EQ(cpus_of(row.pid), node_cpus()) << "rank " << row.rank << "'s learner";
   // The inspector shows it as `ranks` in --json.
   const auto r = testing::run_command(std::string(RCAC_INSPECT_BIN) + " " + id + " --json --interval 0.2");
   ASSERT_EQ(r.status, 0) << r.out;
@@ -221,6 +233,49 @@ TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
   const auto steps = first_column(dir + "/eval.csv");
   for (size_t i = 1; i < steps.size(); ++i) EXPECT_LT(std::stoll(steps[i - 1]), std::stoll(steps[i])) << i;
   EXPECT_TRUE(no_segments(dir));
+}
+
+// The docs' multi-node command, `mpirun --map-by node`, keeps mpirun's default one-core binding (it exports only a
+// mapping policy, which the launcher took for a binding the user asked for: every rank's processes on one CPU), and
+// `mpirun -np 1` binds its one rank too (the launcher widened only over several ranks). Both now give every learner
+// the node's CPUs, and the launch log says so.
+TEST_F(LaunchRanks, MapByNodeAndOneRankGetEveryCpuOfTheNode) {
+  if (node_cpus().find_first_of(",-") == std::string::npos) GTEST_SKIP() << "one CPU: nothing to widen";
+  struct Case {
+    const char* name;
+    std::vector<std::string> mpirun;
+    size_t ranks;
+  };
+  for (const Case& k : {Case{"mapbynode", {"--map-by", "node", "-np", "2"}, 2}, Case{"np1", {"-np", "1"}, 1}}) {
+    SCOPED_TRACE(k.name);
+    const std::string dir = fresh(k.name);
+    std::vector<std::string> argv = {RCAC_MPIEXEC, "--oversubscribe"};
+    argv.insert(argv.end(), k.mpirun.begin(), k.mpirun.end());
+    argv.insert(argv.end(), {RCAC_LAUNCH_BIN, "--actors", "1", "--run-dir", dir});
+    argv.insert(argv.end(), kTiny.begin(), kTiny.end());
+    const pid_t mp = testing::spawn_process(argv, dir + ".out");
+    std::optional<std::string> id;
+    ASSERT_TRUE(wait_until([&] { return (id = testing::find_run(dir)).has_value(); }, 90 * kSlow)) << slurp(dir + ".out");
+    auto control = std::make_unique<ipc::Control>(ipc::Control::attach_any(*id, ipc::Access::kReadOnly));
+    std::vector<uint64_t> learners;
+    ASSERT_TRUE(wait_until([&] {
+      learners.clear();
+      if (k.ranks > 1) {
+        for (const auto& row : control->ranks()) learners.push_back(row.pid);
+      } else {
+        for (const auto& p : control->block().procs)
+          if (p.role.load() == static_cast<uint32_t>(ipc::Role::kLearner) && p.pid.load() > 0) learners.push_back(p.pid.load());
+      }
+      return learners.size() == k.ranks;
+    }, 120 * kSlow)) << slurp(dir + ".out");
+    for (uint64_t pid : learners) EXPECT_EQ(cpus_of(pid), node_cpus()) << "learner " << pid;
+    EXPECT_NE(slurp(dir + "/launch.log").find("widened to the node's cpuset"), std::string::npos)
+        << slurp(dir + "/launch.log");
+    control.reset();
+    kill(mp, SIGUSR1);
+    EXPECT_EQ(wait_exit(mp, 60 * kSlow), 0) << slurp(dir + ".out");
+    EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 20 * kSlow));
+  }
 }
 
 // One rank's failure ends the run within 60 s, exit ≠ 0, no segment left: a NaN reward on rank 1 alone (seen by

@@ -10,8 +10,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/run_folder_lock.h"
 #include "learner/checkpoint.h"
 #include "tests/tools/run_command.h"
 
@@ -298,6 +299,27 @@ TEST(Train, ASecondProcessOnARunningFolderIsRefusedNamingTheHolder) {
   expect_clean_stop(pid, d);  // resumes it afterwards: the lock went with the process
 }
 
+// A stop (mpirun forwards SIGUSR1; Slurm sends SIGTERM) that comes while rcac-train starts — MPI, the config, the run
+// folder's lock — is a stop, not the default action's death: the handlers come first. Held here inside the lock's
+// 2-s wait (the test holds the folder), where the handlers used to be missing: killed by the signal before, the
+// folder's refusal (exit 2) now.
+TEST(Train, AStopDuringStartUpIsAStopNotADeath) {
+  for (const int sig : {SIGUSR1, SIGTERM}) {
+    SCOPED_TRACE(sig);
+    const std::string d = fresh("train_early_stop");
+    fs::create_directories(d);
+    RunFolderLock held(d, "the test");
+    const pid_t pid = start_run("--mode rcac --run-dir " + d + kTiny + " --quiet");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // inside the 2-s wait for the holder
+    kill(pid, sig);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    EXPECT_FALSE(WIFSIGNALED(st)) << "killed by signal " << WTERMSIG(st);
+    ASSERT_TRUE(WIFEXITED(st));
+    EXPECT_EQ(WEXITSTATUS(st), 2);
+  }
+}
+
 // SIGINT (Ctrl-C), SIGTERM and SIGHUP (a closed terminal, a dropped ssh connection) all stop the run cleanly.
 class TrainStopSignal : public ::testing::TestWithParam<int> {};
 
@@ -500,6 +522,25 @@ TEST(TrainRanks, TwoRanksRunOneRunAndResumeItBitIdentically) {
   EXPECT_NE(odd.status, 0);
   EXPECT_NE(slurp(o + "/train.log").find("does not split over 2 ranks"), std::string::npos) << odd.out;
   EXPECT_TRUE(learner::list_checkpoints(o).empty());
+}
+
+// Ranks that would run different things are refused before anything runs, naming the key: mpirun's two app
+// contexts with other num_env_steps hung before (rank 0 finished and waited in MPI_Finalize, rank 1 in its stop
+// agreement) until killed.
+TEST(TrainRanks, RanksWithAnotherConfigurationAreRefusedNamingTheKey) {
+  const std::string d = fresh("train_ranks_mismatch");
+  const std::string common = " --mode rcac --run-dir " + d + kTiny + " --quiet";
+  const auto t0 = std::chrono::steady_clock::now();
+  const Result r = testing::run_command(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=0 "
+      "timeout -k 10 " + std::to_string(120 * kSlow) + " " + std::string(RCAC_MPIEXEC) + " --oversubscribe -np 1 " +
+      RCAC_TRAIN_BIN + common + " --set num_env_steps=2000 : -np 1 " + RCAC_TRAIN_BIN + common +
+      " --set num_env_steps=4000 2>&1");
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_LT(took, 60.0 * kSlow) << r.out;
+  EXPECT_NE(r.out.find("'num_env_steps' is 4000 on rank 1, 2000 on rank 0"), std::string::npos) << r.out;
+  EXPECT_TRUE(learner::list_checkpoints(d).empty());
 }
 
 // One rank's failure ends the job, never a hang: a NaN reward on rank 1 alone (a test's fault switch) is seen by
