@@ -543,6 +543,28 @@ TEST(TrainRanks, RanksWithAnotherConfigurationAreRefusedNamingTheKey) {
   EXPECT_TRUE(learner::list_checkpoints(d).empty());
 }
 
+// After a resume the ranks compare the learner's state hash, not only the update: rank 1's checkpoint of the common
+// update holding another state of the learner's noise generator (one bit of it, the file rewritten whole and intact)
+// is refused on every rank before any update. Before, the ranks went on from two states without a word.
+TEST(TrainRanks, AResumeWhoseRanksHoldAnotherStateIsRefused) {
+  const std::string d = fresh("train_ranks_other_state");
+  const Result r1 = run_ranks(2, "--mode rcac --run-dir " + d + kTiny + " --set num_env_steps=1000 --quiet");
+  ASSERT_EQ(r1.status, 0) << r1.out;
+  const auto ck = learner::list_checkpoints(d + "/rank-1");
+  ASSERT_FALSE(ck.empty());
+  learner::Blobs b = learner::read_checkpoint(ck[0]);
+  ASSERT_TRUE(b.count("learner.noise_rng"));
+  b["learner.noise_rng"][0] ^= 1;  // a bit of the generator's key: a valid state, another one
+  const int64_t update = learner::checkpoint_update(ck[0]);
+  learner::write_checkpoint(d + "/rank-1", update, b, 2);
+  const Result r2 = run_ranks(2, "--resume " + d + " --set num_env_steps=4000 --quiet");
+  EXPECT_NE(r2.status, 0) << r2.out;
+  EXPECT_NE(slurp(d + "/train.log").find("the learner's state hash after the resume differs from rank 0's on rank(s) 1"),
+            std::string::npos) << slurp(d + "/train.log") << r2.out;
+  EXPECT_EQ(learner::list_checkpoints(d).front(), ck[0].substr(0, ck[0].find("/rank-1")) + ck[0].substr(ck[0].find("/rank-1") + 7))
+      << "rank 0 wrote a checkpoint after the refusal";
+}
+
 // One rank's failure ends the job, never a hang: a NaN reward on rank 1 alone (a test's fault switch) is seen by
 // both ranks at the same update (the mean of the next collective), both stop with status 3; a checkpoint that cannot
 // be written on rank 1 alone ends every rank through MPI_Abort. Each within 60 s (the command is killed at 120 s).
