@@ -125,7 +125,13 @@ Blobs read_checkpoint(const std::string& path) {
   if (h.version != kCheckpointVersion)
     throw CheckpointError(path + ": checkpoint layout version " + std::to_string(h.version) + ", this build reads " +
                           std::to_string(kCheckpointVersion));
-  const uint64_t file_bytes = fs::file_size(path);
+  // The size of the file opened, not of the path: a checkpoint pruned or set aside by another process while this one
+  // reads it is then read whole or refused as a CheckpointError (a skipped checkpoint), never a filesystem_error.
+  in.seekg(0, std::ios::end);
+  const std::streamoff end = in.tellg();
+  in.seekg(static_cast<std::streamoff>(sizeof h));
+  if (end < 0 || !in) throw CheckpointError(path + ": cannot read its size");
+  const uint64_t file_bytes = static_cast<uint64_t>(end);
   if (file_bytes != sizeof h + h.payload_bytes)
     throw CheckpointError(path + ": truncated or padded (" + std::to_string(file_bytes) + " bytes, header says " +
                           std::to_string(sizeof h + h.payload_bytes) + ")");

@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <thread>
 
 namespace rcac::learner {
 namespace {
@@ -91,6 +94,41 @@ TEST(Checkpoint, OnlyTheNewestKeepAreKept) {
   ASSERT_EQ(all.size(), 2u);
   EXPECT_EQ(fs::path(all[0]).filename(), "ckpt-000000000005.rcac");
   EXPECT_EQ(fs::path(all[1]).filename(), "ckpt-000000000004.rcac");
+}
+
+// A checkpoint that vanishes while it is read (another process prunes or sets it aside) is a CheckpointError — a
+// skipped checkpoint — never a std::filesystem::filesystem_error that escapes the skip (exit 2 before: the size was
+// asked of the path after the open). A thread deletes and writes the file again and again beside the reads.
+TEST(Checkpoint, AFileThatVanishesWhileReadIsASkippedCheckpoint) {
+  const auto d = fresh_dir("ckpt_vanish");
+  const Blobs b = sample_blobs(5);
+  const std::string p = write_checkpoint(d, 7, b, 2);
+  const std::string bytes = [&] {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  std::atomic<bool> done{false};
+  std::thread churn([&] {
+    while (!done.load()) {
+      fs::remove(p);
+      std::ofstream(p, std::ios::binary) << bytes;
+    }
+  });
+  int read = 0, skipped = 0, escaped = 0;
+  for (int i = 0; i < 20000; ++i) {
+    try {
+      (void)read_checkpoint(p);
+      ++read;
+    } catch (const CheckpointError&) {
+      ++skipped;
+    } catch (const std::exception&) {
+      ++escaped;
+    }
+  }
+  done = true;
+  churn.join();
+  EXPECT_EQ(escaped, 0) << read << " read, " << skipped << " skipped";
+  EXPECT_GT(read + skipped, 0);
 }
 
 TEST(Checkpoint, MissingBlobIsNamed) {

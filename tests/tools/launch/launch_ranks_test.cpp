@@ -178,7 +178,12 @@ TEST_F(LaunchRanks, TwoRanksLearnTogetherShowTheRanksTableAndStopCleanlyOnSigusr
   EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));  // both stopped after the same update
   EXPECT_NE(slurp(dir + "/learner.log").find("stopped after"), std::string::npos);
   const std::string seeds0 = slurp(dir + "/actor-0.log"), seeds1 = slurp(dir + "/rank-1/actor-0.log");
-  auto seed_of = [](const std::string& log) { return log.substr(log.find("env seed ") + 9, 10); };
+  auto seed_of = [](const std::string& log) {
+    const size_t at = log.find("env seed ");
+    EXPECT_NE(at, std::string::npos) << "no 'env seed' line in:\n" << log;
+    return at == std::string::npos ? std::string() : log.substr(at + 9, 10);
+  };
+  EXPECT_FALSE(seed_of(seeds0).empty());
   EXPECT_NE(seed_of(seeds0), seed_of(seeds1)) << seeds0 << seeds1;
 }
 
@@ -299,6 +304,8 @@ TEST_F(LaunchRanks, OneRanksFailureEndsTheRun) {
     const int status = wait_exit(mp, 120 * kSlow);
     const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_NE(status, 0) << slurp(dir + ".out");
+    // The NaN is seen by both ranks in one update's mean: both stop with the agreed status 3, which mpirun returns.
+    if (std::string(k.name) == "nan") EXPECT_EQ(status, 3) << slurp(dir + ".out");
     EXPECT_NE(status, -1) << "mpirun did not end: " << slurp(dir + ".out");
     if (status == -1) kill(mp, SIGKILL), wait_exit(mp, 10 * kSlow);
     EXPECT_LT(took, 90.0 * kSlow);  // the init burst (100 updates) and the run up to the fault included
