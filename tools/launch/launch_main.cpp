@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
   RCAC_PARSE(app, argc, argv);
   o.eval = !no_eval;
   // Under mpirun/srun this process is one node of a run over several ranks (tools/launch/launcher.h).
+  if (const std::string why = rcac::tools::srun_without_mpi_rank(); !why.empty()) {
+    std::fprintf(stderr, "rcac-launch: %s\n", why.c_str());
+    return 2;
+  }
   const rcac::tools::RankEnv re = rcac::tools::rank_from_environment();
   o.rank = re.rank, o.ranks = re.ranks, o.mpi_task = re.launched;
   try {

@@ -29,4 +29,16 @@ inline RankEnv rank_from_environment() {
   return {};
 }
 
+// Why this process must not start: srun started it as one of several tasks of a step (SLURM_STEP_NUM_TASKS > 1)
+// without an MPI rank to read (no PMIX_RANK, no PMI_RANK: Slurm's MpiDefault=none, srun without --mpi=pmix). Every
+// task would then be rank 0 of 1 and train a run of its own into one folder. "" when it may start. A batch script's
+// shell has no SLURM_STEP_NUM_TASKS (only srun's tasks do), so it is never refused.
+inline std::string srun_without_mpi_rank() {
+  const char* n = std::getenv("SLURM_STEP_NUM_TASKS");
+  if (!n || std::atoi(n) <= 1 || std::getenv("PMIX_RANK") || std::getenv("PMI_RANK")) return "";
+  return "started by srun as one of " + std::string(n) + " tasks, but srun gave them no MPI rank (no PMIX_RANK: "
+         "the cluster's MpiDefault is not pmix): every task would train a run of its own into one folder. Start it "
+         "with srun --mpi=pmix (or mpirun)";
+}
+
 }  // namespace rcac::tools

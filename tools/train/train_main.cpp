@@ -16,12 +16,17 @@
 #include "learner/mpi_reducer.h"
 #include "tools/cli/cli_parse.h"
 #include "tools/cli/run_args.h"
+#include "tools/launch/rank_env.h"
 #include "tools/train/train_loop.h"
 
 int main(int argc, char** argv) {
   // First of all: a SIGINT/SIGTERM/SIGUSR1 forwarded by mpirun or Slurm while MPI starts or the config is read asks
   // for a stop (the loop then ends at once, with exit 0) instead of killing the process by the default action.
   rcac::train::install_stop_handlers();
+  if (const std::string why = rcac::tools::srun_without_mpi_rank(); !why.empty()) {
+    std::fprintf(stderr, "rcac-train: %s\n", why.c_str());
+    return 2;
+  }
   // Under mpirun/srun with several ranks: one data-parallel run (tools/train/train_loop.h); a plain start never uses MPI.
   rcac::learner::MpiSession mpi(&argc, &argv);
   CLI::App app{"rcac-train: one environment, one learner, one process (SAC-AE's loop) for RCAC, SAC-AE or state SAC"};

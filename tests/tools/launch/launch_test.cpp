@@ -536,6 +536,11 @@ TEST(Launch, BadInputIsRefusedWithAClearMessage) {
   r = run_command(std::string(RCAC_LAUNCH_BIN) + " --run-dir " + dir + " --actorz 2 2>&1");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("--actorz"), std::string::npos) << r.out;
+  // One of srun's tasks without an MPI rank (plain `srun -n 2`, no --mpi=pmix): refused, naming the flag.
+  r = run_command("env -u PMIX_RANK -u PMI_RANK SLURM_STEP_NUM_TASKS=2 SLURM_PROCID=1 " + std::string(RCAC_LAUNCH_BIN) +
+                  " --run-dir " + dir + " 2>&1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("srun --mpi=pmix"), std::string::npos) << r.out;
   r = run_command(std::string(RCAC_LAUNCH_BIN) + " --help 2>&1");
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_FALSE(fs::exists(dir));

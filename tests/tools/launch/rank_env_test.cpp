@@ -22,7 +22,7 @@ class RankEnvTest : public ::testing::Test {
   }
   static void clear() {
     for (const char* v : {"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE", "PMI_RANK", "PMI_SIZE", "SLURM_PROCID",
-                          "SLURM_NTASKS", "PMIX_RANK"})
+                          "SLURM_NTASKS", "PMIX_RANK", "SLURM_STEP_NUM_TASKS"})
       unsetenv(v);
   }
 };
@@ -48,6 +48,22 @@ TEST_F(RankEnvTest, SlurmsVariablesCountOnlyUnderSrunWithPmix) {
 
 TEST_F(RankEnvTest, ARankOutsideItsSizeIsIgnored) {
   EXPECT_EQ(with({{"OMPI_COMM_WORLD_RANK", "4"}, {"OMPI_COMM_WORLD_SIZE", "4"}}).ranks, 1);
+}
+
+// srun's tasks without an MPI rank (Slurm's MpiDefault=none, no --mpi=pmix) are refused, naming --mpi=pmix: each
+// would be rank 0 of 1 and train its own run into one folder. What srun sets was read on the local Slurm 22.05: its
+// tasks carry SLURM_STEP_NUM_TASKS, a batch script's shell only SLURM_NTASKS / SLURM_PROCID.
+TEST_F(RankEnvTest, SrunTasksWithoutAnMpiRankAreRefused) {
+  EXPECT_EQ(srun_without_mpi_rank(), "");  // a plain start
+  with({{"SLURM_NTASKS", "2"}, {"SLURM_PROCID", "0"}});
+  EXPECT_EQ(srun_without_mpi_rank(), "");  // a batch script's shell
+  with({{"SLURM_STEP_NUM_TASKS", "2"}});
+  EXPECT_NE(srun_without_mpi_rank().find("srun --mpi=pmix"), std::string::npos) << srun_without_mpi_rank();
+  with({{"PMIX_RANK", "0"}});
+  EXPECT_EQ(srun_without_mpi_rank(), "");  // srun --mpi=pmix
+  unsetenv("PMIX_RANK");
+  with({{"SLURM_STEP_NUM_TASKS", "1"}});
+  EXPECT_EQ(srun_without_mpi_rank(), "");  // one task: a plain run
 }
 
 }  // namespace

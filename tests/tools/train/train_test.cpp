@@ -524,6 +524,18 @@ TEST(TrainRanks, TwoRanksRunOneRunAndResumeItBitIdentically) {
   EXPECT_TRUE(learner::list_checkpoints(o).empty());
 }
 
+// Under a plain `srun -n 2` (no --mpi=pmix) both tools refuse with exit 2, naming the flag, before they touch a folder.
+TEST(TrainRanks, SrunTasksWithoutAnMpiRankAreRefusedNamingMpiPmix) {
+  const std::string d = fresh("train_srun_no_pmix");
+  for (const std::string bin : {std::string(RCAC_TRAIN_BIN)}) {
+    const Result r = testing::run_command("env -u PMIX_RANK -u PMI_RANK SLURM_STEP_NUM_TASKS=2 SLURM_PROCID=1 " + bin +
+                                          " --mode rcac --run-dir " + d + kTiny + " --quiet 2>&1");
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_NE(r.out.find("srun --mpi=pmix"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(d)) << bin;
+  }
+}
+
 // Ranks that would run different things are refused before anything runs, naming the key: mpirun's two app
 // contexts with other num_env_steps hung before (rank 0 finished and waited in MPI_Finalize, rank 1 in its stop
 // agreement) until killed.
