@@ -438,7 +438,9 @@ class Supervisor {
         } else if (!stopping_ && e.status == 0 && cb_.ranks > 1) {
           // The ranks' learners leave their loop together: another rank's launcher asked (its time limit, the
           // end of its share, a signal), and this rank's learner checkpointed and ended with it.
-          begin_stop("the run was stopped on another rank", 0, spdlog::level::info);
+          begin_stop(control_.run_agent_steps() >= target_ ? "rank 0 ended the run at its end"
+                                                            : "the run was stopped on another rank",
+                     0, spdlog::level::info);
         } else if (!stopping_ || e.status != 0) {
           const bool resumable = !learner::list_checkpoints(dir_).empty();
           begin_stop("the learner " + describe(e) + " (see " + dir_ + "/learner.log and learner.out)" +
@@ -479,6 +481,11 @@ class Supervisor {
     bool all_done = true;
     for (const auto& ch : children_)
       if (ch.role != ipc::Role::kLearner && !ch.done) all_done = false;
+    // Over several ranks only rank 0 (the one with the evaluator) ends the run at its end: another rank whose actors
+    // are done keeps its learner in the ranks' updates until rank 0's final evaluation is written and rank 0 stops
+    // the learners together ("stopped on another rank" below). Before, such a rank stopped as soon as its actors
+    // ended, the learners with it, and rank 0's evaluator dropped the row it was running.
+    if (all_done && cb_.ranks > 1 && cb_.rank != 0) all_done = false;
     if (all_done)
       begin_stop("the run reached " + with_commas(target_ * c_.action_repeat) + " env steps", 0, spdlog::level::info);
     if (o_.seconds > 0 && now - t0_ >= o_.seconds)

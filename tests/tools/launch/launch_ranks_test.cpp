@@ -240,6 +240,21 @@ TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
   EXPECT_TRUE(no_segments(dir));
 }
 
+// A run over two ranks ends with its final evaluation: rank 1 (no evaluator) no longer stops the learners when its
+// actors are done, so rank 0's evaluator writes the row at the end. Before: eval.csv's only row was the first one,
+// and rcac-compare's final statistics read it.
+TEST_F(LaunchRanks, ARunOverTwoRanksEndsWithItsFinalEvaluation) {
+  const std::string dir = fresh("final_eval");
+  const pid_t mp = start(dir, {"--set", "num_env_steps=2400", "--set", "eval_every=100000"}, dir + ".out");
+  ASSERT_EQ(wait_exit(mp, 180 * kSlow), 0) << slurp(dir + ".out");
+  const auto steps = first_column(dir + "/eval.csv");
+  ASSERT_GE(steps.size(), 2u) << slurp(dir + "/eval.csv") << slurp(dir + "/launch.log");
+  EXPECT_GE(std::stoll(steps.back()), 2400) << slurp(dir + "/eval.csv");
+  EXPECT_NE(slurp(dir + "/rank-1/launch.log").find("rank 0 ended the run at its end"), std::string::npos)
+      << slurp(dir + "/rank-1/launch.log");
+  EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 20 * kSlow));
+}
+
 // The docs' multi-node command, `mpirun --map-by node`, keeps mpirun's default one-core binding (it exports only a
 // mapping policy, which the launcher took for a binding the user asked for: every rank's processes on one CPU), and
 // `mpirun -np 1` binds its one rank too (the launcher widened only over several ranks). Both now give every learner
