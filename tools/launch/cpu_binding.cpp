@@ -95,11 +95,20 @@ std::string binding_asked_for(const std::function<const char*(const char*)>& env
     if (s == "none" || s.rfind("none", 0) == 0 || s.find(",none") != std::string::npos) return "";
     return std::string(name) + "=" + s;
   };
-  // mpirun's --bind-to (its --map-by sets only the mapping: the binding under it is mpirun's default), Slurm's
-  // --cpu-bind.
-  for (const char* name : {"OMPI_MCA_hwloc_base_binding_policy", "SLURM_CPU_BIND"})
-    if (std::string why = asked(name); !why.empty()) return why;
-  return "";
+  // Started by mpirun: its variables say what was asked. --bind-to; --map-by …:PE=n and --cpus-per-proc n (cores per
+  // rank: a binding too); a plain --map-by sets only the mapping, the binding under it is mpirun's default. A
+  // SLURM_CPU_BIND seen here was inherited from the shell mpirun runs in (srun --pty, an interactive step), not asked
+  // of this job. (A --rankfile exports nothing: docs/cluster.md says to add --bind-to with it.)
+  if (const char* n = env("OMPI_COMM_WORLD_SIZE"); n && *n) {
+    if (std::string why = asked("OMPI_MCA_hwloc_base_binding_policy"); !why.empty()) return why;
+    if (const char* m = env("OMPI_MCA_rmaps_base_mapping_policy"); m && std::string(m).find("PE=") != std::string::npos)
+      return std::string("OMPI_MCA_rmaps_base_mapping_policy=") + m;
+    if (const char* c = env("OMPI_MCA_rmaps_base_cpus_per_rank"); c && *c)
+      return std::string("OMPI_MCA_rmaps_base_cpus_per_rank=") + c;
+    return "";
+  }
+  // Started by srun: its binding (--cpu-bind, or the task/affinity plugin's own) holds unless it is none.
+  return asked("SLURM_CPU_BIND");
 }
 
 std::string reset_affinity_to_cgroup() {

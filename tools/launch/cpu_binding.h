@@ -19,10 +19,11 @@ std::string cpu_list(const cpu_set_t& s);  // the other way round
 // up from the process's cgroup to the root), else the process's own mask (nothing to widen to).
 cpu_set_t cgroup_cpus();
 
-// The binding a user asked for, as "VARIABLE=value" ("" for none): mpirun's --bind-to (exported as
-// OMPI_MCA_hwloc_base_binding_policy) or Slurm's --cpu-bind (SLURM_CPU_BIND), unless its value is "none" (any
-// spelling: "quiet,none"). mpirun's --map-by (OMPI_MCA_rmaps_base_mapping_policy) is a mapping, not a binding: under
-// it mpirun still binds by default, one core per rank at np ≤ 2. env: the variables (getenv in the launcher).
+// The binding a user asked for, as "VARIABLE=value" ("" for none). Under mpirun (OMPI_COMM_WORLD_SIZE): --bind-to
+// other than none (OMPI_MCA_hwloc_base_binding_policy), --map-by …:PE=n, --cpus-per-proc n; a plain --map-by
+// (OMPI_MCA_rmaps_base_mapping_policy without PE=) is a mapping, not a binding: under it mpirun still binds by
+// default, one core per rank at np ≤ 2; an inherited SLURM_CPU_BIND does not count. Otherwise (srun): SLURM_CPU_BIND
+// unless "none" (any spelling: "quiet,none"). env: the variables (getenv in the launcher).
 std::string binding_asked_for(const std::function<const char*(const char*)>& env);
 
 // Sets this process's affinity to cgroup_cpus() where it is narrower — unless a binding was asked for

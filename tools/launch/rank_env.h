@@ -32,13 +32,16 @@ inline RankEnv rank_from_environment() {
 // Why this process must not start: srun started it as one of several tasks of a step (SLURM_STEP_NUM_TASKS > 1)
 // without an MPI rank to read (no PMIX_RANK, no PMI_RANK: Slurm's MpiDefault=none, srun without --mpi=pmix). Every
 // task would then be rank 0 of 1 and train a run of its own into one folder. "" when it may start. A batch script's
-// shell has no SLURM_STEP_NUM_TASKS (only srun's tasks do), so it is never refused.
+// shell has no SLURM_STEP_NUM_TASKS (only srun's tasks do), so it is never refused; RCAC_SRUN_INDEPENDENT_RUNS=1
+// says that the tasks are meant as runs of their own (each its own --run-dir and seed) and lets them start.
 inline std::string srun_without_mpi_rank() {
   const char* n = std::getenv("SLURM_STEP_NUM_TASKS");
   if (!n || std::atoi(n) <= 1 || std::getenv("PMIX_RANK") || std::getenv("PMI_RANK")) return "";
+  if (const char* ok = std::getenv("RCAC_SRUN_INDEPENDENT_RUNS"); ok && std::string(ok) == "1") return "";
   return "started by srun as one of " + std::string(n) + " tasks, but srun gave them no MPI rank (no PMIX_RANK: "
-         "the cluster's MpiDefault is not pmix): every task would train a run of its own into one folder. Start it "
-         "with srun --mpi=pmix (or mpirun)";
+         "the cluster's MpiDefault is not pmix): every task would train a run of its own. For one run over the "
+         "tasks start it with srun --mpi=pmix (or mpirun); for independent runs, one per task (each its own "
+         "--run-dir), set RCAC_SRUN_INDEPENDENT_RUNS=1";
 }
 
 }  // namespace rcac::tools

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <utility>
 #include <string>
 
 namespace rcac::tools {
@@ -21,19 +22,33 @@ std::string asked(const std::map<std::string, std::string>& vars) {
 // `mpirun --map-by node` exports only the mapping policy; mpirun still binds each rank to a core under it, and that
 // default binding is the launcher's to widen. Before, the mapping variable counted as a binding asked for.
 TEST(CpuBinding, MapByIsAMappingNotABindingAskedFor) {
-  EXPECT_EQ(asked({{"OMPI_MCA_rmaps_base_mapping_policy", "node"}}), "");
+  EXPECT_EQ(asked({{"OMPI_COMM_WORLD_SIZE", "2"}, {"OMPI_MCA_rmaps_base_mapping_policy", "node"}}), "");
+  EXPECT_EQ(asked({{"OMPI_COMM_WORLD_SIZE", "2"}}), "");
   EXPECT_EQ(asked({}), "");
 }
 
-TEST(CpuBinding, BindToAndCpuBindAreKeptUnlessTheyAreNone) {
-  EXPECT_EQ(asked({{"OMPI_MCA_hwloc_base_binding_policy", "core"}}), "OMPI_MCA_hwloc_base_binding_policy=core");
-  EXPECT_EQ(asked({{"OMPI_MCA_hwloc_base_binding_policy", "none"}}), "");
+// What OpenMPI 4.1 exports for each option (read with `mpirun … env`): --bind-to X the binding policy; --map-by
+// slot:PE=1 and --cpus-per-proc 1 only the mapping policy with PE= and cpus_per_rank — bindings all the same.
+TEST(CpuBinding, MpirunsBindingsAreKeptUnlessNone) {
+  const std::pair<std::string, std::string> mp = {"OMPI_COMM_WORLD_SIZE", "2"};
+  EXPECT_EQ(asked({mp, {"OMPI_MCA_hwloc_base_binding_policy", "core"}}), "OMPI_MCA_hwloc_base_binding_policy=core");
+  EXPECT_EQ(asked({mp, {"OMPI_MCA_hwloc_base_binding_policy", "none"}}), "");
+  EXPECT_EQ(asked({mp, {"OMPI_MCA_rmaps_base_mapping_policy", "node"}, {"OMPI_MCA_hwloc_base_binding_policy", "socket"}}),
+            "OMPI_MCA_hwloc_base_binding_policy=socket");
+  EXPECT_EQ(asked({mp, {"OMPI_MCA_rmaps_base_mapping_policy", "slot:PE=1"}}),
+            "OMPI_MCA_rmaps_base_mapping_policy=slot:PE=1");
+  EXPECT_EQ(asked({mp, {"OMPI_MCA_rmaps_base_mapping_policy", "ppr:2:node:PE=8"}}),
+            "OMPI_MCA_rmaps_base_mapping_policy=ppr:2:node:PE=8");
+  EXPECT_EQ(asked({mp, {"OMPI_MCA_rmaps_base_cpus_per_rank", "1"}}), "OMPI_MCA_rmaps_base_cpus_per_rank=1");
+  // A SLURM_CPU_BIND inherited from the shell mpirun runs in (srun --pty bash) is not this job's.
+  EXPECT_EQ(asked({mp, {"SLURM_CPU_BIND", "quiet,mask_cpu:0x3"}}), "");
+}
+
+TEST(CpuBinding, SrunsBindingIsKeptUnlessNone) {
   EXPECT_EQ(asked({{"SLURM_CPU_BIND", "quiet,mask_cpu:0x3"}}), "SLURM_CPU_BIND=quiet,mask_cpu:0x3");
   EXPECT_EQ(asked({{"SLURM_CPU_BIND", "quiet,none"}}), "");
   EXPECT_EQ(asked({{"SLURM_CPU_BIND", "none"}}), "");
   EXPECT_EQ(asked({{"SLURM_CPU_BIND", ""}}), "");
-  EXPECT_EQ(asked({{"OMPI_MCA_rmaps_base_mapping_policy", "node"}, {"OMPI_MCA_hwloc_base_binding_policy", "socket"}}),
-            "OMPI_MCA_hwloc_base_binding_policy=socket");
 }
 
 TEST(CpuBinding, CpuListsParseAndPrintAsTheKernelWritesThem) {

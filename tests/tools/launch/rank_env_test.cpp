@@ -22,7 +22,7 @@ class RankEnvTest : public ::testing::Test {
   }
   static void clear() {
     for (const char* v : {"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE", "PMI_RANK", "PMI_SIZE", "SLURM_PROCID",
-                          "SLURM_NTASKS", "PMIX_RANK", "SLURM_STEP_NUM_TASKS"})
+                          "SLURM_NTASKS", "PMIX_RANK", "SLURM_STEP_NUM_TASKS", "RCAC_SRUN_INDEPENDENT_RUNS"})
       unsetenv(v);
   }
 };
@@ -64,6 +64,9 @@ TEST_F(RankEnvTest, SrunTasksWithoutAnMpiRankAreRefused) {
   unsetenv("PMIX_RANK");
   with({{"SLURM_STEP_NUM_TASKS", "1"}});
   EXPECT_EQ(srun_without_mpi_rank(), "");  // one task: a plain run
+  with({{"SLURM_STEP_NUM_TASKS", "4"}, {"RCAC_SRUN_INDEPENDENT_RUNS", "1"}});
+  EXPECT_EQ(srun_without_mpi_rank(), "");  // independent runs, one per task, said so
+  unsetenv("RCAC_SRUN_INDEPENDENT_RUNS");
 }
 
 }  // namespace

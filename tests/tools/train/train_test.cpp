@@ -524,16 +524,17 @@ TEST(TrainRanks, TwoRanksRunOneRunAndResumeItBitIdentically) {
   EXPECT_TRUE(learner::list_checkpoints(o).empty());
 }
 
-// Under a plain `srun -n 2` (no --mpi=pmix) both tools refuse with exit 2, naming the flag, before they touch a folder.
+// Under a plain `srun -n 2` (no --mpi=pmix) rcac-train refuses with exit 2, naming the flag, before it touches a
+// folder (rcac-launch: Launch.BadInputIsRefusedWithAClearMessage).
 TEST(TrainRanks, SrunTasksWithoutAnMpiRankAreRefusedNamingMpiPmix) {
   const std::string d = fresh("train_srun_no_pmix");
-  for (const std::string bin : {std::string(RCAC_TRAIN_BIN)}) {
-    const Result r = testing::run_command("env -u PMIX_RANK -u PMI_RANK SLURM_STEP_NUM_TASKS=2 SLURM_PROCID=1 " + bin +
-                                          " --mode rcac --run-dir " + d + kTiny + " --quiet 2>&1");
-    EXPECT_EQ(r.status, 2) << r.out;
-    EXPECT_NE(r.out.find("srun --mpi=pmix"), std::string::npos) << r.out;
-    EXPECT_FALSE(fs::exists(d)) << bin;
-  }
+  const Result r = testing::run_command("env -u PMIX_RANK -u PMI_RANK SLURM_STEP_NUM_TASKS=2 SLURM_PROCID=1 " +
+                                        std::string(RCAC_TRAIN_BIN) + " --mode rcac --run-dir " + d + kTiny +
+                                        " --quiet 2>&1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("srun --mpi=pmix"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("RCAC_SRUN_INDEPENDENT_RUNS=1"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d));
 }
 
 // Ranks that would run different things are refused before anything runs, naming the key: mpirun's two app
@@ -570,7 +571,7 @@ TEST(TrainRanks, AResumeWhoseRanksHoldAnotherStateIsRefused) {
   const int64_t update = learner::checkpoint_update(ck[0]);
   learner::write_checkpoint(d + "/rank-1", update, b, 2);
   const Result r2 = run_ranks(2, "--resume " + d + " --set num_env_steps=4000 --quiet");
-  EXPECT_NE(r2.status, 0) << r2.out;
+  EXPECT_EQ(r2.status, 2) << r2.out;  // agreed by every rank: the refusal's status
   EXPECT_NE(slurp(d + "/train.log").find("the learner's state hash after the resume differs from rank 0's on rank(s) 1"),
             std::string::npos) << slurp(d + "/train.log") << r2.out;
   EXPECT_EQ(learner::list_checkpoints(d).front(), ck[0].substr(0, ck[0].find("/rank-1")) + ck[0].substr(ck[0].find("/rank-1") + 7))
