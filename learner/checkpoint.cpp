@@ -214,15 +214,43 @@ int64_t common_checkpoint(const std::vector<int64_t>& mine, const std::function<
 }
 
 int set_aside_newer_checkpoints(const std::string& dir, int64_t update) {
-  int n = 0;
-  for (const auto& p : list_checkpoints(dir)) {
-    const int64_t u = checkpoint_update(p);
-    if (u <= update) continue;
-    std::error_code ec;
-    fs::rename(p, p + ".abandoned", ec);
+  std::vector<std::pair<std::string, int64_t>> newer;
+  for (const auto& p : list_checkpoints(dir))
+    if (const int64_t u = checkpoint_update(p); u > update) newer.emplace_back(p, u);
+  if (newer.empty()) return 0;
+  // One generation kept: the files an earlier set-aside left (GBs at full size) go first, so a second set-aside of
+  // the same update never lands on them.
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().extension() == ".abandoned" && e.is_regular_file()) {
+      std::error_code rm;
+      fs::remove(e.path(), rm);
+      if (rm) throw CheckpointError("cannot remove the earlier set-aside " + e.path().string() + ": " + rm.message());
+    }
+  auto aside = [&](const std::string& from) {
+    std::error_code mv;
+    fs::rename(from, from + ".abandoned", mv);
+    // A newer checkpoint left in place would be taken for the run's newest by the next resume: never go on.
+    if (mv) throw CheckpointError("cannot set " + from + " aside (" + mv.message() + "): move it out of " + dir +
+                                  " and resume again");
+  };
+  for (const auto& [p, u] : newer) {
     const std::string replay = (fs::path(dir) / replay_file_name(u)).string();
-    if (fs::exists(replay)) fs::rename(replay, replay + ".abandoned", ec);
-    ++n;
+    if (fs::exists(replay)) aside(replay);
+    aside(p);
+  }
+  return static_cast<int>(newer.size());
+}
+
+int remove_unfinished_writes(const std::string& dir) {
+  int n = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("ckpt-", 0) == 0 && e.path().extension() == ".tmp") {
+      std::error_code rm;
+      if (fs::remove(e.path(), rm)) ++n;
+    }
   }
   return n;
 }
@@ -297,6 +325,10 @@ std::string load_replay(const ResumePoint& rp, const std::string& blob, std::str
 
 ResumePoint load_resume_point(const std::string& dir, const TrainConfig& now, int64_t at_most) {
   ResumePoint r;
+  // A checkpoint or replay file whose write a crash cut short (ckpt-*.tmp, never renamed into place): the folder's
+  // lock says no other process is writing it now.
+  if (const int left = remove_unfinished_writes(dir); left > 0)
+    r.skipped.push_back(std::to_string(left) + " unfinished checkpoint write(s) (ckpt-*.tmp) removed");
   const auto path = newest_good_checkpoint(dir, &r.skipped, at_most);
   if (!path) {
     std::string why;

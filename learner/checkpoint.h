@@ -45,8 +45,13 @@ std::vector<int64_t> intact_checkpoint_updates(const std::string& dir);
 int64_t common_checkpoint(const std::vector<int64_t>& mine, const std::function<int64_t(int64_t)>& min_over_ranks);
 // A resume from update `update` abandons this rank's newer checkpoints (a timeline the other ranks never reached):
 // they are renamed to <name>.abandoned, with their replay files, so that neither a later resume nor the pruning of
-// the newest `keep` ever takes them for the run's newest. Returns how many were set aside.
+// the newest `keep` ever takes them for the run's newest. One generation is kept: the .abandoned files of an earlier
+// set-aside are removed first. Returns how many checkpoints were set aside; throws CheckpointError where a file
+// cannot be renamed or an older one removed (a newer checkpoint left in place must never be resumed from).
 int set_aside_newer_checkpoints(const std::string& dir, int64_t update);
+// Removes the ckpt-*.tmp files of writes a crash cut short (never renamed into place); how many. Called by
+// load_resume_point, under the run folder's lock.
+int remove_unfinished_writes(const std::string& dir);
 
 // The replay's contents saved with checkpoint `update` (checkpoint_replay: true), in their own file beside it,
 // ckpt-<update>.replay, of the same format (one blob, "replay"). Written before the checkpoint itself; once the

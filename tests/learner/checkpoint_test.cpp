@@ -4,11 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <thread>
+#include <vector>
 
 namespace rcac::learner {
 namespace {
@@ -129,6 +132,78 @@ TEST(Checkpoint, AFileThatVanishesWhileReadIsASkippedCheckpoint) {
   churn.join();
   EXPECT_EQ(escaped, 0) << read << " read, " << skipped << " skipped";
   EXPECT_GT(read + skipped, 0);
+}
+
+// The newest update every rank holds, by the ranks' lock-step collective (here a stand-in that plays the other ranks
+// at the same step): 3 ranks holding {300, 200, 100}, {250, 200, 100}, {300, 100} agree on 100 — rank 1 lacks 300,
+// rank 2 lacks 200 — and on -1 where no update is every rank's.
+TEST(Checkpoint, TheRanksAgreeOnTheNewestUpdateEveryRankHolds) {
+  const std::vector<std::vector<int64_t>> ranks = {{300, 200, 100}, {250, 200, 100}, {300, 100}};
+  auto agree = [&](const std::vector<std::vector<int64_t>>& all) {
+    int64_t asked = INT64_MAX;  // every rank asks with the same candidate at each step
+    auto at_most = [](const std::vector<int64_t>& mine, int64_t c) {
+      int64_t best = -1;
+      for (int64_t u : mine)
+        if (u <= c) best = std::max(best, u);
+      return best;
+    };
+    return common_checkpoint(all[0], [&](int64_t v) {
+      for (size_t r = 1; r < all.size(); ++r) v = std::min(v, at_most(all[r], asked));
+      asked = v;
+      return v;
+    });
+  };
+  EXPECT_EQ(agree(ranks), 100);
+  EXPECT_EQ(agree({{300, 200}, {300, 200}}), 300);
+  EXPECT_EQ(agree({{300}, {}}), -1);
+  EXPECT_EQ(agree({{300, 100}, {200}}), -1);
+  EXPECT_EQ(agree({{300, 200, 100}, {250, 200}, {300, 100}}), -1);
+}
+
+// A resume from an older update sets the newer checkpoints aside with their replay files; a second set-aside removes
+// the first one's files (one generation kept, never overwritten silently); a file that cannot be renamed stops the
+// resume (it would be taken for the newest next time); unfinished writes (ckpt-*.tmp) are removed on resume.
+TEST(Checkpoint, NewerCheckpointsAreSetAsideOneGenerationKeptAndFailuresStopTheResume) {
+  const auto d = fresh_dir("ckpt_aside");
+  for (int64_t u : {100, 200, 300}) {
+    write_replay_file(d, u, "replay of " + std::to_string(u));
+    write_checkpoint(d, u, sample_blobs(static_cast<int>(u)), 5);
+  }
+  EXPECT_EQ(set_aside_newer_checkpoints(d, 100), 2);
+  EXPECT_EQ(list_checkpoints(d), std::vector<std::string>{d + "/" + checkpoint_name(100)});
+  for (int64_t u : {200, 300}) {
+    EXPECT_TRUE(fs::exists(d + "/" + checkpoint_name(u) + ".abandoned")) << u;
+    EXPECT_TRUE(fs::exists(d + "/" + replay_file_name(u) + ".abandoned")) << u;
+  }
+  EXPECT_TRUE(fs::exists(d + "/" + replay_file_name(100)));
+  EXPECT_EQ(set_aside_newer_checkpoints(d, 100), 0);  // nothing newer: the set-aside files stay
+  EXPECT_TRUE(fs::exists(d + "/" + checkpoint_name(300) + ".abandoned"));
+  // The run went on to 200 again and is set back once more: the first generation goes, the second is kept.
+  write_checkpoint(d, 200, sample_blobs(7), 5);
+  EXPECT_EQ(set_aside_newer_checkpoints(d, 100), 1);
+  EXPECT_FALSE(fs::exists(d + "/" + checkpoint_name(300) + ".abandoned"));
+  EXPECT_EQ(read_checkpoint(d + "/" + checkpoint_name(200) + ".abandoned"), sample_blobs(7));
+  // A rename that fails (its target a non-empty directory) is an error, never counted as done.
+  write_checkpoint(d, 400, sample_blobs(4), 5);
+  fs::remove(d + "/" + checkpoint_name(200) + ".abandoned");
+  fs::create_directories(d + "/" + checkpoint_name(400) + ".abandoned/x");
+  EXPECT_THROW(
+      {
+        try {
+          set_aside_newer_checkpoints(d, 100);
+        } catch (const CheckpointError& e) {
+          EXPECT_NE(std::string(e.what()).find("cannot set " + d + "/" + checkpoint_name(400) + " aside"),
+                    std::string::npos) << e.what();
+          throw;
+        }
+      },
+      CheckpointError);
+  EXPECT_TRUE(fs::exists(d + "/" + checkpoint_name(400)));
+  fs::remove_all(d + "/" + checkpoint_name(400) + ".abandoned");
+  // An unfinished write left by a crash is removed when the folder is resumed.
+  std::ofstream(d + "/" + checkpoint_name(500) + ".tmp") << "half";
+  EXPECT_EQ(remove_unfinished_writes(d), 1);
+  EXPECT_FALSE(fs::exists(d + "/" + checkpoint_name(500) + ".tmp"));
 }
 
 TEST(Checkpoint, MissingBlobIsNamed) {
