@@ -252,4 +252,15 @@ std::vector<StaleSegment> remove_stale_segments(const std::string& prefix, bool 
   return removed;
 }
 
+std::vector<StaleSegment> remove_stale_segments_of_run(const std::string& run) {
+  std::vector<StaleSegment> removed;
+  for (const auto& s : find_stale_segments(run, false)) {
+    const std::string rest = s.run_id.substr(run.size());
+    const bool rank_of_it = rest.size() > 2 && rest.compare(0, 2, "-r") == 0 &&
+                            rest.find_first_not_of("0123456789", 2) == std::string::npos;
+    if ((rest.empty() || rank_of_it) && Segment::remove(s.run_id, s.kind)) removed.push_back(s);
+  }
+  return removed;
+}
+
 }  // namespace rcac::ipc

@@ -105,5 +105,9 @@ struct StaleSegment {
 std::vector<StaleSegment> remove_stale_segments(const std::string& prefix = "", bool exact = false);
 // The stale segments there are, removing nothing.
 std::vector<StaleSegment> find_stale_segments(const std::string& prefix = "", bool exact = false);
+// Removes the stale segments of one run directory's run, whatever rank made them: the run named `run` (run_id_for
+// of the directory) and its ranks' `run`-r<k> (a scheduler that killed a job leaves every node's segments, and the
+// next launch on a node may be another rank's). Another run whose id merely starts with `run` is left alone.
+std::vector<StaleSegment> remove_stale_segments_of_run(const std::string& run);
 
 }  // namespace rcac::ipc

@@ -10,6 +10,9 @@
 #include <boost/interprocess/shared_memory_object.hpp>
 #include <csignal>
 #include <cstring>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "ipc/segment.h"
 #include "tests/ipc/pattern.h"
@@ -145,6 +148,37 @@ TEST_F(SegmentTest, ASegmentWhoseCreatorDiedIsStaleAndCanBeRemoved) {
   }
   EXPECT_TRUE(Segment::remove(run, SegmentKind::kWeights));
   EXPECT_NO_THROW(Segment::create(spec_for(run)));
+}
+
+// A launch removes its run's stale segments whatever rank made them — the run's own, rank 1's, rank 12's — and
+// leaves another run's whose id merely starts the same (…-r1x, …x-r1) and a live creator's. Before, only the exact
+// id of this node's rank was removed, and another rank's GB-sized replay stayed in /dev/shm.
+TEST_F(SegmentTest, ARunsStaleSegmentsOfEveryRankAreRemovedAndNoOtherRunsAre) {
+  const std::vector<std::string> own = {run, run + "-r1", run + "-r12"}, other = {run + "-r1x", run + "x-r1"};
+  const pid_t child = ::fork();
+  if (child == 0) {
+    try {
+      for (const auto& id : own) Segment::create(spec_for(id)).mark_ready();
+      for (const auto& id : other) Segment::create(spec_for(id)).mark_ready();
+    } catch (...) {
+      ::_exit(1);
+    }
+    ::_exit(0);
+  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  Segment live = Segment::create(spec_for(run + "-r2"));  // a rank of this node still running
+  live.mark_ready();
+  std::set<std::string> removed;
+  for (const auto& s : remove_stale_segments_of_run(run)) removed.insert(s.run_id);
+  EXPECT_EQ(removed, std::set<std::string>(own.begin(), own.end()));
+  for (const auto& id : other) {
+    EXPECT_EQ(attach_error(spec_for(id)), SegmentError::Code::kStale) << id;
+    EXPECT_TRUE(Segment::remove(id, SegmentKind::kWeights)) << id;
+  }
+  EXPECT_NO_THROW(Segment::attach(spec_for(run + "-r2"), Access::kReadOnly));
+  Segment::remove(run + "-r2", SegmentKind::kWeights);
 }
 
 TEST_F(SegmentTest, ASecondCreateWhileTheCreatorLivesIsRefused) {

@@ -209,7 +209,9 @@ int check_launch(const LaunchOptions& o, const std::string& run_id, const std::s
       return 2;
     }
   // Other runs' stale segments are only reported: they are not this launcher's to judge (`rcac-inspect --clean`).
-  for (const auto& s : ipc::remove_stale_segments(run_id, true))
+  // This run directory's stale segments, whatever rank left them on this node (a scheduler's kill leaves every
+  // node's; this node may now be another rank's).
+  for (const auto& s : ipc::remove_stale_segments_of_run(ipc::run_id_for(o.run_dir)))
     con.say(spdlog::level::warn, "removed the stale " + std::string(ipc::to_string(s.kind)) + " segment of run " +
                                      s.run_id + " (its creator, pid " + std::to_string(s.creator_pid) + ", is gone)");
   std::set<std::string> others;
