@@ -36,6 +36,7 @@
 #include "learner/checkpoint.h"
 #include "tools/launch/child_process.h"
 #include "tools/launch/cpu_binding.h"
+#include "tools/launch/launch_resume.h"
 #include "tools/cli/format.h"
 #include "tools/cli/run_files.h"
 #include "tools/launch/segment_guard.h"
@@ -112,76 +113,6 @@ struct RunSegments {
     for (ipc::SegmentKind k : ipc::kAllSegmentKinds) ipc::Segment::remove(run_id, k);
   }
 };
-
-// What a resumed run starts from.
-struct ResumeState {
-  uint64_t agent_steps = 0, updates = 0;
-  std::string replay;  // the replay's content, if the checkpoint holds one that fits
-  std::string path;
-  int64_t at_most = -1;  // over several ranks: the update every rank resumes from (the learner's --resume-at)
-};
-
-// Over several ranks, the newest update every rank's directory holds an intact checkpoint of (the run directory
-// and its rank-k folders are one shared file system, as docs/cluster.md asks; every launcher reads them all, so all
-// compute the same update). -1: one rank.
-int64_t common_resume_update(const std::string& run_dir, int rank, int ranks, Console& con) {
-  if (ranks <= 1) return -1;
-  std::vector<int64_t> common;
-  for (int r = 0; r < ranks; ++r) {
-    const std::string d = r == 0 ? run_dir : run_dir + "/rank-" + std::to_string(r);
-    std::vector<int64_t> u;
-    if (!fs::is_directory(d))
-      throw ConfigError(d + " does not exist or is not visible from this node: a run over several ranks resumes "
-                            "from its rank folders on one shared file system (docs/cluster.md)");
-    // Every rank's intact checkpoints, read by every launcher: all compute the same update, whichever file is torn.
-    u = learner::intact_checkpoint_updates(d);
-    if (r == 0) {
-      common = u;
-    } else {
-      std::vector<int64_t> keep;
-      for (int64_t x : common)
-        if (std::find(u.begin(), u.end(), x) != u.end()) keep.push_back(x);
-      common = keep;
-    }
-  }
-  if (common.empty())
-    throw ConfigError("no update has a checkpoint in every rank's directory (" + run_dir + " and its rank-k " +
-                      "folders): the run cannot resume");
-  return *std::max_element(common.begin(), common.end());
-}
-
-ResumeState read_resume_state(const TrainConfig& c, const std::string& run_dir, int ranks, Console& con,
-                              int64_t at_most) {
-  learner::ResumePoint rp = learner::load_resume_point(run_dir, c, at_most);
-  for (const auto& why : rp.skipped) con.say(spdlog::level::warn, "skipping checkpoint: " + why);
-  if (!rp.blobs.count("run.agent_steps"))
-    throw ConfigError(rp.path + " was written by rcac-train, not by a launched run: continue it with rcac-train --resume " +
-                      run_dir);
-  const int64_t saved_ranks = rp.blobs.count("run.ranks") ? learner::get_pod<int64_t>(rp.blobs, "run.ranks") : 1;
-  if (saved_ranks != ranks)
-    throw ConfigError("the checkpoint " + rp.path + " was made by a run over " + std::to_string(saved_ranks) +
-                      (saved_ranks == 1 ? " rank" : " ranks") + ", this one has " + std::to_string(ranks) +
-                      ": resume it with " + (saved_ranks == 1 ? "a plain rcac-launch" : "mpirun -np " +
-                      std::to_string(saved_ranks)) + " (each rank's replay shard and counters are its own)");
-  ResumeState r;
-  r.path = rp.path;
-  r.at_most = at_most;
-  r.agent_steps = learner::get_pod<uint64_t>(rp.blobs, "run.agent_steps");
-  r.updates = static_cast<uint64_t>(learner::get_pod<int64_t>(rp.blobs, "learner.updates"));
-  std::string why;
-  std::string saved = learner::load_replay(rp, "run.replay", &why);
-  if (saved.empty()) {
-    con.say(spdlog::level::warn, why);
-    return r;
-  }
-  const auto lanes = learner::get_pod<uint32_t>(rp.blobs, "run.lanes");
-  if (lanes == static_cast<uint32_t>(c.actors))
-    r.replay = std::move(saved);
-  else
-    con.say(spdlog::level::warn, "the checkpoint's replay has " + std::to_string(lanes) + " lanes, this run " +
-                                     std::to_string(c.actors) + " actors: refilling the replay instead");
-  return r;
-}
 
 void check_shm_space(uint64_t bytes) {
   struct statvfs v {};
@@ -646,8 +577,8 @@ int run_launch(const LaunchOptions& opts) {
   ResumeState rs;
   try {
     if (o.resume) {
-      const int64_t common = common_resume_update(opts.run_dir, rank, N, con);
-      rs = read_resume_state(c, dir, N, con, common);
+      const int64_t common = common_resume_update(opts.run_dir, N);
+      rs = read_resume_state(c, dir, N, common, [&](const std::string& m) { con.say(spdlog::level::warn, m); });
       if (common >= 0 && common != learner::checkpoint_update(learner::list_checkpoints(dir).front())) {
         const int aside = learner::set_aside_newer_checkpoints(dir, common);
         con.say(spdlog::level::warn, "resuming from update " + std::to_string(common) +

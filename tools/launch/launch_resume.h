@@ -1,0 +1,33 @@
+// launch_resume.h — where a launched run resumes from: over several ranks the newest update every rank's folder
+// holds an intact checkpoint of, and the state a node's launcher needs from its checkpoint (counters, the replay's
+// contents). Reads checkpoints only; never writes, renames or removes a file (the set-aside of newer checkpoints is
+// learner/checkpoint.h's).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "common/config.h"
+
+namespace rcac::tools {
+
+// What a resumed run starts from.
+struct ResumeState {
+  uint64_t agent_steps = 0, updates = 0;
+  std::string replay;  // the replay's content, if the checkpoint holds one that fits
+  std::string path;
+  int64_t at_most = -1;  // over several ranks: the update every rank resumes from (the learner's --resume-at)
+};
+
+// Over several ranks, the newest update every rank's folder (run_dir, run_dir/rank-k) holds an intact checkpoint of:
+// every launcher reads them all (one shared file system, docs/cluster.md), so all compute the same update. -1 for
+// one rank. Throws ConfigError naming a rank folder that is not visible, or saying that no update is every rank's.
+int64_t common_resume_update(const std::string& run_dir, int ranks);
+
+// This node's resume state from its newest intact checkpoint at most `at_most` (-1: any), refusing (ConfigError) a
+// checkpoint rcac-train wrote or one of another rank count. warn: what is skipped or refilled, for the console.
+ResumeState read_resume_state(const TrainConfig& c, const std::string& run_dir, int ranks, int64_t at_most,
+                              const std::function<void(const std::string&)>& warn);
+
+}  // namespace rcac::tools
