@@ -303,8 +303,13 @@ int run_training(const TrainOptions& opts) {
     const int64_t start_env_steps = run_steps() * c.action_repeat;
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
 
+    bool first_pass = true;
     for (;;) {
       const int64_t env_steps = run_steps() * c.action_repeat;
+      // A stop asked before the loop ever ran (a signal during start-up) ends it here, before the evaluation due at
+      // this point (ten pixel episodes could outlast a scheduler's grace time); a resume evaluates there instead.
+      if (first_pass && stop_now()) break;
+      first_pass = false;
       if (st.at_boundary) {
         if (episode_open) {
           const double rate = (env_steps - start_env_steps) / std::max(elapsed(), 1e-9);

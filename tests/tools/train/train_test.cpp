@@ -320,6 +320,28 @@ TEST(Train, AStopDuringStartUpIsAStopNotADeath) {
   }
 }
 
+// A stop that came during start-up ends the run before its first evaluation (ten pixel episodes at full size could
+// outlast a scheduler's grace time): the holder lets go of the folder inside the 2-s wait, rcac-train goes on with
+// the stop already asked and writes its stop checkpoint at once, exit 0, no "eval at". Before, it evaluated at 0
+// first.
+TEST(Train, AStopAskedDuringStartUpEndsTheRunBeforeItsFirstEvaluation) {
+  const std::string d = fresh("train_early_stop_released");
+  fs::create_directories(d);
+  auto held = std::make_unique<RunFolderLock>(d, "the test");
+  const pid_t pid = start_run("--mode rcac --run-dir " + d + kTiny + " --set num_env_steps=100000 --quiet");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(pid, SIGUSR1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  held.reset();  // inside the 2-s wait: the run takes the folder and goes on
+  int st = 0;
+  waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << WTERMSIG(st);
+  EXPECT_EQ(WEXITSTATUS(st), 0) << slurp(d + "/train.log");
+  const std::string log = slurp(d + "/train.log");
+  EXPECT_EQ(log.find("eval at"), std::string::npos) << log;
+  EXPECT_NE(log.find("checkpoint (stop)"), std::string::npos) << log;
+}
+
 // SIGINT (Ctrl-C), SIGTERM and SIGHUP (a closed terminal, a dropped ssh connection) all stop the run cleanly.
 class TrainStopSignal : public ::testing::TestWithParam<int> {};
 
