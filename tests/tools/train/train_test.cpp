@@ -299,6 +299,15 @@ TEST(Train, ASecondProcessOnARunningFolderIsRefusedNamingTheHolder) {
   expect_clean_stop(pid, d);  // resumes it afterwards: the lock went with the process
 }
 
+// Whether process `pid` catches signal `sig` (its handler installed: /proc's SigCgt mask). A signal sent before
+// that would meet the default action in the dynamic loader, before main, which no program can help.
+bool catches(pid_t pid, int sig) {
+  const std::string st = slurp("/proc/" + std::to_string(pid) + "/status");
+  const size_t at = st.find("SigCgt:");
+  if (at == std::string::npos) return false;
+  return (std::stoull(st.substr(at + 7, st.find('\n', at) - at - 7), nullptr, 16) >> (sig - 1)) & 1;
+}
+
 // A stop (mpirun forwards SIGUSR1; Slurm sends SIGTERM) that comes while rcac-train starts — MPI, the config, the run
 // folder's lock — is a stop, not the default action's death: the handlers come first. Held here inside the lock's
 // 2-s wait (the test holds the folder), where the handlers used to be missing: killed by the signal before, the
@@ -310,8 +319,8 @@ TEST(Train, AStopDuringStartUpIsAStopNotADeath) {
     fs::create_directories(d);
     RunFolderLock held(d, "the test");
     const pid_t pid = start_run("--mode rcac --run-dir " + d + kTiny + " --quiet");
-    std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // inside the 2-s wait for the holder
-    kill(pid, sig);
+    ASSERT_TRUE(testing::wait_until([&] { return catches(pid, sig); }, 20 * testing::kSlow));  // main has begun
+    kill(pid, sig);  // in start-up: the lock's 2-s wait for the holder, or just before it
     int st = 0;
     waitpid(pid, &st, 0);
     EXPECT_FALSE(WIFSIGNALED(st)) << "killed by signal " << WTERMSIG(st);
@@ -329,10 +338,10 @@ TEST(Train, AStopAskedDuringStartUpEndsTheRunBeforeItsFirstEvaluation) {
   fs::create_directories(d);
   auto held = std::make_unique<RunFolderLock>(d, "the test");
   const pid_t pid = start_run("--mode rcac --run-dir " + d + kTiny + " --set num_env_steps=100000 --quiet");
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_TRUE(testing::wait_until([&] { return catches(pid, SIGUSR1); }, 20 * testing::kSlow));  // main has begun
   kill(pid, SIGUSR1);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  held.reset();  // inside the 2-s wait: the run takes the folder and goes on
+  held.reset();  // inside the 2-s wait (or before it): the run takes the folder and goes on
   int st = 0;
   waitpid(pid, &st, 0);
   ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << WTERMSIG(st);
