@@ -283,7 +283,7 @@ void expect_clean_stop(pid_t pid, const std::string& dir) {
 TEST(Train, ASecondProcessOnARunningFolderIsRefusedNamingTheHolder) {
   const std::string d = fresh("train_locked");
   const pid_t pid = start_long_run(d, true);
-  ASSERT_TRUE(testing::wait_until([&] { return fs::exists(d + "/train.csv") && train_rows(d) >= 1; }, 120));
+  ASSERT_TRUE(testing::wait_until([&] { return fs::exists(d + "/train.csv") && train_rows(d) >= 1; }, 120 * testing::kSlow));
   const std::string log_before = slurp(d + "/train.log");
   char host[256] = {};
   gethostname(host, sizeof host - 1);
@@ -358,7 +358,7 @@ TEST_P(TrainStopSignal, StopsWithACheckpointAndLeavesNoSegment) {
   const int sig = GetParam();
   const std::string d = fresh("train_stop_" + std::to_string(sig));
   const pid_t pid = start_long_run(d, true);
-  ASSERT_TRUE(testing::wait_until([&] { return fs::exists(d + "/train.csv") && train_rows(d) >= 1; }, 120));
+  ASSERT_TRUE(testing::wait_until([&] { return fs::exists(d + "/train.csv") && train_rows(d) >= 1; }, 120 * testing::kSlow));
   EXPECT_TRUE(has_segment("/dev/shm/rcac.train-" + std::to_string(pid) + "-"));
   kill(pid, sig);
   expect_clean_stop(pid, d);
@@ -396,7 +396,7 @@ TEST(Train, AStopMidEpisodeOrInsideTheInitBurstResumesBitIdentically) {
       const std::string b = fresh("train_mid_b_" + k.name);
       const pid_t pid = start_run("--mode " + k.mode + " --run-dir " + b + k.args + " --quiet");
       ASSERT_TRUE(testing::wait_until([&] { return fs::exists(b + "/train.csv") && train_rows(b) >= k.stop_at_rows; },
-                                      120));
+                                      120 * testing::kSlow));
       kill(pid, SIGINT);
       int st = 0;
       waitpid(pid, &st, 0);
@@ -444,10 +444,10 @@ TEST(Train, AClosedConsolePipeDoesNotStopTheRun) {
   close(fds[1]);
   char buf[256];
   ASSERT_GT(read(fds[0], buf, sizeof buf), 0) << "rcac-train prints to its console";
-  ASSERT_TRUE(testing::wait_until([&] { return fs::exists(d + "/train.csv") && train_rows(d) >= 1; }, 120));
+  ASSERT_TRUE(testing::wait_until([&] { return fs::exists(d + "/train.csv") && train_rows(d) >= 1; }, 120 * testing::kSlow));
   close(fds[0]);  // the reader is gone: every console write from now on meets EPIPE
   const int rows = train_rows(d);
-  EXPECT_TRUE(testing::wait_until([&] { return train_rows(d) >= rows + 2; }, 120)) << "training went on";
+  EXPECT_TRUE(testing::wait_until([&] { return train_rows(d) >= rows + 2; }, 120 * testing::kSlow)) << "training went on";
   int st = 0;
   ASSERT_EQ(waitpid(pid, &st, WNOHANG), 0) << "rcac-train ended after its console pipe closed";
   kill(pid, SIGTERM);
