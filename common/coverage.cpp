@@ -101,26 +101,6 @@ int CoverageGrid::visited_curious_only() const {
   return static_cast<int>(std::count_if(seen_.begin(), seen_.end(), [](uint8_t c) { return (c & 6) == 4; }));
 }
 
-double CoverageGrid::share_of(const std::vector<int>& of, uint64_t n, uint64_t seed) const {
-  std::vector<uint8_t> hit(seen_.size(), 0);
-  int visited = 0;
-  auto mark = [&](int cell) {
-    if (!hit[static_cast<size_t>(cell)]) hit[static_cast<size_t>(cell)] = 1, ++visited;
-  };
-  if (n >= of.size()) {
-    for (int cell : of) mark(cell);
-  } else {
-    std::vector<int> pool(of);
-    std::mt19937_64 rng(seed);
-    for (uint64_t i = 0; i < n; ++i) {  // the first n places of a Fisher–Yates shuffle
-      const uint64_t j = i + rng() % (pool.size() - i);
-      std::swap(pool[i], pool[j]);
-      mark(pool[i]);
-    }
-  }
-  return static_cast<double>(visited) / cells();
-}
-
 namespace {
 // Shuffles the first n places of pool (a partial Fisher–Yates shuffle: they become a uniform subsample).
 void shuffle_front(std::vector<int>& pool, uint64_t n, std::mt19937_64& rng) {
@@ -137,6 +117,24 @@ std::pair<int, int> only_each(const int* a, const int* b, uint64_t n, std::vecto
   return {only_a, only_b};
 }
 }  // namespace
+
+double CoverageGrid::share_of(const std::vector<int>& of, uint64_t n, uint64_t seed) const {
+  std::vector<uint8_t> hit(seen_.size(), 0);
+  int visited = 0;
+  auto mark = [&](int cell) {
+    if (!hit[static_cast<size_t>(cell)]) hit[static_cast<size_t>(cell)] = 1, ++visited;
+  };
+  if (n >= of.size()) {
+    for (int cell : of) mark(cell);
+  } else {
+    std::vector<int> pool(of);
+    std::mt19937_64 rng(seed);
+    shuffle_front(pool, n, rng);  // n < pool.size(): the same draws as a loop of n swaps
+    for (uint64_t i = 0; i < n; ++i) mark(pool[i]);
+  }
+  return static_cast<double>(visited) / cells();
+}
+
 
 CoverageGrid::Exclusive CoverageGrid::exclusive(uint64_t seed, int draws) const {
   Exclusive e;
