@@ -14,7 +14,7 @@ endif()
 option(RCAC_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(RCAC_TSAN "Build with ThreadSanitizer" OFF)
 option(RCAC_NATIVE "Compile for one CPU family (-march=RCAC_MARCH)" ON)
-set(RCAC_MARCH "native" CACHE STRING "-march for the whole build: native (this CPU), or a baseline such as x86-64-v4")
+set(RCAC_MARCH "native" CACHE STRING "-march for the whole build: native (this CPU), or a baseline such as x86-64-v3 (the cluster preset)")
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(RCAC_NATIVE)

@@ -34,22 +34,18 @@ target_link_libraries(rcac_common PUBLIC PNG::PNG OpenMP::OpenMP_CXX Eigen3::Eig
 # GEMM panels of any size live in nn/kernels/gemm.h's per-thread buffers (tests/learner/update_no_alloc_test.cpp).
 target_compile_definitions(rcac_common PUBLIC EIGEN_DONT_PARALLELIZE EIGEN_STACK_ALLOCATION_LIMIT=1048576)
 target_compile_options(rcac_common PUBLIC -Wno-maybe-uninitialized)  # GCC 12 false positives inside Eigen AVX-512 (also in users of its headers)
-# The bf16 kernels on the CPU's own dot product live in files of their own, built with -mavx512bf16; the rest of the code
-# calls them only where cpuid says the CPU has AVX512-BF16 (common/nn/bf16.h).
+# The AVX-512 kernels (nn/kernels/) are compiled for AVX-512 inside regions of their files (avx512_target.h), whatever
+# -march the build uses, and run only where cpuid says the CPU has it; the bf16 ones on the CPU's own dot product and
+# the AMX ones live in files of their own whose regions add those extensions, where the compiler knows them.
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-mavx512bf16 RCAC_HAVE_MAVX512BF16)
 if(RCAC_HAVE_MAVX512BF16)
   target_sources(rcac_common PRIVATE nn/kernels/conv3x3_bf16_native.cpp nn/kernels/gemm_bf16_native.cpp
                                          nn/kernels/winograd_bf16_native.cpp)
-  set_source_files_properties(nn/kernels/conv3x3_bf16_native.cpp nn/kernels/gemm_bf16_native.cpp
-                            nn/kernels/winograd_bf16_native.cpp
-                              PROPERTIES COMPILE_OPTIONS -mavx512bf16)
   target_compile_definitions(rcac_common PRIVATE RCAC_BF16_NATIVE_TU)
 endif()
-# The AMX tile kernel (stride-1 bf16 passes), likewise in one file of its own.
 check_cxx_compiler_flag("-mamx-tile -mamx-bf16" RCAC_HAVE_MAMX)
 if(RCAC_HAVE_MAVX512BF16 AND RCAC_HAVE_MAMX)
   target_sources(rcac_common PRIVATE nn/kernels/conv3x3_amx.cpp)
-  set_source_files_properties(nn/kernels/conv3x3_amx.cpp PROPERTIES COMPILE_OPTIONS "-mavx512bf16;-mamx-tile;-mamx-bf16")
   target_compile_definitions(rcac_common PRIVATE RCAC_BF16_AMX_TU)
 endif()

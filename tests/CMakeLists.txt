@@ -40,7 +40,6 @@ rcac_test(common_nn_gemm_bf16_test SOURCES common/nn/kernels/gemm_bf16_test.cpp 
 if(RCAC_HAVE_MAVX512BF16)  # the native family's conversions in a unit of their own, as in the library
   rcac_test(common_nn_bf16_dot_test SOURCES common/nn/kernels/bf16_dot_test.cpp common/nn/kernels/bf16_dot_native.cpp
             LABEL unit)
-  set_source_files_properties(common/nn/kernels/bf16_dot_native.cpp PROPERTIES COMPILE_OPTIONS -mavx512bf16)
   target_compile_definitions(common_nn_bf16_dot_test PRIVATE RCAC_BF16_DOT_NATIVE)
 else()
   rcac_test(common_nn_bf16_dot_test SOURCES common/nn/kernels/bf16_dot_test.cpp LABEL unit)
@@ -112,6 +111,15 @@ set_tests_properties(tools_install_test PROPERTIES LABELS cli)
 add_test(NAME tools_slurm_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/analysis/slurm_test.py)
 set_tests_properties(tools_slurm_test PROPERTIES LABELS slurm TIMEOUT 1500 SKIP_RETURN_CODE 77
   ENVIRONMENT "RCAC_TOOLS_DIR=${PROJECT_SOURCE_DIR}/tools;RCAC_BIN_DIR=$<TARGET_FILE_DIR:rcac-train>")
+
+# A build for an older baseline (the cluster preset): AVX-512 only in the kernels' regions, and the build run on a
+# CPU without AVX-512 under qemu-user (label "portable"; skipped where the build's own -march has AVX-512).
+add_test(NAME tools_portable_build_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/portable_build_test.py
+                 $<TARGET_FILE_DIR:rcac-train> $<TARGET_FILE_DIR:common_nn_conv_direct_test>
+                 "$<TARGET_OBJECTS:rcac_common>"
+         COMMAND_EXPAND_LISTS)
+set_tests_properties(tools_portable_build_test PROPERTIES LABELS portable SKIP_RETURN_CODE 77 TIMEOUT 1800)
 
 # The data-parallel learner over two real MPI ranks on loopback. OpenMPI refuses to start as root unless these two
 # variables are set: set here, for this test only, never in a user's environment.

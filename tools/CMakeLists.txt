@@ -12,8 +12,8 @@ add_subdirectory(bench)
 add_subdirectory(cpu)
 
 # cpu-needs.txt beside the binaries: the instructions this build's -march lets the compiler use anywhere, as
-# /proc/cpuinfo names them (the bf16 and AMX kernels, compiled apart and chosen by cpuid at run time, are not among
-# them). rcac-sweep's Slurm tasks check their node against it before they start a cell (analysis/cpu_check.py).
+# /proc/cpuinfo names them (the AVX-512, bf16 and AMX kernels, compiled apart and chosen by cpuid at run time, are not
+# among them). rcac-sweep's Slurm tasks check their node against it before they start a cell (analysis/cpu_check.py).
 set(_rcac_march "")
 if(RCAC_NATIVE)
   set(_rcac_march "-march=${RCAC_MARCH}")

@@ -12,6 +12,7 @@ PACKAGES=(
   python3-matplotlib python3-numpy python3-yaml ffmpeg
   libopenmpi-dev openmpi-bin
   slurmctld slurmd slurm-client munge
+  qemu-user
 )
 
 missing=()

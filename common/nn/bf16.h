@@ -58,7 +58,7 @@ inline float round(float x) { return widen(round_bits(x)); }
 // multiplied with AVX-512F FMAs (emulation: any AVX-512 CPU, for tests). All three round the same operands.
 enum class Impl { kAmx, kNative, kEmulated };
 
-// Whether this build has the AVX-512 kernels at all (the bf16 mode needs them, native or emulated).
+// Whether this build has the AVX-512 kernels and this CPU runs them (the bf16 mode needs them, native or emulated).
 bool built();
 // Whether this CPU executes AVX512-BF16 instructions (cpuid leaf 7, sub-leaf 1, EAX bit 5).
 bool cpu_has_native();

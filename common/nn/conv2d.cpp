@@ -32,7 +32,7 @@ void conv2d_forward(T* out, const T* in, const T* w, const T* b, const Conv2dSha
   const int OH = s.out_h(), OW = s.out_w(), K = s.in_c * 9;
   const size_t grid = static_cast<size_t>(OH) * OW, in_sz = static_cast<size_t>(s.in_c) * s.in_h * s.in_w;
   ws.prepare(threads());
-  if constexpr (kDirect<T>) {
+  if constexpr (std::is_same_v<T, float>) if (direct_kernels<T>()) {
     if (s.stride == 1) {
       const int nt_max = threads();
       const Stride1Pass pass = stride1_pass(ws, w, s.out_c, s.in_c, false, s.bf16);
@@ -107,7 +107,7 @@ void conv2d_backward(T* din, T* dw, T* db, const T* dout, const T* in, const T* 
   const size_t grid = static_cast<size_t>(OH) * OW, in_sz = static_cast<size_t>(s.in_c) * s.in_h * s.in_w;
   const size_t nw = static_cast<size_t>(s.out_c) * K;
   ws.prepare(threads());
-  if constexpr (kDirect<T>) {
+  if constexpr (std::is_same_v<T, float>) if (direct_kernels<T>()) {
     if (s.stride == 1) {
       // dX = valid correlation of zero-padded dY with the transposed, 180°-rotated kernel.
       const Stride1Pass pass = din ? stride1_pass(ws, w, s.out_c, s.in_c, true, s.bf16) : Stride1Pass{};

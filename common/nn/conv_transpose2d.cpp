@@ -27,7 +27,7 @@ void conv_transpose2d_forward(T* out, const T* in, const T* w, const T* b, const
   const int OH = s.out_h(), OW = s.out_w(), K = s.out_c * 9;
   const size_t grid = static_cast<size_t>(s.in_h) * s.in_w, out_plane = static_cast<size_t>(OH) * OW;
   ws.prepare(threads());
-  if constexpr (kDirect<T>) {
+  if constexpr (std::is_same_v<T, float>) if (direct_kernels<T>()) {
     if (s.stride == 1 && s.output_padding == 0) {
       // out = valid correlation of the zero-padded input with the transposed, rotated kernel.
       const Stride1Pass pass = stride1_pass(ws, w, s.in_c, s.out_c, true, s.bf16);
@@ -65,7 +65,7 @@ void conv_transpose2d_backward(T* din, T* dw, T* db, const T* dout, const T* in,
   const size_t grid = static_cast<size_t>(s.in_h) * s.in_w, out_plane = static_cast<size_t>(OH) * OW;
   const size_t nw = static_cast<size_t>(s.in_c) * K;
   ws.prepare(threads());
-  if constexpr (kDirect<T>) {
+  if constexpr (std::is_same_v<T, float>) if (direct_kernels<T>()) {
     if (s.stride == 1 && s.output_padding == 0) {
       const Stride1Pass pass =
           din ? stride1_pass(ws, w, s.in_c, s.out_c, false, s.bf16) : Stride1Pass{};  // dX = corr(dY, w)

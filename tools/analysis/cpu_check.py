@@ -64,8 +64,8 @@ def missing_instructions(bin_dir):
     missing = [m for m in r.stdout.splitlines() if m.strip()]
     return (f"this node ({socket.gethostname()}, {cpu_model()}) lacks {', '.join(missing)}, which the binaries in "
             f"{bin_dir} were built to use ({build_line(path)}; {path}): they would die with SIGILL here. Build for "
-            "the nodes' baseline instead (cmake --preset cluster: any AVX-512 node; -DRCAC_MARCH=x86-64-v3 for "
-            "AVX2-only nodes; docs/cluster.md) or submit to nodes that have them (--sbatch-arg=--constraint=...)")
+            "the nodes' baseline instead (cmake --preset cluster: any node with AVX2, the AVX-512 kernels where "
+            "a node has them; docs/cluster.md) or submit to nodes that have them (--sbatch-arg=--constraint=...)")
 
 
 def missing_on_ranks(bin_dir, ranks, threads):

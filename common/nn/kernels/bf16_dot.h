@@ -6,10 +6,14 @@
 // merged. Never changes a bit between families: NativeDot's conversions equal EmulatedDot's on every input.
 #pragma once
 
-#if defined(__AVX512F__)
+#include "common/nn/kernels/avx512_target.h"
+
+#if defined(RCAC_KERNELS_AVX512)
 #include <immintrin.h>
 
 #include <cstdint>
+
+RCAC_AVX512_BEGIN
 
 namespace rcac::nn::bf16 {
 namespace {
@@ -46,7 +50,7 @@ struct EmulatedDot {
   }
 };
 
-#if defined(__AVX512BF16__)
+#if defined(RCAC_BF16_NATIVE_CODE)  // a native unit (its region adds AVX512-BF16)
 struct NativeDot {
   static __m512 dp(__m512 acc, __m512i a, __m512i b) {
     return _mm512_dpbf16_ps(acc, reinterpret_cast<__m512bh&>(a), reinterpret_cast<__m512bh&>(b));
@@ -88,4 +92,5 @@ struct NativeDot {
 }  // namespace
 }  // namespace rcac::nn::bf16
 
+RCAC_REGION_END
 #endif

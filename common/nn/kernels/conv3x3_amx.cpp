@@ -31,7 +31,7 @@ inline int up(int n, int m) { return (n + m - 1) / m * m; }
 }  // namespace
 
 bool available() {
-#if defined(__x86_64__) && defined(__AMX_BF16__) && defined(__AMX_TILE__)
+#if defined(RCAC_KERNELS_AVX512) && defined(RCAC_BF16_AMX_TU)
   static const bool ok = [] {
     unsigned a = 0, b = 0, c = 0, d = 0;
     if (!__get_cpuid_count(7, 0, &a, &b, &c, &d)) return false;
@@ -103,7 +103,9 @@ size_t wgrad_work_size(int na, int nb, int OH, int OW, int pitch, int max_off, i
   return a + hwc + groups * pairs + 16 * 16 + 64;
 }
 
-#if defined(__AVX512F__) && defined(__AMX_BF16__) && defined(__AMX_TILE__)
+#if defined(RCAC_KERNELS_AVX512) && defined(RCAC_BF16_AMX_TU)
+RCAC_AVX512_BEGIN
+RCAC_AMX_BEGIN
 
 namespace {
 struct alignas(64) TileConfig {
@@ -395,6 +397,8 @@ void corr3x3_s2_wgrad(float* dK, const float* A, const float* phases, int na, in
             work);
 }
 
+RCAC_REGION_END
+RCAC_REGION_END
 #else
 
 void conv3x3_valid(float*, const float*, const float*, const float*, int, int, int, int, int, float*, int, int, bool,

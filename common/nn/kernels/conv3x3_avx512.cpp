@@ -1,12 +1,14 @@
 // conv3x3_avx512.cpp — the kernels of conv3x3_avx512.h. Register blocking: 8 output channels × 48 pixels
 // (24 zmm accumulators) for conv3x3_valid; 4 planes × 3 taps (12 accumulators) for corr3x3_wgrad. Both are
-// bound by FMA throughput, not by loads. Built only where the compiler targets AVX-512.
+// bound by FMA throughput, not by loads. The kernels sit in an AVX-512 region (avx512_target.h); the sizes, the
+// packing, pad2 and available() above it are on the build's baseline.
 #include "common/nn/kernels/conv3x3_avx512.h"
 
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
+#include "common/nn/kernels/avx512_target.h"
 #include "common/nn/kernels/conv3x3_lanes.h"
 
 namespace rcac::nn::avx512 {
@@ -14,6 +16,16 @@ namespace rcac::nn::avx512 {
 namespace {
 inline int round_up(int n, int m) { return (n + m - 1) / m * m; }
 }  // namespace
+
+bool available() {
+#if defined(RCAC_KERNELS_AVX512)
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+  return yes;
+#else
+  return false;
+#endif
+}
 
 size_t packed_size(int O, int I) { return static_cast<size_t>(round_up(O, kOutBlock)) * I * 9; }
 // The lane map of valid_core: one 8-byte entry per 16 positions of the virtual grid (2 floats each).
@@ -50,7 +62,8 @@ void pad2(float* dst, const float* src, int C, int H, int W) {
                   sizeof(float) * W);
 }
 
-#if defined(__AVX512F__)
+#if defined(RCAC_KERNELS_AVX512)
+RCAC_AVX512_BEGIN
 
 namespace {
 // One register block: 8 output channels × PV·16 pixels of the virtual grid, accumulated over all inputs and taps.
@@ -253,6 +266,7 @@ void corr3x3_s2_wgrad(float* dK, const float* A, const float* phases, int na, in
              scratch);
 }
 
+RCAC_REGION_END
 #else
 
 void conv3x3_valid(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int, bool,

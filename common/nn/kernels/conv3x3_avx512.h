@@ -9,13 +9,19 @@
 
 #include <cstddef>
 
+#include "common/nn/kernels/avx512_target.h"
+
 namespace rcac::nn::avx512 {
 
-#if defined(__AVX512F__)
-inline constexpr bool kAvailable = true;
+// built(): this build holds the kernels (every x86-64 GCC build, whatever its -march: avx512_target.h).
+// available(): built, and this CPU runs them (AVX-512 F, BW, DQ and VL; cpuid asked once). Every layer calls a kernel
+// here only where available() is true and takes its portable path (im2col + GEMM) otherwise.
+#if defined(RCAC_KERNELS_AVX512)
+inline constexpr bool built() { return true; }
 #else
-inline constexpr bool kAvailable = false;
+inline constexpr bool built() { return false; }
 #endif
+bool available();
 
 inline constexpr int kOutBlock = 8;  // output channels per register block
 

@@ -35,7 +35,7 @@ bool parse_bf16_layers(const std::string& s, Bf16Layers* l) {
   return false;
 }
 
-#if defined(__AVX512F__) && defined(RCAC_BF16_NATIVE_TU)
+#if defined(RCAC_KERNELS_AVX512) && defined(RCAC_BF16_NATIVE_TU)
 namespace bf16::native {  // conv3x3_bf16_native.cpp
 void valid(float* out, const uint32_t* in, size_t chan_stride, const int* off, int pitch, int OH, int OW,
            const uint32_t* packed, const float* bias, int I2, int O, float* temp, int block_begin, int block_end,
@@ -54,7 +54,7 @@ constexpr bool kNativeBuilt = false;
 
 namespace bf16 {
 
-bool built() { return avx512::kAvailable; }
+bool built() { return avx512::available(); }
 
 bool cpu_has_native() {
 #if defined(__x86_64__)
@@ -70,7 +70,8 @@ bool cpu_has_native() {
 std::string missing_isa() {
   // Asked once: cpuid is a VM exit under a hypervisor (microseconds), and the answer cannot change.
   static const std::string missing = [] {
-    if (!built()) return "AVX-512F (this build of rcac has no AVX-512 kernels)";
+    if (!avx512::built()) return "AVX-512F (this build of rcac has no AVX-512 kernels)";
+    if (!avx512::available()) return "AVX-512F (this CPU lacks it)";
     if (!cpu_has_native()) return "AVX512-BF16 (this CPU lacks it)";
     if (!kNativeBuilt) return "AVX512-BF16 (this build of rcac was compiled without -mavx512bf16)";
     return "";
@@ -157,7 +158,8 @@ void pack_kernel(float* packed, const float* w, int A, int B, bool transpose_fli
       }
 }
 
-#if defined(__AVX512F__)
+#if defined(RCAC_KERNELS_AVX512)
+RCAC_AVX512_BEGIN
 
 namespace {
 void valid_any(float* out, const uint32_t* in, size_t chan_stride, const int* off, int pitch, int OH, int OW,
@@ -333,6 +335,7 @@ void corr3x3_s2_wgrad(float* dK, const float* A, const float* phases, int na, in
   wgrad_any(dK, at2, na, to_b16(b16, phases, nb * bplane), nb, OH, (OW + 1) / 2, bplane, PW, off);
 }
 
+RCAC_REGION_END
 #else
 
 size_t valid_packed_size(int, int) { throw std::logic_error("bf16: built without AVX-512"); }

@@ -6,7 +6,9 @@
 // 9 taps × 16·NAV planes for the weight gradient.
 #pragma once
 
-#if defined(__AVX512F__)
+#include "common/nn/kernels/avx512_target.h"
+
+#if defined(RCAC_KERNELS_AVX512)
 #include <immintrin.h>
 
 #include <algorithm>
@@ -16,6 +18,8 @@
 #include "common/nn/kernels/bf16_dot.h"
 #include "common/nn/kernels/conv3x3_avx512.h"
 #include "common/nn/kernels/conv3x3_lanes.h"
+
+RCAC_AVX512_BEGIN
 
 namespace rcac::nn::bf16 {
 namespace {
@@ -141,4 +145,5 @@ void wgrad_core(float* dK, const uint32_t* at2, int na, const uint16_t* B, int n
 }  // namespace
 }  // namespace rcac::nn::bf16
 
+RCAC_REGION_END
 #endif

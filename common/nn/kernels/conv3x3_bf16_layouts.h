@@ -5,7 +5,9 @@
 // native unit adds what -mavx512bf16 implies). Internal linkage only; never reads outside its inputs.
 #pragma once
 
-#if defined(__AVX512F__)
+#include "common/nn/kernels/avx512_target.h"
+
+#if defined(RCAC_KERNELS_AVX512)
 #include <immintrin.h>
 
 #include <algorithm>
@@ -14,6 +16,8 @@
 
 #include "common/nn/kernels/bf16_dot.h"
 #include "common/nn/kernels/conv3x3_lanes.h"
+
+RCAC_AVX512_BEGIN
 
 namespace rcac::nn::bf16 {
 namespace {
@@ -95,4 +99,5 @@ void to_b16_core(uint16_t* d, const float* src, size_t n) {
 }  // namespace
 }  // namespace rcac::nn::bf16
 
+RCAC_REGION_END
 #endif

@@ -1,15 +1,28 @@
 // conv3x3_bf16_native.cpp — the bf16 kernels and layouts on the CPU's own dot product and conversions (vdpbf16ps,
-// vcvtne2ps2bf16). Built with -mavx512bf16 where the compiler has it; conv3x3_bf16.cpp calls these only after
-// bf16::impl() said the CPU runs them. Nothing else may be compiled into this file: every instruction in it may be
-// one an older CPU lacks.
+// vcvtne2ps2bf16). Compiled for AVX512-BF16 (its region, avx512_target.h) where the compiler has it;
+// conv3x3_bf16.cpp calls these only after bf16::impl() said the CPU runs them. Nothing else may be compiled into
+// this file: every instruction in it may be one an older CPU lacks.
+// The standard and shared headers first, outside the region (avx512_target.h says why); the kernel headers after it,
+// so that their templates are compiled with AVX512-BF16.
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+#include <immintrin.h>
+
+#include "common/nn/kernels/avx512_target.h"
+#include "common/nn/kernels/conv3x3_avx512.h"
+
+#if !defined(RCAC_KERNELS_AVX512)
+#error "conv3x3_bf16_native.cpp needs an x86-64 GCC (avx512_target.h)"
+#endif
+#define RCAC_BF16_NATIVE_CODE 1
+RCAC_AVX512_BEGIN
+RCAC_BF16_BEGIN
 #include "common/nn/kernels/conv3x3_bf16_kernels.h"
 #include "common/nn/kernels/conv3x3_bf16_layouts.h"
 
-#if !defined(__AVX512BF16__)
-#error "conv3x3_bf16_native.cpp must be built with -mavx512bf16"
-#endif
-
-#if defined(__AVX512F__)
 namespace rcac::nn::bf16::native {
 
 void valid(float* out, const uint32_t* in, size_t chan_stride, const int* off, int pitch, int OH, int OW,
@@ -34,4 +47,6 @@ void pair_transposed(float* at, int na, int OH, int OW) { pair_transposed_core<N
 void to_b16(uint16_t* d, const float* src, size_t n) { to_b16_core<NativeDot>(d, src, n); }
 
 }  // namespace rcac::nn::bf16::native
-#endif
+
+RCAC_REGION_END
+RCAC_REGION_END

@@ -5,10 +5,14 @@
 // and must never be merged across them.
 #pragma once
 
-#if defined(__AVX512F__)
+#include "common/nn/kernels/avx512_target.h"
+
+#if defined(RCAC_KERNELS_AVX512)
 #include <immintrin.h>
 
 #include <cstddef>
+
+RCAC_AVX512_BEGIN
 
 namespace rcac::nn::avx512 {
 namespace {
@@ -113,4 +117,5 @@ inline void phase_offsets(int* off, int PH, int PW) {
 }  // namespace
 }  // namespace rcac::nn::avx512
 
+RCAC_REGION_END
 #endif

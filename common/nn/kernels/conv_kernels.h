@@ -26,8 +26,14 @@ enum Slot { kCols = 0, kDw = 1, kDb = 2, kPacked = 3, kPad = 4, kTemp = 5, kPair
 
 // The AVX-512 kernels serve float layers with stride 1 (all but the first conv and the last deconv; Winograd or
 // direct, see conv3x3_kernel()) and the stride-2 first conv (direct, on phase planes).
+// Where the CPU has no AVX-512 (avx512::available()), every layer takes the im2col + GEMM path.
 template <class T>
-constexpr bool kDirect = std::is_same_v<T, float> && avx512::kAvailable;
+inline bool direct_kernels() {
+  if constexpr (std::is_same_v<T, float>)
+    return avx512::available();
+  else
+    return false;
+}
 
 // Packs weights once per call into thread 0's kPacked slot (read by every thread afterwards), for the direct
 // kernels or (wino) the Winograd one. With frozen weights (inference), a layer's packed kernel is packed once and

@@ -11,7 +11,7 @@
 
 namespace rcac::nn::bf16 {
 
-#if defined(__AVX512F__) && defined(RCAC_BF16_NATIVE_TU)
+#if defined(RCAC_KERNELS_AVX512) && defined(RCAC_BF16_NATIVE_TU)
 namespace native {
 void gemm(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K, bool ta, bool tb,
           bool accumulate);
@@ -39,7 +39,7 @@ bool trivial(float* C, int ldc, int M, int N, int K, bool accumulate) {
 void gemm(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K, bool ta, bool tb,
           bool accumulate) {
   if (trivial(C, ldc, M, N, K, accumulate)) return;
-#if defined(__AVX512F__)
+#if defined(RCAC_KERNELS_AVX512)
   [[maybe_unused]] const Impl which = counted_impl();
 #if defined(RCAC_BF16_NATIVE_TU)
   if (which == Impl::kNative) return native::gemm(C, ldc, A, lda, B, ldb, M, N, K, ta, tb, accumulate);
@@ -54,7 +54,7 @@ void gemm(float* C, int ldc, const float* A, int lda, const float* B, int ldb, i
 void gemm_parallel(float* C, int ldc, const float* A, int lda, const float* B, int ldb, int M, int N, int K,
                         bool ta, bool tb, bool accumulate) {
   if (trivial(C, ldc, M, N, K, accumulate)) return;
-#if defined(__AVX512F__)
+#if defined(RCAC_KERNELS_AVX512)
   [[maybe_unused]] const Impl which = counted_impl();
 #if defined(RCAC_BF16_NATIVE_TU)
   if (which == Impl::kNative)

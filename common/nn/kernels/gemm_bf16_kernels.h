@@ -10,7 +10,9 @@
 // its operands; a fixed summation order: results depend on nothing but the shapes.
 #pragma once
 
-#if defined(__AVX512F__)
+#include "common/nn/kernels/avx512_target.h"
+
+#if defined(RCAC_KERNELS_AVX512)
 #include <immintrin.h>
 
 #include <algorithm>
@@ -20,6 +22,8 @@
 
 #include "common/nn/kernels/bf16_dot.h"
 #include "common/nn/parallel.h"
+
+RCAC_AVX512_BEGIN
 
 namespace rcac::nn::bf16 {
 namespace {
@@ -277,4 +281,5 @@ void gemm_team(float* C, int ldc, const float* A, int lda, const float* B, int l
 }  // namespace
 }  // namespace rcac::nn::bf16
 
+RCAC_REGION_END
 #endif

@@ -9,9 +9,7 @@
 
 #include "common/nn/kernels/conv3x3_avx512.h"
 
-#if defined(__AVX512F__)
 #include <immintrin.h>
-#endif
 
 namespace rcac::nn::avx512 {
 
@@ -58,7 +56,8 @@ void pack_winograd(float* packed, const float* w, int A, int B, bool transpose_f
     }
 }
 
-#if defined(__AVX512F__)
+#if defined(RCAC_KERNELS_AVX512)
+RCAC_AVX512_BEGIN
 
 namespace {
 inline __mmask16 lanes(int n) {
@@ -246,6 +245,7 @@ void conv3x3_winograd(float* out, const float* in, const float* packed, const fl
   }
 }
 
+RCAC_REGION_END
 #else
 
 void conv3x3_winograd(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int, bool,

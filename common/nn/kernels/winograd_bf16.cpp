@@ -16,7 +16,7 @@
 
 namespace rcac::nn::bf16 {
 
-#if defined(__AVX512F__) && defined(RCAC_BF16_NATIVE_TU)
+#if defined(RCAC_KERNELS_AVX512) && defined(RCAC_BF16_NATIVE_TU)
 namespace native {
 void winograd_products(float* M, const uint32_t* V2, size_t v2plane, const uint32_t* U2, int I2, int OB, int ob0,
                        int ob1, int tpad, int t0);
@@ -50,7 +50,8 @@ void pack_winograd(float* packed, const float* w, int A, int B, bool transpose_f
 
 size_t winograd_temp_size(int I, int H, int W, int O, int pad) { return avx512::winograd_temp_size(I, H, W, O, pad); }
 
-#if defined(__AVX512F__)
+#if defined(RCAC_KERNELS_AVX512)
+RCAC_AVX512_BEGIN
 
 namespace {
 // V ([16][I][tpad] floats, planes v_plane(I, tpad) apart) → V2 ([16][ceil(I/2)][tpad] bf16 pairs, planes
@@ -113,6 +114,7 @@ void conv3x3_winograd(float* out, const float* in, const float* packed, const fl
   }
 }
 
+RCAC_REGION_END
 #else
 
 void conv3x3_winograd(float*, const float*, const float*, const float*, int, int, int, int, float*, int, int, bool,

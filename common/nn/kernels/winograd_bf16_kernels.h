@@ -3,7 +3,9 @@
 // Internal linkage only (see bf16_dot.h).
 #pragma once
 
-#if defined(__AVX512F__)
+#include "common/nn/kernels/avx512_target.h"
+
+#if defined(RCAC_KERNELS_AVX512)
 #include <immintrin.h>
 
 #include <cstddef>
@@ -12,6 +14,8 @@
 #include "common/nn/kernels/bf16_dot.h"
 #include "common/nn/kernels/conv3x3_avx512.h"
 #include "common/nn/kernels/winograd_avx512.h"
+
+RCAC_AVX512_BEGIN
 
 namespace rcac::nn::bf16 {
 namespace {
@@ -55,4 +59,5 @@ void winograd_products(float* M, const uint32_t* V2, size_t v2plane, const uint3
 }  // namespace
 }  // namespace rcac::nn::bf16
 
+RCAC_REGION_END
 #endif

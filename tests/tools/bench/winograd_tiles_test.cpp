@@ -137,7 +137,7 @@ void expect_models_match_kernels(bool transposed) {
 }
 
 TEST(WinogradTiles, TheFloatModelsComputeWhatTheBf16KernelsCompute) {
-  if (!nn::avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!nn::avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   expect_models_match_kernels(false);
   expect_models_match_kernels(true);
 }

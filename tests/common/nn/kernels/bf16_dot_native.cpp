@@ -1,17 +1,20 @@
 // bf16_dot_native.cpp — the native family's conversions (bf16_dot.h's NativeDot) beside the emulated ones, for
-// bf16_dot_test.cpp. Built with -mavx512bf16, as the library's native units are: nothing else may be compiled into
-// this file, and bf16_dot_test.cpp calls it only after bf16::missing_isa() said the CPU runs it.
+// bf16_dot_test.cpp. Compiled for AVX512-BF16 inside a region (avx512_target.h), as the library's native units are:
+// bf16_dot_test.cpp calls it only after bf16::missing_isa() said the CPU runs it.
+#include <immintrin.h>
+
 #include <cstdint>
 #include <cstring>
+
+#include "common/nn/kernels/avx512_target.h"
 
 // GCC 12 reports the `_mm512_undefined_*` placeholders inside its own intrinsics (here inlined into a comparison of
 // both families) as uninitialised; the library's units see the same code without the comparison.
 #pragma GCC diagnostic ignored "-Wuninitialized"
+#define RCAC_BF16_NATIVE_CODE 1
+RCAC_AVX512_BEGIN
+RCAC_BF16_BEGIN
 #include "common/nn/kernels/bf16_dot.h"
-
-#if !defined(__AVX512BF16__)
-#error "bf16_dot_native.cpp must be built with -mavx512bf16"
-#endif
 
 namespace rcac::nn::bf16::test {
 namespace {
@@ -57,3 +60,6 @@ uint16_t native_half(uint32_t bits) {
 }
 
 }  // namespace rcac::nn::bf16::test
+
+RCAC_REGION_END
+RCAC_REGION_END

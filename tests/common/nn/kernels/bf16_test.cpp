@@ -49,7 +49,7 @@ TEST(Bf16Round, RoundsToNearestWithTiesToEven) {
 
 // The kernels' vector conversion (to_pairs) gives the scalar rounding's bits, channel 2c in the low half.
 TEST(Bf16Round, TheKernelsConversionMatchesTheScalarRounding) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   const int C = 3;
   const size_t plane = 37;  // not a multiple of 16: the masked tail
   NumpyRandomState rng(3);
@@ -77,7 +77,7 @@ TEST(Bf16Round, TheKernelsConversionMatchesTheScalarRounding) {
 // 2 over a buffer that held NaNs (it zeroes only the border, so a layer's scratch reused at another size must not
 // keep a value there), for odd and even sizes and widths across one vector.
 TEST(Bf16Round, EveryImplementationsLayoutsGiveTheScalarRoundingsBits) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   std::vector<bf16::Impl> which{bf16::Impl::kEmulated};
   if (bf16::missing_isa().empty()) which.push_back(bf16::Impl::kNative);
   const uint32_t nan_bits = 0x7fc00001u;
@@ -196,7 +196,7 @@ struct Errors {
 };
 
 TEST_P(Bf16Layer, EveryBf16PassStaysWithinItsBoundsOfTheDoubleLayer) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   const Case c = GetParam();
   for (const Kernel& kernel : kernels()) {
     if (c.stride != 1 && kernel.variant != bf16::Variant::kDirect) continue;  // stride 2 has one kernel
@@ -334,7 +334,7 @@ TEST(Bf16Impl, EveryImplementationComputesTheSameProducts) {
 // the switch really changed the kernel, in every stride-1 pass); and with frozen weights (inference, where each
 // layer's packed weights are cached) switching the variant packs the weights for the kernel that runs.
 TEST(Bf16Winograd, RunsItsOwnKernelOnEveryImplementationAndPacking) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   Conv2dShape s{2, 32, 23, 23, 32, 1};
   s.bf16 = true;
   NumpyRandomState rng(9);
@@ -396,7 +396,7 @@ void expect_rounded_operands(const char* pass, const std::vector<float>& f, cons
 // float summation error, and is far from the double layer on the unrounded operands — which an fp32 fallback would
 // match instead (its error against the rounded reference is the bf16 rounding, ≈ 1e-3, not ≈ 1e-6).
 TEST(Bf16Impl, EveryPassRoundsItsOperandsToBf16) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   for (const bf16::Impl impl : impls()) {
     SCOPED_TRACE(bf16::impl_name(impl));
     for (const int stride : {1, 2}) {
@@ -443,7 +443,7 @@ TEST(Bf16Impl, EveryPassRoundsItsOperandsToBf16) {
 // layer, on the bf16 GEMM): forward reads x and w, the input gradient dY and w, the weight gradient x and dY — each
 // pass against the double layer on its own rounded operands, and away from the unrounded ones.
 TEST(Bf16Impl, EveryTransposedPassRoundsItsOperandsToBf16) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   for (const bf16::Impl impl : impls()) {
     SCOPED_TRACE(bf16::impl_name(impl));
     ImplScope scope(impl);
@@ -481,7 +481,7 @@ TEST(Bf16Impl, EveryTransposedPassRoundsItsOperandsToBf16) {
 // Switching the implementation switches the kernels that run (native and emulated give the same bits, so only the
 // calls show it): for each implementation this CPU has, a bf16 layer's passes are counted under it and no other.
 TEST(Bf16Impl, TheImplementationAskedForIsTheOneThatRuns) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   Conv2dShape s{1, 4, 9, 9, 4, 1};
   s.bf16 = true;
   NumpyRandomState rng(3);

@@ -47,7 +47,7 @@ struct KernelScope {
 class DirectConv : public ::testing::TestWithParam<std::tuple<ConvCase, Conv3x3Kernel>> {};
 
 TEST_P(DirectConv, FloatKernelsAgreeWithTheVerifiedDoubleLayers) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512: the float layers use the GEMM path";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU): the float layers use the GEMM path";
   const auto [c, kernel] = GetParam();
   KernelScope scope(kernel);
   const Conv2dShape s{c.batch, c.in_c, c.h, c.w, c.out_c, 1};
@@ -113,7 +113,7 @@ struct Stride2Case {
 class DirectConvStride2 : public ::testing::TestWithParam<Stride2Case> {};
 
 TEST_P(DirectConvStride2, PhasePlaneKernelsAgreeWithTheVerifiedDoubleLayer) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   const auto c = GetParam();
   const Conv2dShape s{c.batch, c.in_c, c.h, c.w, c.out_c, 2};
   NumpyRandomState rng(22);
@@ -138,7 +138,7 @@ TEST_P(DirectConvStride2, PhasePlaneKernelsAgreeWithTheVerifiedDoubleLayer) {
 // in[c][2y + py][2x + px], 0 where that is past the input — for widths below one vector, across one and two vectors
 // with tails, and odd and even heights and widths, over a buffer that held other values.
 TEST(Phases, EveryPhasePlaneHoldsItsRowsAndColumnsAndZerosPastTheInput) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   NumpyRandomState rng(2);
   for (const auto& [H, W] : {std::pair{5, 7}, {6, 16}, {9, 31}, {84, 84}, {11, 33}, {4, 65}}) {
     SCOPED_TRACE(std::to_string(H) + "x" + std::to_string(W));
@@ -160,7 +160,7 @@ TEST(Phases, EveryPhasePlaneHoldsItsRowsAndColumnsAndZerosPastTheInput) {
 }
 
 TEST(DirectConvFrozen, FrozenWeightsReuseTheirPackingUntilFrozenAgain) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   const Conv2dShape s{1, 4, 9, 9, 8, 1};
   NumpyRandomState rng(5);
   auto x = random_pair(4 * 81, rng), w = random_pair(8 * 4 * 9, rng), b = random_pair(8, rng);
@@ -190,7 +190,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, DirectConvStride2,
 // to float precision but not bit for bit — which shows that the switch really changes the kernel, and so that the
 // cases above test each of them.
 TEST(DirectConv, TheTwoStride1KernelsAreDifferentComputationsOfOneResult) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   const Conv2dShape s{2, 32, 41, 41, 32, 1};
   NumpyRandomState rng(23);
   auto x = random_pair(2 * 32 * 41 * 41, rng), w = random_pair(32 * 32 * 9, rng), b = random_pair(32, rng);
@@ -213,7 +213,7 @@ TEST(DirectConv, TheTwoStride1KernelsAreDifferentComputationsOfOneResult) {
 // A wrong weight transform is what these comparisons exist to catch: with the transformed taps of one of the 16
 // positions 1 % off (as a wrong entry of G would make them), the result moves far outside the tests' tolerance.
 TEST(DirectConv, AWrongWinogradTransformIsCaught) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   const int I = 5, O = 8, H = 9, W = 13;
   NumpyRandomState rng(24);
   auto x = random_pair(I * H * W, rng), w = random_pair(O * I * 9, rng);

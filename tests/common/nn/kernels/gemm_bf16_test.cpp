@@ -69,7 +69,7 @@ const Shape kShapes[] = {{1, 1, 1},     {7, 19, 5},   {13, 70, 301},   {101, 530
                          {6, 64, 512},  {200, 50, 600}, {7, 50, 4100}, {9, 4200, 130}};
 
 TEST(Bf16Gemm, IsTheDoubleProductOfTheRoundedOperandsForEveryLayoutAndEdge) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   for (const bf16::Impl impl : dot_impls()) {
     SCOPED_TRACE(bf16::impl_name(impl));
     ImplScope scope(impl);
@@ -100,7 +100,7 @@ TEST(Bf16Gemm, IsTheDoubleProductOfTheRoundedOperandsForEveryLayoutAndEdge) {
 
 // A strided C: only its own M×N block is written, with ldc > N.
 TEST(Bf16Gemm, WritesOnlyItsBlockOfAStridedResult) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   NumpyRandomState rng(3);
   const int M = 9, N = 21, K = 17, ldc = 40;
   const std::vector<float> A = randn(M * K, rng), B = randn(K * N, rng);
@@ -134,7 +134,7 @@ TEST(Bf16Gemm, NativeAndEmulatedDotProductsGiveTheSameBits) {
 // fewer rows than threads), past one packed block of k (1200 columns: a thread's 600 alone would be blocked in
 // longer runs of k), on 1, 2 and 3 threads, accumulating or not.
 TEST(Bf16Gemm, TheParallelProductGivesTheBitsOfEachThreadsRows) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   const int saved = omp_get_max_threads();
   const Shape shapes[] = {{50, 4200, 130}, {128, 4200, 50}, {40, 1200, 500},
                           {128, 50, 4100}, {5, 300, 7},     {2, 50, 300}};
@@ -174,7 +174,7 @@ TEST(Bf16Gemm, TheParallelProductGivesTheBitsOfEachThreadsRows) {
 // input gradient: dY and W; weight gradient: dY and x), away from the unrounded ones, and within the bf16 mode's
 // bounds of the double layer.
 TEST(Bf16Linear, EveryPassRoundsItsOperandsAndStaysWithinTheBounds) {
-  if (!avx512::kAvailable) GTEST_SKIP() << "built without AVX-512";
+  if (!avx512::available()) GTEST_SKIP() << "no AVX-512 kernels here (this build or this CPU)";
   for (const bf16::Impl impl : dot_impls()) {
     SCOPED_TRACE(bf16::impl_name(impl));
     ImplScope scope(impl);
