@@ -1,6 +1,7 @@
 // mpi_reducer.cpp — MpiReducer's packing and collectives, the hash comparison, MPI's start and end.
 #include "learner/mpi_reducer.h"
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -31,15 +32,24 @@ void MpiReducer::average(std::initializer_list<std::span<float>> grads) {
   size_t n = 0, nonempty = 0;
   for (const auto& g : grads) n += g.size(), nonempty += g.empty() ? 0 : 1;
   if (ranks_ == 1 || n == 0) return;
-  if (ranks_ == 2 && nonempty == 1) {  // one gradient arena over two ranks: reduced where it lies, no copies
-    std::span<float> g;
-    for (const auto& x : grads)
-      if (!x.empty()) g = x;
-    if (take_poison()) g[0] = std::numeric_limits<float>::quiet_NaN();  // a local check failed (finite_guard.h)
+  if (ranks_ == 2) {
+    // Two ranks: each element's sum is one IEEE addition of the two contributions, which is commutative, so
+    // whichever rank adds it gets the same bits. Every block is reduced where it lies (no copy), all of them in
+    // flight at once (one non-blocking all-reduce each, then one wait), and halved (exact).
+    std::array<MPI_Request, 8> req;
+    if (nonempty > req.size()) throw std::logic_error("MpiReducer::average: more than 8 blocks in one collective");
+    bool poisoned = take_poison();
     const double t0 = MPI_Wtime();
-    check(MPI_Allreduce(MPI_IN_PLACE, g.data(), static_cast<int>(g.size()), MPI_FLOAT, MPI_SUM, comm_),
-          "MPI_Allreduce");
-    for (float& v : g) v *= 0.5f;  // exact
+    int k = 0;
+    for (const auto& g : grads) {
+      if (g.empty()) continue;
+      if (poisoned) g[0] = std::numeric_limits<float>::quiet_NaN(), poisoned = false;  // a local check failed
+      check(MPI_Iallreduce(MPI_IN_PLACE, g.data(), static_cast<int>(g.size()), MPI_FLOAT, MPI_SUM, comm_, &req[k++]),
+            "MPI_Iallreduce");
+    }
+    check(MPI_Waitall(k, req.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
+    for (const auto& g : grads)
+      for (float& v : g) v *= 0.5f;
     seconds_ += MPI_Wtime() - t0;
     bytes_ += n * sizeof(float);
     ++calls_;
@@ -54,25 +64,18 @@ void MpiReducer::average(std::initializer_list<std::span<float>> grads) {
   if (take_poison()) send_[0] = std::numeric_limits<float>::quiet_NaN();  // a local check failed (finite_guard.h)
   const double t0 = MPI_Wtime();
   const float inv = 1.0f / static_cast<float>(ranks_);
-  if (ranks_ == 2) {
-    // Two ranks: each element's sum is one IEEE addition of the two contributions, which is commutative, so
-    // whichever rank adds it gets the same bits — and MPI_Allreduce moves half the bytes of the general path.
-    check(MPI_Allreduce(MPI_IN_PLACE, send_.data(), static_cast<int>(n), MPI_FLOAT, MPI_SUM, comm_), "MPI_Allreduce");
-    for (size_t i = 0; i < n; ++i) send_[i] *= inv;  // × 0.5 is exact
-  } else {
-    if (all_.size() < padded) all_.resize(padded);
-    if (chunk_.size() < chunk) chunk_.resize(chunk);
-    check(MPI_Reduce_scatter_block(send_.data(), chunk_.data(), static_cast<int>(chunk), MPI_FLOAT, MPI_SUM, comm_),
-          "MPI_Reduce_scatter_block");
-    for (size_t i = 0; i < chunk; ++i) chunk_[i] *= inv;
-    check(MPI_Allgather(chunk_.data(), static_cast<int>(chunk), MPI_FLOAT, all_.data(), static_cast<int>(chunk),
-                        MPI_FLOAT, comm_),
-          "MPI_Allgather");
-  }
+  if (all_.size() < padded) all_.resize(padded);
+  if (chunk_.size() < chunk) chunk_.resize(chunk);
+  check(MPI_Reduce_scatter_block(send_.data(), chunk_.data(), static_cast<int>(chunk), MPI_FLOAT, MPI_SUM, comm_),
+        "MPI_Reduce_scatter_block");
+  for (size_t i = 0; i < chunk; ++i) chunk_[i] *= inv;
+  check(MPI_Allgather(chunk_.data(), static_cast<int>(chunk), MPI_FLOAT, all_.data(), static_cast<int>(chunk),
+                      MPI_FLOAT, comm_),
+        "MPI_Allgather");
   seconds_ += MPI_Wtime() - t0;
   bytes_ += n * sizeof(float);
   ++calls_;
-  const float* mean = ranks_ == 2 ? send_.data() : all_.data();
+  const float* mean = all_.data();
   at = 0;
   for (const auto& g : grads)
     if (!g.empty()) std::memcpy(g.data(), mean + at, g.size() * sizeof(float)), at += g.size();

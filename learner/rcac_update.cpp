@@ -135,14 +135,12 @@ void RcacLearner::fill_noise(std::vector<float>& eps, int B) {
   }
 }
 
-void RcacLearner::encoder_step(nn::Adam<float>& opt, const char* what, int B, std::span<float> with) {
+void RcacLearner::encoder_backward(const char* what, int B) {
   enc_->backward(dz_.data(), B);
   check_local(dp_.reducer, what, enc_->arena.grads());
-  if (dp_.reducer) {
-    dp_.reducer->average({enc_->arena.grads(), with});  // `with` may be empty
-    check_reduced(dp_.reducer, what, enc_->arena.grads());
-    check_reduced(dp_.reducer, "decoder_grad", with);  // `with`: the decoder's gradient (the RAE step's)
-  }
+}
+
+void RcacLearner::encoder_apply(nn::Adam<float>& opt) {
   opt.step(enc_->arena.params(), enc_->arena.grads());
   enc_->arena.zero_grad();
   ++encoder_steps_;
@@ -211,7 +209,13 @@ void RcacLearner::rae_step(const ipc::SampleBatch& b, UpdateStats& s) {
   dec_->backward(drec_.data(), dz2_.data(), B);
   for (size_t i = 0; i < dz_.size(); ++i) dz_[i] += dz2_[i];
   check_local(dp_.reducer, "decoder_grad", dec_->arena.grads());
-  encoder_step(*enc_rae_opt_, "encoder_grad_rae", B, dec_->arena.grads());
+  encoder_backward("encoder_grad_rae", B);
+  if (dp_.reducer) {  // φ's gradient and the decoder's in one collective
+    dp_.reducer->average({enc_->arena.grads(), dec_->arena.grads()});
+    check_reduced(dp_.reducer, "encoder_grad_rae", enc_->arena.grads());
+    check_reduced(dp_.reducer, "decoder_grad", dec_->arena.grads());
+  }
+  encoder_apply(*enc_rae_opt_);
   dec_opt_->step(dec_->arena.params(), dec_->arena.grads());
   dec_->arena.zero_grad();
 }
@@ -279,8 +283,15 @@ double RcacLearner::critic_update(SacAgent& agent, const float* reward, const fl
   // a′ from the current conv features (tied weights, detached), Q̄ on the target encoder's ḡ(o′).
   fill_noise(eps_, B);
   agent.targets(enc_->forward_conv_detached(x_next_.data(), B), z_target_next, reward, eps_.data(), B);
-  const double loss = agent.critic_step(encode_obs(B), b.action.data(), dz_.data(), B);
-  if (encoder_opt) encoder_step(*encoder_opt, what, B);  // null: the critic's gradient stops at z
+  const double loss = agent.critic_backward(encode_obs(B), b.action.data(), dz_.data(), B);
+  if (!encoder_opt) {  // the critic's gradient stops at z
+    agent.critic_apply();
+    return loss;
+  }
+  // φ's gradient (through dz) joins the Q heads' collective: one per critic step, both checked before either steps.
+  encoder_backward(what, B);
+  agent.critic_apply(enc_->arena.grads(), what);
+  encoder_apply(*encoder_opt);
   return loss;
 }
 

@@ -117,9 +117,11 @@ class RcacLearner {
   void rae_step(const ipc::SampleBatch& b, UpdateStats& s);
   void pixel_update(const ipc::SampleBatch& b, UpdateStats& s);
   void state_update(const ipc::SampleBatch& b, UpdateStats& s);
-  // Backward through φ from dz_, NaN guard, Adam step on φ with opt.
-  // with: another gradient averaged in the same collective (the decoder's, in the RAE step).
-  void encoder_step(nn::Adam<float>& opt, const char* what, int B, std::span<float> with = {});
+  // φ's gradient from dz_ and its local NaN guard (`what` names it); its collective is the caller's, shared with
+  // the gradient that reached dz_ (the decoder's in the RAE step, the Q heads' in a critic step).
+  void encoder_backward(const char* what, int B);
+  // Adam step on φ with opt once its gradient is averaged and checked, and the gradient zeroed.
+  void encoder_apply(nn::Adam<float>& opt);
   // z = g_φ(o) of this batch's o, the encoder's activations kept for its backward; runs the encoder only when φ
   // changed since it last ran on this o (an actor step leaves φ alone, so the critic after it reuses that run).
   const float* encode_obs(int B);

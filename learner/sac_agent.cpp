@@ -45,19 +45,29 @@ void SacAgent::targets(const float* actor_in_next, const float* z_target_next, c
 }
 
 double SacAgent::critic_step(const float* z, const float* action, float* dz, int B) {
+  const double loss = critic_backward(z, action, dz, B);
+  critic_apply();
+  return loss;
+}
+
+double SacAgent::critic_backward(const float* z, const float* action, float* dz, int B) {
   q.forward(z, action, B);
   const double loss = critic_loss(dq1_.data(), dq2_.data(), q.q1(), q.q2(), y_.data(), B);
   q_mean_ = mean_min_q(q.q1(), q.q2(), B);
   check_local(reducer_, guard_names_.critic_loss, loss);
   q.backward(dq1_.data(), dq2_.data(), dz, nullptr, B);
   check_local(reducer_, guard_names_.critic_grad, q.arena.grads());
-  if (reducer_) {
-    reducer_->average({q.arena.grads()});
+  return loss;
+}
+
+void SacAgent::critic_apply(std::span<float> with, const char* with_name) {
+  if (reducer_) {  // Q's gradient and the one reached through dz in one collective, both checked before any step
+    reducer_->average({q.arena.grads(), with});
     check_reduced(reducer_, guard_names_.critic_grad, q.arena.grads());
+    if (!with.empty()) check_reduced(reducer_, with_name, with);
   }
   q_opt.step(q.arena.params(), q.arena.grads());
   q.arena.zero_grad();
-  return loss;
 }
 
 ActorStepLosses SacAgent::actor_step(const float* actor_in, const float* z, const float* eps, int B) {
@@ -73,12 +83,13 @@ ActorStepLosses SacAgent::actor_step(const float* actor_in, const float* z, cons
   double d_log_alpha = 0;
   out.alpha = alpha_loss(&d_log_alpha, pi.log_pi(), a, target_entropy, B);
   check_local(reducer_, guard_names_.alpha_loss, out.alpha);
-  if (reducer_) {  // π's gradient and α's in one collective
-    log_alpha.grad[0] = static_cast<float>(d_log_alpha);
-    reducer_->average({pi.arena.grads(), std::span<float>(log_alpha.grad, 1)});
+  if (reducer_) {  // π's gradient and α's in one block (α's in the slot past π's: networks.h), one collective
+    float* g_alpha = pi.arena.extra_grad(0);
+    *g_alpha = static_cast<float>(d_log_alpha);
+    reducer_->average({pi.arena.grads_and_extra()});
     check_reduced(reducer_, guard_names_.actor_grad, pi.arena.grads());
-    check_reduced(reducer_, guard_names_.alpha_loss, std::span<const float>(log_alpha.grad, 1));
-    d_log_alpha = log_alpha.grad[0];
+    check_reduced(reducer_, guard_names_.alpha_loss, std::span<const float>(g_alpha, 1));
+    d_log_alpha = *g_alpha;
   }
   pi_opt.step(pi.arena.params(), pi.arena.grads());
   pi.arena.zero_grad();

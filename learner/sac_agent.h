@@ -51,6 +51,12 @@ class SacAgent {
   // Loss of Q(z, a) against y; steps the Q heads; writes ∂loss/∂z into dz (B×F) unless null. Returns the loss.
   // Throws NonFiniteError (before any optimiser step of this call) on a NaN/Inf loss or gradient.
   double critic_step(const float* z, const float* action, float* dz, int B);
+  // critic_step in two halves, so that a gradient reached through dz (the encoder's) joins Q's collective:
+  // critic_backward computes the loss and every gradient (checked locally), critic_apply averages Q's gradient
+  // over the ranks together with `with` in one collective, checks both (`with_name` names the second) and steps
+  // the Q heads — the caller steps what `with` belongs to. critic_step(…) is critic_backward(…) + critic_apply().
+  double critic_backward(const float* z, const float* action, float* dz, int B);
+  void critic_apply(std::span<float> with = {}, const char* with_name = "");
   // Actor and α step on π(actor_in) and Q(z, ·) with both inputs detached. Throws NonFiniteError likewise.
   ActorStepLosses actor_step(const float* actor_in, const float* z, const float* eps, int B);
   void soft_update_targets(double tau);

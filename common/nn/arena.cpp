@@ -23,18 +23,24 @@ int Arena<T>::add(std::string name, std::vector<int> shape) {
 }
 
 template <class T>
+void Arena<T>::add_extra_grads(size_t n) {
+  if (finalized()) throw std::logic_error("Arena::add_extra_grads after finalize");
+  extra_ += n;
+}
+
+template <class T>
 void Arena<T>::finalize() {
   if (finalized()) return;
-  const size_t n = std::max<size_t>(total_, 1);
+  const size_t n = std::max<size_t>(total_, 1), ng = std::max<size_t>(total_ + extra_, 1);
   params_.reset(static_cast<T*>(::operator new[](n * sizeof(T), std::align_val_t(64))));
-  grads_.reset(static_cast<T*>(::operator new[](n * sizeof(T), std::align_val_t(64))));
+  grads_.reset(static_cast<T*>(::operator new[](ng * sizeof(T), std::align_val_t(64))));
   std::memset(params_.get(), 0, n * sizeof(T));
-  std::memset(grads_.get(), 0, n * sizeof(T));
+  std::memset(grads_.get(), 0, ng * sizeof(T));
 }
 
 template <class T>
 void Arena<T>::zero_grad() {
-  std::memset(grads_.get(), 0, total_ * sizeof(T));
+  std::memset(grads_.get(), 0, (total_ + extra_) * sizeof(T));
 }
 
 template <class T>

@@ -47,6 +47,11 @@ class Arena {
   std::span<const T> params() const { return {params_.get(), total_}; }
   std::span<T> grads() { return {grads_.get(), total_}; }
   std::span<const T> grads() const { return {grads_.get(), total_}; }
+  // n gradient slots past the parameters' (only before finalize()): a caller's own scalars that travel with this
+  // arena's gradient in one block — one collective, no copy (grads_and_extra()). zero_grad() zeroes them too.
+  void add_extra_grads(size_t n);
+  T* extra_grad(size_t i) { return grads_.get() + total_ + i; }
+  std::span<T> grads_and_extra() { return {grads_.get(), total_ + extra_}; }
 
   void zero_grad();
   // Copies parameters (same layout required); converts between float and double for the gradient checks.
@@ -59,7 +64,7 @@ class Arena {
     void operator()(T* p) const { ::operator delete[](p, std::align_val_t(64)); }
   };
   std::vector<TensorInfo> table_;
-  size_t total_ = 0;
+  size_t total_ = 0, extra_ = 0;
   std::unique_ptr<T[], Free> params_, grads_;
 };
 

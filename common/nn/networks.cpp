@@ -61,6 +61,7 @@ Actor<T>::Actor(const NetConfig& c, size_t conv_out_size)
       A_(c.action_dim),
       log_std_min_(c.log_std_min),
       log_std_max_(c.log_std_max) {
+  arena.add_extra_grads(1);  // the trainer's log α gradient, averaged with π's in one block (learner/sac_agent.cpp)
   arena.finalize();
   if (head) head->bf16 = c.precision == Precision::kBf16 && c.bf16_layers == Bf16Layers::kAll;
   const size_t n = static_cast<size_t>(c.max_batch) * A_;

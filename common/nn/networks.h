@@ -93,7 +93,7 @@ class Actor {
   const T* log_pi() const { return log_pi_.data(); }
   const T* mlp_out() const { return out_; }
 
-  Arena<T> arena;
+  Arena<T> arena;  // with one extra gradient slot (extra_grad(0)): the trainer's log α gradient
   std::unique_ptr<FeatureHead<T>> head;  // null without a head
   Mlp<T> mlp;
 

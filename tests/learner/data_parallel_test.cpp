@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/nn/parallel.h"
@@ -229,6 +230,27 @@ TEST(DataParallel, AfterTwoHundredUpdatesEveryRankHoldsTheSameState) {
   // And the check does see a difference (rank 1 reports another hash).
   EXPECT_NE(compare_across_ranks(MPI_COMM_WORLD, dp.state_hash() ^ (rank == 1), "the learner state").find("rank(s) 1"),
             std::string::npos);
+}
+
+// The collectives an update takes: one per optimiser step that reaches φ or a Q head (the RAE step's encoder and
+// decoder; each critic's Q heads and the encoder they reach), one per actor step (π with α's slot). An rcac update
+// without the actors (odd) takes 3, with them (even) 5; sac_ae 2 and 3; state 1 and 2.
+TEST(DataParallel, AnUpdateTakesOneCollectivePerOptimiserStepOfTheEncoderOrAnActor) {
+  nn::set_threads(1);
+  const int rank = world_rank(), n = world_size();
+  for (const auto& [mode, with_actors, without] : {std::tuple{"rcac", 5u, 3u}, std::tuple{"sac_ae", 3u, 2u},
+                                                  std::tuple{"state", 2u, 1u}}) {
+    TrainConfig c = tiny(mode);
+    c.batch_size = 4 * n;
+    const int obs_dim = c.pixels() ? 0 : kObsDim;
+    MpiReducer reducer(MPI_COMM_WORLD);
+    RcacLearner dp(c, obs_dim, kA, {rank, n, &reducer});
+    for (int k = 0; k < 4; ++k) {
+      const uint64_t before = reducer.calls();
+      const UpdateStats s = dp.update(rows_of(c, k, 4 * rank, 4));
+      EXPECT_EQ(reducer.calls() - before, s.actor_updated ? with_actors : without) << mode << " update " << k;
+    }
+  }
 }
 
 TEST(DataParallel, ABatchThatDoesNotSplitOverTheRanksIsRefused) {
