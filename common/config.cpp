@@ -89,8 +89,9 @@ std::vector<ConfigField> make_fields() {
        "every replay slot carries a checksum the learner verifies (tests, debugging)"},
       {"precision", &C::precision, 0, 0, {"fp32", "bf16"}, true,
        "the learner's conv/deconv products: fp32, or bf16 operands with fp32 sums (needs AVX512-BF16)"},
-      {"conv_kernel", &C::conv_kernel, 0, 0, {"auto", "winograd", "direct"}, true,
-       "the fp32 stride-1 3x3 conv kernel (auto: winograd); a run's config.yaml names the one that ran it"},
+      {"conv_kernel", &C::conv_kernel, 0, 0, {"auto", "winograd", "direct", "gemm"}, true,
+       "the fp32 stride-1 3x3 conv kernel (auto: winograd; gemm, the portable im2col path, on a CPU without "
+       "AVX-512); a run's config.yaml names the one that ran it"},
       {"bf16_kernel", &C::bf16_kernel, 0, 0,
        {"auto", "none", "avx512-bf16/direct/all", "avx512-bf16/direct/convs", "avx512-bf16/winograd/all",
         "avx512-bf16/winograd/convs", "amx/direct/all", "amx/direct/convs", "amx/winograd/all", "amx/winograd/convs",

@@ -1,7 +1,6 @@
 // mpi_reducer.cpp — MpiReducer's packing and collectives, the hash comparison, MPI's start and end.
 #include "learner/mpi_reducer.h"
 
-#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -34,22 +33,18 @@ void MpiReducer::average(std::initializer_list<std::span<float>> grads) {
   if (ranks_ == 1 || n == 0) return;
   if (ranks_ == 2) {
     // Two ranks: each element's sum is one IEEE addition of the two contributions, which is commutative, so
-    // whichever rank adds it gets the same bits. Every block is reduced where it lies (no copy), all of them in
-    // flight at once (one non-blocking all-reduce each, then one wait), and halved (exact).
-    std::array<MPI_Request, 8> req;
-    if (nonempty > req.size()) throw std::logic_error("MpiReducer::average: more than 8 blocks in one collective");
+    // whichever rank adds it gets the same bits. Every block is reduced where it lies, one blocking all-reduce
+    // each: packing the blocks into one message would copy every byte twice (≈ 2 ms per 17 MB here, more than a
+    // message's latency), and OpenMPI 4.1 runs an in-place non-blocking all-reduce as a binomial tree (slower).
     bool poisoned = take_poison();
     const double t0 = MPI_Wtime();
-    int k = 0;
     for (const auto& g : grads) {
       if (g.empty()) continue;
       if (poisoned) g[0] = std::numeric_limits<float>::quiet_NaN(), poisoned = false;  // a local check failed
-      check(MPI_Iallreduce(MPI_IN_PLACE, g.data(), static_cast<int>(g.size()), MPI_FLOAT, MPI_SUM, comm_, &req[k++]),
-            "MPI_Iallreduce");
+      check(MPI_Allreduce(MPI_IN_PLACE, g.data(), static_cast<int>(g.size()), MPI_FLOAT, MPI_SUM, comm_),
+            "MPI_Allreduce");
+      for (float& v : g) v *= 0.5f;  // exact
     }
-    check(MPI_Waitall(k, req.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
-    for (const auto& g : grads)
-      for (float& v : g) v *= 0.5f;
     seconds_ += MPI_Wtime() - t0;
     bytes_ += n * sizeof(float);
     ++calls_;

@@ -1,9 +1,9 @@
 // mpi_reducer.h — the data-parallel learner's collectives over MPI (Debian's OpenMPI): the gradient mean of every
 // optimiser step as reduce-scatter + all-gather (each chunk's sum is computed once, by the rank that owns it, so
 // every rank gets the same bits: an all-reduce over 3 or more ranks does not promise that; over 2 ranks it does,
-// and moves fewer bytes, so 2 ranks use it — one non-blocking all-reduce per span, in place, waited for together),
-// and the cross-rank state check. Knows nothing of networks: it averages the float spans it is handed; calls()
-// counts one collective per average().
+// and moves fewer bytes, so 2 ranks use it — one all-reduce per span, in place), and the cross-rank state check.
+// Knows nothing of networks: it averages the float spans it is handed; calls() counts one per average() (the
+// spans of one call are one collective over 3 or more ranks, one all-reduce each over 2).
 #pragma once
 
 #include <mpi.h>

@@ -24,7 +24,9 @@ std::atomic<int> g_kernel{static_cast<int>(Conv3x3Kernel::kWinograd)};
 }  // namespace
 void set_conv3x3_kernel(Conv3x3Kernel k) { g_kernel.store(static_cast<int>(k), std::memory_order_relaxed); }
 Conv3x3Kernel conv3x3_kernel() { return static_cast<Conv3x3Kernel>(g_kernel.load(std::memory_order_relaxed)); }
-const char* conv3x3_kernel_name(Conv3x3Kernel k) { return k == Conv3x3Kernel::kWinograd ? "winograd" : "direct"; }
+const char* conv3x3_kernel_name(Conv3x3Kernel k) {
+  return k == Conv3x3Kernel::kWinograd ? "winograd" : k == Conv3x3Kernel::kDirect ? "direct" : "gemm";
+}
 
 
 template <class T>

@@ -21,7 +21,8 @@ struct Conv2dShape {
 // The float kernel behind every stride-1 3×3 pass (conv forward and input gradient, transposed-conv forward and
 // input gradient) where AVX-512 is available: Winograd F(2×2, 3×3) by default, or the direct kernel. Process-wide;
 // benchmarks and tests switch it to compare the two. Changing it does not repack frozen weights: freeze() again.
-enum class Conv3x3Kernel { kWinograd, kDirect };
+// kGemm: every conv layer on im2col + GEMM (the portable path, the only one on a CPU without AVX-512).
+enum class Conv3x3Kernel { kWinograd, kDirect, kGemm };
 void set_conv3x3_kernel(Conv3x3Kernel k);
 Conv3x3Kernel conv3x3_kernel();
 const char* conv3x3_kernel_name(Conv3x3Kernel k);

@@ -2,6 +2,9 @@
 // a name means once a run has written it: a new kernel gets a new name.
 #include "common/nn/kernel_choice.h"
 
+#include "common/nn/kernels/conv3x3_avx512.h"
+
+#include <fstream>
 #include <stdexcept>
 #include <vector>
 
@@ -31,13 +34,29 @@ std::string KernelChoice::bf16_name() const {
   return std::string(bf16::impl_name(impl)) + "/" + bf16::variant_name(variant) + "/" + bf16_layers_name(layers);
 }
 
+std::string cpu_model_name() {
+  std::ifstream f("/proc/cpuinfo");
+  for (std::string line; std::getline(f, line);)
+    if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos) return line.substr(line.find(':') + 2);
+  return "an unnamed CPU";
+}
+
 KernelChoice choose_kernels(const std::string& conv_kernel, const std::string& bf16_kernel, Precision p) {
   KernelChoice k;
   k.precision = p;
   if (conv_kernel == "direct")
     k.conv = Conv3x3Kernel::kDirect;
+  else if (conv_kernel == "gemm" || (conv_kernel == "auto" && !avx512::available()))
+    k.conv = Conv3x3Kernel::kGemm;
   else if (conv_kernel != "auto" && conv_kernel != "winograd")
-    throw std::invalid_argument("key 'conv_kernel': '" + conv_kernel + "' is none of auto, winograd, direct");
+    throw std::invalid_argument("key 'conv_kernel': '" + conv_kernel + "' is none of auto, winograd, direct, gemm");
+  if (k.conv != Conv3x3Kernel::kGemm && !avx512::available())
+    throw std::invalid_argument("key 'conv_kernel': " + conv_kernel + " is an AVX-512 kernel, and this CPU (" +
+                                cpu_model_name() + ") lacks AVX-512 F, BW, DQ or VL: a run started on it resumes on "
+                                "an AVX-512 CPU, or here with --set conv_kernel=gemm (its bits will differ)");
+  if (p == Precision::kBf16 && k.conv == Conv3x3Kernel::kGemm && avx512::available())
+    throw std::invalid_argument("key 'conv_kernel': gemm is the fp32 portable path; precision bf16 runs the bf16 "
+                                "kernels (use auto, winograd or direct)");
   if (p != Precision::kBf16) {
     if (bf16_kernel != "auto" && bf16_kernel != "none")
       throw std::invalid_argument("key 'bf16_kernel': '" + bf16_kernel +

@@ -25,6 +25,8 @@ struct KernelChoice {
 // The choice the names give (either may be "auto"), for a learner of precision p on this machine. Throws
 // std::invalid_argument naming the key and the reason (an unknown name, a bf16 kernel for fp32 or none for bf16,
 // a family this CPU lacks).
+// /proc/cpuinfo's model name (for messages).
+std::string cpu_model_name();
 KernelChoice choose_kernels(const std::string& conv_kernel, const std::string& bf16_kernel, Precision p);
 
 // Makes the choice the process's: the fp32 stride-1 kernel and the bf16 implementation (both process-wide).

@@ -2,6 +2,7 @@
 // range, missing task) and the resolved file round trip, on the real configs/ folder.
 #include "common/config.h"
 #include "common/nn/bf16.h"
+#include "common/nn/kernels/conv3x3_avx512.h"
 
 #include <gtest/gtest.h>
 
@@ -136,15 +137,25 @@ TEST(Config, Bf16WithoutTheInstructionSetIsRefusedNamingTheKeyAndTheSet) {
 // is refused naming the key.
 TEST(Config, KernelKeysResolveToTheKernelsThatRunAndRefuseBadNames) {
   const TrainConfig fp32 = load_config({kConfigs, "", {}, ""});
-  EXPECT_EQ(fp32.conv_kernel, "winograd") << "auto is the Winograd fp32 kernel";
+  EXPECT_EQ(fp32.conv_kernel, nn::avx512::available() ? "winograd" : "gemm")
+      << "auto is the Winograd fp32 kernel, or the portable path on a CPU without AVX-512";
   EXPECT_EQ(fp32.bf16_kernel, "none") << "an fp32 run names no bf16 kernel";
-  EXPECT_EQ(load_config({kConfigs, "", {"conv_kernel=direct"}, ""}).conv_kernel, "direct");
+  EXPECT_EQ(load_config({kConfigs, "", {"conv_kernel=gemm"}, ""}).conv_kernel, "gemm");
+  if (nn::avx512::available()) {
+    EXPECT_EQ(load_config({kConfigs, "", {"conv_kernel=direct"}, ""}).conv_kernel, "direct");
+  } else {  // a run that started on an AVX-512 kernel does not silently change kernels (and bits) here
+    const std::string e = error_of([&] { load_config({kConfigs, "", {"conv_kernel=winograd"}, ""}); });
+    EXPECT_NE(e.find("lacks AVX-512"), std::string::npos) << e;
+    EXPECT_NE(e.find("--set conv_kernel=gemm"), std::string::npos) << e;
+  }
   const std::string bad_conv = error_of([&] { load_config({kConfigs, "", {"conv_kernel=fft"}, ""}); });
   EXPECT_NE(bad_conv.find("conv_kernel"), std::string::npos) << bad_conv;
   const std::string fp32_named =
       error_of([&] { load_config({kConfigs, "", {"bf16_kernel=emulated/direct/all"}, ""}); });
   EXPECT_NE(fp32_named.find("precision is fp32"), std::string::npos) << fp32_named;
   if (!nn::bf16::missing_isa().empty()) GTEST_SKIP() << "no bf16 here: " << nn::bf16::missing_isa();
+  const std::string bf16_gemm = error_of([&] { load_config({kConfigs, "", {"precision=bf16", "conv_kernel=gemm"}, ""}); });
+  EXPECT_NE(bf16_gemm.find("fp32 portable path"), std::string::npos) << bf16_gemm;
   const std::string family = nn::bf16::cpu_has_amx() ? "amx" : "avx512-bf16";  // not the process's current choice
   EXPECT_EQ(load_config({kConfigs, "", {"precision=bf16"}, ""}).bf16_kernel,
             family + "/" + nn::bf16::variant_name(nn::bf16::auto_variant(nn::bf16::default_impl())) + "/convs")

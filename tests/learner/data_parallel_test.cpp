@@ -135,8 +135,8 @@ double worst_block_difference(const RecordingReducer& a, const RecordingReducer&
 }
 
 // The reducer itself: every element of every block (an empty one among them) becomes the mean of the ranks'
-// values, the same bits on every rank, on the one-block path (2 ranks: reduced in place) and the packed one; a
-// poisoned rank makes the next mean non-finite on every rank.
+// values, the same bits on every rank, on the 2-rank path (every block reduced in place) and the packed one (3
+// ranks); a poisoned rank makes the next mean non-finite on every rank, in the first non-empty block of the call.
 TEST(DataParallel, TheReducerReplacesEveryBlockByItsMeanOverTheRanks) {
   const int rank = world_rank(), n = world_size();
   MpiReducer reducer(MPI_COMM_WORLD);
@@ -152,9 +152,10 @@ TEST(DataParallel, TheReducerReplacesEveryBlockByItsMeanOverTheRanks) {
   for (float v : one) EXPECT_FLOAT_EQ(v, static_cast<float>(0.5 * (mean_rank + 1)));
   EXPECT_EQ(reducer.calls(), 2u);
   if (rank == n - 1) reducer.poison("a test's value");
-  std::vector<float> c(8, 1.0f);
-  reducer.average({c});
+  std::vector<float> c(8, 1.0f), d(3, 1.0f);
+  reducer.average({std::span<float>(), c, d});
   EXPECT_TRUE(std::isnan(c[0])) << "rank " << rank;
+  EXPECT_EQ(d[0], 1.0f) << "rank " << rank;
   EXPECT_EQ(reducer.first_local_failure(), rank == n - 1 ? "a test's value" : "");
 }
 

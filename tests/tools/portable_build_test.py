@@ -23,9 +23,9 @@ import unittest
 BIN, TESTS, OBJECTS = sys.argv[1], sys.argv[2], sys.argv[3:]
 SKIP = 77
 # An AVX-512 instruction: EVEX-encoded (first byte 0x62 after any segment or address-size prefix — in 64-bit mode
-# nothing else starts so), or one on the opmask registers (VEX-encoded kmov…, kor…).
+# nothing else starts so), or one on the opmask or AMX tile registers (VEX-encoded kmov…, tileload…).
 PREFIXES = {"26", "2e", "36", "3e", "64", "65", "67"}
-OPMASK = re.compile(r"%k[0-7]\b")
+OPMASK = re.compile(r"%k[0-7]\b|%tmm[0-7]\b")
 
 
 def is_avx512(raw_bytes, text):
@@ -79,10 +79,14 @@ def qemu():
 
 class Baseline(unittest.TestCase):
     def test_only_the_kernels_hold_avx512_instructions(self):
-        found = functions_with_avx512(os.path.join(BIN, "rcac-train"))
-        self.assertGreater(len(found), 10, "no kernel holds AVX-512 code: were the regions compiled?")
-        bad = {demangled(n): i for n, i in found.items() if not n.startswith(KERNEL_PREFIXES)}
-        self.assertEqual(bad, {}, "functions outside the kernels with AVX-512 instructions")
+        # Every program a run starts (rcac-bench's peak loops are compiled apart, for the bench alone).
+        for prog in ("rcac-train", "rcac-launch", "rcac-learner", "rcac-actor", "rcac-inspect", "rcac-rollout",
+                     "rcac-cpu-check"):
+            found = functions_with_avx512(os.path.join(BIN, prog))
+            if prog in ("rcac-train", "rcac-learner"):
+                self.assertGreater(len(found), 10, f"{prog}: no kernel holds AVX-512 code: were the regions compiled?")
+            bad = {demangled(n): i for n, i in found.items() if not n.startswith(KERNEL_PREFIXES)}
+            self.assertEqual(bad, {}, f"{prog}: functions outside the kernels with AVX-512 instructions")
 
     def test_no_mergeable_function_of_a_kernel_object_is_avx512_code(self):
         kernels = [o for o in OBJECTS if "/nn/kernels/" in o]
@@ -127,10 +131,17 @@ class OnAnAvx2Cpu(unittest.TestCase):
             self.assertEqual([row[0] for row in rows], ["0", "1000"])  # the first evaluation and the final one
             with open(os.path.join(run, "train.log")) as f:
                 self.assertIn("finished after 1000 env steps, 49 updates", f.read())
+            with open(os.path.join(run, "config.yaml")) as f:
+                self.assertIn("conv_kernel: gemm", f.read())  # what ran it: the portable path
+            # A run that names an AVX-512 kernel (one started on an AVX-512 node) is refused here, naming the way on.
+            r = self.run_haswell(os.path.join(BIN, "rcac-train"), *common, "--set", "conv_kernel=winograd",
+                                 "--run-dir", os.path.join(d, "winograd"))
+            self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+            self.assertIn("--set conv_kernel=gemm", r.stdout + r.stderr)
             r = self.run_haswell(os.path.join(BIN, "rcac-train"), *common, "--set", "precision=bf16",
                                  "--run-dir", os.path.join(d, "bf16"))
             self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
-            self.assertIn("this CPU lacks it", r.stdout + r.stderr)
+            self.assertIn("lacks them", r.stdout + r.stderr)
 
     def test_the_conv_layers_pass_their_checks(self):
         # The float layers on the portable path against the double ones; the direct-kernel tests skip themselves.
@@ -145,10 +156,12 @@ class OnThisCpu(unittest.TestCase):
             flags = f.read().split()
         if not all(x in flags for x in ("avx512f", "avx512bw", "avx512dq", "avx512vl")):
             self.skipTest("this CPU has no AVX-512")
-        r = subprocess.run([os.path.join(TESTS, "common_nn_conv_direct_test")],
-                           capture_output=True, text=True, timeout=900)
-        self.assertEqual(r.returncode, 0, r.stdout[-3000:] + r.stderr[-2000:])
-        self.assertNotIn("SKIPPED", r.stdout)
+        # The kernels compiled in their regions, on this build: fp32 direct and Winograd, bf16 emulated and native.
+        for t in ("common_nn_conv_direct_test", "common_nn_bf16_test", "common_nn_gemm_bf16_test"):
+            r = subprocess.run([os.path.join(TESTS, t)], capture_output=True, text=True, timeout=900)
+            self.assertEqual(r.returncode, 0, t + ": " + r.stdout[-3000:] + r.stderr[-2000:])
+            if t == "common_nn_conv_direct_test":
+                self.assertNotIn("SKIPPED", r.stdout)
 
 
 if __name__ == "__main__":

@@ -65,7 +65,9 @@ def missing_instructions(bin_dir):
     return (f"this node ({socket.gethostname()}, {cpu_model()}) lacks {', '.join(missing)}, which the binaries in "
             f"{bin_dir} were built to use ({build_line(path)}; {path}): they would die with SIGILL here. Build for "
             "the nodes' baseline instead (cmake --preset cluster: any node with AVX2, the AVX-512 kernels where "
-            "a node has them; docs/cluster.md) or submit to nodes that have them (--sbatch-arg=--constraint=...)")
+            "a node has them) and point rcac-sweep at it (RCAC_BIN_DIR=<tree>/build/cluster/tools: without it "
+            "build/release's binaries are taken; docs/cluster.md), or submit to nodes that have them "
+            "(--sbatch-arg=--constraint=...)")
 
 
 def missing_on_ranks(bin_dir, ranks, threads):

@@ -6,11 +6,11 @@
 // Never include a header into a region that code outside the kernels also includes (the standard library, Eigen,
 // conv3x3_avx512.h, bf16.h, parallel.h): an inline function of it that the compiler keeps out of line would be
 // AVX-512 code under the same name as the baseline copy, and the linker may hand either to any caller. So a file
-// includes every such header first, then opens its region. tests/common/nn/kernels/avx512_region_test.cpp checks the
+// includes every such header first, then opens its region. tests/tools/portable_build_test.py checks the
 // objects for it. (In C++ GCC does not define __AVX512F__ inside a region: test RCAC_KERNELS_AVX512 instead.)
 #pragma once
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)  // GCC: Clang has no #pragma GCC target
 #define RCAC_KERNELS_AVX512 1
 #define RCAC_PRAGMA(x) _Pragma(#x)
 // x86-64-v4's AVX-512 subsets (F, BW, DQ, VL, CD) with the v3 extensions under them.

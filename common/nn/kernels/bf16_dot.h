@@ -1,5 +1,5 @@
 // bf16_dot.h — the bf16 arithmetic every dot-product kernel is written over, one struct per family: the
-// multiply-add (the CPU's vdpbf16ps in NativeDot, only in translation units built with -mavx512bf16; the same
+// multiply-add (the CPU's vdpbf16ps in NativeDot, only in translation units whose region adds AVX512-BF16; the same
 // arithmetic on AVX-512F FMAs over the widened halves in EmulatedDot) and the rounding of float vectors to bf16 that
 // feeds it (round_hi's bits in both families; NativeDot reaches them with the CPU's vcvtne2ps2bf16). Internal
 // linkage only: the units that include it are built with different target flags and their copies must never be

@@ -20,7 +20,8 @@ inline int round_up(int n, int m) { return (n + m - 1) / m * m; }
 bool available() {
 #if defined(RCAC_KERNELS_AVX512)
   static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                          __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+                          __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
+                          __builtin_cpu_supports("avx512cd");
   return yes;
 #else
   return false;

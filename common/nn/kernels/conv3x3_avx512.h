@@ -14,7 +14,7 @@
 namespace rcac::nn::avx512 {
 
 // built(): this build holds the kernels (every x86-64 GCC build, whatever its -march: avx512_target.h).
-// available(): built, and this CPU runs them (AVX-512 F, BW, DQ and VL; cpuid asked once). Every layer calls a kernel
+// available(): built, and this CPU runs them (AVX-512 F, BW, DQ, VL and CD; cpuid asked once). Every layer calls a kernel
 // here only where available() is true and takes its portable path (im2col + GEMM) otherwise.
 #if defined(RCAC_KERNELS_AVX512)
 inline constexpr bool built() { return true; }

@@ -11,6 +11,7 @@
 
 #include "common/nn/bf16.h"
 #include "common/nn/kernels/conv3x3_amx.h"
+#include "common/nn/kernel_choice.h"
 #include "common/nn/kernels/conv3x3_avx512.h"
 #include "common/nn/kernels/conv3x3_bf16_kernels.h"
 #include "common/nn/kernels/conv3x3_bf16_layouts.h"
@@ -69,11 +70,11 @@ bool cpu_has_native() {
 
 std::string missing_isa() {
   // Asked once: cpuid is a VM exit under a hypervisor (microseconds), and the answer cannot change.
-  static const std::string missing = [] {
+  static const std::string missing = []() -> std::string {
     if (!avx512::built()) return "AVX-512F (this build of rcac has no AVX-512 kernels)";
-    if (!avx512::available()) return "AVX-512F (this CPU lacks it)";
+    if (!avx512::available()) return "AVX-512 F, BW, DQ and VL (this CPU, " + cpu_model_name() + ", lacks them)";
     if (!cpu_has_native()) return "AVX512-BF16 (this CPU lacks it)";
-    if (!kNativeBuilt) return "AVX512-BF16 (this build of rcac was compiled without -mavx512bf16)";
+    if (!kNativeBuilt) return "AVX512-BF16 (this build's compiler has no AVX512-BF16: no native kernels were built)";
     return "";
   }();
   return missing;

@@ -1,6 +1,6 @@
 // conv3x3_bf16_kernels.h — the bodies of the bf16 direct kernels (conv3x3_bf16.h), written once over the dot
-// product `Dot` and instantiated twice: with the CPU's vdpbf16ps (conv3x3_bf16_native.cpp, built with
-// -mavx512bf16) and with AVX-512F FMAs on the widened halves (conv3x3_bf16.cpp). Internal linkage only: the two
+// product `Dot` and instantiated twice: with the CPU's vdpbf16ps (conv3x3_bf16_native.cpp, in
+// its BF16 region) and with AVX-512F FMAs on the widened halves (conv3x3_bf16.cpp). Internal linkage only: the two
 // translation units are built with different target flags and their copies must never be merged. Register
 // blocking as the fp32 kernels: 8 output channels × 48 positions (24 accumulators) for the valid correlation;
 // 9 taps × 16·NAV planes for the weight gradient.

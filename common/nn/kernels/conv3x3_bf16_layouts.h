@@ -2,7 +2,7 @@
 // pairs (optionally zero-padded by 2), A paired along x for the weight gradient, and plain bf16 planes. Written once
 // over a family's arithmetic `Dot` (bf16_dot.h) and instantiated twice, as conv3x3_bf16_kernels.h is: emulated in
 // conv3x3_bf16.cpp, native in conv3x3_bf16_native.cpp; both give the same bits (bf16_dot.h). AVX-512F only (the
-// native unit adds what -mavx512bf16 implies). Internal linkage only; never reads outside its inputs.
+// native unit's region adds AVX512-BF16). Internal linkage only; never reads outside its inputs.
 #pragma once
 
 #include "common/nn/kernels/avx512_target.h"

@@ -26,11 +26,12 @@ enum Slot { kCols = 0, kDw = 1, kDb = 2, kPacked = 3, kPad = 4, kTemp = 5, kPair
 
 // The AVX-512 kernels serve float layers with stride 1 (all but the first conv and the last deconv; Winograd or
 // direct, see conv3x3_kernel()) and the stride-2 first conv (direct, on phase planes).
-// Where the CPU has no AVX-512 (avx512::available()), every layer takes the im2col + GEMM path.
+// Where the CPU has no AVX-512 (avx512::available()) or the run names conv_kernel gemm, every layer takes the
+// im2col + GEMM path.
 template <class T>
 inline bool direct_kernels() {
   if constexpr (std::is_same_v<T, float>)
-    return avx512::available();
+    return avx512::available() && conv3x3_kernel() != Conv3x3Kernel::kGemm;
   else
     return false;
 }

@@ -1,6 +1,6 @@
 // gemm_bf16_kernels.h — the body of the bf16 matrix product (gemm_bf16.h), written once over a family's
 // arithmetic `Dot` (bf16_dot.h: its dot product and its rounding) and instantiated twice: native
-// (gemm_bf16_native.cpp, built with -mavx512bf16) and emulated (gemm_bf16.cpp). Operands are rounded to bf16 while
+// (gemm_bf16_native.cpp, its region with AVX512-BF16) and emulated (gemm_bf16.cpp). Operands are rounded to bf16 while
 // they are packed, as pairs along the summed index k (one 32-bit word holds k = 2p in its low half, 2p+1 in its high
 // half; an odd last k pairs with 0); every sum is fp32. Blocking in the GotoBLAS order: a block of op(B) (up to kKc2
 // pairs × as many columns as fill kBWords) packed as 16·NV-wide panels, a block of op(A) as rows of pairs (6 rows
