@@ -28,14 +28,14 @@ MpiReducer::MpiReducer(MPI_Comm comm) : comm_(comm) {
 }
 
 void MpiReducer::average(std::initializer_list<std::span<float>> grads) {
-  size_t n = 0, nonempty = 0;
-  for (const auto& g : grads) n += g.size(), nonempty += g.empty() ? 0 : 1;
+  size_t n = 0;
+  for (const auto& g : grads) n += g.size();
   if (ranks_ == 1 || n == 0) return;
   if (ranks_ == 2) {
     // Two ranks: each element's sum is one IEEE addition of the two contributions, which is commutative, so
     // whichever rank adds it gets the same bits. Every block is reduced where it lies, one blocking all-reduce
-    // each: packing the blocks into one message would copy every byte twice (≈ 2 ms per 17 MB here, more than a
-    // message's latency), and OpenMPI 4.1 runs an in-place non-blocking all-reduce as a binomial tree (slower).
+    // each: packing the blocks into one message would copy every byte twice (not measured against a message's
+    // latency), and OpenMPI 4.1 runs an in-place non-blocking all-reduce as a binomial tree (a review timed it slower).
     bool poisoned = take_poison();
     const double t0 = MPI_Wtime();
     for (const auto& g : grads) {
