@@ -164,6 +164,14 @@ class SlurmCase(unittest.TestCase):
         lines = [x for x in r.stdout.splitlines()[1:] if x.split() and "-s" in x.split()[0]]
         return {line.split()[0]: (line.split()[2], " ".join(line.split()[4:])) for line in lines}, r.stdout
 
+    def slurm_story(self, task, log):
+        """What Slurm says of a task, for a failure's message: its record, its log, the controller's last lines."""
+        parts = [run(["scontrol", "show", "job", task], self.env).stdout]
+        for path in (log, os.path.join(self.slurm, "log", "slurmctld.log")):
+            if os.path.exists(path):
+                parts.append(f"--- {path} (end)\n" + read(path)[-4000:])
+        return "\n".join(parts)
+
     def states(self, grid, out, env=None):
         return {c: v[0] for c, v in self.status(grid, out, env)[0].items()}
 
@@ -280,13 +288,17 @@ class SlurmSweep(SlurmCase):
         self.assertEqual(len(stop), 1)
         # Slurm sets the requeue's hold as the old run completes, perhaps after a first update: the start time is
         # set to now whenever the task still waits. Resumed well inside the 121-s hold, it was started at once.
+        # Not sooner than 2 s after the requeue: slurmd refuses a job whose credential was made in the second its
+        # old one was revoked ("Job credential revoked", the task FAILED) -- the race the hold exists to avoid.
+        time.sleep(3)
         t0 = time.monotonic()
         while time.monotonic() - t0 < 100 and "resumed from" not in read(os.path.join(cell, "train.log")):
             if self.squeue(task).startswith("PENDING"):
                 r = run(["scontrol", "update", f"jobid={task}", "StartTime=now"], self.env)
                 self.assertTrue(r.returncode == 0 or not self.squeue(task).startswith("PENDING"), r.stdout + r.stderr)
             time.sleep(1)
-        self.assertIn("resumed from", read(os.path.join(cell, "train.log")), "the requeued task did not start at once")
+        self.assertIn("resumed from", read(os.path.join(cell, "train.log"))[-3000:],
+                      "the requeued task did not start at once\n" + self.slurm_story(task, log))
         self.assertEqual(self.squeue(task), "RUNNING")
         stopped_at = stop[0].split("ckpt-")[1].split(".rcac")[0]
         with open(os.path.join(cell, "train.log")) as f:
