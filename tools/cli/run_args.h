@@ -17,6 +17,9 @@ namespace rcac::tools {
 
 struct RunArgs {
   std::string task, mode, run_dir, config_file, resume;
+  // rcac-launch's rank k > 0 of a run over several ranks resumes from its own folder's config.yaml (resume/rank-k,
+  // which may be node-local), the run's (rank 0's) where that folder has none.
+  std::string rank_folder;
   int64_t seed = -1;
   std::vector<std::string> sets;
 
@@ -54,7 +57,8 @@ struct RunArgs {
       if (!run_dir.empty() && run_dir != resume) throw ConfigError("--resume names the run directory: drop --run-dir");
       if (!task.empty() || !mode.empty() || seed >= 0 || !config_file.empty())
         throw ConfigError("--resume takes the run's own config.yaml; change resumable keys with --set");
-      const std::string saved = resume + "/config.yaml";
+      const bool own = !rank_folder.empty() && std::filesystem::exists(rank_folder + "/config.yaml");
+      const std::string saved = (own ? rank_folder : resume) + "/config.yaml";
       if (!std::filesystem::exists(saved)) throw ConfigError("cannot resume: " + saved + " does not exist");
       // defaults.yaml first: a key added to rcac after the run was made takes its default.
       apply_file(c, configs_dir() + "/defaults.yaml", true);

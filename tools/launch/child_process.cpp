@@ -22,7 +22,7 @@ std::string own_bin_dir() {
   return exe.parent_path().string();
 }
 
-pid_t spawn(const std::vector<std::string>& argv, const std::string& out_file) {
+pid_t spawn(const std::vector<std::string>& argv, const std::string& out_file, const std::vector<int>& inherit) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -37,6 +37,7 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& out_file) {
       dup2(fd, STDOUT_FILENO);
       dup2(fd, STDERR_FILENO);
     }
+    for (const int keep : inherit) ::fcntl(keep, F_SETFD, 0);  // this child's own descriptor table
     reset_stop_signals();
     execv(args[0], args.data());
     _exit(127);

@@ -14,8 +14,9 @@ namespace rcac::tools {
 std::string own_bin_dir();
 
 // Starts `argv[0]` (a path) with `argv`; output appended to out_file. Throws std::runtime_error if fork fails;
-// an exec failure shows as exit status 127 of the child.
-pid_t spawn(const std::vector<std::string>& argv, const std::string& out_file);
+// an exec failure shows as exit status 127 of the child. `inherit`: descriptors (made close-on-exec, so no other
+// child gets them) the child keeps open under the same numbers.
+pid_t spawn(const std::vector<std::string>& argv, const std::string& out_file, const std::vector<int>& inherit = {});
 
 struct Exit {
   pid_t pid = 0;

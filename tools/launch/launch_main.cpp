@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   try {
     std::vector<std::string> extra;
     if (actors > 0) extra.push_back("actors=" + std::to_string(actors));
+    if (o.ranks > 1 && o.rank > 0 && args.resuming()) args.rank_folder = args.resume + "/rank-" + std::to_string(o.rank);
     o.config = args.resolve(extra);
     o.run_dir = args.directory();
     o.resume = args.resuming();

@@ -11,32 +11,6 @@ namespace rcac::tools {
 
 namespace fs = std::filesystem;
 
-int64_t common_resume_update(const std::string& run_dir, int ranks) {
-  if (ranks <= 1) return -1;
-  std::vector<int64_t> common;
-  for (int r = 0; r < ranks; ++r) {
-    const std::string d = r == 0 ? run_dir : run_dir + "/rank-" + std::to_string(r);
-    std::vector<int64_t> u;
-    if (!fs::is_directory(d))
-      throw ConfigError(d + " does not exist or is not visible from this node: a run over several ranks resumes "
-                            "from its rank folders on one shared file system (docs/cluster.md)");
-    // Every rank's intact checkpoints, read by every launcher: all compute the same update, whichever file is torn.
-    u = learner::intact_checkpoint_updates(d);
-    if (r == 0) {
-      common = u;
-    } else {
-      std::vector<int64_t> keep;
-      for (int64_t x : common)
-        if (std::find(u.begin(), u.end(), x) != u.end()) keep.push_back(x);
-      common = keep;
-    }
-  }
-  if (common.empty())
-    throw ConfigError("no update has a checkpoint in every rank's directory (" + run_dir + " and its rank-k " +
-                      "folders): the run cannot resume");
-  return *std::max_element(common.begin(), common.end());
-}
-
 ResumeState read_resume_state(const TrainConfig& c, const std::string& run_dir, int ranks, int64_t at_most,
                               const std::function<void(const std::string&)>& warn) {
   learner::ResumePoint rp = learner::load_resume_point(run_dir, c, at_most);

@@ -1,6 +1,6 @@
-// launch_resume.h — where a launched run resumes from: over several ranks the newest update every rank's folder
-// holds an intact checkpoint of, and the state a node's launcher needs from its checkpoint (counters, the replay's
-// contents). Reads checkpoints only; never writes, renames or removes a file (the set-aside of newer checkpoints is
+// launch_resume.h — the state a node's launcher needs from the checkpoint its run resumes from (counters, the
+// replay's contents); over several ranks the update is the one the ranks agreed on (resume_agreement.h). Reads
+// checkpoints only; never writes, renames or removes a file (the set-aside of newer checkpoints is
 // learner/checkpoint.h's).
 #pragma once
 
@@ -19,11 +19,6 @@ struct ResumeState {
   std::string path;
   int64_t at_most = -1;  // over several ranks: the update every rank resumes from (the learner's --resume-at)
 };
-
-// Over several ranks, the newest update every rank's folder (run_dir, run_dir/rank-k) holds an intact checkpoint of:
-// every launcher reads them all (one shared file system, docs/cluster.md), so all compute the same update. -1 for
-// one rank. Throws ConfigError naming a rank folder that is not visible, or saying that no update is every rank's.
-int64_t common_resume_update(const std::string& run_dir, int ranks);
 
 // This node's resume state from its newest intact checkpoint at most `at_most` (-1: any), refusing (ConfigError) a
 // checkpoint rcac-train wrote or one of another rank count. warn: what is skipped or refilled, for the console.

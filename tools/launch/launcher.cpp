@@ -4,6 +4,7 @@
 #include "tools/launch/launcher.h"
 
 #include <sys/statvfs.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -37,6 +38,7 @@
 #include "tools/launch/child_process.h"
 #include "tools/launch/cpu_binding.h"
 #include "tools/launch/launch_resume.h"
+#include "tools/launch/resume_agreement.h"
 #include "tools/cli/format.h"
 #include "tools/cli/run_files.h"
 #include "tools/launch/segment_guard.h"
@@ -224,6 +226,80 @@ void create_segments(RunSegments& seg, const TrainConfig& c, const std::string& 
          ipc::SegmentKind::kGallery}));
 }
 
+// rcac-learner's command line (the agreement's pipes, over several ranks resumed, added by the caller).
+std::vector<std::string> learner_argv(const std::string& bin, const std::string& dir, const std::string& run_id,
+                                      bool resume, int64_t resume_at) {
+  std::vector<std::string> argv = {bin + "/rcac-learner", "--run-dir", dir, "--run-id", run_id, "--quiet"};
+  if (resume) argv.push_back("--resume");
+  if (resume && resume_at >= 0) argv.insert(argv.end(), {"--resume-at", std::to_string(resume_at)});
+  return argv;
+}
+
+// Over several ranks resumed: the node's learner, started before the segments, agrees with the other ranks' on the
+// update to resume from (resume_agreement.h). Until the launcher says "go" it owns the learner: a launcher that
+// gives up closes the pipe, and the learner (this rank alone) ends the job; it is reaped here.
+class EarlyLearner {
+ public:
+  EarlyLearner(const std::string& bin, const std::string& dir, const std::string& run_id) : dir_(dir) {
+    pipes_ = make_agreement_pipes();
+    auto argv = learner_argv(bin, dir, run_id, true, -1);
+    argv.insert(argv.end(), {"--resume-agree",
+                             std::to_string(pipes_.learner_in) + "," + std::to_string(pipes_.learner_out)});
+    try {
+      pid_ = spawn(argv, dir + "/learner.out", {pipes_.learner_in, pipes_.learner_out});
+    } catch (...) {
+      close_learner_ends(pipes_);
+      tell_learner(pipes_, false);
+      throw;
+    }
+    close_learner_ends(pipes_);
+  }
+  EarlyLearner(const EarlyLearner&) = delete;
+  EarlyLearner& operator=(const EarlyLearner&) = delete;
+  ~EarlyLearner() {
+    if (pid_ <= 0) return;
+    tell_learner(pipes_, false);
+    for (int i = 0; i < 100 && ::waitpid(pid_, nullptr, WNOHANG) == 0; ++i)  // it ends the job and itself
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (::waitpid(pid_, nullptr, WNOHANG) == 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  // The agreed update; throws (ConfigError: no update is every rank's; std::runtime_error: the learner ended).
+  int64_t agreed_update() {
+    Exit ended;
+    try {
+      return wait_for_agreed_update(pipes_.from_learner, [&] {
+        int st = 0;
+        if (::waitpid(pid_, &st, WNOHANG) != pid_) return true;
+        ended.pid = pid_, ended.signaled = WIFSIGNALED(st);
+        ended.signal = ended.signaled ? WTERMSIG(st) : 0;
+        ended.status = ended.signaled ? 128 + ended.signal : WEXITSTATUS(st);
+        pid_ = 0;
+        return false;
+      });
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string(e.what()) + (ended.pid ? " (" + describe(ended) + ")" : "") + "; see " +
+                               dir_ + "/learner.out");
+    }
+  }
+  // The segments exist: the learner attaches; the supervisor owns it from here.
+  pid_t go() {
+    tell_learner(pipes_, true);
+    const pid_t p = pid_;
+    pid_ = 0;
+    return p;
+  }
+
+ private:
+  std::string dir_;
+  AgreementPipes pipes_;
+  pid_t pid_ = 0;
+};
+
 // 3–5. The run's children from spawn to stop: starts them, then supervises (reaps, restarts actors with back-off,
 // notices the end, the time limit and signals, shows the status line) until every child has ended, through one
 // stop path (begin_stop) whatever the reason. Never leaves a child running: past a 600 s stop deadline it kills.
@@ -246,8 +322,15 @@ class Supervisor {
   }
 
   // 3. Spawn every child and say where their logs are.
-  void spawn_all() {
-    for (auto& ch : children_) start(ch);
+  void spawn_all(pid_t learner = 0) {
+    for (auto& ch : children_) {
+      if (ch.role == ipc::Role::kLearner && learner > 0) {  // started already (the ranks' resume agreement)
+        ch.pid = learner, ch.running = true, ch.restart_at = -1;
+        log_.info("started {} (pid {}) before the segments, to agree on the resume point", ch.name, ch.pid);
+        continue;
+      }
+      start(ch);
+    }
     std::string logs = dir_ + "/launch.log";
     for (const auto& ch : children_) logs += ", " + dir_ + "/" + ch.name + ".log";
     con_.say(spdlog::level::info, "run " + run_id_ + " (" + c_.task + ", " + c_.mode + ", " +
@@ -311,9 +394,7 @@ class Supervisor {
   void start(Child& ch) {
     std::vector<std::string> argv;
     if (ch.role == ipc::Role::kLearner) {
-      argv = {bin_ + "/rcac-learner", "--run-dir", dir_, "--run-id", run_id_, "--quiet"};
-      if (o_.resume) argv.push_back("--resume");
-      if (o_.resume && resume_at_ >= 0) argv.insert(argv.end(), {"--resume-at", std::to_string(resume_at_)});
+      argv = learner_argv(bin_, dir_, run_id_, o_.resume, resume_at_);
     } else if (ch.role == ipc::Role::kActor) {
       argv = {bin_ + "/rcac-actor", "--run-dir", dir_, "--run-id", run_id_, "--lane", std::to_string(ch.lane),
               "--restart", std::to_string(ch.restarts), "--rank", std::to_string(cb_.rank)};
@@ -575,9 +656,14 @@ int run_launch(const LaunchOptions& opts) {
     A = probe.action_size(), obs_dim = probe.observation_size();
   }
   ResumeState rs;
+  std::unique_ptr<EarlyLearner> early;  // over several ranks resumed: the learner that agrees on the update
   try {
     if (o.resume) {
-      const int64_t common = common_resume_update(opts.run_dir, N);
+      int64_t common = -1;
+      if (N > 1) {
+        early = std::make_unique<EarlyLearner>(bin, dir, run_id);
+        common = early->agreed_update();
+      }
       rs = read_resume_state(c, dir, N, common, [&](const std::string& m) { con.say(spdlog::level::warn, m); });
       if (common >= 0 && common != learner::checkpoint_update(learner::list_checkpoints(dir).front())) {
         const int aside = learner::set_aside_newer_checkpoints(dir, common);
@@ -606,7 +692,7 @@ int run_launch(const LaunchOptions& opts) {
     return 2;
   }
   Supervisor run(o, run_id, bin, seg, con, *log, rs.path, rs.at_most);
-  run.spawn_all();
+  run.spawn_all(early ? early->go() : 0);
   const int status = run.supervise();
   run.report_end();
   return status;

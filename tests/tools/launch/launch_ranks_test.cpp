@@ -2,7 +2,8 @@
 // pixel configuration: a run over two ranks that acts, learns, evaluates on rank 0, fills the ranks table (equal
 // state hashes), and stops cleanly with exit 0 on SIGUSR1 to mpirun; a SIGKILLed learner of rank 1 that stops the
 // whole run within 60 s with exit ≠ 0, a message naming rank 1 and no segment left, then a --resume that continues;
-// the refusals (a batch that does not split, a rank with another config, a resume with another rank count).
+// ranks in node-local folders that resume from the update they agree on; the refusals (a batch that does not
+// split, a rank with another config, a resume with another rank count).
 // OpenMPI refuses root unless its allow-run-as-root variables are set: this test sets them for its own children.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -240,6 +241,64 @@ TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
   EXPECT_TRUE(no_segments(dir));
 }
 
+// Node-local run folders: each rank sees only its own (mpirun's two app contexts give the ranks different
+// --run-dir paths, as two nodes' local disks would: rank 1 works in B/rank-1, and A/rank-1 never exists). The run
+// goes, stops, and resumes from the newest update both ranks hold — agreed by the learners over MPI, each launcher
+// reading its own folder only. Before, every launcher read every rank's folder and refused ("A/rank-1 does not
+// exist or is not visible"), and rank 1 looked for B/config.yaml.
+TEST_F(LaunchRanks, RanksInNodeLocalFoldersResumeFromTheUpdateTheyAgreeOn) {
+  const std::string a = fresh("local_a"), b = fresh("local_b");
+  auto two_nodes = [&](std::vector<std::string> first, std::vector<std::string> second, const std::string& out) {
+    std::vector<std::string> argv = {RCAC_MPIEXEC, "--oversubscribe", "-np", "1", RCAC_LAUNCH_BIN};
+    argv.insert(argv.end(), first.begin(), first.end());
+    argv.insert(argv.end(), {":", "-np", "1", RCAC_LAUNCH_BIN});
+    argv.insert(argv.end(), second.begin(), second.end());
+    return testing::spawn_process(argv, out);
+  };
+  std::vector<std::string> fresh_a = {"--actors", "1", "--run-dir", a}, fresh_b = {"--actors", "1", "--run-dir", b};
+  fresh_a.insert(fresh_a.end(), kTiny.begin(), kTiny.end());
+  fresh_b.insert(fresh_b.end(), kTiny.begin(), kTiny.end());
+  const pid_t mp = two_nodes(fresh_a, fresh_b, a + ".out");
+  auto control = attach_rank0(a);
+  ASSERT_TRUE(control);
+  std::vector<ipc::RankRow> rows;
+  ASSERT_TRUE(wait_until([&] { return (rows = control->ranks()).size() == 2 && rows[1].updates > 230; }, 120 * kSlow))
+      << slurp(a + ".out");
+  control.reset();
+  kill(mp, SIGUSR1);
+  ASSERT_EQ(wait_exit(mp, 60 * kSlow), 0) << slurp(a + ".out");
+  EXPECT_FALSE(fs::exists(a + "/rank-1"));
+  EXPECT_FALSE(fs::exists(b + "/config.yaml"));
+  ASSERT_TRUE(fs::exists(b + "/rank-1/config.yaml"));
+  ASSERT_EQ(newest_update(a), newest_update(b + "/rank-1"));
+  // Rank 1 stopped before writing its last (its newest removed): the ranks must go back to the update both hold.
+  const auto ck1 = learner::list_checkpoints(b + "/rank-1");
+  ASSERT_GE(ck1.size(), 2u);
+  fs::remove(ck1[0]);
+  fs::remove(fs::path(ck1[0]).replace_extension(".replay"));
+  const int64_t before = newest_update(b + "/rank-1");
+  ASSERT_LT(before, newest_update(a));
+
+  const pid_t again = two_nodes({"--resume", a}, {"--resume", b}, a + ".out2");
+  control = attach_rank0(a);
+  ASSERT_TRUE(control) << slurp(a + ".out2");
+  EXPECT_TRUE(wait_until([&] {
+    rows = control->ranks();
+    return rows.size() == 2 && rows[0].updates > static_cast<uint64_t>(before) + 30;
+  }, 120 * kSlow)) << slurp(a + ".out2");
+  control.reset();
+  kill(again, SIGUSR1);
+  EXPECT_EQ(wait_exit(again, 60 * kSlow), 0) << slurp(a + ".out2");
+  const std::string out = slurp(a + ".out2");
+  EXPECT_NE(out.find("rcac-launch: resuming from update " + std::to_string(before) +
+                     ", the newest checkpoint every rank holds"), std::string::npos) << out;
+  EXPECT_NE(slurp(b + "/rank-1/learner.log").find("(update " + std::to_string(before) + ")"), std::string::npos);
+  EXPECT_GT(newest_update(a), before);
+  EXPECT_EQ(newest_update(a), newest_update(b + "/rank-1"));
+  EXPECT_FALSE(fs::exists(a + "/rank-1"));
+  EXPECT_TRUE(no_segments(a) && no_segments(b));
+}
+
 // A run over two ranks ends with its final evaluation: rank 1 (no evaluator) no longer stops the learners when its
 // actors are done, so rank 0's evaluator writes the row at the end. Before: eval.csv's only row was the first one,
 // and rcac-compare's final statistics read it.
@@ -320,7 +379,9 @@ TEST_F(LaunchRanks, OneRanksFailureEndsTheRun) {
     const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_NE(status, 0) << slurp(dir + ".out");
     // The NaN is seen by both ranks in one update's mean: both stop with the agreed status 3, which mpirun returns.
-    if (std::string(k.name) == "nan") EXPECT_EQ(status, 3) << slurp(dir + ".out");
+    if (std::string(k.name) == "nan") {
+      EXPECT_EQ(status, 3) << slurp(dir + ".out");
+    }
     EXPECT_NE(status, -1) << "mpirun did not end: " << slurp(dir + ".out");
     if (status == -1) kill(mp, SIGKILL), wait_exit(mp, 10 * kSlow);
     EXPECT_LT(took, 90.0 * kSlow);  // the init burst (100 updates) and the run up to the fault included
@@ -354,7 +415,7 @@ TEST_F(LaunchRanks, CtrlCOnRcacMpirunStopsEveryRankCleanly) {
   control.reset();
   ASSERT_EQ(kill(-pid, SIGINT), 0);  // the whole foreground group, as a terminal does
   EXPECT_EQ(wait_exit(pid, 60 * kSlow), 0) << slurp(dir + ".out");
-  for (const std::string d : {dir, dir + "/rank-1"})
+  for (const std::string& d : {dir, dir + "/rank-1"})
     EXPECT_NE(slurp(d + "/learner.log").find("checkpoint (stop)"), std::string::npos) << d;
   EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));
   EXPECT_TRUE(wait_until([&] { return no_segments(dir); }, 20 * kSlow));

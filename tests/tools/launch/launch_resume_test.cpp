@@ -1,6 +1,6 @@
-// launch_resume_test.cpp — where a launched run resumes from, on checkpoint files written here: the newest update
-// every rank's folder holds, a rank folder that is not visible or no common update refused with what is wrong, and
-// a node's resume state refusing rcac-train's checkpoints and another rank count.
+// launch_resume_test.cpp — a node's resume state, on checkpoint files written here: rcac-train's checkpoints and
+// another rank count refused with what is wrong. (Over several ranks the update comes from the ranks' agreement:
+// resume_agreement_test.cpp.)
 #include "tools/launch/launch_resume.h"
 
 #include <gtest/gtest.h>
@@ -24,14 +24,6 @@ std::string fresh(const std::string& name) {
   return d;
 }
 
-void checkpoints(const std::string& dir, const std::vector<int64_t>& updates) {
-  for (int64_t u : updates) {
-    learner::Blobs b;
-    learner::put_pod(b, "counter", u);
-    learner::write_checkpoint(dir, u, b, 10);
-  }
-}
-
 std::string config_error(const std::function<void()>& f) {
   try {
     f();
@@ -39,20 +31,6 @@ std::string config_error(const std::function<void()>& f) {
     return e.what();
   }
   return "";
-}
-
-TEST(LaunchResume, TheNewestUpdateEveryRanksFolderHolds) {
-  const std::string d = fresh("common");
-  checkpoints(d, {100, 200, 300});
-  checkpoints(d + "/rank-1", {100, 200});
-  checkpoints(d + "/rank-2", {200, 300});
-  EXPECT_EQ(common_resume_update(d, 3), 200);
-  EXPECT_EQ(common_resume_update(d, 1), -1);  // one rank: its own newest, decided elsewhere
-  checkpoints(d + "/rank-3", {300});
-  EXPECT_NE(config_error([&] { common_resume_update(d, 4); }).find("no update has a checkpoint in every rank's"),
-            std::string::npos);
-  EXPECT_NE(config_error([&] { common_resume_update(d, 5); }).find(d + "/rank-4 does not exist or is not visible"),
-            std::string::npos);
 }
 
 TEST(LaunchResume, ACheckpointOfRcacTrainOrOfAnotherRankCountIsRefused) {

@@ -1,0 +1,138 @@
+// resume_agreement_test.cpp — the ranks' resume agreement over real pipes and real checkpoint files, the learner's
+// side in a thread and the other ranks emulated by the collective: the newest update every rank holds (a torn file
+// of this rank's skipped), told to the launcher and started on its "go"; the launcher giving up, no common update
+// (refused on both sides, the learner's end agreed), and a learner that ends without a word.
+#include "tools/launch/resume_agreement.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <climits>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/config.h"
+#include "learner/blob_io.h"
+#include "learner/checkpoint.h"
+
+namespace rcac::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string fresh(const std::string& name, const std::vector<int64_t>& updates) {
+  const std::string d = ::testing::TempDir() + "/resume_agreement_" + name + "_" + std::to_string(::getpid());
+  fs::remove_all(d);
+  fs::create_directories(d);
+  for (int64_t u : updates) {
+    learner::Blobs b;
+    learner::put_pod(b, "counter", u);
+    learner::write_checkpoint(d, u, b, 10);
+  }
+  return d;
+}
+
+// The collective as the other ranks answer it: the min of this rank's value and theirs, each of them giving its
+// newest update ≤ the previous round's result (common_checkpoint's protocol).
+struct OtherRanks {
+  std::vector<std::vector<int64_t>> held;
+  int64_t last = INT64_MAX;
+  int64_t operator()(int64_t mine) {
+    int64_t m = mine;
+    for (const auto& h : held) {
+      int64_t best = -1;
+      for (int64_t u : h)
+        if (u <= last) best = std::max(best, u);
+      m = std::min(m, best);
+    }
+    return last = m;
+  }
+};
+
+struct Side {
+  int64_t result = 99;
+  std::string why;
+};
+
+TEST(ResumeAgreement, TheNewestUpdateEveryRankHoldsIsToldAndTheLearnerStartsOnGo) {
+  const std::string d = fresh("agreed", {100, 200, 300});
+  // This rank's newest is torn (a rank killed while writing it): skipped, so 200 is the newest every rank holds.
+  fs::resize_file(learner::list_checkpoints(d).front(), 20);
+  OtherRanks others{{{100, 200, 300}, {200, 300}}};
+  AgreementPipes p = make_agreement_pipes();
+  Side learner;
+  std::thread t([&] {
+    learner.result = agree_resume_update(d, p.learner_in, p.learner_out, std::ref(others), &learner.why);
+  });
+  const int64_t u = wait_for_agreed_update(p.from_learner, [] { return true; });
+  EXPECT_EQ(u, 200);
+  tell_learner(p, true);
+  t.join();
+  EXPECT_EQ(learner.result, 200) << learner.why;
+}
+
+TEST(ResumeAgreement, ALauncherThatGivesUpEndsTheLearnerAlone) {
+  const std::string d = fresh("giveup", {100, 200});
+  OtherRanks others{{{100, 200}}};
+  AgreementPipes p = make_agreement_pipes();
+  Side learner;
+  std::thread t([&] {
+    learner.result = agree_resume_update(d, p.learner_in, p.learner_out, std::ref(others), &learner.why);
+  });
+  EXPECT_EQ(wait_for_agreed_update(p.from_learner, [] { return true; }), 200);
+  tell_learner(p, false);  // e.g. the checkpoint's rank count is not this run's: the launcher refused
+  t.join();
+  EXPECT_EQ(learner.result, -2);
+  EXPECT_NE(learner.why.find("did not start the run after the ranks agreed on update 200"), std::string::npos)
+      << learner.why;
+}
+
+TEST(ResumeAgreement, NoUpdateEveryRankHoldsIsRefusedOnBothSides) {
+  const std::string d = fresh("none", {100, 200});
+  OtherRanks others{{{300}}};
+  AgreementPipes p = make_agreement_pipes();
+  Side learner;
+  std::thread t([&] {
+    learner.result = agree_resume_update(d, p.learner_in, p.learner_out, std::ref(others), &learner.why);
+  });
+  std::string refused;
+  try {
+    wait_for_agreed_update(p.from_learner, [] { return true; });
+  } catch (const ConfigError& e) {
+    refused = e.what();
+  }
+  t.join();
+  tell_learner(p, false);
+  EXPECT_NE(refused.find("no update has an intact checkpoint in every rank's run folder (this rank's holds 2)"),
+            std::string::npos) << refused;
+  EXPECT_EQ(learner.result, -1);  // every rank ends here: the agreed end, no MPI_Abort
+}
+
+TEST(ResumeAgreement, ALearnerThatEndsWithoutAWordIsAnError) {
+  AgreementPipes p = make_agreement_pipes();
+  close_learner_ends(p);  // as a learner that died in MPI_Init leaves them
+  std::string err;
+  try {
+    wait_for_agreed_update(p.from_learner, [] { return true; });
+  } catch (const ConfigError&) {
+    err = "ConfigError";
+  } catch (const std::runtime_error& e) {
+    err = e.what();
+  }
+  tell_learner(p, false);
+  EXPECT_NE(err.find("the learner ended before the ranks agreed"), std::string::npos) << err;
+  // A learner still alive but silent: `alive` saying no ends the wait too.
+  AgreementPipes q = make_agreement_pipes();
+  int asked = 0;
+  EXPECT_THROW(wait_for_agreed_update(q.from_learner, [&] { return ++asked < 3; }), std::runtime_error);
+  EXPECT_EQ(asked, 3);
+  close_learner_ends(q);
+  tell_learner(q, false);
+}
+
+}  // namespace
+}  // namespace rcac::tools
