@@ -8,7 +8,8 @@ Checked on the build's own files:
     finishes, precision bf16 is refused naming the CPU, the fp32 conv tests pass;
   - on this machine, where it has AVX-512, the same build runs the direct kernels.
 Skipped (exit 77) in a build whose baseline already has AVX-512 (-march=native on this machine): there every
-function may use it.
+function may use it; skipped too where a check could not run (no qemu-user, or a CPU without AVX-512), after the
+others passed.
 
 usage: portable_build_test.py BIN_DIR TEST_DIR OBJECT...
 """
@@ -169,4 +170,10 @@ if __name__ == "__main__":
         print("this build's baseline has AVX-512 (-march with it): nothing to check", file=sys.stderr)
         sys.exit(SKIP)
     result = unittest.main(argv=[sys.argv[0], "-v"], exit=False).result
-    sys.exit(0 if result.wasSuccessful() else 1)
+    if not result.wasSuccessful():
+        sys.exit(1)
+    # A check that could not run here (no qemu-user, no AVX-512 on this CPU) makes the whole test "skipped" in
+    # ctest's summary, not "passed": the portable build was not shown to run on a CPU without AVX-512.
+    for case, why in result.skipped:
+        print(f"skipped: {case.id()}: {why}", file=sys.stderr)
+    sys.exit(SKIP if result.skipped else 0)
