@@ -4,9 +4,9 @@ add_executable(rcac-bench bench_main.cpp bench_env.cpp bench_nn.cpp bench_ipc.cp
                ${PROJECT_SOURCE_DIR}/tools/launch/child_process.cpp)
 target_link_libraries(rcac-bench PRIVATE rcac_actor rcac_ipc rcac_learner rcac_mpi CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(rcac-bench rcac-launch)
-# The bf16 peak loops in a file of their own, built with -mavx512bf16 (run only where cpuid says the CPU has it).
+# The bf16 peak loops in a file of their own, in an AVX-512 + AVX512-BF16 region (run only where cpuid says the CPU
+# has it), where the compiler knows the instruction.
 if(RCAC_HAVE_MAVX512BF16)
   target_sources(rcac-bench PRIVATE peak_loops_bf16.cpp)
-  set_source_files_properties(peak_loops_bf16.cpp PROPERTIES COMPILE_OPTIONS -mavx512bf16)
   target_compile_definitions(rcac-bench PRIVATE RCAC_BENCH_BF16_LOOPS)
 endif()

@@ -1,12 +1,10 @@
 // accumulator_sum.h — the one reduction the peak loops end with (peak_loops.cpp and peak_loops_bf16.cpp): their 24
-// vector accumulators summed into a double that the caller returns, so the compiler must run the loop. Internal
-// linkage only: the two files are built with different target flags and their copies must never be merged.
-// Benchmarks only.
+// vector accumulators summed into a double that the caller returns, so the compiler must run the loop. Included
+// only inside an AVX-512 region (common/nn/kernels/avx512_target.h), after <immintrin.h>; internal linkage only, so
+// no copy of it is ever merged with code outside a region. Benchmarks only.
 #pragma once
 
-#if defined(__AVX512F__)
-#include <immintrin.h>
-
+#if defined(RCAC_KERNELS_AVX512)
 namespace rcac::bench {
 namespace {
 

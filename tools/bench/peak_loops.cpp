@@ -1,23 +1,27 @@
 // peak_loops.cpp — the fp32 loops of peak_loops.h and the list of all loops (the bf16 ones live in
-// peak_loops_bf16.cpp, built with -mavx512bf16). Benchmarks only.
+// peak_loops_bf16.cpp). The loops are AVX-512 code inside a region (common/nn/kernels/avx512_target.h) whatever the
+// build's -march, listed only where this CPU has AVX-512 (and, for the bf16 ones, AVX512-BF16). Benchmarks only.
 #include "tools/bench/peak_loops.h"
 
-#if defined(__AVX512F__)
 #include <immintrin.h>
 
-#include "tools/bench/accumulator_sum.h"
-#endif
+#include "common/nn/kernels/avx512_target.h"
+#include "common/nn/kernels/conv3x3_avx512.h"
 
 namespace rcac::bench {
 
-#if defined(__AVX512F__) && defined(RCAC_BENCH_BF16_LOOPS)
+#if defined(RCAC_KERNELS_AVX512) && defined(RCAC_BENCH_BF16_LOOPS)
 double dp_registers(long steps);
 double dp_direct_mix(long steps);
 double dp_direct_mix_unaligned(long steps);
 #endif
 
+#if defined(RCAC_KERNELS_AVX512)
+RCAC_AVX512_BEGIN
+}  // namespace rcac::bench
+#include "tools/bench/accumulator_sum.h"
+namespace rcac::bench {
 namespace {
-#if defined(__AVX512F__)
 // 24 chains of FMAs on registers: acc = acc·a + b.
 double fma_registers(long steps) {
   __m512 acc[24];
@@ -29,12 +33,14 @@ double fma_registers(long steps) {
   }
   return sum_accumulators(acc);
 }
-#endif
 }  // namespace
+RCAC_REGION_END
+#endif
 
 std::vector<PeakLoop> peak_loops() {
   std::vector<PeakLoop> v;
-#if defined(__AVX512F__)
+#if defined(RCAC_KERNELS_AVX512)
+  if (!nn::avx512::available()) return v;
   v.push_back({"fp32 FMA, registers only (24 accumulators)", "vfmadd231ps", 24.0 * 16 * 2, false, fma_registers});
 #if defined(RCAC_BENCH_BF16_LOOPS)
   v.push_back({"bf16 dot product, registers only (24 accumulators)", "vdpbf16ps", 24.0 * 32 * 2, true, dp_registers});

@@ -1,14 +1,19 @@
-// peak_loops_bf16.cpp — the bf16 loops of peak_loops.h, on vdpbf16ps. Built with -mavx512bf16; called only where
-// the CPU has AVX512-BF16 (bench_peak.cpp asks bf16::missing_isa()). Nothing else may be compiled into this file.
+// peak_loops_bf16.cpp — the bf16 loops of peak_loops.h, on vdpbf16ps: AVX-512 + AVX512-BF16 code inside a region
+// (common/nn/kernels/avx512_target.h) whatever the build's -march; called only where the CPU has AVX512-BF16
+// (bench_peak.cpp asks bf16::missing_isa()). Nothing else may be compiled into this file.
 #include <immintrin.h>
 
 #include <cstdint>
 
-#include "tools/bench/accumulator_sum.h"
+#include "common/nn/kernels/avx512_target.h"
 
-#if !defined(__AVX512BF16__)
-#error "peak_loops_bf16.cpp must be built with -mavx512bf16"
+#if !defined(RCAC_KERNELS_AVX512)
+#error "peak_loops_bf16.cpp needs GCC's target regions (common/nn/kernels/avx512_target.h)"
 #endif
+
+RCAC_AVX512_BEGIN
+RCAC_BF16_BEGIN
+#include "tools/bench/accumulator_sum.h"
 
 namespace rcac::bench {
 
@@ -63,3 +68,5 @@ double dp_direct_mix(long steps) { return direct_mix<0>(steps); }
 double dp_direct_mix_unaligned(long steps) { return direct_mix<4>(steps); }
 
 }  // namespace rcac::bench
+RCAC_REGION_END
+RCAC_REGION_END
