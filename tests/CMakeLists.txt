@@ -78,6 +78,9 @@ rcac_test(tools_cpu_binding_test SOURCES tools/launch/cpu_binding_test.cpp ${PRO
 rcac_test(tools_launch_resume_test SOURCES tools/launch/launch_resume_test.cpp ${PROJECT_SOURCE_DIR}/tools/launch/launch_resume.cpp LABEL unit LIBS rcac_learner)
 rcac_test(tools_resume_agreement_test SOURCES tools/launch/resume_agreement_test.cpp
           ${PROJECT_SOURCE_DIR}/tools/launch/resume_agreement.cpp LABEL unit LIBS rcac_learner)
+rcac_test(tools_early_learner_test SOURCES tools/launch/early_learner_test.cpp
+          ${PROJECT_SOURCE_DIR}/tools/launch/early_learner.cpp ${PROJECT_SOURCE_DIR}/tools/launch/resume_agreement.cpp
+          ${PROJECT_SOURCE_DIR}/tools/launch/child_process.cpp LABEL unit LIBS rcac_learner)
 rcac_test(tools_format_test SOURCES tools/cli/format_test.cpp LABEL unit)
 rcac_test(tools_winograd_tiles_test SOURCES tools/bench/winograd_tiles_test.cpp
           ${PROJECT_SOURCE_DIR}/tools/bench/winograd_tiles.cpp LABEL unit)

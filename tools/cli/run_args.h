@@ -59,7 +59,9 @@ struct RunArgs {
         throw ConfigError("--resume takes the run's own config.yaml; change resumable keys with --set");
       const bool own = !rank_folder.empty() && std::filesystem::exists(rank_folder + "/config.yaml");
       const std::string saved = (own ? rank_folder : resume) + "/config.yaml";
-      if (!std::filesystem::exists(saved)) throw ConfigError("cannot resume: " + saved + " does not exist");
+      if (!std::filesystem::exists(saved))
+        throw ConfigError("cannot resume: " + (rank_folder.empty() ? saved : rank_folder + "/config.yaml (nor " +
+                                                                            saved + ")") + " does not exist");
       // defaults.yaml first: a key added to rcac after the run was made takes its default.
       apply_file(c, configs_dir() + "/defaults.yaml", true);
       apply_file(c, saved, false);

@@ -45,11 +45,9 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& out_file, c
   return pid;
 }
 
-Exit reap_any() {
-  int st = 0;
-  const pid_t pid = waitpid(-1, &st, WNOHANG);
+namespace {
+Exit decoded(pid_t pid, int st) {
   Exit e;
-  if (pid <= 0) return e;
   e.pid = pid;
   if (WIFSIGNALED(st)) {
     e.signaled = true, e.signal = WTERMSIG(st), e.status = 128 + e.signal;
@@ -57,6 +55,20 @@ Exit reap_any() {
     e.status = WEXITSTATUS(st);
   }
   return e;
+}
+}  // namespace
+
+Exit reap_any() {
+  int st = 0;
+  const pid_t pid = waitpid(-1, &st, WNOHANG);
+  return pid > 0 ? decoded(pid, st) : Exit{};
+}
+
+bool reap(pid_t pid, Exit* e) {
+  int st = 0;
+  if (pid <= 0 || waitpid(pid, &st, WNOHANG) != pid) return false;
+  *e = decoded(pid, st);
+  return true;
 }
 
 std::string describe(const Exit& e) {

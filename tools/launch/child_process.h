@@ -26,6 +26,8 @@ struct Exit {
 };
 // Reaps one exited child without blocking; pid 0 when none has exited.
 Exit reap_any();
+// Reaps `pid` if it has exited (true, *e filled), without blocking.
+bool reap(pid_t pid, Exit* e);
 // "exit status N" or "killed by signal SIGKILL"
 std::string describe(const Exit& e);
 

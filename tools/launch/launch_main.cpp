@@ -54,7 +54,10 @@ int main(int argc, char** argv) {
       o.run_dir = "runs/" + o.config.task + "-" + o.config.mode + "-s" + std::to_string(o.config.seed) + "-" + stamp;
     }
   } catch (const rcac::ConfigError& e) {
-    std::fprintf(stderr, "rcac-launch: %s\n", e.what());
+    if (o.ranks > 1)
+      std::fprintf(stderr, "rcac-launch (rank %d): %s\n", o.rank, e.what());
+    else
+      std::fprintf(stderr, "rcac-launch: %s\n", e.what());
     return 2;
   }
   if (print_config) {

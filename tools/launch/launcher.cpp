@@ -4,7 +4,6 @@
 #include "tools/launch/launcher.h"
 
 #include <sys/statvfs.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -38,7 +37,7 @@
 #include "tools/launch/child_process.h"
 #include "tools/launch/cpu_binding.h"
 #include "tools/launch/launch_resume.h"
-#include "tools/launch/resume_agreement.h"
+#include "tools/launch/early_learner.h"
 #include "tools/cli/format.h"
 #include "tools/cli/run_files.h"
 #include "tools/launch/segment_guard.h"
@@ -234,71 +233,6 @@ std::vector<std::string> learner_argv(const std::string& bin, const std::string&
   if (resume && resume_at >= 0) argv.insert(argv.end(), {"--resume-at", std::to_string(resume_at)});
   return argv;
 }
-
-// Over several ranks resumed: the node's learner, started before the segments, agrees with the other ranks' on the
-// update to resume from (resume_agreement.h). Until the launcher says "go" it owns the learner: a launcher that
-// gives up closes the pipe, and the learner (this rank alone) ends the job; it is reaped here.
-class EarlyLearner {
- public:
-  EarlyLearner(const std::string& bin, const std::string& dir, const std::string& run_id) : dir_(dir) {
-    pipes_ = make_agreement_pipes();
-    auto argv = learner_argv(bin, dir, run_id, true, -1);
-    argv.insert(argv.end(), {"--resume-agree",
-                             std::to_string(pipes_.learner_in) + "," + std::to_string(pipes_.learner_out)});
-    try {
-      pid_ = spawn(argv, dir + "/learner.out", {pipes_.learner_in, pipes_.learner_out});
-    } catch (...) {
-      close_learner_ends(pipes_);
-      tell_learner(pipes_, false);
-      throw;
-    }
-    close_learner_ends(pipes_);
-  }
-  EarlyLearner(const EarlyLearner&) = delete;
-  EarlyLearner& operator=(const EarlyLearner&) = delete;
-  ~EarlyLearner() {
-    if (pid_ <= 0) return;
-    tell_learner(pipes_, false);
-    for (int i = 0; i < 100 && ::waitpid(pid_, nullptr, WNOHANG) == 0; ++i)  // it ends the job and itself
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    if (::waitpid(pid_, nullptr, WNOHANG) == 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  // The agreed update; throws (ConfigError: no update is every rank's; std::runtime_error: the learner ended).
-  int64_t agreed_update() {
-    Exit ended;
-    try {
-      return wait_for_agreed_update(pipes_.from_learner, [&] {
-        int st = 0;
-        if (::waitpid(pid_, &st, WNOHANG) != pid_) return true;
-        ended.pid = pid_, ended.signaled = WIFSIGNALED(st);
-        ended.signal = ended.signaled ? WTERMSIG(st) : 0;
-        ended.status = ended.signaled ? 128 + ended.signal : WEXITSTATUS(st);
-        pid_ = 0;
-        return false;
-      });
-    } catch (const ConfigError&) {
-      throw;
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error(std::string(e.what()) + (ended.pid ? " (" + describe(ended) + ")" : "") + "; see " +
-                               dir_ + "/learner.out");
-    }
-  }
-  // The segments exist: the learner attaches; the supervisor owns it from here.
-  pid_t go() {
-    tell_learner(pipes_, true);
-    const pid_t p = pid_;
-    pid_ = 0;
-    return p;
-  }
-
- private:
-  std::string dir_;
-  AgreementPipes pipes_;
-  pid_t pid_ = 0;
-};
 
 // 3–5. The run's children from spawn to stop: starts them, then supervises (reaps, restarts actors with back-off,
 // notices the end, the time limit and signals, shows the status line) until every child has ended, through one
@@ -661,8 +595,21 @@ int run_launch(const LaunchOptions& opts) {
     if (o.resume) {
       int64_t common = -1;
       if (N > 1) {
-        early = std::make_unique<EarlyLearner>(bin, dir, run_id);
-        common = early->agreed_update();
+        // The node's learner agrees on the update with the other ranks' before the segments exist.
+        early = std::make_unique<EarlyLearner>(learner_argv(bin, dir, run_id, true, -1), dir + "/learner.out");
+        try {
+          common = early->agreed_update();
+        } catch (const ConfigError&) {
+          // No update every rank holds: where this rank's own checkpoint names another rank count (a resume over
+          // more ranks than the run had), that is the refusal to give; read only on this failure.
+          try {
+            (void)read_resume_state(c, dir, N, -1, [](const std::string&) {});
+          } catch (const ConfigError&) {
+            throw;
+          } catch (const std::exception&) {  // none of its own either: the agreement's message says so
+          }
+          throw;
+        }
       }
       rs = read_resume_state(c, dir, N, common, [&](const std::string& m) { con.say(spdlog::level::warn, m); });
       if (common >= 0 && common != learner::checkpoint_update(learner::list_checkpoints(dir).front())) {
@@ -675,6 +622,9 @@ int run_launch(const LaunchOptions& opts) {
       truncate_csv(dir + "/eval.csv", 0, static_cast<int64_t>(rs.agent_steps) * N * c.action_repeat);
     }
     write_text(dir + "/config.yaml", to_yaml(c));
+  } catch (const EarlyLearner::LearnerGone& e) {
+    con.say(spdlog::level::err, e.what());
+    return 1;
   } catch (const std::exception& e) {
     con.say(spdlog::level::err, e.what());
     return 2;

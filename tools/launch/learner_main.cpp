@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   // Before the configuration, which the launcher writes after this agreement (its segments need the update).
   if (!agree.empty()) {
     std::string why;
-    int64_t u = -2;
+    int64_t u = -2;  // -2: an error of this rank alone (MPI failed)
     try {
       const MPI_Comm comm = mpi.comm();
       const bool many = mpi.active() && mpi.ranks() > 1;
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
     }
     if (u < 0) {
       std::fprintf(stderr, "rcac-learner: %s\n", why.c_str());
-      return mpi.finish(2, u == -1, "rcac-learner");  // -1: every rank ends here; else this rank alone
+      return mpi.finish(u == -1 ? 2 : 1, u == -1, "rcac-learner");  // -1: every rank ends here, agreed
     }
     o.resume_at = u;
   }

@@ -4,8 +4,10 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -21,16 +23,30 @@ void close_fd(int& fd) {
   fd = -1;
 }
 
-// Writes all of `s` (a short line: one write, retried on EINTR). False where the reader is gone.
+// Writes all of `s` (a short line, retried on EINTR). False where the reader is gone — without the SIGPIPE that
+// would kill the writer: blocked for the write, and the one it raised taken back.
 bool write_line(int fd, const std::string& s) {
+  sigset_t pipe_only, before;
+  sigemptyset(&pipe_only);
+  sigaddset(&pipe_only, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &pipe_only, &before);
   size_t at = 0;
+  bool ok = true;
   while (at < s.size()) {
     const ssize_t n = ::write(fd, s.data() + at, s.size() - at);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
+    if (n <= 0) {
+      if (n < 0 && errno == EPIPE) {
+        const timespec now{0, 0};
+        (void)sigtimedwait(&pipe_only, nullptr, &now);
+      }
+      ok = false;
+      break;
+    }
     at += static_cast<size_t>(n);
   }
-  return true;
+  pthread_sigmask(SIG_SETMASK, &before, nullptr);
+  return ok;
 }
 
 // Reads one line (without its '\n'); false at end of file or an error before it, or once `alive` (asked every
@@ -95,7 +111,7 @@ int64_t wait_for_agreed_update(int from_learner, const std::function<bool()>& al
 }
 
 void tell_learner(AgreementPipes& p, bool go) {
-  if (go) (void)write_line(p.to_learner, "go\n");  // a learner gone by now is seen by the supervisor
+  if (p.to_learner >= 0) (void)write_line(p.to_learner, go ? "go\n" : "no\n");  // a learner gone: its supervisor sees
   close_fd(p.to_learner);
   close_fd(p.from_learner);
 }
@@ -113,14 +129,17 @@ int64_t agree_resume_update(const std::string& run_dir, int in, int out,
            std::to_string(mine.size()) + ")";
     return -1;
   }
+  // The launchers' answers, agreed too: a rank whose launcher refused (or died) ends every rank at the same point,
+  // an agreed exit, never a lone one that would take the job down with MPI_Abort.
   std::string line;
-  if (!told || !read_line(in, &line, nullptr) || line != "go") {
-    ::close(in);
-    *why = "the launcher did not start the run after the ranks agreed on update " + std::to_string(common) +
-           " (see launch.log)";
-    return -2;
-  }
+  const bool go_here = told && read_line(in, &line, nullptr) && line == "go";
   ::close(in);
+  const bool go_everywhere = min_over_ranks(go_here ? 1 : 0) == 1;
+  if (!go_everywhere) {
+    *why = std::string(go_here ? "another rank's launcher" : "this rank's launcher") + " did not start the run after "
+           "the ranks agreed on update " + std::to_string(common) + " (its console or launch.log says why)";
+    return -1;
+  }
   return common;
 }
 

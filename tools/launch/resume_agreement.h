@@ -2,8 +2,9 @@
 // other's folders: each rank's learner (the node's MPI process; its launcher is not one) lists the intact
 // checkpoints of its own folder, the learners agree over MPI on the newest update every rank holds, and each tells
 // its launcher over a pipe, before the launcher creates the node's segments from that checkpoint; the launcher then
-// says "go" and the learner attaches. One line each way. So a run folder may be node-local or shared, and a resume
-// reads each rank's files on its own node only. Never touches a checkpoint file beyond reading it.
+// says "go" (or "no": it refused) and the learners agree on that too, so a refusal on any rank ends every rank the
+// same way. One line each way. So a run folder may be node-local or shared, and a resume reads each rank's files on
+// its own node only. Never touches a checkpoint file beyond reading it.
 #pragma once
 
 #include <sys/types.h>
@@ -28,13 +29,13 @@ void close_learner_ends(AgreementPipes& p);
 // is every rank's (every rank's launcher says so), std::runtime_error where the learner ended first (its status in
 // the message; see learner.out) or wrote something else. `alive` is asked every 100 ms.
 int64_t wait_for_agreed_update(int from_learner, const std::function<bool()>& alive);
-// Launcher: the segments are there (the learner may attach), or — false — the launcher gave up (closes the pipe).
+// Launcher: the segments are there (the learner may attach), or — false — the launcher refused; closes the pipes.
 void tell_learner(AgreementPipes& p, bool go);
 
 // Learner: agrees with the other ranks (min_over_ranks: a collective) on the newest update every rank's run folder
-// holds an intact checkpoint of, tells the launcher, and waits for its answer. Returns the update (≥ 0), or -1
-// where no update is every rank's (every rank returns -1 at the same point: an agreed end), or -2 where the launcher
-// gave up after the agreement (this rank ends alone). `why` says which.
+// holds an intact checkpoint of, tells the launcher, waits for its answer, and agrees on the answers. Returns the
+// update (≥ 0), or -1 where no update is every rank's or some rank's launcher did not say "go" (every rank returns
+// -1 at the same point: an agreed end). `why` says which.
 int64_t agree_resume_update(const std::string& run_dir, int in, int out,
                             const std::function<int64_t(int64_t)>& min_over_ranks, std::string* why);
 

@@ -297,6 +297,20 @@ TEST_F(LaunchRanks, RanksInNodeLocalFoldersResumeFromTheUpdateTheyAgreeOn) {
   EXPECT_EQ(newest_update(a), newest_update(b + "/rank-1"));
   EXPECT_FALSE(fs::exists(a + "/rank-1"));
   EXPECT_TRUE(no_segments(a) && no_segments(b));
+  // A rank whose folder holds no checkpoint (a new node's disk): every rank says so and the job exits 2, agreed —
+  // no MPI_Abort.
+  const std::string away = b + "-away";
+  fs::create_directories(away);
+  for (const auto& f : learner::list_checkpoints(b + "/rank-1")) fs::rename(f, away + "/" + fs::path(f).filename().string());
+  const pid_t none = two_nodes({"--resume", a}, {"--resume", b}, a + ".out3");
+  EXPECT_EQ(wait_exit(none, 60 * kSlow), 2) << slurp(a + ".out3");
+  const std::string out3 = slurp(a + ".out3");
+  EXPECT_NE(out3.find("rcac-launch (rank 1): no update has an intact checkpoint in every rank's run folder (this "
+                      "rank's holds 0)"), std::string::npos) << out3;
+  EXPECT_NE(out3.find("rcac-launch: no update has an intact checkpoint in every rank's run folder"),
+            std::string::npos) << out3;
+  EXPECT_EQ(out3.find("MPI_ABORT"), std::string::npos) << out3;
+  EXPECT_TRUE(no_segments(a) && no_segments(b));
 }
 
 // A run over two ranks ends with its final evaluation: rank 1 (no evaluator) no longer stops the learners when its

@@ -1,7 +1,7 @@
 // resume_agreement_test.cpp — the ranks' resume agreement over real pipes and real checkpoint files, the learner's
 // side in a thread and the other ranks emulated by the collective: the newest update every rank holds (a torn file
-// of this rank's skipped), told to the launcher and started on its "go"; the launcher giving up, no common update
-// (refused on both sides, the learner's end agreed), and a learner that ends without a word.
+// of this rank's skipped), told to the launcher and started on its "go"; a launcher refusing after the agreement,
+// here or on another rank, and no common update (both ends agreed), and a learner that ends without a word.
 #include "tools/launch/resume_agreement.h"
 
 #include <gtest/gtest.h>
@@ -37,11 +37,15 @@ std::string fresh(const std::string& name, const std::vector<int64_t>& updates) 
 }
 
 // The collective as the other ranks answer it: the min of this rank's value and theirs, each of them giving its
-// newest update ≤ the previous round's result (common_checkpoint's protocol).
+// newest update ≤ the previous round's result (common_checkpoint's protocol) until the rounds agree, then its
+// launcher's go (1) or no (0).
 struct OtherRanks {
   std::vector<std::vector<int64_t>> held;
+  int64_t go = 1;
   int64_t last = INT64_MAX;
+  bool agreed = false;
   int64_t operator()(int64_t mine) {
+    if (agreed) return std::min(mine, go);
     int64_t m = mine;
     for (const auto& h : held) {
       int64_t best = -1;
@@ -49,6 +53,7 @@ struct OtherRanks {
         if (u <= last) best = std::max(best, u);
       m = std::min(m, best);
     }
+    agreed = m == last;
     return last = m;
   }
 };
@@ -75,20 +80,25 @@ TEST(ResumeAgreement, TheNewestUpdateEveryRankHoldsIsToldAndTheLearnerStartsOnGo
   EXPECT_EQ(learner.result, 200) << learner.why;
 }
 
-TEST(ResumeAgreement, ALauncherThatGivesUpEndsTheLearnerAlone) {
-  const std::string d = fresh("giveup", {100, 200});
-  OtherRanks others{{{100, 200}}};
-  AgreementPipes p = make_agreement_pipes();
-  Side learner;
-  std::thread t([&] {
-    learner.result = agree_resume_update(d, p.learner_in, p.learner_out, std::ref(others), &learner.why);
-  });
-  EXPECT_EQ(wait_for_agreed_update(p.from_learner, [] { return true; }), 200);
-  tell_learner(p, false);  // e.g. the checkpoint's rank count is not this run's: the launcher refused
-  t.join();
-  EXPECT_EQ(learner.result, -2);
-  EXPECT_NE(learner.why.find("did not start the run after the ranks agreed on update 200"), std::string::npos)
-      << learner.why;
+// A launcher that refuses after the agreement (its checkpoint of another rank count, a full /dev/shm), here or on
+// another rank: every learner ends at the same point (-1, an agreed exit: no MPI_Abort banner for a refusal).
+TEST(ResumeAgreement, ALauncherThatRefusesAfterTheAgreementEndsEveryRankTheSameWay) {
+  for (const bool here : {true, false}) {
+    const std::string d = fresh(here ? "refused_here" : "refused_there", {100, 200});
+    OtherRanks others{{{100, 200}}, here ? 1 : 0};
+    AgreementPipes p = make_agreement_pipes();
+    Side learner;
+    std::thread t([&] {
+      learner.result = agree_resume_update(d, p.learner_in, p.learner_out, std::ref(others), &learner.why);
+    });
+    EXPECT_EQ(wait_for_agreed_update(p.from_learner, [] { return true; }), 200);
+    tell_learner(p, !here);
+    t.join();
+    EXPECT_EQ(learner.result, -1) << here;
+    EXPECT_NE(learner.why.find(std::string(here ? "this rank's" : "another rank's") +
+                               " launcher did not start the run after the ranks agreed on update 200"),
+              std::string::npos) << learner.why;
+  }
 }
 
 TEST(ResumeAgreement, NoUpdateEveryRankHoldsIsRefusedOnBothSides) {
