@@ -1,5 +1,6 @@
 # rcac_common: code shared by every process that depends on nothing else of ours.
 add_library(rcac_common
+  build_id.cpp
   config.cpp
   coverage.cpp
   eval_csv.cpp
