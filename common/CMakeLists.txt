@@ -1,6 +1,5 @@
 # rcac_common: code shared by every process that depends on nothing else of ours.
 add_library(rcac_common
-  build_id.cpp
   config.cpp
   coverage.cpp
   eval_csv.cpp

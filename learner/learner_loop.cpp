@@ -13,7 +13,6 @@
 #include <memory>
 #include <optional>
 
-#include "common/build_id.h"
 #include "common/logging.h"
 #include "common/nn/parallel.h"
 #include "common/stop_signals.h"
@@ -75,7 +74,6 @@ std::string start_up_lines(const TrainConfig& c) {
   s += "layout.control=" + std::to_string(ipc::kControlLayoutVersion) + "\n";
   s += "layout.replay=" + std::to_string(ipc::kReplayLayoutVersion) + "\n";
   s += "layout.weights=" + std::to_string(ipc::kWeightsLayoutVersion) + "\n";
-  s += "build=" + build_id() + "\n";  // last: a configuration key that differs is the clearer message
   return s;
 }
 

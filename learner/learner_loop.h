@@ -44,8 +44,8 @@ int run_learner_process(const LearnerProcessOptions& o);
 // action) with no checkpoint. run_learner_process installs them too.
 void install_learner_stop_handlers();
 // What every rank of a run must agree on before the first update (RankGroup::compare_lines): the configuration, key
-// by key, the layouts of the segments and checkpoints this build writes, and the build itself (its executable's
-// hash, common/build_id.h). rcac-launch's learners and rcac-train's ranks compare it.
+// by key, and the layouts of the segments and checkpoints this build writes. rcac-launch's learners and rcac-train's
+// ranks compare it.
 std::string start_up_lines(const TrainConfig& c);
 
 }  // namespace rcac::learner

@@ -587,30 +587,6 @@ TEST(TrainRanks, RanksWithAnotherConfigurationAreRefusedNamingTheKey) {
   EXPECT_TRUE(learner::list_checkpoints(d).empty());
 }
 
-// Ranks that run two builds (here: a copy of rcac-train with bytes appended past its ELF image, which runs the same
-// but is another file — as a node's older copy or a build for another CPU would be) are refused at start, naming
-// the build. Before, the ranks compared the configuration and layouts only and trained on.
-TEST(TrainRanks, RanksThatRunAnotherBuildAreRefused) {
-  const std::string d = fresh("train_ranks_build");
-  const std::string other = d + "-bin/rcac-train";
-  fs::create_directories(d + "-bin");
-  fs::copy_file(RCAC_TRAIN_BIN, other, fs::copy_options::overwrite_existing);
-  {
-    std::ofstream tail(other, std::ios::app | std::ios::binary);
-    tail << "another build";
-  }
-  fs::permissions(other, fs::perms::owner_all);
-  const std::string common = " --mode rcac --run-dir " + d + kTiny + " --set num_env_steps=2000 --quiet";
-  const Result r = testing::run_command(
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=0 "
-      "timeout -k 10 " + std::to_string(120 * kSlow) + " " + std::string(RCAC_MPIEXEC) + " --oversubscribe -np 1 " +
-      RCAC_TRAIN_BIN + common + " : -np 1 " + other + common + " 2>&1");
-  EXPECT_EQ(r.status, 2) << r.out;
-  EXPECT_NE(r.out.find("the configuration differs from rank 0's on rank(s) 1: 'build' is "), std::string::npos)
-      << r.out;
-  EXPECT_TRUE(learner::list_checkpoints(d).empty());
-}
-
 // After a resume the ranks compare the learner's state hash, not only the update: rank 1's checkpoint of the common
 // update holding another state of the learner's noise generator (one bit of it, the file rewritten whole and intact)
 // is refused on every rank before any update. Before, the ranks went on from two states without a word.
