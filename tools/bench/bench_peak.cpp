@@ -12,6 +12,7 @@
 
 #include "common/nn/bf16.h"
 #include "tools/bench/bench_common.h"
+#include "common/nn/kernels/conv3x3_avx512.h"
 #include "tools/bench/peak_loops.h"
 
 namespace rcac::bench {
@@ -86,7 +87,9 @@ void add_peak_command(CLI::App& app) {
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->callback([o] {
     const std::vector<PeakRate> p = measure_peaks(o->threads, o->seconds);
-    if (p.empty()) throw std::runtime_error("this build has no AVX-512 loops to time");
+    if (p.empty())
+      throw std::runtime_error(nn::avx512::built() ? "this CPU (" + machine_line() + ") has no AVX-512: no loop to time"
+                                                   : "this build has no AVX-512 loops to time (a GCC x86-64 build has)");
     const double base = p.front().one_thread;
     if (o->json) {
       nlohmann::json j{{"machine", machine_line()}, {"threads", o->threads}, {"loops", nlohmann::json::array()}};

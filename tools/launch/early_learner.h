@@ -1,7 +1,7 @@
 // early_learner.h — rcac-launch's side of the ranks' resume agreement (resume_agreement.h): the node's learner
 // started before the segments, with the agreement's pipes, waited on for the update every rank holds, then handed
-// to the supervisor ("go") or refused ("no"; the learners agree on that too, and this one is reaped here). Never
-// reads a checkpoint itself and never leaves the learner running unowned.
+// to the supervisor ("go", once every rank's launcher said so) or refused ("no"; the learners agree on that too,
+// and this one is reaped here). Never reads a checkpoint itself and never leaves the learner running unowned.
 #pragma once
 
 #include <sys/types.h>
@@ -25,17 +25,22 @@ class EarlyLearner {
   EarlyLearner(std::vector<std::string> argv, const std::string& out_file);
   EarlyLearner(const EarlyLearner&) = delete;
   EarlyLearner& operator=(const EarlyLearner&) = delete;
-  // Not handed over: "no" to the learner, which ends with every rank; reaped within 10 s (else SIGKILLed).
+  // Not handed over: "no" to the learner, which ends with every rank once all have answered; reaped (SIGKILLed
+  // past 600 s).
   ~EarlyLearner();
   // The agreed update. Throws ConfigError (no update every rank holds) or LearnerGone (its status, out_file named).
   int64_t agreed_update();
-  // The segments exist: "go"; the supervisor owns the learner (its pid) from here.
+  // The segments exist: "go", and every rank's answer. Returns the learner's pid, the supervisor's from here; throws
+  // ConfigError where another rank's launcher refused (every rank stops) or LearnerGone.
   pid_t go();
 
  private:
+  bool alive() const;
+  std::string gone_message(const std::string& what);
   std::string out_file_;
   AgreementPipes pipes_;
   pid_t pid_ = 0;
+  int64_t update_ = -1;
 };
 
 }  // namespace rcac::tools

@@ -641,8 +641,20 @@ int run_launch(const LaunchOptions& opts) {
     con.say(spdlog::level::err, std::string("cannot create the run's segments: ") + e.what());
     return 2;
   }
+  pid_t agreed_learner = 0;  // over several ranks resumed: started once every rank's launcher said "go"
+  if (early) {
+    try {
+      agreed_learner = early->go();
+    } catch (const EarlyLearner::LearnerGone& e) {
+      con.say(spdlog::level::err, e.what());
+      return 1;
+    } catch (const ConfigError& e) {
+      con.say(spdlog::level::err, e.what());
+      return 2;
+    }
+  }
   Supervisor run(o, run_id, bin, seg, con, *log, rs.path, rs.at_most);
-  run.spawn_all(early ? early->go() : 0);
+  run.spawn_all(agreed_learner);
   const int status = run.supervise();
   run.report_end();
   return status;

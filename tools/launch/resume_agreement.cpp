@@ -54,13 +54,15 @@ bool write_line(int fd, const std::string& s) {
 // (EINTR is retried): the run stops once it has started.
 bool read_line(int fd, std::string* line, const std::function<bool()>& alive) {
   line->clear();
+  bool gone = false;  // the writer has ended: what it wrote before is still read, then no more is waited for
   for (;;) {
     pollfd p{fd, POLLIN, 0};
-    const int r = ::poll(&p, 1, alive ? 100 : -1);
+    const int r = ::poll(&p, 1, gone ? 0 : alive ? 100 : -1);
     if (r < 0 && errno == EINTR) continue;
     if (r < 0) return false;
     if (r == 0) {
-      if (!alive()) return false;
+      if (gone) return false;
+      gone = !alive();
       continue;
     }
     char ch = 0;
@@ -111,9 +113,24 @@ int64_t wait_for_agreed_update(int from_learner, const std::function<bool()>& al
 }
 
 void tell_learner(AgreementPipes& p, bool go) {
-  if (p.to_learner >= 0) (void)write_line(p.to_learner, go ? "go\n" : "no\n");  // a learner gone: its supervisor sees
+  if (p.to_learner >= 0) (void)write_line(p.to_learner, go ? "go\n" : "no\n");  // a learner gone: seen next
+  close_fd(p.to_learner);
+}
+
+bool every_rank_started(AgreementPipes& p, const std::function<bool()>& alive) {
+  std::string line;
+  const bool read = read_line(p.from_learner, &line, alive);
+  close_fd(p.from_learner);
+  if (read && line == "started") return true;
+  if (read && line == "stopped") return false;
+  throw std::runtime_error(read ? "the learner said '" + line + "' where the ranks' start was expected"
+                                : "the learner ended before the ranks agreed to start");
+}
+
+void close_pipes(AgreementPipes& p) {
   close_fd(p.to_learner);
   close_fd(p.from_learner);
+  close_learner_ends(p);
 }
 
 int64_t agree_resume_update(const std::string& run_dir, int in, int out,
@@ -123,18 +140,21 @@ int64_t agree_resume_update(const std::string& run_dir, int in, int out,
   const int64_t common = learner::common_checkpoint(mine, min_over_ranks);
   const bool told = write_line(out, common >= 0 ? "update " + std::to_string(common) + "\n"
                                                 : "none " + std::to_string(mine.size()) + "\n");
-  ::close(out);
   if (common < 0) {
+    ::close(out), ::close(in);
     *why = "no update has an intact checkpoint in every rank's run folder (this rank's holds " +
            std::to_string(mine.size()) + ")";
     return -1;
   }
   // The launchers' answers, agreed too: a rank whose launcher refused (or died) ends every rank at the same point,
-  // an agreed exit, never a lone one that would take the job down with MPI_Abort.
+  // an agreed exit, never a lone one that would take the job down with MPI_Abort; each launcher hears the outcome
+  // before it starts anything.
   std::string line;
   const bool go_here = told && read_line(in, &line, nullptr) && line == "go";
   ::close(in);
   const bool go_everywhere = min_over_ranks(go_here ? 1 : 0) == 1;
+  (void)write_line(out, go_everywhere ? "started\n" : "stopped\n");
+  ::close(out);
   if (!go_everywhere) {
     *why = std::string(go_here ? "another rank's launcher" : "this rank's launcher") + " did not start the run after "
            "the ranks agreed on update " + std::to_string(common) + " (its console or launch.log says why)";

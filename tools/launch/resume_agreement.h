@@ -2,9 +2,10 @@
 // other's folders: each rank's learner (the node's MPI process; its launcher is not one) lists the intact
 // checkpoints of its own folder, the learners agree over MPI on the newest update every rank holds, and each tells
 // its launcher over a pipe, before the launcher creates the node's segments from that checkpoint; the launcher then
-// says "go" (or "no": it refused) and the learners agree on that too, so a refusal on any rank ends every rank the
-// same way. One line each way. So a run folder may be node-local or shared, and a resume reads each rank's files on
-// its own node only. Never touches a checkpoint file beyond reading it.
+// says "go" (or "no": it refused), the learners agree on that too and each tells its launcher "started" or
+// "stopped" before the launcher starts anything, so a refusal on any rank ends every rank the same way. So a run
+// folder may be node-local or shared, and a resume reads each rank's files on its own node only. Never touches a
+// checkpoint file beyond reading it.
 #pragma once
 
 #include <sys/types.h>
@@ -29,8 +30,15 @@ void close_learner_ends(AgreementPipes& p);
 // is every rank's (every rank's launcher says so), std::runtime_error where the learner ended first (its status in
 // the message; see learner.out) or wrote something else. `alive` is asked every 100 ms.
 int64_t wait_for_agreed_update(int from_learner, const std::function<bool()>& alive);
-// Launcher: the segments are there (the learner may attach), or — false — the launcher refused; closes the pipes.
+// Launcher: the segments are there (the learner may attach), or — false — the launcher refused; closes its pipe to
+// the learner.
 void tell_learner(AgreementPipes& p, bool go);
+// Launcher, after "go": true where every rank's launcher said "go" (the learner attaches), false where one refused
+// (the learner ends, agreed with every rank). Throws std::runtime_error where the learner ended first. Closes the
+// pipe from the learner.
+bool every_rank_started(AgreementPipes& p, const std::function<bool()>& alive);
+// Every descriptor still open.
+void close_pipes(AgreementPipes& p);
 
 // Learner: agrees with the other ranks (min_over_ranks: a collective) on the newest update every rank's run folder
 // holds an intact checkpoint of, tells the launcher, waits for its answer, and agrees on the answers. Returns the

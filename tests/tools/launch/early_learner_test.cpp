@@ -1,10 +1,12 @@
 // early_learner_test.cpp — rcac-launch's side of the resume agreement with a real child process (a bash script in
-// the learner's place, given the same --resume-agree IN,OUT): the agreed update read and "go" handed over; a
-// learner that ends without a word reported with its exit status (LearnerGone, not a refusal); a launcher that
-// refuses says "no" and reaps the learner.
+// the learner's place, given the same --resume-agree IN,OUT): the agreed update read and "go" handed over once every
+// rank started; another rank's refusal heard before anything starts; a learner that ends without a word reported
+// with its exit status (LearnerGone, not a refusal); a launcher that refuses says "no" and reaps the learner.
 #include "tools/launch/early_learner.h"
 
 #include <gtest/gtest.h>
+
+#include "common/config.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -43,7 +45,8 @@ struct Fake {
 
 TEST(EarlyLearner, TheAgreedUpdateIsReadAndGoHandsTheLearnerOver) {
   Fake f("go");
-  EarlyLearner e(f.argv("echo 'update 700' >&$out; read -r answer <&$in; echo \"$answer\" > " + f.heard),
+  EarlyLearner e(f.argv("echo 'update 700' >&$out; read -r answer <&$in; echo \"$answer\" > " + f.heard +
+                        "; echo started >&$out"),
                  f.out());
   EXPECT_EQ(e.agreed_update(), 700);
   const pid_t pid = e.go();
@@ -52,6 +55,25 @@ TEST(EarlyLearner, TheAgreedUpdateIsReadAndGoHandsTheLearnerOver) {
   ASSERT_EQ(::waitpid(pid, &st, 0), pid);
   EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0);
   EXPECT_EQ(slurp(f.heard), "go\n");
+}
+
+// Another rank's launcher refused after the agreement: this launcher hears it from its learner before it starts
+// anything (a refusal, exit 2 on every rank), and the learner, which ends with the others, is reaped.
+TEST(EarlyLearner, AnotherRanksRefusalIsHeardBeforeAnythingStarts) {
+  Fake f("there");
+  {
+    EarlyLearner e(f.argv("echo 'update 9' >&$out; read -r answer <&$in; echo stopped >&$out; exit 2"), f.out());
+    EXPECT_EQ(e.agreed_update(), 9);
+    std::string what;
+    try {
+      e.go();
+    } catch (const ConfigError& c) {
+      what = c.what();
+    }
+    EXPECT_NE(what.find("another rank's launcher did not start the run after the ranks agreed on update 9"),
+              std::string::npos) << what;
+  }
+  EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
 }
 
 TEST(EarlyLearner, ALearnerThatEndsWithoutAWordIsReportedWithItsStatus) {

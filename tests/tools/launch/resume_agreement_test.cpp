@@ -76,8 +76,10 @@ TEST(ResumeAgreement, TheNewestUpdateEveryRankHoldsIsToldAndTheLearnerStartsOnGo
   const int64_t u = wait_for_agreed_update(p.from_learner, [] { return true; });
   EXPECT_EQ(u, 200);
   tell_learner(p, true);
+  EXPECT_TRUE(every_rank_started(p, [] { return true; }));  // before the launcher starts any actor
   t.join();
   EXPECT_EQ(learner.result, 200) << learner.why;
+  close_pipes(p);
 }
 
 // A launcher that refuses after the agreement (its checkpoint of another rank count, a full /dev/shm), here or on
@@ -93,7 +95,10 @@ TEST(ResumeAgreement, ALauncherThatRefusesAfterTheAgreementEndsEveryRankTheSameW
     });
     EXPECT_EQ(wait_for_agreed_update(p.from_learner, [] { return true; }), 200);
     tell_learner(p, !here);
+    // Where this launcher said "go", it hears that another rank refused, before it starts anything.
+    if (!here) EXPECT_FALSE(every_rank_started(p, [] { return true; }));
     t.join();
+    close_pipes(p);
     EXPECT_EQ(learner.result, -1) << here;
     EXPECT_NE(learner.why.find(std::string(here ? "this rank's" : "another rank's") +
                                " launcher did not start the run after the ranks agreed on update 200"),
@@ -116,7 +121,8 @@ TEST(ResumeAgreement, NoUpdateEveryRankHoldsIsRefusedOnBothSides) {
     refused = e.what();
   }
   t.join();
-  tell_learner(p, false);
+  tell_learner(p, false);  // its reader is gone: no SIGPIPE
+  close_pipes(p);
   EXPECT_NE(refused.find("no update has an intact checkpoint in every rank's run folder (this rank's holds 2)"),
             std::string::npos) << refused;
   EXPECT_EQ(learner.result, -1);  // every rank ends here: the agreed end, no MPI_Abort
@@ -133,15 +139,20 @@ TEST(ResumeAgreement, ALearnerThatEndsWithoutAWordIsAnError) {
   } catch (const std::runtime_error& e) {
     err = e.what();
   }
-  tell_learner(p, false);
+  tell_learner(p, false);  // its reader is gone: no SIGPIPE
+  close_pipes(p);
   EXPECT_NE(err.find("the learner ended before the ranks agreed"), std::string::npos) << err;
   // A learner still alive but silent: `alive` saying no ends the wait too.
   AgreementPipes q = make_agreement_pipes();
   int asked = 0;
   EXPECT_THROW(wait_for_agreed_update(q.from_learner, [&] { return ++asked < 3; }), std::runtime_error);
   EXPECT_EQ(asked, 3);
-  close_learner_ends(q);
-  tell_learner(q, false);
+  // A line written just before the writer ended is still read, however late `alive` noticed.
+  AgreementPipes w = make_agreement_pipes();
+  ASSERT_EQ(::write(w.learner_out, "update 42\n", 10), 10);
+  EXPECT_EQ(wait_for_agreed_update(w.from_learner, [] { return false; }), 42);
+  close_pipes(q);
+  close_pipes(w);
 }
 
 }  // namespace
