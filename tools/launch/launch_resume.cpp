@@ -1,4 +1,4 @@
-// launch_resume.cpp — the resume point of a launched run, from its ranks' checkpoint files.
+// launch_resume.cpp — a node's resume state, from its own checkpoint at the update its run resumes from.
 #include "tools/launch/launch_resume.h"
 
 #include <algorithm>
