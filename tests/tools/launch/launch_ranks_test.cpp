@@ -73,6 +73,14 @@ class LaunchRanks : public ::testing::Test {
     const auto c = learner::list_checkpoints(dir);
     return c.empty() ? -1 : std::stoll(fs::path(c.front()).stem().string().substr(5));
   }
+  // A rank that stopped before writing its last checkpoint: the folder's newest (and its replay) removed; the
+  // update of the newest left.
+  static int64_t drop_newest(const std::string& dir) {
+    const auto ck = learner::list_checkpoints(dir);
+    fs::remove(ck.at(0));
+    fs::remove(fs::path(ck.at(0)).replace_extension(".replay"));
+    return newest_update(dir);
+  }
   // A process's Cpus_allowed_list, and the node's cpuset as this test's own cgroup gives it.
   static std::string cpus_of(uint64_t pid) {
     const std::string st = slurp("/proc/" + std::to_string(pid) + "/status");
@@ -213,11 +221,8 @@ TEST_F(LaunchRanks, AKilledRankStopsTheWholeRunAndResumeContinuesIt) {
   EXPECT_EQ(newest_update(dir), newest_update(dir + "/rank-1"));
   // A rank killed between the ranks' checkpoints leaves them one apart: rank 1's newest removed (two are kept over
   // several ranks), the resume goes on from the newest update both hold.
-  const auto ck1 = learner::list_checkpoints(dir + "/rank-1");
-  ASSERT_GE(ck1.size(), 2u);
-  fs::remove(ck1[0]);
-  fs::remove(fs::path(ck1[0]).replace_extension(".replay"));
-  const int64_t before = newest_update(dir + "/rank-1");
+  ASSERT_GE(learner::list_checkpoints(dir + "/rank-1").size(), 2u);
+  const int64_t before = drop_newest(dir + "/rank-1");
 
   const pid_t again = testing::spawn_process(
       {RCAC_MPIEXEC, "--oversubscribe", "-np", "2", RCAC_LAUNCH_BIN, "--resume", dir}, dir + ".out2");
@@ -272,11 +277,8 @@ TEST_F(LaunchRanks, RanksInNodeLocalFoldersResumeFromTheUpdateTheyAgreeOn) {
   ASSERT_TRUE(fs::exists(b + "/rank-1/config.yaml"));
   ASSERT_EQ(newest_update(a), newest_update(b + "/rank-1"));
   // Rank 1 stopped before writing its last (its newest removed): the ranks must go back to the update both hold.
-  const auto ck1 = learner::list_checkpoints(b + "/rank-1");
-  ASSERT_GE(ck1.size(), 2u);
-  fs::remove(ck1[0]);
-  fs::remove(fs::path(ck1[0]).replace_extension(".replay"));
-  const int64_t before = newest_update(b + "/rank-1");
+  ASSERT_GE(learner::list_checkpoints(b + "/rank-1").size(), 2u);
+  const int64_t before = drop_newest(b + "/rank-1");
   ASSERT_LT(before, newest_update(a));
 
   const pid_t again = two_nodes({"--resume", a}, {"--resume", b}, a + ".out2");
